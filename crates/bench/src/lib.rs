@@ -1,0 +1,59 @@
+//! The closed loop of one throw: the rapier world flies the ball, the light barriers
+//! time it, camera A's frames are rendered with wgpu, the tracker finds the ball in
+//! them, the predictor computes the interception point at the deadline, the gantry
+//! moves under its limits, and the verdict is taken when the ball crosses the plane.
+//!
+//! This crate is the only one that sees everything: it keeps the ground truth for the
+//! records and the verdict, and hands each stage only what DESIGN.md allows it.
+
+mod output;
+mod rng;
+mod setup;
+mod throw;
+
+pub use output::write_outputs;
+pub use rng::{Stream, stream, throw_seed};
+pub use setup::{camera_a_calibrated, render_geometry, sensor_model, tracker_params};
+pub use throw::{
+    GantryRow, MissReason, ObservationRow, ThrowOptions, ThrowOutcome, ThrowRecord, run_throw,
+};
+
+/// Errors of the closed loop.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// Rendering failed (including: no GPU adapter).
+    #[error(transparent)]
+    Render(#[from] catchbench_render::RenderError),
+    /// The world could not be simulated.
+    #[error(transparent)]
+    Physics(#[from] catchbench_physics::PhysicsError),
+    /// The tracker rejected its input.
+    #[error(transparent)]
+    Vision(#[from] catchbench_vision::VisionError),
+    /// The scene cannot be turned into a world.
+    #[error("scene `{scene}`: {reason}")]
+    Scene {
+        /// Scene name.
+        scene: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Writing the outputs failed.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Serialising a record failed.
+    #[error("cannot serialise {what}: {source}")]
+    Json {
+        /// What was being written.
+        what: &'static str,
+        /// The cause.
+        #[source]
+        source: serde_json::Error,
+    },
+}

@@ -1,0 +1,89 @@
+//! Writing one throw's files: throw.json, trajectory.csv, observations.csv, gantry.csv
+//! and, with `--frames`, frames/a_0000.png...
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::throw::ThrowOutcome;
+use crate::BenchError;
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> BenchError + '_ {
+    move |source| BenchError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |x| format!("{x}"))
+}
+
+/// Writes every output file of a throw into `dir` (created if needed).
+pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchError> {
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let json = serde_json::to_string_pretty(&outcome.record).map_err(|source| BenchError::Json {
+        what: "throw.json",
+        source,
+    })?;
+    let p = dir.join("throw.json");
+    std::fs::write(&p, json + "\n").map_err(io(&p))?;
+
+    let mut csv = String::from("t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s\n");
+    for s in &outcome.trajectory {
+        let [x, y, z] = s.position_m;
+        let [vx, vy, vz] = s.velocity_m_s;
+        let _ = writeln!(csv, "{},{x},{y},{z},{vx},{vy},{vz}", s.t_s);
+    }
+    let p = dir.join("trajectory.csv");
+    std::fs::write(&p, csv).map_err(io(&p))?;
+
+    let mut csv = String::from(
+        "t_s,camera,detected,u_px,v_px,u_true_px,v_true_px,x_est_m,y_est_m,z_est_m,x_true_m,y_true_m,z_true_m,confidence\n",
+    );
+    for o in &outcome.observations {
+        let uv = |p: Option<[f64; 2]>, i: usize| opt(p.map(|a| a[i]));
+        let est = |i: usize| opt(o.est_m.map(|a| a[i]));
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            o.t_s,
+            o.camera,
+            u8::from(o.detected),
+            uv(o.uv_px, 0),
+            uv(o.uv_px, 1),
+            uv(o.uv_true_px, 0),
+            uv(o.uv_true_px, 1),
+            est(0),
+            est(1),
+            est(2),
+            o.true_m[0],
+            o.true_m[1],
+            o.true_m[2],
+            opt(o.confidence),
+        );
+    }
+    let p = dir.join("observations.csv");
+    std::fs::write(&p, csv).map_err(io(&p))?;
+
+    let mut csv = String::from("t_s,y_m,z_m,vy_m_s,vz_m_s,ay_m_s2,az_m_s2\n");
+    for r in &outcome.gantry {
+        let s = &r.state;
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{}",
+            r.t_s, s.y_m, s.z_m, s.vy_m_s, s.vz_m_s, s.ay_m_s2, s.az_m_s2
+        );
+    }
+    let p = dir.join("gantry.csv");
+    std::fs::write(&p, csv).map_err(io(&p))?;
+
+    if !outcome.frames.is_empty() {
+        let fdir = dir.join("frames");
+        std::fs::create_dir_all(&fdir).map_err(io(&fdir))?;
+        for (i, f) in outcome.frames.iter().enumerate() {
+            let p = fdir.join(format!("{}_{i:04}.png", f.camera));
+            catchbench_render::write_png_grey(f, &p)?;
+        }
+    }
+    Ok(())
+}

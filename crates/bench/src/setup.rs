@@ -1,0 +1,115 @@
+//! From the scene to each stage's own parameters.
+
+use catchbench_camera::Camera;
+use catchbench_render::{BoxPrim, Disc, SceneGeometry, SensorModel};
+use catchbench_scene::{RefineSpec, Scene, SensorSpec, VoteSpec};
+use catchbench_vision::{Refine, TrackerParams, VoteMode};
+
+/// The static geometry the cameras see: floor, wall, device housing, portal frame.
+pub fn render_geometry(scene: &Scene) -> SceneGeometry {
+    let st = &scene.stage;
+    let w = scene.launcher.release_point_m;
+    let he = st.device_half_extents_m;
+    let mut boxes = Vec::new();
+    // The device's housing ends just behind the release point, below the ball.
+    boxes.push(BoxPrim {
+        center_m: [w[0] - he[0] - scene.object.radius_m, w[1], w[2] - scene.object.radius_m - he[2] + he[2] * 0.5],
+        half_extents_m: he,
+        albedo: 0.25,
+    });
+    // Its stand, down to the floor.
+    let stand_top = w[2] - scene.object.radius_m - he[2];
+    if stand_top > st.floor_z_m {
+        boxes.push(BoxPrim {
+            center_m: [w[0] - he[0] - scene.object.radius_m, w[1], 0.5 * (stand_top + st.floor_z_m)],
+            half_extents_m: [0.03, 0.03, 0.5 * (stand_top - st.floor_z_m)],
+            albedo: 0.2,
+        });
+    }
+    // The portal: four beams around the opening, in the gate plane.
+    let [cy, cz] = scene.gantry.center_m;
+    let [oy, oz] = st.portal_opening_m;
+    let b = st.portal_beam_m;
+    let x = scene.gate.x_m;
+    let depth = 0.5 * b;
+    let beam_albedo = 0.55;
+    boxes.push(BoxPrim {
+        center_m: [x, cy, cz + 0.5 * oz + 0.5 * b],
+        half_extents_m: [depth, 0.5 * oy + b, 0.5 * b],
+        albedo: beam_albedo,
+    });
+    let bottom = cz - 0.5 * oz - 0.5 * b;
+    if bottom - 0.5 * b > st.floor_z_m {
+        boxes.push(BoxPrim {
+            center_m: [x, cy, bottom],
+            half_extents_m: [depth, 0.5 * oy + b, 0.5 * b],
+            albedo: beam_albedo,
+        });
+    }
+    let post_top = cz + 0.5 * oz + b;
+    for side in [-1.0, 1.0] {
+        boxes.push(BoxPrim {
+            center_m: [x, cy + side * (0.5 * oy + 0.5 * b), 0.5 * (post_top + st.floor_z_m)],
+            half_extents_m: [depth, 0.5 * b, 0.5 * (post_top - st.floor_z_m)],
+            albedo: beam_albedo,
+        });
+    }
+    SceneGeometry {
+        floor_z_m: st.floor_z_m,
+        back_wall_x_m: st.back_wall_x_m,
+        floor_albedo: st.floor_albedo as f32,
+        wall_albedo: st.wall_albedo as f32,
+        boxes,
+        gripper: Some(Disc {
+            radius_m: scene.gantry.gripper_radius_m,
+            thickness_m: 0.01,
+            albedo: 0.15,
+        }),
+        ball_radius_m: scene.object.radius_m,
+        ..SceneGeometry::default()
+    }
+}
+
+/// The renderer's sensor model from the scene's.
+pub fn sensor_model(s: &SensorSpec) -> SensorModel {
+    SensorModel {
+        exposure_s: s.exposure_s,
+        full_well_e: s.full_well_e,
+        read_noise_e: s.read_noise_e,
+        gain_dn_per_e: s.gain_dn_per_e,
+        black_level_dn: s.black_level_dn,
+        radiance_scale: s.radiance_scale_e_per_s,
+        vignetting: s.vignetting,
+        noise: s.noise,
+        ..SensorModel::default()
+    }
+}
+
+/// The tracker's parameters from the scene's.
+pub fn tracker_params(scene: &Scene) -> TrackerParams {
+    let t = &scene.tracker;
+    TrackerParams {
+        motion_threshold_dn: t.motion_threshold_dn,
+        sample_fraction: t.sample_fraction,
+        vote: match t.vote {
+            VoteSpec::OneSided => VoteMode::OneSided,
+            VoteSpec::TwoSided => VoteMode::TwoSided,
+        },
+        refine: match t.refine {
+            RefineSpec::None => Refine::None,
+            RefineSpec::Parabolic => Refine::Parabolic,
+            RefineSpec::CircleFit => Refine::CircleFit,
+        },
+        roi_half_size_px: t.roi_half_size_px,
+        min_confidence: t.min_confidence,
+        ..TrackerParams::default()
+    }
+}
+
+/// The camera the tracker and predictor use: the calibrated one.
+///
+/// Until calibration lands (issue 5) the scene's declared camera stands for the result
+/// of a perfect calibration.
+pub fn camera_a_calibrated(scene: &Scene) -> Camera {
+    scene.cameras.a.camera()
+}

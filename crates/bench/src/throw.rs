@@ -1,0 +1,564 @@
+//! One closed-loop throw.
+
+use catchbench_camera::{Camera, Frame, Point3};
+use catchbench_control::{AxisLimits, GantryLimits, GantryPlan, GantryState, plan_move};
+use catchbench_physics::{
+    AirModel, BarrierReading, BarrierSensor, Flight, FlightParams, LightBarrier, State,
+    simulate_flight,
+};
+use catchbench_predict::{
+    Estimator, FlightModel, Measurements, PaperEstimator, PaperParams, PixelObservation,
+    PredictError, Prediction,
+};
+use catchbench_render::{BallSample, FrameRequest, Renderer};
+use catchbench_scene::Scene;
+use catchbench_vision::{Hint, Tracker};
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+use serde::Serialize;
+
+use crate::BenchError;
+use crate::rng::{Stream, stream};
+use crate::setup::{camera_a_calibrated, sensor_model, tracker_params};
+
+/// Why a throw was not caught.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MissReason {
+    /// The gripper was in place, but the prediction was off by more than the tolerance.
+    PredictionError,
+    /// The target was outside the workspace or could not be reached in time.
+    OutOfReach,
+    /// Too few detections before the deadline.
+    NotDetected,
+    /// A light barrier did not fire: no launch speed.
+    NoSpeed,
+}
+
+impl MissReason {
+    /// The snake_case name used in records.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MissReason::PredictionError => "prediction_error",
+            MissReason::OutOfReach => "out_of_reach",
+            MissReason::NotDetected => "not_detected",
+            MissReason::NoSpeed => "no_speed",
+        }
+    }
+}
+
+/// Options of one throw.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThrowOptions {
+    /// Keep the rendered frames in the outcome (for `--frames`).
+    pub keep_frames: bool,
+    /// Render frames until the ball crosses the plane (true), or only until the deadline.
+    pub frames_until_pass: bool,
+}
+
+impl Default for ThrowOptions {
+    fn default() -> Self {
+        Self {
+            keep_frames: false,
+            frames_until_pass: true,
+        }
+    }
+}
+
+/// The record of one throw (`throw.json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ThrowRecord {
+    /// Seed of the throw.
+    pub seed: u64,
+    /// Scene name.
+    pub scene: String,
+    /// Estimator used.
+    pub estimator: String,
+    /// Whether the gripper caught the ball.
+    pub caught: bool,
+    /// Why not, if not.
+    pub miss_reason: Option<MissReason>,
+    /// Detail of the miss (the predictor's error message, say).
+    pub miss_detail: Option<String>,
+    /// True horizontal launch speed along X at release, m/s.
+    pub v0_true_m_s: f64,
+    /// Speed from the light barriers (eq. 2), m/s.
+    pub v0_measured_m_s: Option<f64>,
+    /// Barrier timer readings, s.
+    pub barrier_times_s: [Option<f64>; 2],
+    /// Actual release time, s.
+    pub t_launch_s: f64,
+    /// Time the ball's centre crossed the gripper plane, s.
+    pub t_pass_s: Option<f64>,
+    /// Time the move command was sent, s.
+    pub command_time_s: f64,
+    /// Predicted crossing time, s.
+    pub t_pass_pred_s: Option<f64>,
+    /// True crossing position [x, y, z], m.
+    pub pass_true_m: Option<[f64; 3]>,
+    /// Predicted crossing position [x, y, z], m.
+    pub pass_pred_m: Option<[f64; 3]>,
+    /// Target sent to the gantry after clamping to its workspace [y, z], m.
+    pub gantry_target_m: Option<[f64; 2]>,
+    /// When the gantry arrived at its target, s.
+    pub gantry_arrival_s: Option<f64>,
+    /// Gripper position when the ball crossed [y, z], m.
+    pub gripper_at_pass_m: Option<[f64; 2]>,
+    /// Predicted minus true crossing, horizontal, m.
+    pub err_y_m: Option<f64>,
+    /// Predicted minus true crossing, vertical, m.
+    pub err_z_m: Option<f64>,
+    /// Gripper minus true crossing at the pass, [y, z], m.
+    pub gripper_err_m: Option<[f64; 2]>,
+    /// Frames of camera A rendered.
+    pub frames_rendered: usize,
+    /// Frames in which the tracker found the ball.
+    pub frames_detected: usize,
+    /// Detections the predictor used (those available before the deadline).
+    pub detections_used: usize,
+    /// This throw's drag coefficient.
+    pub drag_coefficient_true: f64,
+}
+
+/// One row of `observations.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObservationRow {
+    /// Exposure mid-time, s.
+    pub t_s: f64,
+    /// Camera name.
+    pub camera: &'static str,
+    /// Detected or not.
+    pub detected: bool,
+    /// Detected pixel.
+    pub uv_px: Option<[f64; 2]>,
+    /// Tracker confidence.
+    pub confidence: Option<f64>,
+    /// Projection of the true centre through the true camera.
+    pub uv_true_px: Option<[f64; 2]>,
+    /// Position estimated from this detection (eq. 5-12), m.
+    pub est_m: Option<[f64; 3]>,
+    /// True centre at the exposure mid-time, m.
+    pub true_m: [f64; 3],
+}
+
+/// One row of `gantry.csv`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GantryRow {
+    /// Time, s.
+    pub t_s: f64,
+    /// State.
+    pub state: GantryState,
+}
+
+/// Everything one throw produced.
+#[derive(Debug)]
+pub struct ThrowOutcome {
+    /// The summary record.
+    pub record: ThrowRecord,
+    /// Ground truth at every physics step.
+    pub trajectory: Vec<State>,
+    /// One row per camera frame.
+    pub observations: Vec<ObservationRow>,
+    /// The gantry's trace.
+    pub gantry: Vec<GantryRow>,
+    /// The rendered frames, if kept.
+    pub frames: Vec<Frame>,
+}
+
+/// What one throw's launch drew.
+struct Launch {
+    release_time_s: f64,
+    velocity_m_s: [f64; 3],
+    drag_coefficient: f64,
+}
+
+/// A zero-mean normal draw with standard deviation `sd` (0 gives exactly 0).
+fn gauss<R: rand::Rng + ?Sized>(rng: &mut R, sd: f64) -> f64 {
+    let n: f64 = StandardNormal.sample(rng);
+    n * sd
+}
+
+fn draw_launch(scene: &Scene, seed: u64) -> Launch {
+    let l = &scene.launcher;
+    let mut rng = stream(seed, Stream::Launch);
+    // Always draw every value, in a fixed order, so streams stay aligned across --ideal.
+    let ds = gauss(&mut rng, l.speed_sd_m_s);
+    let de = gauss(&mut rng, l.elevation_sd_rad);
+    let da = gauss(&mut rng, l.azimuth_sd_rad);
+    let dt = gauss(&mut rng, l.release_time_sd_s);
+    let dc = gauss(&mut rng, scene.air.drag_coefficient_sd);
+    let speed = (l.speed_m_s + ds).max(0.1);
+    let (el, az) = (l.elevation_rad + de, l.azimuth_rad + da);
+    Launch {
+        // The device releases no earlier than it is triggered.
+        release_time_s: l.release_time_s + dt.abs(),
+        velocity_m_s: [
+            speed * el.cos() * az.cos(),
+            speed * el.cos() * az.sin(),
+            speed * el.sin(),
+        ],
+        drag_coefficient: (scene.air.drag_coefficient + dc).max(0.0),
+    }
+}
+
+fn flight_params(scene: &Scene, launch: &Launch) -> FlightParams {
+    FlightParams {
+        gravity_m_s2: scene.world.gravity_m_s2,
+        dt_s: scene.world.physics_dt_s,
+        max_flight_s: scene.world.max_flight_s,
+        mass_kg: scene.object.mass_kg,
+        radius_m: scene.object.radius_m,
+        air: AirModel {
+            density_kg_m3: scene.air.density_kg_m3,
+            drag_coefficient: launch.drag_coefficient,
+            frontal_area_m2: scene.object.frontal_area_m2(),
+        },
+        drag: true,
+        turbulence: scene
+            .air
+            .turbulence
+            .then_some((scene.air.turbulence_coefficient_rms, scene.air.turbulence_correlation_s)),
+        release_point_m: scene.launcher.release_point_m,
+        release_time_s: launch.release_time_s,
+        launch_velocity_m_s: launch.velocity_m_s,
+        launch_spin_rad_s: [0.0; 3],
+        gate_x_m: scene.gate.x_m,
+        floor_z_m: scene.stage.floor_z_m,
+        after_gate_s: 0.02,
+    }
+}
+
+/// The barriers: beams along Y on the nominal launch line, `first_after_release_m` and
+/// `+ spacing_m` beyond the release point in X.
+fn barrier_sensor(scene: &Scene) -> BarrierSensor {
+    let w = scene.launcher.release_point_m;
+    let b = &scene.barriers;
+    let slope = scene.launcher.elevation_rad.tan();
+    let beam = |d: f64| LightBarrier {
+        point_m: [w[0] + d, w[1], w[2] + d * slope],
+        half_length_m: 0.5,
+    };
+    BarrierSensor {
+        barriers: [beam(b.first_after_release_m), beam(b.first_after_release_m + b.spacing_m)],
+        timer_resolution_s: b.timer_resolution_s,
+        timer_jitter_sd_s: b.timer_jitter_sd_s,
+        fault_probability: b.fault_probability,
+    }
+}
+
+fn gantry_limits(scene: &Scene) -> GantryLimits {
+    let g = &scene.gantry;
+    let axis = |c: f64, w: f64, a: f64, v: f64| AxisLimits {
+        accel_max_m_s2: a,
+        vel_max_m_s: v,
+        min_m: c - 0.5 * w,
+        max_m: c + 0.5 * w,
+    };
+    GantryLimits {
+        y: axis(g.center_m[0], g.workspace_m[0], g.accel_max_y_m_s2, g.vel_max_y_m_s),
+        z: axis(g.center_m[1], g.workspace_m[1], g.accel_max_z_m_s2, g.vel_max_z_m_s),
+    }
+}
+
+/// The paper's estimator configured from the scene (the predictor's own model).
+pub(crate) fn paper_estimator(scene: &Scene) -> PaperEstimator {
+    let p = &scene.predictor;
+    PaperEstimator {
+        params: PaperParams {
+            model: FlightModel {
+                mass_kg: scene.object.mass_kg,
+                drag_coefficient: p.drag_coefficient,
+                air_density_kg_m3: p.air_density_kg_m3,
+                frontal_area_m2: scene.object.frontal_area_m2(),
+                gravity_m_s2: scene.world.gravity_m_s2,
+            },
+            rk4_step_s: p.rk4_step_s,
+            launch_point_m: scene.launcher.release_point_m,
+            gripper_plane_x_m: scene.gate.x_m,
+        },
+    }
+}
+
+fn nominal_direction(scene: &Scene) -> [f64; 3] {
+    let (el, az) = (scene.launcher.elevation_rad, scene.launcher.azimuth_rad);
+    [el.cos() * az.cos(), el.cos() * az.sin(), el.sin()]
+}
+
+/// Frame exposure mid-times of camera A, from release until `t_end_s`.
+fn frame_times(scene: &Scene, t_end_s: f64) -> Vec<f64> {
+    let cam = &scene.cameras.a;
+    let t0 = scene.launcher.release_time_s + cam.first_frame_after_release_s;
+    let period = 1.0 / cam.fps;
+    (0..)
+        .map(|k| t0 + k as f64 * period)
+        .take_while(|t| *t <= t_end_s)
+        .take(10_000)
+        .collect()
+}
+
+fn ball_samples(flight: &Flight, t_mid_s: f64, exposure_s: f64, n: u32) -> Vec<BallSample> {
+    let n = n.max(1);
+    (0..n)
+        .map(|j| {
+            // Midpoints of n equal sub-intervals of the exposure.
+            let t = t_mid_s + exposure_s * ((f64::from(j) + 0.5) / f64::from(n) - 0.5);
+            let s = flight.state_at(t);
+            BallSample {
+                center_m: s.position_m,
+                rotation_xyzw: s.rotation_xyzw,
+            }
+        })
+        .collect()
+}
+
+fn point(p: [f64; 3]) -> Point3<f64> {
+    Point3::new(p[0], p[1], p[2])
+}
+
+/// Runs one closed-loop throw of `scene` with `seed`, rendering with `renderer`.
+pub fn run_throw(
+    scene: &Scene,
+    seed: u64,
+    renderer: &mut Renderer,
+    opts: ThrowOptions,
+) -> Result<ThrowOutcome, BenchError> {
+    // 1. Physics: launch, flight, barriers (all ground truth stays in this function).
+    let launch = draw_launch(scene, seed);
+    let flight = simulate_flight(&flight_params(scene, &launch), &mut stream(seed, Stream::Turbulence))?;
+    let barriers: BarrierReading =
+        barrier_sensor(scene).read(&flight, scene.object.radius_m, &mut stream(seed, Stream::Barriers));
+    let v0_measured = barriers.speed_m_s(scene.barriers.spacing_m);
+    let gate = flight.gate();
+    let t_nominal = scene.launcher.release_time_s;
+    let command_time = t_nominal + scene.gantry.deadline_s;
+
+    // 2. Camera A frames (ground-truth camera), rendered in one batch.
+    let true_cam = scene.cameras.a.camera();
+    let sensor = sensor_model(&scene.cameras.a.sensor);
+    let latency = scene.predictor.processing_latency_s;
+    let t_end = match (opts.frames_until_pass, gate) {
+        (true, Some(g)) => g.t_s,
+        (true, None) => flight.states().last().map_or(command_time, |s| s.t_s),
+        (false, _) => command_time - latency,
+    };
+    let times = frame_times(scene, t_end);
+    let mut sensor_rng = stream(seed, Stream::Sensor);
+    let gripper_home = [scene.gate.x_m, scene.gantry.center_m[0], scene.gantry.center_m[1]];
+    let request = |t: f64, with_ball: bool, noise_seed: u64, gripper: [f64; 3]| FrameRequest {
+        camera_name: "a".to_owned(),
+        camera: true_cam,
+        roi: catchbench_camera::Roi::full(true_cam.intrinsics.width_px, true_cam.intrinsics.height_px),
+        t_mid_s: t,
+        ball_samples: if with_ball {
+            ball_samples(&flight, t, sensor.exposure_s, scene.cameras.a.sensor.blur_samples)
+        } else {
+            Vec::new()
+        },
+        gripper_center_m: Some(gripper),
+        sensor,
+        noise_seed,
+    };
+    let background_seed: u64 = sensor_rng.random();
+    // The gripper waits at home until the command; frames after it show it moving.
+    // Frames are rendered before the plan exists, so they show the gripper at home; the
+    // few frames after the deadline are for the record only and are not tracked.
+    let mut requests = vec![request(t_nominal, false, background_seed, gripper_home)];
+    for &t in &times {
+        let s: u64 = sensor_rng.random();
+        requests.push(request(t, true, s, gripper_home));
+    }
+    let mut frames = renderer.render(&requests)?;
+    if frames.is_empty() {
+        return Err(BenchError::Scene {
+            scene: scene.name.clone(),
+            reason: "the renderer returned no background frame".to_owned(),
+        });
+    }
+    let background = frames.remove(0);
+
+    // 3. Tracking and spatial positions, frame by frame, with only pixels and times.
+    let cal_cam: Camera = camera_a_calibrated(scene);
+    let estimator = paper_estimator(scene);
+    let mut tracker = Tracker::new(true_cam.intrinsics.width_px, true_cam.intrinsics.height_px, tracker_params(scene));
+    let mut tracker_rng = stream(seed, Stream::Tracker);
+    let nominal_dir = nominal_direction(scene);
+    let mut detections: Vec<PixelObservation> = Vec::new();
+    let mut observations = Vec::with_capacity(frames.len());
+    let mut frames_detected = 0;
+    for frame in &frames {
+        let t = frame.t_mid_s;
+        let tracker_seed: u64 = tracker_rng.random();
+        // The predictor's hint uses only detections that had arrived by this frame.
+        let known: Vec<PixelObservation> = detections
+            .iter()
+            .copied()
+            .filter(|d| d.t_s + latency <= t)
+            .collect();
+        let m = Measurements {
+            t_launch_s: t_nominal,
+            v0_m_s: v0_measured,
+            detections: &known,
+        };
+        let expected = estimator
+            .expected_position(&cal_cam, &m, t, nominal_dir)
+            .ok();
+        let hint = expected.and_then(|p| {
+            let c = point(p);
+            let r = cal_cam.apparent_radius_px(&c, scene.object.radius_m).ok()?;
+            let uv = cal_cam.project(&c).ok()?;
+            Some(Hint {
+                radius_px: r,
+                center_px: Some(uv),
+            })
+        });
+        let detection = match hint {
+            Some(h) => tracker.detect(frame, &background, &h, tracker_seed)?,
+            None => None,
+        };
+        let truth = flight.state_at(t);
+        let uv_true = true_cam.project(&point(truth.position_m)).ok();
+        let mut row = ObservationRow {
+            t_s: t,
+            camera: "a",
+            detected: detection.is_some(),
+            uv_px: None,
+            confidence: None,
+            uv_true_px: uv_true,
+            est_m: None,
+            true_m: truth.position_m,
+        };
+        if let Some(d) = detection {
+            frames_detected += 1;
+            row.uv_px = Some([d.u_px, d.v_px]);
+            row.confidence = Some(d.confidence);
+            let obs = PixelObservation {
+                t_s: t,
+                u_px: d.u_px,
+                v_px: d.v_px,
+            };
+            if let Some(v0) = v0_measured {
+                row.est_m = estimator.position_from_pixel(&cal_cam, t_nominal, v0, &obs).ok();
+            }
+            detections.push(obs);
+        }
+        observations.push(row);
+    }
+
+    // 4. Prediction at the deadline, from the detections that arrived in time.
+    let usable: Vec<PixelObservation> = detections
+        .iter()
+        .copied()
+        .filter(|d| d.t_s + latency <= command_time)
+        .collect();
+    let m = Measurements {
+        t_launch_s: t_nominal,
+        v0_m_s: v0_measured,
+        detections: &usable,
+    };
+    let prediction: Result<Prediction, PredictError> = if usable.len() < scene.predictor.min_detections {
+        Err(PredictError::TooFewDetections {
+            required: scene.predictor.min_detections,
+            actual: usable.len(),
+        })
+    } else {
+        estimator.predict(&cal_cam, &m)
+    };
+
+    // 5. The gantry moves from rest at home once the command is sent.
+    let limits = gantry_limits(scene);
+    let home = GantryState::at_rest(scene.gantry.center_m[0], scene.gantry.center_m[1]);
+    let plan: Option<GantryPlan> = prediction
+        .as_ref()
+        .ok()
+        .map(|p| plan_move(home, p.y_m, p.z_m, command_time, &limits));
+    let t_trace_end = gate.map_or(command_time + 0.2, |g| g.t_s.max(command_time) + 0.05);
+    let gantry = gantry_trace(plan.as_ref(), home, t_nominal, t_trace_end);
+
+    // 6. The verdict, when the ball's centre crosses the gripper plane.
+    let tol = 0.5 * scene.gantry.gripper_tolerance_m;
+    let mut record = ThrowRecord {
+        seed,
+        scene: scene.name.clone(),
+        estimator: estimator.name().to_owned(),
+        caught: false,
+        miss_reason: None,
+        miss_detail: None,
+        v0_true_m_s: launch.velocity_m_s[0],
+        v0_measured_m_s: v0_measured,
+        barrier_times_s: barriers.measured_times_s,
+        t_launch_s: launch.release_time_s,
+        t_pass_s: gate.map(|g| g.t_s),
+        command_time_s: command_time,
+        t_pass_pred_s: prediction.as_ref().ok().map(|p| p.t_g_s),
+        pass_true_m: gate.map(|g| g.position_m),
+        pass_pred_m: prediction.as_ref().ok().map(|p| [scene.gate.x_m, p.y_m, p.z_m]),
+        gantry_target_m: plan.as_ref().map(|p| p.target_m()),
+        gantry_arrival_s: plan.as_ref().map(GantryPlan::arrival_time_s),
+        gripper_at_pass_m: None,
+        err_y_m: None,
+        err_z_m: None,
+        gripper_err_m: None,
+        frames_rendered: frames.len(),
+        frames_detected,
+        detections_used: usable.len(),
+        drag_coefficient_true: launch.drag_coefficient,
+    };
+    if let (Ok(p), Some(g)) = (&prediction, gate) {
+        record.err_y_m = Some(p.y_m - g.position_m[1]);
+        record.err_z_m = Some(p.z_m - g.position_m[2]);
+    }
+    let verdict = match (&prediction, gate, plan.as_ref()) {
+        (Err(PredictError::NoSpeed), _, _) => Err((MissReason::NoSpeed, None)),
+        (_, _, _) if v0_measured.is_none() => Err((MissReason::NoSpeed, None)),
+        (Err(e @ PredictError::TooFewDetections { .. }), _, _) => {
+            Err((MissReason::NotDetected, Some(e.to_string())))
+        }
+        (Err(e), _, _) => Err((MissReason::PredictionError, Some(e.to_string()))),
+        (Ok(_), None, _) => Err((MissReason::OutOfReach, Some("the ball never crossed the gripper plane".to_owned()))),
+        (Ok(_), Some(_), None) => Err((MissReason::PredictionError, None)),
+        (Ok(_), Some(g), Some(plan)) => {
+            let s = plan.state_at(g.t_s);
+            let dy = s.y_m - g.position_m[1];
+            let dz = s.z_m - g.position_m[2];
+            record.gripper_at_pass_m = Some([s.y_m, s.z_m]);
+            record.gripper_err_m = Some([dy, dz]);
+            let arrived = plan.arrival_time_s() <= g.t_s;
+            if arrived && dy.abs() <= tol && dz.abs() <= tol {
+                Ok(())
+            } else if !arrived || plan.clamped() {
+                Err((MissReason::OutOfReach, None))
+            } else {
+                Err((MissReason::PredictionError, None))
+            }
+        }
+    };
+    match verdict {
+        Ok(()) => record.caught = true,
+        Err((reason, detail)) => {
+            record.miss_reason = Some(reason);
+            record.miss_detail = detail;
+        }
+    }
+    Ok(ThrowOutcome {
+        record,
+        trajectory: flight.states().to_vec(),
+        observations,
+        gantry,
+        frames: if opts.keep_frames { frames } else { Vec::new() },
+    })
+}
+
+/// The gantry trace at 1 ms from release to `t_end_s`.
+fn gantry_trace(plan: Option<&GantryPlan>, home: GantryState, t0: f64, t_end_s: f64) -> Vec<GantryRow> {
+    const TRACE_STEP_S: f64 = 1e-3;
+    let n = ((t_end_s - t0) / TRACE_STEP_S).ceil().max(0.0) as usize + 1;
+    (0..n.min(100_000))
+        .map(|i| {
+            let t = t0 + i as f64 * TRACE_STEP_S;
+            GantryRow {
+                t_s: t,
+                state: plan.map_or(home, |p| p.state_at(t)),
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,43 @@
+//! The physical world of one throw, simulated with rapier (f64).
+//!
+//! A [`Flight`] is computed once per throw, from release until the object's centre has
+//! crossed the gate plane (or it lands, or the time limit passes). Downstream stages see
+//! the world only through [`Flight::state_at`] (the renderer) and the sensor readings
+//! of the light barriers; the ball's flight does not depend on anything downstream.
+//!
+//! # Integration
+//! rapier integrates with symplectic Euler: `v += h a(x_n); x += h v`. Started from
+//! `v_{-1/2} = v0 - h/2 a0`, that scheme *is* the leapfrog (Störmer-Verlet) method:
+//! second order in positions, and exact for constant gravity, which removes the
+//! `g t h / 2` position bias of a naive start. The drag force depends on the velocity,
+//! which leapfrog needs at the whole step; it is extrapolated as
+//! `v_n = v_{n-1/2} + h/2 a_{n-1}`, keeping the scheme second order. States are recorded
+//! with de-staggered velocities, and crossings are interpolated within the step with
+//! cubic Hermite polynomials (fourth-order accurate).
+
+mod air;
+mod barrier;
+mod flight;
+
+pub use air::{AirModel, Turbulence, drag_force};
+pub use barrier::{BarrierReading, BarrierSensor, LightBarrier};
+pub use flight::{Flight, FlightParams, GatePass, State, Termination, simulate_flight};
+
+/// Errors of the physics stage.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PhysicsError {
+    /// A parameter is out of its physical range.
+    #[error("invalid physics parameter `{name}`: {reason}")]
+    InvalidParameter {
+        /// The parameter.
+        name: &'static str,
+        /// Why it is invalid.
+        reason: String,
+    },
+    /// The simulation produced a non-finite state.
+    #[error("the flight became non-finite at t = {t_s} s")]
+    NonFinite {
+        /// Sim time of the failure.
+        t_s: f64,
+    },
+}

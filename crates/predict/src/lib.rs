@@ -1,0 +1,133 @@
+//! Flight models and estimators: the paper's monocular predictor (eq. 3-13) and better ones.
+//!
+//! - [`model`]: the paper's decoupled flight model (eq. 3, 4, 13) by fixed-step RK4.
+//! - [`spatial`]: a pixel and the flight distance to a spatial position (eq. 5-12).
+//! - [`PaperEstimator`] (`"paper"`): Section IV-D's prediction, exactly.
+//! - [`LsqEstimator`] (`"lsq"`): a Levenberg-Marquardt fit of the launch velocity to all
+//!   pixel observations under full 3-D drag, with the barrier speed as a prior.
+//!
+//! Estimators see only measurements (barrier speed, detection pixels and times) and the
+//! *calibrated* camera; never the world state.
+
+mod error;
+mod lsq;
+pub mod model;
+mod paper;
+pub mod spatial;
+
+use catchbench_camera::Camera;
+
+pub use error::PredictError;
+pub use lsq::{
+    DEFAULT_MAX_ITERATIONS, DEFAULT_V0_SIGMA_M_S, Drag3d, LSQ_MIN_DETECTIONS, LsqEstimator,
+    LsqParams,
+};
+pub use model::{FlightModel, PaperFlight};
+pub use paper::{
+    AngleFit, DEFAULT_GRIPPER_PLANE_X_M, DEFAULT_PIXEL_SIGMA_PX, MIN_DOWNRANGE_M,
+    PAPER_MIN_DETECTIONS, PaperEstimator, PaperParams, VerticalInit,
+};
+
+/// One detection of the ball: its image centre at a sim time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PixelObservation {
+    /// Sim time of the frame (mid-exposure), s.
+    pub t_s: f64,
+    /// Column of the circle centre, pixels (OpenCV convention).
+    pub u_px: f64,
+    /// Row of the circle centre, pixels.
+    pub v_px: f64,
+}
+
+/// What an estimator is given for one throw.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurements<'a> {
+    /// Launch time (known in the production setting), s.
+    pub t_launch_s: f64,
+    /// Launch speed along X from the light barriers (eq. 2), m/s.
+    pub v0_m_s: Option<f64>,
+    /// Detections in increasing time order.
+    pub detections: &'a [PixelObservation],
+}
+
+/// A spatial position estimate of the ball at a detection time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionEstimate {
+    /// Time, s.
+    pub t_s: f64,
+    /// Position in world coordinates, m.
+    pub p_m: [f64; 3],
+}
+
+/// The predicted interception with the gripper plane x = x_g.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prediction {
+    /// Predicted horizontal crossing position, m.
+    pub y_m: f64,
+    /// Predicted vertical crossing position, m.
+    pub z_m: f64,
+    /// Predicted crossing time, s (sim time).
+    pub t_g_s: f64,
+    /// Standard deviation of `y_m` from pixel noise, m (see each estimator's docs).
+    pub sigma_y_m: f64,
+    /// Standard deviation of `z_m` from pixel noise, m.
+    pub sigma_z_m: f64,
+    /// Spatial positions the estimate rests on, one per detection.
+    pub positions: Vec<PositionEstimate>,
+}
+
+/// A predictor of the gripper-plane crossing.
+pub trait Estimator: Send + Sync {
+    /// Short name used in records (`"paper"`, `"lsq"`).
+    fn name(&self) -> &'static str;
+    /// Predicts the crossing from the measurements so far, with the calibrated camera.
+    fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError>;
+}
+
+/// Checks the launch speed.
+pub(crate) fn launch_speed(m: &Measurements) -> Result<f64, PredictError> {
+    let v0 = m.v0_m_s.ok_or(PredictError::NoSpeed)?;
+    if v0.is_finite() && v0 > 0.0 {
+        Ok(v0)
+    } else {
+        Err(PredictError::InvalidSpeed { v0_m_s: v0 })
+    }
+}
+
+/// Checks the launch time and the detections: finite, after the launch, increasing.
+pub(crate) fn check_detections(m: &Measurements) -> Result<(), PredictError> {
+    if !m.t_launch_s.is_finite() {
+        return Err(PredictError::NonFinite { what: "t_launch_s" });
+    }
+    let mut prev: Option<f64> = None;
+    for (index, d) in m.detections.iter().enumerate() {
+        if !d.t_s.is_finite() {
+            return Err(PredictError::NonFinite {
+                what: "detection time",
+            });
+        }
+        if !(d.u_px.is_finite() && d.v_px.is_finite()) {
+            return Err(PredictError::NonFinite { what: "pixel" });
+        }
+        if d.t_s < m.t_launch_s {
+            return Err(PredictError::DetectionBeforeLaunch {
+                t_s: d.t_s,
+                t_launch_s: m.t_launch_s,
+            });
+        }
+        if prev.is_some_and(|p| d.t_s <= p) {
+            return Err(PredictError::UnorderedDetections { index, t_s: d.t_s });
+        }
+        prev = Some(d.t_s);
+    }
+    Ok(())
+}
+
+/// Checks a launch point / plane parameter for finiteness.
+pub(crate) fn check_finite(values: &[f64], what: &'static str) -> Result<(), PredictError> {
+    if values.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(PredictError::NonFinite { what })
+    }
+}

@@ -1,0 +1,38 @@
+//! Scene files: typed parameters, strict TOML loading, validation and `--set` overrides.
+//!
+//! Loading is strict: an unknown key, a wrong type or a value outside its physical
+//! range is a [`SceneError`] that names the file, line, column and dotted field path
+//! (or the `--set` flag that introduced it). Nothing here panics on any input.
+
+mod load;
+mod types;
+mod validate;
+
+pub use load::{Override, SceneError, SceneIssue, load_scene, load_scene_str, parse_override};
+pub use types::*;
+
+impl Scene {
+    /// Switches every stochastic source off, giving the nominal throw (`--ideal`).
+    ///
+    /// Launch scatter, release-time jitter, drag-coefficient scatter, turbulence, barrier
+    /// timer jitter and faults, and sensor noise go; quantisation (pixels, timer ticks) stays.
+    pub fn idealize(&mut self) {
+        let l = &mut self.launcher;
+        l.speed_sd_m_s = 0.0;
+        l.elevation_sd_rad = 0.0;
+        l.azimuth_sd_rad = 0.0;
+        l.release_time_sd_s = 0.0;
+        self.air.drag_coefficient_sd = 0.0;
+        self.air.turbulence = false;
+        self.barriers.timer_jitter_sd_s = 0.0;
+        self.barriers.fault_probability = 0.0;
+        self.cameras.a.sensor.noise = false;
+    }
+
+    /// The resolved scene as TOML, for `catchbench check`.
+    pub fn to_toml(&self) -> Result<String, SceneError> {
+        toml::to_string_pretty(self).map_err(|e| SceneError::Serialize {
+            message: e.to_string(),
+        })
+    }
+}

@@ -1,0 +1,380 @@
+//! Strict loading with positions: file syntax and type errors come from `toml` with
+//! their byte span; validation errors carry a dotted path that is looked up in the
+//! file's spanned tree. Values set on the command line are blamed on their flag.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use toml::de::{DeTable, DeValue};
+
+use crate::Scene;
+
+/// One `--set dotted.path=value` override.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Override {
+    /// Dotted field path, e.g. `cameras.a.fps`.
+    pub path: String,
+    /// The value, parsed as TOML (a bare word that is not TOML becomes a string).
+    pub value: toml::Value,
+    /// The flag as the user wrote it, for error messages.
+    pub raw: String,
+}
+
+/// Parses the argument of `--set` (`dotted.path=value`).
+pub fn parse_override(raw: &str) -> Result<Override, SceneError> {
+    let bad = |message: &str| SceneError::BadOverride {
+        flag: raw.to_owned(),
+        message: message.to_owned(),
+    };
+    let (path, value) = raw
+        .split_once('=')
+        .ok_or_else(|| bad("expected dotted.path=value"))?;
+    let path = path.trim();
+    if path.is_empty() || path.split('.').any(|k| k.trim().is_empty()) {
+        return Err(bad("the field path is empty or has an empty segment"));
+    }
+    let value = value.trim();
+    let parsed = toml::from_str::<toml::Table>(&format!("v = {value}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(value.to_owned()));
+    Ok(Override {
+        path: path.to_owned(),
+        value: parsed,
+        raw: raw.to_owned(),
+    })
+}
+
+/// A problem at one place of a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneIssue {
+    /// Dotted path of the field, if known.
+    pub field: Option<String>,
+    /// What is wrong.
+    pub message: String,
+    /// Where: a file position, or the `--set` flag.
+    pub location: Location,
+}
+
+/// Where a scene problem is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Location {
+    /// A position in the scene file (1-based), with the offending line's text.
+    File {
+        /// Line, 1-based.
+        line: usize,
+        /// Column, 1-based, in characters.
+        column: usize,
+        /// The line's text.
+        text: String,
+    },
+    /// A command-line override.
+    Flag {
+        /// The flag's argument as written.
+        raw: String,
+    },
+    /// The file as a whole (a field that is missing, say).
+    Whole,
+}
+
+/// Errors loading a scene.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("{path}: cannot read scene file: {source}")]
+    Io {
+        /// The scene file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML, has an unknown key or a wrong type, or fails validation.
+    #[error("{}", render_issues(path, issues))]
+    Invalid {
+        /// The scene file.
+        path: PathBuf,
+        /// Every problem found.
+        issues: Vec<SceneIssue>,
+    },
+    /// A `--set` argument is malformed.
+    #[error("--set {flag}: {message}")]
+    BadOverride {
+        /// The flag's argument.
+        flag: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The scene could not be written back as TOML.
+    #[error("cannot serialise the scene: {message}")]
+    Serialize {
+        /// The cause.
+        message: String,
+    },
+}
+
+fn render_issues(path: &Path, issues: &[SceneIssue]) -> String {
+    let mut out = String::new();
+    for (i, issue) in issues.iter().enumerate() {
+        if i > 0 {
+            out.push('\n');
+        }
+        let field = issue
+            .field
+            .as_deref()
+            .map(|f| format!("field `{f}`: "))
+            .unwrap_or_default();
+        let _ = match &issue.location {
+            Location::File { line, column, text } => fmt::write(
+                &mut out,
+                format_args!(
+                    "{}:{line}:{column}: {field}{}\n  {line:>4} | {text}\n       | {:>width$}",
+                    path.display(),
+                    issue.message,
+                    "^",
+                    width = column
+                ),
+            ),
+            Location::Flag { raw } => fmt::write(
+                &mut out,
+                format_args!("--set {raw}: {field}{}", issue.message),
+            ),
+            Location::Whole => fmt::write(
+                &mut out,
+                format_args!("{}: {field}{}", path.display(), issue.message),
+            ),
+        };
+    }
+    out
+}
+
+/// Loads, overrides and validates a scene file.
+pub fn load_scene(path: &Path, overrides: &[Override]) -> Result<Scene, SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    load_scene_str(&text, path, overrides)
+}
+
+/// Loads, overrides and validates a scene from text; `path` is used in messages.
+pub fn load_scene_str(
+    text: &str,
+    path: &Path,
+    overrides: &[Override],
+) -> Result<Scene, SceneError> {
+    let invalid = |issues| SceneError::Invalid {
+        path: path.to_owned(),
+        issues,
+    };
+    // 1. The file alone: syntax, unknown keys and types, with the file's positions.
+    let tree = DeTable::parse(text).map_err(|e| invalid(vec![file_issue(text, None, &e)]))?;
+    let mut scene: Scene = toml::from_str(text).map_err(|e| {
+        let field = e
+            .span()
+            .and_then(|s| path_at_span(tree.get_ref(), s.start))
+            .or_else(|| missing_field(e.message()));
+        invalid(vec![file_issue(text, field, &e)])
+    })?;
+    // 2. Each override in turn, so that an error names the flag that caused it.
+    if !overrides.is_empty() {
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| {
+            invalid(vec![file_issue(text, None, &e)])
+        })?;
+        for o in overrides {
+            set_path(&mut table, &o.path, o.value.clone()).map_err(|message| {
+                invalid(vec![SceneIssue {
+                    field: Some(o.path.clone()),
+                    message,
+                    location: Location::Flag { raw: o.raw.clone() },
+                }])
+            })?;
+            scene = Scene::deserialize_from(&table).map_err(|message| {
+                invalid(vec![SceneIssue {
+                    field: Some(o.path.clone()),
+                    message,
+                    location: Location::Flag { raw: o.raw.clone() },
+                }])
+            })?;
+        }
+    }
+    // 3. Physical ranges and geometry.
+    let problems = crate::validate::validate(&scene);
+    if !problems.is_empty() {
+        let issues = problems
+            .into_iter()
+            .map(|(field, message)| locate(text, tree.get_ref(), overrides, field, message))
+            .collect();
+        return Err(invalid(issues));
+    }
+    Ok(scene)
+}
+
+impl Scene {
+    fn deserialize_from(table: &toml::Table) -> Result<Scene, String> {
+        use serde::Deserialize;
+        Scene::deserialize(toml::Value::Table(table.clone())).map_err(|e| e.message().to_owned())
+    }
+}
+
+/// Sets `value` at a dotted path, refusing to replace a table by a scalar.
+fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), String> {
+    let mut keys: Vec<&str> = path.split('.').map(str::trim).collect();
+    let last = keys.pop().ok_or_else(|| "empty field path".to_owned())?;
+    let mut cur = table;
+    for (i, k) in keys.iter().enumerate() {
+        let entry = cur
+            .entry((*k).to_owned())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        cur = entry.as_table_mut().ok_or_else(|| {
+            format!("`{}` is a value, not a table", keys[..=i].join("."))
+        })?;
+    }
+    if cur.get(last).is_some_and(toml::Value::is_table) && !value.is_table() {
+        return Err(format!("`{path}` is a table; set one of its fields"));
+    }
+    cur.insert(last.to_owned(), value);
+    Ok(())
+}
+
+fn locate(
+    text: &str,
+    tree: &DeTable<'_>,
+    overrides: &[Override],
+    field: String,
+    message: String,
+) -> SceneIssue {
+    // The last override that set this field or one of its parents wins.
+    if let Some(o) = overrides.iter().rev().find(|o| {
+        field == o.path || field.starts_with(&format!("{}.", o.path)) || o.path.starts_with(&format!("{field}."))
+    }) {
+        return SceneIssue {
+            field: Some(field),
+            message,
+            location: Location::Flag { raw: o.raw.clone() },
+        };
+    }
+    let location = span_of_path(tree, &field)
+        .map(|start| position(text, start))
+        .unwrap_or(Location::Whole);
+    SceneIssue {
+        field: Some(field),
+        message,
+        location,
+    }
+}
+
+fn file_issue(text: &str, field: Option<String>, e: &toml::de::Error) -> SceneIssue {
+    SceneIssue {
+        field,
+        message: e.message().trim().to_owned(),
+        location: e
+            .span()
+            .map(|s| position(text, s.start))
+            .unwrap_or(Location::Whole),
+    }
+}
+
+/// Line and column (1-based, in characters) of a byte offset.
+fn position(text: &str, offset: usize) -> Location {
+    let offset = offset.min(text.len());
+    let before = text.get(..offset).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = text
+        .get(line_start..offset)
+        .map_or(1, |s| s.chars().count() + 1);
+    let line_text = text
+        .get(line_start..)
+        .and_then(|s| s.lines().next())
+        .unwrap_or("")
+        .to_owned();
+    Location::File {
+        line,
+        column,
+        text: line_text,
+    }
+}
+
+/// `missing field `x`` errors carry no span in toml; at least name the field.
+fn missing_field(message: &str) -> Option<String> {
+    let rest = message.split("missing field `").nth(1)?;
+    rest.split('`').next().map(str::to_owned)
+}
+
+/// The dotted path of the deepest key or value whose span contains `offset`.
+fn path_at_span(table: &DeTable<'_>, offset: usize) -> Option<String> {
+    let mut path = Vec::new();
+    if walk_table(table, offset, &mut path) {
+        Some(path.join("."))
+    } else {
+        None
+    }
+}
+
+fn walk_table(table: &DeTable<'_>, offset: usize, path: &mut Vec<String>) -> bool {
+    for (key, value) in table.iter() {
+        let in_key = key.span().contains(&offset);
+        let in_value = value.span().contains(&offset);
+        if in_key || in_value {
+            path.push(key.get_ref().to_string());
+            if in_value {
+                walk_value(value.get_ref(), offset, path);
+            }
+            return true;
+        }
+    }
+    // Tables declared with headers: their value span may not cover their body, so
+    // descend into any sub-table that contains the offset somewhere inside.
+    for (key, value) in table.iter() {
+        if let DeValue::Table(sub) = value.get_ref() {
+            path.push(key.get_ref().to_string());
+            if walk_table(sub, offset, path) {
+                return true;
+            }
+            path.pop();
+        }
+    }
+    false
+}
+
+fn walk_value(value: &DeValue<'_>, offset: usize, path: &mut Vec<String>) {
+    match value {
+        DeValue::Table(t) => {
+            walk_table(t, offset, path);
+        }
+        DeValue::Array(a) => {
+            for (i, item) in a.iter().enumerate() {
+                if item.span().contains(&offset) {
+                    path.push(i.to_string());
+                    walk_value(item.get_ref(), offset, path);
+                    return;
+                }
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Byte offset of the value at a dotted path (array indices allowed), if the file has it.
+fn span_of_path(table: &DeTable<'_>, dotted: &str) -> Option<usize> {
+    let mut keys = dotted.split('.');
+    let first = keys.next()?;
+    let (_, mut cur) = table.iter().find(|(k, _)| k.get_ref().as_ref() == first)?;
+    let mut best = cur.span().start;
+    for k in keys {
+        let next = match cur.get_ref() {
+            DeValue::Table(t) => t.iter().find(|(kk, _)| kk.get_ref().as_ref() == k).map(|(_, v)| v),
+            DeValue::Array(a) => k.parse::<usize>().ok().and_then(|i| a.iter().nth(i)),
+            _ => None,
+        };
+        match next {
+            Some(v) => {
+                cur = v;
+                best = v.span().start;
+            }
+            None => break,
+        }
+    }
+    Some(best)
+}

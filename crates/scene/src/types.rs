@@ -1,0 +1,325 @@
+//! The scene's typed parameters. Every field is SI, with its unit in its name.
+//!
+//! Each scene file under `scenes/` gives the source of every value beside it.
+
+use catchbench_camera::{Camera, Intrinsics, Pose};
+use serde::{Deserialize, Serialize};
+
+/// A whole scene: one throwing set-up, its sensors, the gantry and the algorithms' settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Human-readable name of the scene.
+    pub name: String,
+    /// Simulation clock and gravity.
+    pub world: WorldSpec,
+    /// The thrown object.
+    pub object: ObjectSpec,
+    /// The air the object flies through.
+    pub air: AirSpec,
+    /// The throwing device.
+    pub launcher: LauncherSpec,
+    /// The two light barriers (eq. 2).
+    pub barriers: BarrierSpec,
+    /// The measurement plane / gantry portal.
+    pub gate: GateSpec,
+    /// The 2-DoF catching gantry.
+    pub gantry: GantrySpec,
+    /// Static scenery the cameras see.
+    pub stage: StageSpec,
+    /// The cameras.
+    pub cameras: CamerasSpec,
+    /// The ball tracker (Section IV-B).
+    pub tracker: TrackerSpec,
+    /// The interception predictor (Sections IV-C, IV-D).
+    pub predictor: PredictorSpec,
+}
+
+/// Simulation clock and gravity.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSpec {
+    /// Gravitational acceleration (positive number, acting along -Z), m/s^2.
+    pub gravity_m_s2: f64,
+    /// Fixed physics step, s.
+    pub physics_dt_s: f64,
+    /// Longest flight simulated before the throw is declared lost, s.
+    pub max_flight_s: f64,
+}
+
+/// Shape of the thrown object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectShape {
+    /// A sphere (tennis ball, Table I's spheres).
+    Sphere,
+}
+
+/// The thrown object (Table I).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// Shape.
+    pub shape: ObjectShape,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
+}
+
+impl ObjectSpec {
+    /// Frontal area of the sphere, m^2 (the A of eq. 4).
+    pub fn frontal_area_m2(&self) -> f64 {
+        std::f64::consts::PI * self.radius_m * self.radius_m
+    }
+}
+
+/// The air: drag (eq. 3-4, applied in 3-D by the world) and turbulence.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AirSpec {
+    /// Density of the world's air, kg/m^3.
+    pub density_kg_m3: f64,
+    /// Mean drag coefficient c_w of the object.
+    pub drag_coefficient: f64,
+    /// Per-throw standard deviation of c_w.
+    pub drag_coefficient_sd: f64,
+    /// Turbulent side force on or off.
+    pub turbulence: bool,
+    /// RMS of the turbulent side-force coefficient (force / (dynamic pressure * area)).
+    pub turbulence_coefficient_rms: f64,
+    /// Correlation time of the turbulent side force (Ornstein-Uhlenbeck), s.
+    pub turbulence_correlation_s: f64,
+}
+
+/// Which of the paper's throwing devices the set-up models.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Device {
+    /// Device A: torsion spring arm.
+    A,
+    /// Device B: spring ram on a guide rail.
+    B,
+}
+
+/// The throwing device, as a launcher of the object at the acceleration endpoint.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LauncherSpec {
+    /// Which device of the paper this is.
+    pub device: Device,
+    /// Acceleration endpoint W, where the object is released, m (world).
+    pub release_point_m: [f64; 3],
+    /// Time of release on the sim clock, s (known to the predictor, Section I).
+    pub release_time_s: f64,
+    /// Nominal launch speed, m/s.
+    pub speed_m_s: f64,
+    /// Nominal elevation of the launch velocity above the XY plane, rad.
+    pub elevation_rad: f64,
+    /// Nominal azimuth of the launch velocity in the XY plane (the paper's xi), rad.
+    pub azimuth_rad: f64,
+    /// Per-throw standard deviation of the launch speed, m/s.
+    pub speed_sd_m_s: f64,
+    /// Per-throw standard deviation of the elevation, rad.
+    pub elevation_sd_rad: f64,
+    /// Per-throw standard deviation of the azimuth, rad.
+    pub azimuth_sd_rad: f64,
+    /// Standard deviation of the actual release time about the nominal one, s.
+    pub release_time_sd_s: f64,
+}
+
+/// The two light barriers that measure v0 (eq. 2).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BarrierSpec {
+    /// Distance along X from the acceleration endpoint to the first barrier, m.
+    pub first_after_release_m: f64,
+    /// Distance between the two barriers, m.
+    pub spacing_m: f64,
+    /// Resolution of the barrier timer, s.
+    pub timer_resolution_s: f64,
+    /// Standard deviation of each barrier's trigger latency jitter, s.
+    pub timer_jitter_sd_s: f64,
+    /// Probability that a barrier fails to fire on a throw.
+    pub fault_probability: f64,
+}
+
+/// The measurement plane: the gantry portal / gripper plane.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GateSpec {
+    /// X of the gripper plane, m (world).
+    pub x_m: f64,
+}
+
+/// The 2-DoF gantry that carries the gripper in the gate plane.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GantrySpec {
+    /// Centre of the workspace (and the gripper's home), [y, z], m.
+    pub center_m: [f64; 2],
+    /// Workspace size, [y, z], m.
+    pub workspace_m: [f64; 2],
+    /// Horizontal acceleration limit, m/s^2.
+    pub accel_max_y_m_s2: f64,
+    /// Horizontal velocity limit, m/s.
+    pub vel_max_y_m_s: f64,
+    /// Vertical acceleration limit, m/s^2.
+    pub accel_max_z_m_s2: f64,
+    /// Vertical velocity limit, m/s.
+    pub vel_max_z_m_s: f64,
+    /// Gripper tolerance: the object is caught within +-tolerance/2 on each axis, m.
+    pub gripper_tolerance_m: f64,
+    /// Radius of the gripper disc the cameras see, m.
+    pub gripper_radius_m: f64,
+    /// Flight time after release at which the move command is sent, s.
+    pub deadline_s: f64,
+}
+
+/// Static scenery: floor, back wall, the device's housing and the portal frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StageSpec {
+    /// Height of the floor, m.
+    pub floor_z_m: f64,
+    /// X of the wall behind the thrower, m.
+    pub back_wall_x_m: f64,
+    /// Half extents of the throwing device's housing, m; it ends at the release point.
+    pub device_half_extents_m: [f64; 3],
+    /// Inner opening of the portal frame, [y, z], m.
+    pub portal_opening_m: [f64; 2],
+    /// Width of the portal's beams, m.
+    pub portal_beam_m: f64,
+    /// Albedo of the floor, 0-1.
+    pub floor_albedo: f64,
+    /// Albedo of the back wall, 0-1.
+    pub wall_albedo: f64,
+}
+
+/// The cameras of the set-up.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CamerasSpec {
+    /// Camera A: frontal, full frame, tracks the flight.
+    pub a: CameraSpec,
+}
+
+/// One camera: optics, pose, timing and sensor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Frame rate, frames per second.
+    pub fps: f64,
+    /// Exposure mid-time of the first frame after release, s.
+    pub first_frame_after_release_s: f64,
+    /// Intrinsic parameters.
+    pub intrinsics: Intrinsics,
+    /// Pose (the paper's alpha, beta, gamma and l).
+    pub pose: Pose,
+    /// Sensor response and noise.
+    pub sensor: SensorSpec,
+    /// A calibrated camera file to use instead of the ground truth (path relative to the scene).
+    #[serde(default)]
+    pub calibration_file: Option<String>,
+}
+
+impl CameraSpec {
+    /// The ground-truth camera model.
+    pub fn camera(&self) -> Camera {
+        Camera {
+            intrinsics: self.intrinsics,
+            pose: self.pose,
+        }
+    }
+}
+
+/// Sensor response and noise of a camera.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// Exposure time (global shutter), s.
+    pub exposure_s: f64,
+    /// Full-well capacity, electrons.
+    pub full_well_e: f64,
+    /// Read noise, electrons RMS.
+    pub read_noise_e: f64,
+    /// Conversion gain, digital numbers per electron.
+    pub gain_dn_per_e: f64,
+    /// Black level, DN.
+    pub black_level_dn: f64,
+    /// Electrons per unit scene radiance per second of exposure.
+    pub radiance_scale_e_per_s: f64,
+    /// Strength of cos^4 vignetting, 0 (none) to 1 (full).
+    pub vignetting: f64,
+    /// Shot and read noise on or off (8-bit quantisation always stays).
+    pub noise: bool,
+    /// Motion-blur samples across the exposure.
+    pub blur_samples: u32,
+}
+
+/// Vote direction of the Hough transform (Section IV-B, Fig. 5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VoteSpec {
+    /// One vote per edge point, towards the centre (the text of IV-B).
+    OneSided,
+    /// Two votes per edge point, at +-r (Fig. 5).
+    TwoSided,
+}
+
+/// Sub-pixel refinement of the accumulator's maximum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RefineSpec {
+    /// The paper: the integer maximum.
+    None,
+    /// A quadratic fit around the maximum.
+    Parabolic,
+    /// A least-squares circle fit to the edge points near the Hough circle.
+    CircleFit,
+}
+
+/// The tracker's settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackerSpec {
+    /// Threshold of b(.) on |I_t - B|, DN.
+    pub motion_threshold_dn: u8,
+    /// Share of edge points that vote (IV-B: 20 %).
+    pub sample_fraction: f64,
+    /// One- or two-sided votes.
+    pub vote: VoteSpec,
+    /// Sub-pixel refinement.
+    pub refine: RefineSpec,
+    /// Half size of the search window around the predicted position, px (none: whole frame).
+    #[serde(default)]
+    pub roi_half_size_px: Option<u32>,
+    /// Confidence below which a frame is reported as "no ball".
+    pub min_confidence: f64,
+}
+
+/// Which estimator turns observations into the interception point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EstimatorKind {
+    /// The paper's monocular estimator (eq. 3-13).
+    Paper,
+}
+
+/// The predictor's model and timing.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PredictorSpec {
+    /// Estimator to use.
+    pub estimator: EstimatorKind,
+    /// The predictor's air density, kg/m^3 (the paper's 1.294, not the world's).
+    pub air_density_kg_m3: f64,
+    /// The predictor's drag coefficient c_w.
+    pub drag_coefficient: f64,
+    /// RK4 step of eq. 3 and eq. 13, s.
+    pub rk4_step_s: f64,
+    /// Time from a frame's exposure mid-time until its detection reaches the predictor, s.
+    pub processing_latency_s: f64,
+    /// Detections needed for a prediction.
+    pub min_detections: usize,
+}

@@ -1,0 +1,246 @@
+//! Physical-range and geometry checks. Each problem is (dotted field path, message).
+
+use crate::Scene;
+
+struct Checker {
+    problems: Vec<(String, String)>,
+}
+
+impl Checker {
+    fn fail(&mut self, field: &str, message: String) {
+        self.problems.push((field.to_owned(), message));
+    }
+    fn finite(&mut self, field: &str, v: f64) -> bool {
+        if v.is_finite() {
+            true
+        } else {
+            self.fail(field, format!("must be a finite number (got {v})"));
+            false
+        }
+    }
+    fn positive(&mut self, field: &str, v: f64) {
+        if self.finite(field, v) && v <= 0.0 {
+            self.fail(field, format!("must be > 0 (got {v})"));
+        }
+    }
+    fn non_negative(&mut self, field: &str, v: f64) {
+        if self.finite(field, v) && v < 0.0 {
+            self.fail(field, format!("must be >= 0 (got {v})"));
+        }
+    }
+    fn range(&mut self, field: &str, v: f64, lo: f64, hi: f64, unit: &str) {
+        if self.finite(field, v) && !(lo..=hi).contains(&v) {
+            self.fail(field, format!("must lie in [{lo}, {hi}] {unit} (got {v})"));
+        }
+    }
+    fn finite3(&mut self, field: &str, v: [f64; 3]) -> bool {
+        v.iter().all(|x| self.finite(field, *x))
+    }
+}
+
+/// Every range and geometry problem of a scene.
+pub fn validate(s: &Scene) -> Vec<(String, String)> {
+    let mut c = Checker {
+        problems: Vec::new(),
+    };
+    // World.
+    c.range("world.gravity_m_s2", s.world.gravity_m_s2, 0.0, 30.0, "m/s^2");
+    c.range("world.physics_dt_s", s.world.physics_dt_s, 1e-6, 0.01, "s");
+    c.range("world.max_flight_s", s.world.max_flight_s, 0.01, 10.0, "s");
+    // Object (Table I: 16-80 g, radii 14-44 mm; allow a generous margin).
+    c.range("object.radius_m", s.object.radius_m, 1e-3, 0.5, "m");
+    c.range("object.mass_kg", s.object.mass_kg, 1e-4, 10.0, "kg");
+    // Air.
+    c.range("air.density_kg_m3", s.air.density_kg_m3, 0.0, 2.0, "kg/m^3");
+    c.range("air.drag_coefficient", s.air.drag_coefficient, 0.0, 2.0, "");
+    c.range("air.drag_coefficient_sd", s.air.drag_coefficient_sd, 0.0, 0.5, "");
+    c.range("air.turbulence_coefficient_rms", s.air.turbulence_coefficient_rms, 0.0, 1.0, "");
+    c.positive("air.turbulence_correlation_s", s.air.turbulence_correlation_s);
+    // Launcher.
+    let l = &s.launcher;
+    c.finite3("launcher.release_point_m", l.release_point_m);
+    c.non_negative("launcher.release_time_s", l.release_time_s);
+    c.range("launcher.speed_m_s", l.speed_m_s, 0.1, 100.0, "m/s");
+    c.range("launcher.elevation_rad", l.elevation_rad, -1.2, 1.2, "rad");
+    c.range("launcher.azimuth_rad", l.azimuth_rad, -1.2, 1.2, "rad");
+    c.range("launcher.speed_sd_m_s", l.speed_sd_m_s, 0.0, 0.5 * l.speed_m_s.abs(), "m/s");
+    c.range("launcher.elevation_sd_rad", l.elevation_sd_rad, 0.0, 0.3, "rad");
+    c.range("launcher.azimuth_sd_rad", l.azimuth_sd_rad, 0.0, 0.3, "rad");
+    c.range("launcher.release_time_sd_s", l.release_time_sd_s, 0.0, 0.05, "s");
+    // Barriers.
+    let b = &s.barriers;
+    c.positive("barriers.first_after_release_m", b.first_after_release_m);
+    c.positive("barriers.spacing_m", b.spacing_m);
+    c.range("barriers.timer_resolution_s", b.timer_resolution_s, 0.0, 1e-3, "s");
+    c.range("barriers.timer_jitter_sd_s", b.timer_jitter_sd_s, 0.0, 1e-3, "s");
+    c.range("barriers.fault_probability", b.fault_probability, 0.0, 1.0, "");
+    let last_barrier_x = l.release_point_m[0] + b.first_after_release_m + b.spacing_m;
+    if c.finite("gate.x_m", s.gate.x_m) && s.gate.x_m <= last_barrier_x {
+        c.fail(
+            "gate.x_m",
+            format!(
+                "the gate must lie beyond the second light barrier at x = {last_barrier_x} m (got {})",
+                s.gate.x_m
+            ),
+        );
+    }
+    // Gantry.
+    let g = &s.gantry;
+    c.finite("gantry.center_m", g.center_m[0]);
+    c.finite("gantry.center_m", g.center_m[1]);
+    c.range("gantry.workspace_m", g.workspace_m[0], 1e-3, 5.0, "m");
+    c.range("gantry.workspace_m", g.workspace_m[1], 1e-3, 5.0, "m");
+    c.positive("gantry.accel_max_y_m_s2", g.accel_max_y_m_s2);
+    c.positive("gantry.vel_max_y_m_s", g.vel_max_y_m_s);
+    c.positive("gantry.accel_max_z_m_s2", g.accel_max_z_m_s2);
+    c.positive("gantry.vel_max_z_m_s", g.vel_max_z_m_s);
+    c.positive("gantry.gripper_tolerance_m", g.gripper_tolerance_m);
+    let smallest = g.workspace_m[0].min(g.workspace_m[1]);
+    if g.gripper_tolerance_m > smallest {
+        c.fail(
+            "gantry.gripper_tolerance_m",
+            format!(
+                "the gripper tolerance {} m is larger than the gantry's workspace ({} m)",
+                g.gripper_tolerance_m, smallest
+            ),
+        );
+    }
+    c.range("gantry.gripper_radius_m", g.gripper_radius_m, 0.0, 0.5, "m");
+    if c.finite("gantry.deadline_s", g.deadline_s)
+        && (g.deadline_s <= 0.0 || g.deadline_s >= s.world.max_flight_s)
+    {
+        c.fail(
+            "gantry.deadline_s",
+            format!(
+                "must lie in (0, world.max_flight_s = {}) s (got {})",
+                s.world.max_flight_s, g.deadline_s
+            ),
+        );
+    }
+    // Stage.
+    c.finite("stage.floor_z_m", s.stage.floor_z_m);
+    if c.finite("stage.back_wall_x_m", s.stage.back_wall_x_m)
+        && s.stage.back_wall_x_m >= l.release_point_m[0]
+    {
+        c.fail(
+            "stage.back_wall_x_m",
+            "the back wall must stand behind the release point (smaller x)".to_owned(),
+        );
+    }
+    if l.release_point_m[2] - s.object.radius_m <= s.stage.floor_z_m {
+        c.fail(
+            "launcher.release_point_m",
+            "the release point must be above the floor".to_owned(),
+        );
+    }
+    for (i, h) in s.stage.device_half_extents_m.iter().enumerate() {
+        c.range(&format!("stage.device_half_extents_m.{i}"), *h, 0.0, 2.0, "m");
+    }
+    c.range("stage.portal_opening_m", s.stage.portal_opening_m[0], g.workspace_m[0], 5.0, "m (at least the workspace)");
+    c.range("stage.portal_opening_m", s.stage.portal_opening_m[1], g.workspace_m[1], 5.0, "m (at least the workspace)");
+    c.range("stage.portal_beam_m", s.stage.portal_beam_m, 0.0, 1.0, "m");
+    c.range("stage.floor_albedo", s.stage.floor_albedo, 0.0, 1.0, "");
+    c.range("stage.wall_albedo", s.stage.wall_albedo, 0.0, 1.0, "");
+    // Camera A.
+    camera(&mut c, "cameras.a", &s.cameras.a, s);
+    // Tracker.
+    c.range("tracker.sample_fraction", s.tracker.sample_fraction, 1e-3, 1.0, "");
+    c.range("tracker.min_confidence", s.tracker.min_confidence, 0.0, 1.0, "");
+    if s.tracker.roi_half_size_px == Some(0) {
+        c.fail("tracker.roi_half_size_px", "must be > 0".to_owned());
+    }
+    // Predictor.
+    let p = &s.predictor;
+    c.range("predictor.air_density_kg_m3", p.air_density_kg_m3, 0.0, 2.0, "kg/m^3");
+    c.range("predictor.drag_coefficient", p.drag_coefficient, 0.0, 2.0, "");
+    c.range("predictor.rk4_step_s", p.rk4_step_s, 1e-6, 0.01, "s");
+    c.range("predictor.processing_latency_s", p.processing_latency_s, 0.0, 0.1, "s");
+    if p.min_detections < 2 {
+        c.fail(
+            "predictor.min_detections",
+            format!("the paper's estimator needs at least 2 detections (got {})", p.min_detections),
+        );
+    }
+    c.problems
+}
+
+fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
+    let f = |name: &str| format!("{at}.{name}");
+    c.range(&f("fps"), cam.fps, 0.1, 10_000.0, "frames/s");
+    c.range(&f("first_frame_after_release_s"), cam.first_frame_after_release_s, 0.0, 1.0, "s");
+    let i = &cam.intrinsics;
+    if i.width_px == 0 || i.width_px > 16_384 {
+        c.fail(&f("intrinsics.width_px"), format!("must lie in [1, 16384] (got {})", i.width_px));
+    }
+    if i.height_px == 0 || i.height_px > 16_384 {
+        c.fail(&f("intrinsics.height_px"), format!("must lie in [1, 16384] (got {})", i.height_px));
+    }
+    c.range(&f("intrinsics.pixel_pitch_m"), i.pixel_pitch_m, 1e-7, 1e-4, "m");
+    c.range(&f("intrinsics.focal_length_m"), i.focal_length_m, 1e-4, 1.0, "m");
+    for (name, v) in [
+        ("k1", i.distortion.k1),
+        ("k2", i.distortion.k2),
+        ("k3", i.distortion.k3),
+        ("p1", i.distortion.p1),
+        ("p2", i.distortion.p2),
+    ] {
+        c.range(&f(&format!("intrinsics.distortion.{name}")), v, -2.0, 2.0, "");
+    }
+    let p = &cam.pose;
+    if !c.finite3(&f("pose.position_m"), p.position_m) {
+        return;
+    }
+    for (name, v) in [("yaw_rad", p.yaw_rad), ("pitch_rad", p.pitch_rad), ("roll_rad", p.roll_rad)] {
+        c.range(&f(&format!("pose.{name}")), v, -7.0, 7.0, "rad");
+    }
+    let sn = &cam.sensor;
+    c.range(&f("sensor.exposure_s"), sn.exposure_s, 1e-6, 0.9 / cam.fps.max(1e-3), "s (shorter than a frame)");
+    c.positive(&f("sensor.full_well_e"), sn.full_well_e);
+    c.non_negative(&f("sensor.read_noise_e"), sn.read_noise_e);
+    c.positive(&f("sensor.gain_dn_per_e"), sn.gain_dn_per_e);
+    c.range(&f("sensor.black_level_dn"), sn.black_level_dn, 0.0, 254.0, "DN");
+    c.positive(&f("sensor.radiance_scale_e_per_s"), sn.radiance_scale_e_per_s);
+    c.range(&f("sensor.vignetting"), sn.vignetting, 0.0, 1.0, "");
+    if sn.blur_samples == 0 || sn.blur_samples > 64 {
+        c.fail(&f("sensor.blur_samples"), format!("must lie in [1, 64] (got {})", sn.blur_samples));
+    }
+    // Geometry: camera A stands beyond the gate, faces the ball, and sees the release point.
+    if p.position_m[0] <= s.gate.x_m {
+        c.fail(
+            &f("pose.position_m"),
+            format!(
+                "the camera stands at x = {} m, behind the gate at x = {} m; camera A must look at the oncoming ball from beyond the gate",
+                p.position_m[0], s.gate.x_m
+            ),
+        );
+        return;
+    }
+    let camera = cam.camera();
+    let release = s.launcher.release_point_m;
+    let p_c = camera.world_to_camera(&nalgebra_point(release));
+    if p_c.z <= 0.0 {
+        c.fail(
+            &f("pose"),
+            format!(
+                "the camera faces away from the release point (depth {:.3} m)",
+                p_c.z
+            ),
+        );
+        return;
+    }
+    match camera.project(&nalgebra_point(release)) {
+        Ok(uv) if camera.in_view(uv, 0.0) => {}
+        Ok(uv) => c.fail(
+            &f("pose"),
+            format!(
+                "the release point projects to pixel ({:.1}, {:.1}), outside the {}x{} image",
+                uv[0], uv[1], i.width_px, i.height_px
+            ),
+        ),
+        Err(e) => c.fail(&f("pose"), e.to_string()),
+    }
+}
+
+fn nalgebra_point(p: [f64; 3]) -> catchbench_camera::Point3<f64> {
+    catchbench_camera::Point3::new(p[0], p[1], p[2])
+}

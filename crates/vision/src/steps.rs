@@ -1,0 +1,707 @@
+//! The image steps of Section IV-B, one function each, writing into caller-allocated
+//! buffers so that a frame costs no allocation.
+//!
+//! Coordinates: a [`Rect`] is in the pixel coordinates of the image it cuts (for the
+//! motion steps: frame-local, i.e. relative to `frame.roi`). Buffers are row-major with
+//! the width of the image they hold.
+
+use catchbench_camera::Frame;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::error::{VisionError, check_len};
+use crate::params::VoteMode;
+
+/// Largest LoG kernel half-width, px: 4 σ of the largest σ (4 px) worth using on a
+/// ball of 6–15 px radius.
+pub const MAX_KERNEL_RADIUS_PX: usize = 16;
+
+/// Half-width, in σ, of the truncated Gaussian kernels (the tails beyond 3 σ hold
+/// 0.3 % of the weight).
+const KERNEL_HALF_WIDTH_SIGMA: f64 = 3.0;
+
+/// An edge pixel must lie within this many pixels (Chebyshev) of both a motion pixel
+/// and a still pixel, i.e. on the boundary of the motion mask, px. Two pixels cover an
+/// anti-aliased, slightly blurred edge whose 10 %–50 % points are up to ~1.5 px apart.
+pub const EDGE_MASK_BOUNDARY_RADIUS_PX: usize = 2;
+
+/// A motion pixel counts for the bounding box only with at least this many motion
+/// pixels among its 8 neighbours, so that isolated noise pixels do not stretch it.
+const BBOX_MIN_NEIGHBOURS: u32 = 2;
+
+/// Gradients weaker than this (Sobel units, 8 × DN/px) give no direction to vote along.
+const MIN_GRADIENT: f32 = 1e-3;
+
+/// A rectangle of whole pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub struct Rect {
+    /// Left column.
+    pub x0: u32,
+    /// Top row.
+    pub y0: u32,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+}
+
+impl Rect {
+    /// Number of pixels.
+    pub fn len(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+
+    /// True if it holds no pixel.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The rectangle grown by `margin` on every side, clipped to `[0, w) × [0, h)`.
+    pub fn grown_within(&self, margin: u32, w: u32, h: u32) -> Rect {
+        let x0 = self.x0.saturating_sub(margin);
+        let y0 = self.y0.saturating_sub(margin);
+        let x1 = self
+            .x0
+            .saturating_add(self.width)
+            .saturating_add(margin)
+            .min(w);
+        let y1 = self
+            .y0
+            .saturating_add(self.height)
+            .saturating_add(margin)
+            .min(h);
+        Rect {
+            x0,
+            y0,
+            width: x1.saturating_sub(x0),
+            height: y1.saturating_sub(y0),
+        }
+    }
+}
+
+/// Checks a frame and its background: buffers match their ROIs, the background covers
+/// the frame. Returns the background offset (columns, rows) of the frame's origin.
+pub fn check_pair(frame: &Frame, background: &Frame) -> Result<(usize, usize), VisionError> {
+    for (which, f) in [("frame", frame), ("background", background)] {
+        if f.pixels.len() != f.roi.len() {
+            return Err(VisionError::FrameSize {
+                which,
+                width: f.roi.width,
+                height: f.roi.height,
+                expected: f.roi.len(),
+                actual: f.pixels.len(),
+            });
+        }
+    }
+    let (fr, br) = (frame.roi, background.roi);
+    let covers = fr.x0 >= br.x0
+        && fr.y0 >= br.y0
+        && u64::from(fr.x0) + u64::from(fr.width) <= u64::from(br.x0) + u64::from(br.width)
+        && u64::from(fr.y0) + u64::from(fr.height) <= u64::from(br.y0) + u64::from(br.height);
+    if !covers {
+        return Err(VisionError::BackgroundDoesNotCover {
+            frame: fr,
+            background: br,
+        });
+    }
+    Ok(((fr.x0 - br.x0) as usize, (fr.y0 - br.y0) as usize))
+}
+
+/// Calls `f(frame_row, background_row, row_index)` for each row of `region`.
+fn for_rows(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+    mut f: impl FnMut(&[u8], &[u8], usize),
+) -> Result<(), VisionError> {
+    let (bx, by) = check_pair(frame, background)?;
+    let fw = frame.roi.width as usize;
+    let bw = background.roi.width as usize;
+    let (x0, w) = (region.x0 as usize, region.width as usize);
+    for r in 0..region.height as usize {
+        let y = region.y0 as usize + r;
+        let fs = y * fw + x0;
+        let bs = (y + by) * bw + x0 + bx;
+        match (
+            frame.pixels.get(fs..fs + w),
+            background.pixels.get(bs..bs + w),
+        ) {
+            (Some(a), Some(b)) => f(a, b, r),
+            _ => {
+                return Err(VisionError::BufferSize {
+                    name: "region",
+                    width: w,
+                    height: region.height as usize,
+                    expected: region.len(),
+                    actual: frame.pixels.len(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A global brightness change between frame and background, DN: the median of the
+/// signed difference `I − B` over `region` (frame-local). The ball covers a minority of
+/// the region, so the median is the background's. 0 for an empty region.
+pub fn background_offset_dn(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+) -> Result<i32, VisionError> {
+    let mut hist = [0u32; 511];
+    for_rows(frame, background, region, |a, b, _| {
+        for (&p, &q) in a.iter().zip(b) {
+            let bin = (i32::from(p) - i32::from(q) + 255) as usize;
+            if let Some(h) = hist.get_mut(bin) {
+                *h += 1;
+            }
+        }
+    })?;
+    let n: u64 = hist.iter().map(|&h| u64::from(h)).sum();
+    if n == 0 {
+        return Ok(0);
+    }
+    let half = n.div_ceil(2);
+    let mut acc = 0u64;
+    for (bin, &h) in hist.iter().enumerate() {
+        acc += u64::from(h);
+        if acc >= half {
+            return Ok(bin as i32 - 255);
+        }
+    }
+    Ok(0)
+}
+
+/// Step 1, background subtraction: `diff = |I − B − offset|` and
+/// `mask = b(diff) = diff ≥ threshold` over `region` (frame-local), both
+/// `region.width × region.height`. Returns the number of motion pixels.
+///
+/// The absolute value makes the ball the bright side of `diff` whether it is brighter
+/// or darker than the background, so the gradient of `diff` points into it.
+pub fn motion(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+    offset_dn: i32,
+    threshold_dn: f32,
+    diff: &mut [f32],
+    mask: &mut [u8],
+) -> Result<u32, VisionError> {
+    let (w, h) = (region.width as usize, region.height as usize);
+    check_len("diff", diff.len(), w, h)?;
+    check_len("mask", mask.len(), w, h)?;
+    let mut count = 0u32;
+    for_rows(frame, background, region, |a, b, r| {
+        let row = r * w;
+        let (Some(d), Some(m)) = (diff.get_mut(row..row + w), mask.get_mut(row..row + w)) else {
+            return;
+        };
+        for (((&p, &q), d), m) in a.iter().zip(b).zip(d).zip(m) {
+            let v = (i32::from(p) - i32::from(q) - offset_dn).unsigned_abs() as f32;
+            *d = v;
+            let on = v >= threshold_dn;
+            *m = u8::from(on);
+            count += u32::from(on);
+        }
+    })?;
+    Ok(count)
+}
+
+/// The bounding box of the motion mask (`w × h`), counting only motion pixels with at
+/// least two motion neighbours, so isolated noise pixels do not stretch it. Also returns
+/// the number of such supported pixels. `None` if there is none.
+pub fn motion_bbox(mask: &[u8], w: usize, h: usize) -> Result<Option<(Rect, u32)>, VisionError> {
+    check_len("mask", mask.len(), w, h)?;
+    let at = |x: isize, y: isize| -> u32 {
+        if x < 0 || y < 0 || x >= w as isize || y >= h as isize {
+            0
+        } else {
+            u32::from(mask.get(y as usize * w + x as usize).copied().unwrap_or(0) != 0)
+        }
+    };
+    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0usize, 0usize);
+    let mut n = 0u32;
+    for y in 0..h {
+        let Some(row) = mask.get(y * w..(y + 1) * w) else {
+            break;
+        };
+        for (x, &m) in row.iter().enumerate() {
+            if m == 0 {
+                continue;
+            }
+            let (xi, yi) = (x as isize, y as isize);
+            let mut nb = 0;
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    if dx != 0 || dy != 0 {
+                        nb += at(xi + dx, yi + dy);
+                    }
+                }
+            }
+            if nb >= BBOX_MIN_NEIGHBOURS {
+                n += 1;
+                x0 = x0.min(x);
+                y0 = y0.min(y);
+                x1 = x1.max(x);
+                y1 = y1.max(y);
+            }
+        }
+    }
+    if n == 0 {
+        return Ok(None);
+    }
+    Ok(Some((
+        Rect {
+            x0: x0 as u32,
+            y0: y0 as u32,
+            width: (x1 - x0 + 1) as u32,
+            height: (y1 - y0 + 1) as u32,
+        },
+        n,
+    )))
+}
+
+/// Separable Laplacian-of-Gaussian kernels: `LoG = G''(x) G(y) + G(x) G''(y)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogKernel {
+    radius: usize,
+    smooth: [f32; 2 * MAX_KERNEL_RADIUS_PX + 1],
+    second: [f32; 2 * MAX_KERNEL_RADIUS_PX + 1],
+}
+
+impl LogKernel {
+    /// Kernels for Gaussian σ `sigma_px` (0.5–5 px), truncated at 3 σ. `G` sums to 1,
+    /// `G''` to 0 with second moment 2, so a quadratic `a x²` gives exactly `2a`.
+    pub fn new(sigma_px: f64) -> Result<Self, VisionError> {
+        if !(0.5..=5.0).contains(&sigma_px) {
+            return Err(VisionError::InvalidParam {
+                name: "log_sigma_px",
+                value: sigma_px,
+                expected: "0.5 ..= 5.0 px",
+            });
+        }
+        let radius =
+            ((KERNEL_HALF_WIDTH_SIGMA * sigma_px).ceil() as usize).clamp(1, MAX_KERNEL_RADIUS_PX);
+        let mut smooth = [0f32; 2 * MAX_KERNEL_RADIUS_PX + 1];
+        let mut second = [0f32; 2 * MAX_KERNEL_RADIUS_PX + 1];
+        let s2 = sigma_px * sigma_px;
+        let n = 2 * radius + 1;
+        let mut g = [0f64; 2 * MAX_KERNEL_RADIUS_PX + 1];
+        let mut g2 = [0f64; 2 * MAX_KERNEL_RADIUS_PX + 1];
+        for (k, (gk, g2k)) in g.iter_mut().zip(g2.iter_mut()).take(n).enumerate() {
+            let x = k as f64 - radius as f64;
+            let e = (-x * x / (2.0 * s2)).exp();
+            *gk = e;
+            *g2k = (x * x / s2 - 1.0) / s2 * e;
+        }
+        let sum: f64 = g.iter().take(n).sum();
+        g.iter_mut().take(n).for_each(|v| *v /= sum);
+        let mean2 = g2.iter().take(n).sum::<f64>() / n as f64;
+        g2.iter_mut().take(n).for_each(|v| *v -= mean2);
+        let moment: f64 = g2
+            .iter()
+            .take(n)
+            .enumerate()
+            .map(|(k, v)| {
+                let x = k as f64 - radius as f64;
+                x * x * v
+            })
+            .sum();
+        for k in 0..n {
+            if let (Some(s), Some(d), Some(gk), Some(g2k)) =
+                (smooth.get_mut(k), second.get_mut(k), g.get(k), g2.get(k))
+            {
+                *s = *gk as f32;
+                *d = (2.0 * g2k / moment) as f32;
+            }
+        }
+        Ok(Self {
+            radius,
+            smooth,
+            second,
+        })
+    }
+
+    /// Half-width of the kernels, px.
+    pub fn radius(&self) -> usize {
+        self.radius
+    }
+
+    fn taps(&self) -> (&[f32], &[f32]) {
+        let n = 2 * self.radius + 1;
+        (
+            self.smooth.get(..n).unwrap_or(&[]),
+            self.second.get(..n).unwrap_or(&[]),
+        )
+    }
+}
+
+/// Width of the temporary buffers [`laplacian_of_gaussian`] needs for `region`.
+pub fn log_tmp_width(region: Rect, src_w: usize, kernel: &LogKernel) -> usize {
+    let k = kernel.radius();
+    let ex0 = (region.x0 as usize).saturating_sub(k);
+    let ex1 = (region.x0 as usize + region.width as usize + k).min(src_w);
+    ex1.saturating_sub(ex0)
+}
+
+/// Step 2a, the smoothed Laplace operator: `dst = LoG * src` over `region` of the
+/// `src_w × src_h` image `src`, with the border replicated. `dst` is
+/// `region.width × region.height`; `tmp_a`, `tmp_b` hold
+/// [`log_tmp_width`]` × region.height` each.
+#[allow(clippy::too_many_arguments)] // image, its size, region, kernel, 3 buffers
+pub fn laplacian_of_gaussian(
+    src: &[f32],
+    src_w: usize,
+    src_h: usize,
+    region: Rect,
+    kernel: &LogKernel,
+    tmp_a: &mut [f32],
+    tmp_b: &mut [f32],
+    dst: &mut [f32],
+) -> Result<(), VisionError> {
+    check_len("src", src.len(), src_w, src_h)?;
+    let (rw, rh) = (region.width as usize, region.height as usize);
+    if region.x0 as usize + rw > src_w || region.y0 as usize + rh > src_h {
+        return Err(VisionError::BufferSize {
+            name: "region",
+            width: src_w,
+            height: src_h,
+            expected: (region.x0 as usize + rw) * (region.y0 as usize + rh),
+            actual: src.len(),
+        });
+    }
+    check_len("dst", dst.len(), rw, rh)?;
+    let k = kernel.radius();
+    let ex0 = (region.x0 as usize).saturating_sub(k);
+    let ew = log_tmp_width(region, src_w, kernel);
+    check_len("tmp_a", tmp_a.len(), ew, rh)?;
+    check_len("tmp_b", tmp_b.len(), ew, rh)?;
+    if rw == 0 || rh == 0 {
+        return Ok(());
+    }
+    let (g, g2) = kernel.taps();
+    // Vertical pass over the extended columns: tmp_a = G(y) * src, tmp_b = G''(y) * src.
+    for r in 0..rh {
+        let y = region.y0 as usize + r;
+        let (Some(ta), Some(tb)) = (
+            tmp_a.get_mut(r * ew..(r + 1) * ew),
+            tmp_b.get_mut(r * ew..(r + 1) * ew),
+        ) else {
+            continue;
+        };
+        ta.fill(0.0);
+        tb.fill(0.0);
+        for (j, (&wg, &wg2)) in g.iter().zip(g2).enumerate() {
+            let sy = (y + j).saturating_sub(k).min(src_h - 1);
+            let Some(row) = src.get(sy * src_w + ex0..sy * src_w + ex0 + ew) else {
+                continue;
+            };
+            for ((a, b), &v) in ta.iter_mut().zip(tb.iter_mut()).zip(row) {
+                *a += wg * v;
+                *b += wg2 * v;
+            }
+        }
+    }
+    // Horizontal pass: dst = G''(x) * tmp_a + G(x) * tmp_b.
+    let off = region.x0 as usize - ex0;
+    for r in 0..rh {
+        let (Some(ta), Some(tb), Some(d)) = (
+            tmp_a.get(r * ew..(r + 1) * ew),
+            tmp_b.get(r * ew..(r + 1) * ew),
+            dst.get_mut(r * rw..(r + 1) * rw),
+        ) else {
+            continue;
+        };
+        for (c, out) in d.iter_mut().enumerate() {
+            let x = c + off;
+            let mut s = 0.0f32;
+            if x >= k && x + k < ew {
+                for (i, (&wg, &wg2)) in g.iter().zip(g2).enumerate() {
+                    let sx = x + i - k;
+                    if let (Some(&a), Some(&b)) = (ta.get(sx), tb.get(sx)) {
+                        s += wg2 * a + wg * b;
+                    }
+                }
+            } else {
+                for (i, (&wg, &wg2)) in g.iter().zip(g2).enumerate() {
+                    let sx = (x + i).saturating_sub(k).min(ew - 1);
+                    if let (Some(&a), Some(&b)) = (ta.get(sx), tb.get(sx)) {
+                        s += wg2 * a + wg * b;
+                    }
+                }
+            }
+            *out = s;
+        }
+    }
+    Ok(())
+}
+
+/// A sub-pixel zero crossing of the LoG image between two 4-neighbours.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Crossing {
+    /// Column, px, in the mask's coordinates.
+    pub x: f32,
+    /// Row, px.
+    pub y: f32,
+    /// Unit step (±1, 0) or (0, ±1) from the negative to the positive LoG side: out of
+    /// the bright side of `diff`, i.e. out of the ball.
+    pub dir: [f32; 2],
+}
+
+/// True if pixel (x, y) of the `w × h` mask has both a motion and a still pixel within
+/// `EDGE_MASK_BOUNDARY_RADIUS_PX`.
+fn near_mask_boundary(mask: &[u8], w: usize, h: usize, x: usize, y: usize) -> bool {
+    let r = EDGE_MASK_BOUNDARY_RADIUS_PX;
+    let (x0, x1) = (x.saturating_sub(r), (x + r).min(w.saturating_sub(1)));
+    let (y0, y1) = (y.saturating_sub(r), (y + r).min(h.saturating_sub(1)));
+    let (mut on, mut off) = (false, false);
+    for yy in y0..=y1 {
+        if let Some(row) = mask.get(yy * w + x0..=yy * w + x1) {
+            for &m in row {
+                if m != 0 {
+                    on = true;
+                } else {
+                    off = true;
+                }
+            }
+        }
+        if on && off {
+            return true;
+        }
+    }
+    false
+}
+
+/// Step 2b, binarisation of the LoG image by zero crossings: between two 4-neighbours
+/// of opposite LoG sign whose LoG differs by at least `threshold`, the neighbour with
+/// the smaller |LoG| is an edge pixel, if it lies on the boundary of the motion mask.
+///
+/// `log` is `region.width × region.height`, taken at `region` of the `mask_w × mask_h`
+/// mask. Writes the binary edge image to `edges` (same size as `log`), appends each edge
+/// pixel once to `points` and each accepted sub-pixel crossing to `crossings` (both in
+/// mask coordinates). Returns the number of edge pixels.
+#[allow(clippy::too_many_arguments)]
+pub fn zero_crossings(
+    log: &[f32],
+    region: Rect,
+    threshold: f32,
+    mask: &[u8],
+    mask_w: usize,
+    mask_h: usize,
+    edges: &mut [u8],
+    points: &mut Vec<[u32; 2]>,
+    crossings: &mut Vec<Crossing>,
+) -> Result<u32, VisionError> {
+    let (w, h) = (region.width as usize, region.height as usize);
+    check_len("log", log.len(), w, h)?;
+    check_len("edges", edges.len(), w, h)?;
+    check_len("mask", mask.len(), mask_w, mask_h)?;
+    points.clear();
+    crossings.clear();
+    edges.iter_mut().take(w * h).for_each(|e| *e = 0);
+    let (ox, oy) = (region.x0 as usize, region.y0 as usize);
+    let mut n = 0u32;
+    for y in 0..h {
+        for x in 0..w {
+            let Some(&a) = log.get(y * w + x) else {
+                continue;
+            };
+            for (dx, dy) in [(1usize, 0usize), (0, 1)] {
+                let (qx, qy) = (x + dx, y + dy);
+                if qx >= w || qy >= h {
+                    continue;
+                }
+                let Some(&b) = log.get(qy * w + qx) else {
+                    continue;
+                };
+                if (a < 0.0) == (b < 0.0) || (a - b).abs() < threshold {
+                    continue;
+                }
+                let (ex, ey) = if a.abs() <= b.abs() { (x, y) } else { (qx, qy) };
+                if ex + ox >= mask_w
+                    || ey + oy >= mask_h
+                    || !near_mask_boundary(mask, mask_w, mask_h, ex + ox, ey + oy)
+                {
+                    continue;
+                }
+                let t = a / (a - b);
+                let sign = if a < 0.0 { 1.0 } else { -1.0 };
+                crossings.push(Crossing {
+                    x: (x + ox) as f32 + t * dx as f32,
+                    y: (y + oy) as f32 + t * dy as f32,
+                    dir: [sign * dx as f32, sign * dy as f32],
+                });
+                if let Some(e) = edges.get_mut(ey * w + ex)
+                    && *e == 0
+                {
+                    *e = 1;
+                    points.push([(ex + ox) as u32, (ey + oy) as u32]);
+                    n += 1;
+                }
+            }
+        }
+    }
+    Ok(n)
+}
+
+/// Step 3, the random subset `P_R`: moves `ceil(fraction · n)` points, drawn without
+/// replacement by a ChaCha8 stream seeded with `seed`, to the front of `points` and
+/// returns how many. Deterministic for a given seed and input order.
+pub fn sample_points(points: &mut [[u32; 2]], fraction: f64, seed: u64) -> usize {
+    let n = points.len();
+    let k = ((fraction.clamp(0.0, 1.0) * n as f64).ceil() as usize).min(n);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for i in 0..k {
+        let j = rng.random_range(i..n);
+        points.swap(i, j);
+    }
+    k
+}
+
+/// Step 4, the 3 × 3 Sobel gradient `[∂/∂x, ∂/∂y]` of the `w × h` image `img` at (x, y),
+/// border replicated. Units: 8 × DN/px.
+pub fn sobel_at(img: &[f32], w: usize, h: usize, x: usize, y: usize) -> [f32; 2] {
+    if w == 0 || h == 0 {
+        return [0.0, 0.0];
+    }
+    let px = |dx: isize, dy: isize| -> f32 {
+        let xx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
+        let yy = (y as isize + dy).clamp(0, h as isize - 1) as usize;
+        img.get(yy * w + xx).copied().unwrap_or(0.0)
+    };
+    let gx = (px(1, -1) + 2.0 * px(1, 0) + px(1, 1)) - (px(-1, -1) + 2.0 * px(-1, 0) + px(-1, 1));
+    let gy = (px(-1, 1) + 2.0 * px(0, 1) + px(1, 1)) - (px(-1, -1) + 2.0 * px(0, -1) + px(1, -1));
+    [gx, gy]
+}
+
+/// An accumulator over a window of the image, padded by `pad` cells on every side so
+/// that centres of balls partly outside the window can be voted for. Cell (i, j) is
+/// image pixel (origin[0] + i − pad, origin[1] + j − pad).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AccGeometry {
+    /// Width in cells.
+    pub width: usize,
+    /// Height in cells.
+    pub height: usize,
+    /// Padding, cells.
+    pub pad: usize,
+    /// Image pixel of cell (pad, pad).
+    pub origin: [usize; 2],
+}
+
+/// Step 5, the vote: each point of `points` (coordinates in the `w × h` image `diff`)
+/// votes at `radius_px` along the Sobel gradient of `diff` (towards the bright side,
+/// i.e. the ball's centre), and with `TwoSided` also at `−radius_px`. Votes go to the
+/// nearest cell of `acc`, which is cleared first. Returns the votes cast.
+#[allow(clippy::too_many_arguments)] // kornia-style: inputs, then the output buffer
+pub fn vote(
+    points: &[[u32; 2]],
+    diff: &[f32],
+    w: usize,
+    h: usize,
+    radius_px: f64,
+    mode: VoteMode,
+    acc: &mut [u32],
+    geom: AccGeometry,
+) -> Result<u32, VisionError> {
+    check_len("diff", diff.len(), w, h)?;
+    check_len("acc", acc.len(), geom.width, geom.height)?;
+    acc.iter_mut()
+        .take(geom.width * geom.height)
+        .for_each(|a| *a = 0);
+    let mut cast = 0;
+    let sides: &[f64] = match mode {
+        VoteMode::OneSided => &[1.0],
+        VoteMode::TwoSided => &[1.0, -1.0],
+    };
+    for &[x, y] in points {
+        let [gx, gy] = sobel_at(diff, w, h, x as usize, y as usize);
+        let norm = gx.hypot(gy);
+        if norm < MIN_GRADIENT {
+            continue;
+        }
+        let (ux, uy) = (f64::from(gx / norm), f64::from(gy / norm));
+        for &s in sides {
+            let cx = f64::from(x) + s * radius_px * ux + geom.pad as f64 - geom.origin[0] as f64;
+            let cy = f64::from(y) + s * radius_px * uy + geom.pad as f64 - geom.origin[1] as f64;
+            let (ix, iy) = (cx.round(), cy.round());
+            if ix < 0.0 || iy < 0.0 || ix >= geom.width as f64 || iy >= geom.height as f64 {
+                continue;
+            }
+            if let Some(a) = acc.get_mut(iy as usize * geom.width + ix as usize) {
+                *a += 1;
+                cast += 1;
+            }
+        }
+    }
+    Ok(cast)
+}
+
+/// Step 6a, the box filter: `dst` = sum of `src` over the `(2r + 1)²` window (zero
+/// outside), both `w × h`; `tmp` holds `w × h`.
+pub fn box_filter(
+    src: &[u32],
+    w: usize,
+    h: usize,
+    radius: usize,
+    tmp: &mut [u32],
+    dst: &mut [u32],
+) -> Result<(), VisionError> {
+    check_len("src", src.len(), w, h)?;
+    check_len("tmp", tmp.len(), w, h)?;
+    check_len("dst", dst.len(), w, h)?;
+    for y in 0..h {
+        for x in 0..w {
+            let (x0, x1) = (x.saturating_sub(radius), (x + radius).min(w - 1));
+            let s: u32 = src
+                .get(y * w + x0..=y * w + x1)
+                .map_or(0, |r| r.iter().sum());
+            if let Some(t) = tmp.get_mut(y * w + x) {
+                *t = s;
+            }
+        }
+    }
+    for y in 0..h {
+        let (y0, y1) = (y.saturating_sub(radius), (y + radius).min(h - 1));
+        for x in 0..w {
+            let s: u32 = (y0..=y1)
+                .map(|yy| tmp.get(yy * w + x).copied().unwrap_or(0))
+                .sum();
+            if let Some(d) = dst.get_mut(y * w + x) {
+                *d = s;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Step 6b: the maximum of the `w × h` image `acc` as (x, y, value), `None` if it is all
+/// zero. A plateau of equal maxima (common with few votes and a box filter) is answered
+/// by the mean position of the tied cells within `tie_radius` cells of the first one
+/// (scan order), so that ties do not bias the centre towards the top left.
+pub fn argmax(acc: &[u32], w: usize, h: usize, tie_radius: usize) -> Option<(f64, f64, u32)> {
+    let mut best: Option<(usize, u32)> = None;
+    for (i, &v) in acc.iter().take(w * h).enumerate() {
+        if v > best.map_or(0, |b| b.1) {
+            best = Some((i, v));
+        }
+    }
+    let (i, v) = best?;
+    if w == 0 {
+        return None;
+    }
+    let (bx, by) = (i % w, i / w);
+    let (mut sx, mut sy, mut n) = (0usize, 0usize, 0usize);
+    for y in by..(by + tie_radius + 1).min(h) {
+        for x in bx.saturating_sub(tie_radius)..(bx + tie_radius + 1).min(w) {
+            if acc.get(y * w + x) == Some(&v) {
+                sx += x;
+                sy += y;
+                n += 1;
+            }
+        }
+    }
+    let n = n.max(1) as f64;
+    Some((sx as f64 / n, sy as f64 / n, v))
+}
