@@ -36,7 +36,10 @@ fn check(path: &Path, extra: &[&str]) -> Output {
 fn edit(section: &str, prefix: &str, new: &str) -> (String, usize) {
     let text = paper_scene();
     let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
-    let start = lines.iter().position(|l| l.trim() == section).unwrap_or_else(|| panic!("no {section}"));
+    let start = lines
+        .iter()
+        .position(|l| l.trim() == section)
+        .unwrap_or_else(|| panic!("no {section}"));
     let i = (start..lines.len())
         .find(|&i| lines[i].starts_with(prefix))
         .unwrap_or_else(|| panic!("no line {prefix} after {section}"));
@@ -50,19 +53,36 @@ fn assert_error(name: &str, section: &str, prefix: &str, new: &str, field: &str)
     let path = temp_scene(name, &text);
     let out = check(&path, &[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{name}: status {:?}, stderr:\n{stderr}", out.status);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{name}: status {:?}, stderr:\n{stderr}",
+        out.status
+    );
     let loc = format!("{}:{line}:", path.display());
-    assert!(stderr.contains(&loc), "{name}: expected `{loc}` in:\n{stderr}");
-    assert!(stderr.contains(field), "{name}: expected field `{field}` in:\n{stderr}");
+    assert!(
+        stderr.contains(&loc),
+        "{name}: expected `{loc}` in:\n{stderr}"
+    );
+    assert!(
+        stderr.contains(field),
+        "{name}: expected field `{field}` in:\n{stderr}"
+    );
     assert!(!stderr.contains("panicked"), "{name}: panicked:\n{stderr}");
 }
 
 #[test]
 fn the_paper_scenes_are_valid() {
     for s in ["paper-device-a.toml", "paper-device-b.toml"] {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(s);
+        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes")
+            .join(s);
         let out = check(&p, &[]);
-        assert!(out.status.success(), "{s}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{s}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         // The resolved values are printed back, and parse again as the same scene.
         let printed = String::from_utf8(out.stdout).unwrap();
         assert!(printed.contains("deadline_s = 0.16"), "{printed}");
@@ -76,67 +96,145 @@ fn syntax_error() {
 
 #[test]
 fn unknown_top_level_key() {
-    assert_error("unknown_top", "[world]", "max_flight_s", "max_flight_time = 0.6", "world.max_flight_time");
+    assert_error(
+        "unknown_top",
+        "[world]",
+        "max_flight_s",
+        "max_flight_time = 0.6",
+        "world.max_flight_time",
+    );
 }
 
 #[test]
 fn unknown_nested_key() {
-    assert_error("unknown_nested", "[cameras.a.intrinsics]", "focal_length_m", "focal_lenght_m = 0.008", "focal_lenght_m");
+    assert_error(
+        "unknown_nested",
+        "[cameras.a.intrinsics]",
+        "focal_length_m",
+        "focal_lenght_m = 0.008",
+        "focal_lenght_m",
+    );
 }
 
 #[test]
 fn wrong_type() {
-    assert_error("wrong_type", "[cameras.a]", "fps", "fps = \"fast\"", "cameras.a.fps");
+    assert_error(
+        "wrong_type",
+        "[cameras.a]",
+        "fps",
+        "fps = \"fast\"",
+        "cameras.a.fps",
+    );
 }
 
 #[test]
 fn negative_mass() {
-    assert_error("negative_mass", "[object]", "mass_kg", "mass_kg = -0.056", "object.mass_kg");
+    assert_error(
+        "negative_mass",
+        "[object]",
+        "mass_kg",
+        "mass_kg = -0.056",
+        "object.mass_kg",
+    );
 }
 
 #[test]
 fn zero_fps() {
-    assert_error("zero_fps", "[cameras.a]", "fps", "fps = 0.0", "cameras.a.fps");
+    assert_error(
+        "zero_fps",
+        "[cameras.a]",
+        "fps",
+        "fps = 0.0",
+        "cameras.a.fps",
+    );
 }
 
 #[test]
 fn camera_behind_the_gate() {
-    assert_error("camera_behind", "[cameras.a.pose]", "position_m", "position_m = [2.0, 0.0, 1.4]", "cameras.a.pose.position_m");
+    assert_error(
+        "camera_behind",
+        "[cameras.a.pose]",
+        "position_m",
+        "position_m = [2.0, 0.0, 1.4]",
+        "cameras.a.pose.position_m",
+    );
 }
 
 #[test]
 fn camera_facing_away() {
-    assert_error("facing_away", "[cameras.a.pose]", "yaw_rad", "yaw_rad = 0.0", "cameras.a.pose");
+    assert_error(
+        "facing_away",
+        "[cameras.a.pose]",
+        "yaw_rad",
+        "yaw_rad = 0.0",
+        "cameras.a.pose",
+    );
 }
 
 #[test]
 fn tolerance_larger_than_workspace() {
-    assert_error("tolerance", "[gantry]", "gripper_tolerance_m", "gripper_tolerance_m = 0.5", "gantry.gripper_tolerance_m");
+    assert_error(
+        "tolerance",
+        "[gantry]",
+        "gripper_tolerance_m",
+        "gripper_tolerance_m = 0.5",
+        "gantry.gripper_tolerance_m",
+    );
 }
 
 #[test]
 fn deadline_after_max_flight() {
-    assert_error("deadline", "[gantry]", "deadline_s", "deadline_s = 0.9", "gantry.deadline_s");
+    assert_error(
+        "deadline",
+        "[gantry]",
+        "deadline_s",
+        "deadline_s = 0.9",
+        "gantry.deadline_s",
+    );
 }
 
 #[test]
 fn probability_above_one() {
-    assert_error("probability", "[barriers]", "fault_probability", "fault_probability = 1.5", "barriers.fault_probability");
+    assert_error(
+        "probability",
+        "[barriers]",
+        "fault_probability",
+        "fault_probability = 1.5",
+        "barriers.fault_probability",
+    );
 }
 
 #[test]
 fn unknown_enum_variant() {
-    assert_error("variant", "[tracker]", "vote", "vote = \"three_sided\"", "tracker.vote");
+    assert_error(
+        "variant",
+        "[tracker]",
+        "vote",
+        "vote = \"three_sided\"",
+        "tracker.vote",
+    );
 }
 
 #[test]
 fn zero_physics_step() {
-    assert_error("dt", "[world]", "physics_dt_s", "physics_dt_s = 0.0", "world.physics_dt_s");
+    assert_error(
+        "dt",
+        "[world]",
+        "physics_dt_s",
+        "physics_dt_s = 0.0",
+        "world.physics_dt_s",
+    );
 }
 
 #[test]
 fn integer_where_a_count_is_negative() {
-    assert_error("negative_count", "[cameras.a.intrinsics]", "width_px", "width_px = -752", "cameras.a.intrinsics.width_px");
+    assert_error(
+        "negative_count",
+        "[cameras.a.intrinsics]",
+        "width_px",
+        "width_px = -752",
+        "cameras.a.intrinsics.width_px",
+    );
 }
 
 #[test]
@@ -146,7 +244,10 @@ fn missing_field_names_it() {
     let out = check(&path, &[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("mass_kg") && stderr.contains(&path.display().to_string()), "{stderr}");
+    assert!(
+        stderr.contains("mass_kg") && stderr.contains(&path.display().to_string()),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -163,7 +264,10 @@ fn bad_override_value_names_the_flag() {
     let out = check(&p, &["--set", "cameras.a.fps=0"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("--set cameras.a.fps=0") && stderr.contains("cameras.a.fps"), "{stderr}");
+    assert!(
+        stderr.contains("--set cameras.a.fps=0") && stderr.contains("cameras.a.fps"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -187,15 +291,33 @@ fn malformed_override_names_the_flag() {
 #[test]
 fn override_applies() {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
-    let out = check(&p, &["--set", "gantry.deadline_s=0.15", "--set", "tracker.vote=two_sided"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = check(
+        &p,
+        &[
+            "--set",
+            "gantry.deadline_s=0.15",
+            "--set",
+            "tracker.vote=two_sided",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let printed = String::from_utf8(out.stdout).unwrap();
-    assert!(printed.contains("deadline_s = 0.15") && printed.contains("vote = \"two_sided\""), "{printed}");
+    assert!(
+        printed.contains("deadline_s = 0.15") && printed.contains("vote = \"two_sided\""),
+        "{printed}"
+    );
 }
 
 #[test]
 fn unknown_cli_flag_names_the_flag() {
-    let out = Command::new(bin()).args(["check", "x.toml", "--bogus"]).output().unwrap();
+    let out = Command::new(bin())
+        .args(["check", "x.toml", "--bogus"])
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("--bogus"), "{stderr}");

@@ -17,7 +17,9 @@ fn scene_path() -> PathBuf {
 }
 
 fn out_dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("throw_e2e").join(name);
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("throw_e2e")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     d
 }
@@ -49,18 +51,24 @@ fn f(v: &serde_json::Value) -> f64 {
 /// RK4 at 1 us of dv/dt = g - k/m |v| v from the nominal launch: the gate crossing.
 fn reference_pass(scene: &catchbench_scene::Scene) -> [f64; 3] {
     let l = &scene.launcher;
-    let k = 0.5 * scene.air.density_kg_m3 * scene.air.drag_coefficient * scene.object.frontal_area_m2()
-        / scene.object.mass_kg;
+    let k =
+        0.5 * scene.air.density_kg_m3 * scene.air.drag_coefficient * scene.object.frontal_area_m2()
+            / scene.object.mass_kg;
     let g = scene.world.gravity_m_s2;
     let acc = |v: [f64; 3]| {
         let s = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         [-k * s * v[0], -k * s * v[1], -g - k * s * v[2]]
     };
     let (el, az) = (l.elevation_rad, l.azimuth_rad);
-    let mut v = [l.speed_m_s * el.cos() * az.cos(), l.speed_m_s * el.cos() * az.sin(), l.speed_m_s * el.sin()];
+    let mut v = [
+        l.speed_m_s * el.cos() * az.cos(),
+        l.speed_m_s * el.cos() * az.sin(),
+        l.speed_m_s * el.sin(),
+    ];
     let mut x = l.release_point_m;
     let h = 1e-6;
-    let add = |a: [f64; 3], b: [f64; 3], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
+    let add =
+        |a: [f64; 3], b: [f64; 3], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
     loop {
         let (k1v, k1x) = (acc(v), v);
         let (k2v, k2x) = (acc(add(v, k1v, h / 2.0)), add(v, k1v, h / 2.0));
@@ -73,7 +81,11 @@ fn reference_pass(scene: &catchbench_scene::Scene) -> [f64; 3] {
         }
         if xn[0] >= scene.gate.x_m {
             let s = (scene.gate.x_m - x[0]) / (xn[0] - x[0]);
-            return [scene.gate.x_m, x[1] + s * (xn[1] - x[1]), x[2] + s * (xn[2] - x[2])];
+            return [
+                scene.gate.x_m,
+                x[1] + s * (xn[1] - x[1]),
+                x[2] + s * (xn[2] - x[2]),
+            ];
         }
         x = xn;
     }
@@ -86,7 +98,10 @@ fn ideal_paper_throw_is_caught_within_5_mm_and_flies_true() {
     assert_eq!(r["caught"], serde_json::Value::Bool(true), "{r:#}");
     assert!(r["miss_reason"].is_null());
     let (ey, ez) = (f(&r["err_y_m"]), f(&r["err_z_m"]));
-    assert!(ey.abs() < 5e-3 && ez.abs() < 5e-3, "prediction error y {ey} z {ez}");
+    assert!(
+        ey.abs() < 5e-3 && ez.abs() < 5e-3,
+        "prediction error y {ey} z {ez}"
+    );
     let mut scene = load_scene(&scene_path(), &[]).unwrap();
     scene.idealize();
     let reference = reference_pass(&scene);
@@ -102,11 +117,18 @@ fn ideal_paper_throw_is_caught_within_5_mm_and_flies_true() {
     // Every output file is there, with its header.
     for (file, header) in [
         ("trajectory.csv", "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s"),
-        ("observations.csv", "t_s,camera,detected,u_px,v_px,u_true_px,v_true_px,x_est_m,y_est_m,z_est_m,x_true_m,y_true_m,z_true_m"),
+        (
+            "observations.csv",
+            "t_s,camera,detected,u_px,v_px,u_true_px,v_true_px,x_est_m,y_est_m,z_est_m,x_true_m,y_true_m,z_true_m",
+        ),
         ("gantry.csv", "t_s,y_m,z_m,vy_m_s,vz_m_s,ay_m_s2,az_m_s2"),
     ] {
         let text = std::fs::read_to_string(out.join(file)).unwrap();
-        assert!(text.starts_with(header), "{file}: {}", text.lines().next().unwrap_or(""));
+        assert!(
+            text.starts_with(header),
+            "{file}: {}",
+            text.lines().next().unwrap_or("")
+        );
         assert!(text.lines().count() > 10, "{file} is nearly empty");
     }
     assert!(f(&r["frames_detected"]) >= 12.0, "{r:#}");
@@ -126,10 +148,22 @@ fn gantry_trace_respects_its_limits() {
         for line in text.lines().skip(1) {
             let v: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
             let (y, z, vy, vz, ay, az) = (v[1], v[2], v[3], v[4], v[5], v[6]);
-            assert!(vy.abs() <= g.vel_max_y_m_s + eps && vz.abs() <= g.vel_max_z_m_s + eps, "{line}");
-            assert!(ay.abs() <= g.accel_max_y_m_s2 + eps && az.abs() <= g.accel_max_z_m_s2 + eps, "{line}");
-            assert!((y - g.center_m[0]).abs() <= 0.5 * g.workspace_m[0] + eps, "{line}");
-            assert!((z - g.center_m[1]).abs() <= 0.5 * g.workspace_m[1] + eps, "{line}");
+            assert!(
+                vy.abs() <= g.vel_max_y_m_s + eps && vz.abs() <= g.vel_max_z_m_s + eps,
+                "{line}"
+            );
+            assert!(
+                ay.abs() <= g.accel_max_y_m_s2 + eps && az.abs() <= g.accel_max_z_m_s2 + eps,
+                "{line}"
+            );
+            assert!(
+                (y - g.center_m[0]).abs() <= 0.5 * g.workspace_m[0] + eps,
+                "{line}"
+            );
+            assert!(
+                (z - g.center_m[1]).abs() <= 0.5 * g.workspace_m[1] + eps,
+                "{line}"
+            );
         }
     }
 }

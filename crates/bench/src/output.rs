@@ -4,8 +4,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::throw::ThrowOutcome;
 use crate::BenchError;
+use crate::throw::ThrowOutcome;
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> BenchError + '_ {
     move |source| BenchError::Io {
@@ -21,10 +21,11 @@ fn opt(v: Option<f64>) -> String {
 /// Writes every output file of a throw into `dir` (created if needed).
 pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let json = serde_json::to_string_pretty(&outcome.record).map_err(|source| BenchError::Json {
-        what: "throw.json",
-        source,
-    })?;
+    let json =
+        serde_json::to_string_pretty(&outcome.record).map_err(|source| BenchError::Json {
+            what: "throw.json",
+            source,
+        })?;
     let p = dir.join("throw.json");
     std::fs::write(&p, json + "\n").map_err(io(&p))?;
 

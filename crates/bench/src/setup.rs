@@ -1,7 +1,7 @@
 //! From the scene to each stage's own parameters.
 
 use catchbench_camera::Camera;
-use catchbench_render::{BoxPrim, Disc, SceneGeometry, SensorModel};
+use catchbench_render::{BoxPrim, Disc, Lighting, PlaneMaterial, SceneGeometry, SensorModel};
 use catchbench_scene::{RefineSpec, Scene, SensorSpec, VoteSpec};
 use catchbench_vision::{Refine, TrackerParams, VoteMode};
 
@@ -13,7 +13,11 @@ pub fn render_geometry(scene: &Scene) -> SceneGeometry {
     let mut boxes = Vec::new();
     // The device's housing ends just behind the release point, below the ball.
     boxes.push(BoxPrim {
-        center_m: [w[0] - he[0] - scene.object.radius_m, w[1], w[2] - scene.object.radius_m - he[2] + he[2] * 0.5],
+        center_m: [
+            w[0] - he[0] - scene.object.radius_m,
+            w[1],
+            w[2] - scene.object.radius_m - he[2] + he[2] * 0.5,
+        ],
         half_extents_m: he,
         albedo: 0.25,
     });
@@ -21,7 +25,11 @@ pub fn render_geometry(scene: &Scene) -> SceneGeometry {
     let stand_top = w[2] - scene.object.radius_m - he[2];
     if stand_top > st.floor_z_m {
         boxes.push(BoxPrim {
-            center_m: [w[0] - he[0] - scene.object.radius_m, w[1], 0.5 * (stand_top + st.floor_z_m)],
+            center_m: [
+                w[0] - he[0] - scene.object.radius_m,
+                w[1],
+                0.5 * (stand_top + st.floor_z_m),
+            ],
             half_extents_m: [0.03, 0.03, 0.5 * (stand_top - st.floor_z_m)],
             albedo: 0.2,
         });
@@ -49,24 +57,41 @@ pub fn render_geometry(scene: &Scene) -> SceneGeometry {
     let post_top = cz + 0.5 * oz + b;
     for side in [-1.0, 1.0] {
         boxes.push(BoxPrim {
-            center_m: [x, cy + side * (0.5 * oy + 0.5 * b), 0.5 * (post_top + st.floor_z_m)],
+            center_m: [
+                x,
+                cy + side * (0.5 * oy + 0.5 * b),
+                0.5 * (post_top + st.floor_z_m),
+            ],
             half_extents_m: [depth, 0.5 * b, 0.5 * (post_top - st.floor_z_m)],
             albedo: beam_albedo,
         });
     }
+    let defaults = SceneGeometry::default();
     SceneGeometry {
-        floor_z_m: st.floor_z_m,
-        back_wall_x_m: st.back_wall_x_m,
-        floor_albedo: st.floor_albedo as f32,
-        wall_albedo: st.wall_albedo as f32,
+        floor_z_m: Some(st.floor_z_m),
+        floor: PlaneMaterial {
+            albedo: st.floor_albedo as f32,
+            ..defaults.floor
+        },
+        back_wall_x_m: Some(st.back_wall_x_m),
+        wall: PlaneMaterial {
+            albedo: st.wall_albedo as f32,
+            ..defaults.wall
+        },
         boxes,
-        gripper: Some(Disc {
+        gripper: Disc {
             radius_m: scene.gantry.gripper_radius_m,
             thickness_m: 0.01,
             albedo: 0.15,
-        }),
+        },
         ball_radius_m: scene.object.radius_m,
-        ..SceneGeometry::default()
+        lighting: Lighting {
+            key_direction: st.key_light_direction,
+            key_radiance: st.key_radiance as f32,
+            ambient_radiance: st.ambient_radiance as f32,
+            ..defaults.lighting
+        },
+        ..defaults
     }
 }
 
@@ -81,7 +106,6 @@ pub fn sensor_model(s: &SensorSpec) -> SensorModel {
         radiance_scale: s.radiance_scale_e_per_s,
         vignetting: s.vignetting,
         noise: s.noise,
-        ..SensorModel::default()
     }
 }
 

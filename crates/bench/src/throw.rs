@@ -7,10 +7,11 @@ use catchbench_physics::{
     simulate_flight,
 };
 use catchbench_predict::{
-    Estimator, FlightModel, Measurements, PaperEstimator, PaperParams, PixelObservation,
-    PredictError, Prediction,
+    Estimator, FlightModel, LsqEstimator, LsqParams, Measurements, PaperEstimator, PaperParams,
+    PixelObservation, PredictError, Prediction, spatial,
 };
 use catchbench_render::{BallSample, FrameRequest, Renderer};
+use catchbench_scene::EstimatorKind;
 use catchbench_scene::Scene;
 use catchbench_vision::{Hint, Tracker};
 use rand::RngExt;
@@ -214,10 +215,10 @@ fn flight_params(scene: &Scene, launch: &Launch) -> FlightParams {
             frontal_area_m2: scene.object.frontal_area_m2(),
         },
         drag: true,
-        turbulence: scene
-            .air
-            .turbulence
-            .then_some((scene.air.turbulence_coefficient_rms, scene.air.turbulence_correlation_s)),
+        turbulence: scene.air.turbulence.then_some((
+            scene.air.turbulence_coefficient_rms,
+            scene.air.turbulence_correlation_s,
+        )),
         release_point_m: scene.launcher.release_point_m,
         release_time_s: launch.release_time_s,
         launch_velocity_m_s: launch.velocity_m_s,
@@ -228,18 +229,32 @@ fn flight_params(scene: &Scene, launch: &Launch) -> FlightParams {
     }
 }
 
-/// The barriers: beams along Y on the nominal launch line, `first_after_release_m` and
-/// `+ spacing_m` beyond the release point in X.
+/// The barriers: beams along Y, `first_after_release_m` and `+ spacing_m` beyond the
+/// release point in X, each at the height where the nominal (drag-free) throw passes,
+/// as they would be aligned when the cell is set up.
 fn barrier_sensor(scene: &Scene) -> BarrierSensor {
     let w = scene.launcher.release_point_m;
     let b = &scene.barriers;
-    let slope = scene.launcher.elevation_rad.tan();
-    let beam = |d: f64| LightBarrier {
-        point_m: [w[0] + d, w[1], w[2] + d * slope],
-        half_length_m: 0.5,
+    let l = &scene.launcher;
+    let vx = l.speed_m_s * l.elevation_rad.cos();
+    let vz = l.speed_m_s * l.elevation_rad.sin();
+    let g = scene.world.gravity_m_s2;
+    let beam = |d: f64| {
+        let t = d / vx.max(1e-6);
+        LightBarrier {
+            point_m: [
+                w[0] + d,
+                w[1] + d * l.azimuth_rad.tan(),
+                w[2] + vz * t - 0.5 * g * t * t,
+            ],
+            half_length_m: 0.5,
+        }
     };
     BarrierSensor {
-        barriers: [beam(b.first_after_release_m), beam(b.first_after_release_m + b.spacing_m)],
+        barriers: [
+            beam(b.first_after_release_m),
+            beam(b.first_after_release_m + b.spacing_m),
+        ],
         timer_resolution_s: b.timer_resolution_s,
         timer_jitter_sd_s: b.timer_jitter_sd_s,
         fault_probability: b.fault_probability,
@@ -255,8 +270,18 @@ fn gantry_limits(scene: &Scene) -> GantryLimits {
         max_m: c + 0.5 * w,
     };
     GantryLimits {
-        y: axis(g.center_m[0], g.workspace_m[0], g.accel_max_y_m_s2, g.vel_max_y_m_s),
-        z: axis(g.center_m[1], g.workspace_m[1], g.accel_max_z_m_s2, g.vel_max_z_m_s),
+        y: axis(
+            g.center_m[0],
+            g.workspace_m[0],
+            g.accel_max_y_m_s2,
+            g.vel_max_y_m_s,
+        ),
+        z: axis(
+            g.center_m[1],
+            g.workspace_m[1],
+            g.accel_max_z_m_s2,
+            g.vel_max_z_m_s,
+        ),
     }
 }
 
@@ -275,7 +300,25 @@ pub(crate) fn paper_estimator(scene: &Scene) -> PaperEstimator {
             rk4_step_s: p.rk4_step_s,
             launch_point_m: scene.launcher.release_point_m,
             gripper_plane_x_m: scene.gate.x_m,
+            ..PaperParams::default()
         },
+    }
+}
+
+/// The estimator the scene names, configured with the predictor's own model.
+pub(crate) fn estimator(scene: &Scene) -> Box<dyn Estimator> {
+    let paper = paper_estimator(scene);
+    match scene.predictor.estimator {
+        EstimatorKind::Paper => Box::new(paper),
+        EstimatorKind::Lsq => Box::new(LsqEstimator {
+            params: LsqParams {
+                model: paper.params.model,
+                rk4_step_s: paper.params.rk4_step_s,
+                launch_point_m: paper.params.launch_point_m,
+                gripper_plane_x_m: paper.params.gripper_plane_x_m,
+                ..LsqParams::default()
+            },
+        }),
     }
 }
 
@@ -324,9 +367,15 @@ pub fn run_throw(
 ) -> Result<ThrowOutcome, BenchError> {
     // 1. Physics: launch, flight, barriers (all ground truth stays in this function).
     let launch = draw_launch(scene, seed);
-    let flight = simulate_flight(&flight_params(scene, &launch), &mut stream(seed, Stream::Turbulence))?;
-    let barriers: BarrierReading =
-        barrier_sensor(scene).read(&flight, scene.object.radius_m, &mut stream(seed, Stream::Barriers));
+    let flight = simulate_flight(
+        &flight_params(scene, &launch),
+        &mut stream(seed, Stream::Turbulence),
+    )?;
+    let barriers: BarrierReading = barrier_sensor(scene).read(
+        &flight,
+        scene.object.radius_m,
+        &mut stream(seed, Stream::Barriers),
+    );
     let v0_measured = barriers.speed_m_s(scene.barriers.spacing_m);
     let gate = flight.gate();
     let t_nominal = scene.launcher.release_time_s;
@@ -343,14 +392,26 @@ pub fn run_throw(
     };
     let times = frame_times(scene, t_end);
     let mut sensor_rng = stream(seed, Stream::Sensor);
-    let gripper_home = [scene.gate.x_m, scene.gantry.center_m[0], scene.gantry.center_m[1]];
+    let gripper_home = [
+        scene.gate.x_m,
+        scene.gantry.center_m[0],
+        scene.gantry.center_m[1],
+    ];
     let request = |t: f64, with_ball: bool, noise_seed: u64, gripper: [f64; 3]| FrameRequest {
         camera_name: "a".to_owned(),
         camera: true_cam,
-        roi: catchbench_camera::Roi::full(true_cam.intrinsics.width_px, true_cam.intrinsics.height_px),
+        roi: catchbench_camera::Roi::full(
+            true_cam.intrinsics.width_px,
+            true_cam.intrinsics.height_px,
+        ),
         t_mid_s: t,
         ball_samples: if with_ball {
-            ball_samples(&flight, t, sensor.exposure_s, scene.cameras.a.sensor.blur_samples)
+            ball_samples(
+                &flight,
+                t,
+                sensor.exposure_s,
+                scene.cameras.a.sensor.blur_samples,
+            )
         } else {
             Vec::new()
         },
@@ -378,8 +439,20 @@ pub fn run_throw(
 
     // 3. Tracking and spatial positions, frame by frame, with only pixels and times.
     let cal_cam: Camera = camera_a_calibrated(scene);
-    let estimator = paper_estimator(scene);
-    let mut tracker = Tracker::new(true_cam.intrinsics.width_px, true_cam.intrinsics.height_px, tracker_params(scene));
+    let hinter = paper_estimator(scene);
+    let estimator = estimator(scene);
+    let flight_model = hinter.params.flight();
+    // Without a barrier speed the tracker's hint falls back on the nominal speed.
+    let hint_v0 = v0_measured.or(Some(
+        scene.launcher.speed_m_s
+            * scene.launcher.elevation_rad.cos()
+            * scene.launcher.azimuth_rad.cos(),
+    ));
+    let mut tracker = Tracker::new(
+        true_cam.intrinsics.width_px,
+        true_cam.intrinsics.height_px,
+        tracker_params(scene),
+    );
     let mut tracker_rng = stream(seed, Stream::Tracker);
     let nominal_dir = nominal_direction(scene);
     let mut detections: Vec<PixelObservation> = Vec::new();
@@ -396,12 +469,10 @@ pub fn run_throw(
             .collect();
         let m = Measurements {
             t_launch_s: t_nominal,
-            v0_m_s: v0_measured,
+            v0_m_s: hint_v0,
             detections: &known,
         };
-        let expected = estimator
-            .expected_position(&cal_cam, &m, t, nominal_dir)
-            .ok();
+        let expected = hinter.expected_position(&cal_cam, &m, t, nominal_dir).ok();
         let hint = expected.and_then(|p| {
             let c = point(p);
             let r = cal_cam.apparent_radius_px(&c, scene.object.radius_m).ok()?;
@@ -437,7 +508,10 @@ pub fn run_throw(
                 v_px: d.v_px,
             };
             if let Some(v0) = v0_measured {
-                row.est_m = estimator.position_from_pixel(&cal_cam, t_nominal, v0, &obs).ok();
+                // Eq. 5-12: the ray through the detection meets the plane x = W_x + s(t).
+                let c = scene.launcher.release_point_m[0]
+                    + flight_model.distance_at(v0, t - t_nominal).0;
+                row.est_m = spatial::spatial_position(&cal_cam, d.u_px, d.v_px, c).ok();
             }
             detections.push(obs);
         }
@@ -455,14 +529,15 @@ pub fn run_throw(
         v0_m_s: v0_measured,
         detections: &usable,
     };
-    let prediction: Result<Prediction, PredictError> = if usable.len() < scene.predictor.min_detections {
-        Err(PredictError::TooFewDetections {
-            required: scene.predictor.min_detections,
-            actual: usable.len(),
-        })
-    } else {
-        estimator.predict(&cal_cam, &m)
-    };
+    let prediction: Result<Prediction, PredictError> =
+        if usable.len() < scene.predictor.min_detections {
+            Err(PredictError::TooFewDetections {
+                required: scene.predictor.min_detections,
+                actual: usable.len(),
+            })
+        } else {
+            estimator.predict(&cal_cam, &m)
+        };
 
     // 5. The gantry moves from rest at home once the command is sent.
     let limits = gantry_limits(scene);
@@ -491,8 +566,14 @@ pub fn run_throw(
         command_time_s: command_time,
         t_pass_pred_s: prediction.as_ref().ok().map(|p| p.t_g_s),
         pass_true_m: gate.map(|g| g.position_m),
-        pass_pred_m: prediction.as_ref().ok().map(|p| [scene.gate.x_m, p.y_m, p.z_m]),
-        gantry_target_m: plan.as_ref().map(|p| p.target_m()),
+        pass_pred_m: prediction
+            .as_ref()
+            .ok()
+            .map(|p| [scene.gate.x_m, p.y_m, p.z_m]),
+        gantry_target_m: plan.as_ref().map(|p| {
+            let (y, z) = p.target_m();
+            [y, z]
+        }),
         gantry_arrival_s: plan.as_ref().map(GantryPlan::arrival_time_s),
         gripper_at_pass_m: None,
         err_y_m: None,
@@ -514,7 +595,10 @@ pub fn run_throw(
             Err((MissReason::NotDetected, Some(e.to_string())))
         }
         (Err(e), _, _) => Err((MissReason::PredictionError, Some(e.to_string()))),
-        (Ok(_), None, _) => Err((MissReason::OutOfReach, Some("the ball never crossed the gripper plane".to_owned()))),
+        (Ok(_), None, _) => Err((
+            MissReason::OutOfReach,
+            Some("the ball never crossed the gripper plane".to_owned()),
+        )),
         (Ok(_), Some(_), None) => Err((MissReason::PredictionError, None)),
         (Ok(_), Some(g), Some(plan)) => {
             let s = plan.state_at(g.t_s);
@@ -525,7 +609,7 @@ pub fn run_throw(
             let arrived = plan.arrival_time_s() <= g.t_s;
             if arrived && dy.abs() <= tol && dz.abs() <= tol {
                 Ok(())
-            } else if !arrived || plan.clamped() {
+            } else if !arrived || plan.clamped_y || plan.clamped_z {
                 Err((MissReason::OutOfReach, None))
             } else {
                 Err((MissReason::PredictionError, None))
@@ -549,7 +633,12 @@ pub fn run_throw(
 }
 
 /// The gantry trace at 1 ms from release to `t_end_s`.
-fn gantry_trace(plan: Option<&GantryPlan>, home: GantryState, t0: f64, t_end_s: f64) -> Vec<GantryRow> {
+fn gantry_trace(
+    plan: Option<&GantryPlan>,
+    home: GantryState,
+    t0: f64,
+    t_end_s: f64,
+) -> Vec<GantryRow> {
     const TRACE_STEP_S: f64 = 1e-3;
     let n = ((t_end_s - t0) / TRACE_STEP_S).ceil().max(0.0) as usize + 1;
     (0..n.min(100_000))

@@ -17,8 +17,8 @@ mod frame;
 
 pub use frame::{Frame, FrameError, Roi};
 
-pub use nalgebra::{Point3, Vector3};
 use nalgebra::{Matrix3, Rotation3, Unit};
+pub use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Pixel pitch of the IDS uEye UI-1220-MM-GL sensor (paper Section V: 0.006 mm).
@@ -279,20 +279,20 @@ impl Camera {
 
     /// Apparent radius in pixels of a sphere of radius `radius_m` centred at `center_w`.
     ///
-    /// This is the image radius of the sphere's silhouette cone seen on the optical axis,
-    /// `f * R / sqrt(d^2 - R^2)` with `d` the distance to the centre; off axis the
-    /// silhouette becomes a slightly elongated ellipse whose minor semi-axis this is.
+    /// The sphere's silhouette on the (undistorted) image plane is an ellipse, elongated
+    /// away from the principal point; this is its minor semi-axis, exactly
+    /// `f * R / sqrt(Z^2 - R^2)` with `Z` the centre's depth along the optical axis (the
+    /// conic section of the tangent cone). On the axis it is the circle's radius.
     pub fn apparent_radius_px(
         &self,
         center_w: &Point3<f64>,
         radius_m: f64,
     ) -> Result<f64, CameraError> {
         let p_c = self.world_to_camera(center_w);
-        let d2 = p_c.norm_squared();
-        if p_c.z <= radius_m || d2 <= radius_m * radius_m {
+        if p_c.z <= radius_m {
             return Err(CameraError::BehindCamera { depth_m: p_c.z });
         }
-        Ok(self.intrinsics.focal_px() * radius_m / (d2 - radius_m * radius_m).sqrt())
+        Ok(self.intrinsics.focal_px() * radius_m / (p_c.z * p_c.z - radius_m * radius_m).sqrt())
     }
 
     /// True if pixel coordinates lie on the sensor (with `margin_px` inside its border).

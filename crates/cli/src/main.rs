@@ -13,7 +13,11 @@ use catchbench_scene::{Override, Scene, SceneError, load_scene, parse_override};
 use clap::{Args, Parser, Subcommand};
 
 #[derive(Parser, Debug)]
-#[command(name = "catchbench", version, about = "Test bench for transport by throwing: throw, see, predict, catch.")]
+#[command(
+    name = "catchbench",
+    version,
+    about = "Test bench for transport by throwing: throw, see, predict, catch."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -69,12 +73,13 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
         let error: anyhow::Error = e.into();
         let status = if error.downcast_ref::<SceneError>().is_some() {
             2
-        } else if matches!(error.downcast_ref::<RenderError>(), Some(RenderError::NoAdapter { .. }))
-            || matches!(
-                error.downcast_ref::<BenchError>(),
-                Some(BenchError::Render(RenderError::NoAdapter { .. }))
-            )
-        {
+        } else if matches!(
+            error.downcast_ref::<RenderError>(),
+            Some(RenderError::NoAdapter { .. })
+        ) || matches!(
+            error.downcast_ref::<BenchError>(),
+            Some(BenchError::Render(RenderError::NoAdapter { .. }))
+        ) {
             3
         } else {
             1
@@ -98,7 +103,8 @@ fn load(args: &SceneArgs) -> Result<Scene, Failure> {
 
 fn backend(flag: Option<&str>) -> Result<BackendChoice, Failure> {
     Ok(match flag {
-        Some(b) => BackendChoice::parse(b).map_err(|e| anyhow::anyhow!("--backend {b}: {e}"))
+        Some(b) => BackendChoice::parse(b)
+            .map_err(|e| anyhow::anyhow!("--backend {b}: {e}"))
             .map_err(|error| Failure { status: 2, error })?,
         None => BackendChoice::from_env()?,
     })
@@ -137,11 +143,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 },
             )?;
             let r = &outcome.record;
-            let mm = |v: Option<f64>| v.map_or_else(|| "n/a".to_owned(), |x| format!("{:+.1} mm", x * 1e3));
+            let mm = |v: Option<f64>| {
+                v.map_or_else(|| "n/a".to_owned(), |x| format!("{:+.1} mm", x * 1e3))
+            };
             let verdict = if r.caught {
                 "CAUGHT".to_owned()
             } else {
-                format!("MISSED ({})", r.miss_reason.map_or("unknown", |m| m.as_str()))
+                format!(
+                    "MISSED ({})",
+                    r.miss_reason.map_or("unknown", |m| m.as_str())
+                )
             };
             println!(
                 "{} seed {}: {verdict}; prediction error y {}, z {}; {} of {} frames detected",
@@ -153,7 +164,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 r.frames_rendered
             );
             if let Some(dir) = out {
-                write_outputs(&outcome, &dir).with_context(|| format!("writing {}", dir.display()))?;
+                write_outputs(&outcome, &dir)
+                    .with_context(|| format!("writing {}", dir.display()))?;
                 eprintln!("wrote {}", dir.display());
             }
         }

@@ -78,7 +78,12 @@ const CROSSING_BISECTIONS: usize = 40;
 
 impl BarrierSensor {
     /// Reads the barriers over a flight.
-    pub fn read<R: Rng + ?Sized>(&self, flight: &Flight, radius_m: f64, rng: &mut R) -> BarrierReading {
+    pub fn read<R: Rng + ?Sized>(
+        &self,
+        flight: &Flight,
+        radius_m: f64,
+        rng: &mut R,
+    ) -> BarrierReading {
         let mut true_times = [None, None];
         for (i, b) in self.barriers.iter().enumerate() {
             true_times[i] = first_interruption(b, flight, radius_m);

@@ -4,8 +4,8 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use rand::Rng;
 use rapier3d_f64::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder};
 
-use crate::air::{AirModel, Turbulence, drag_force};
 use crate::PhysicsError;
+use crate::air::{AirModel, Turbulence, drag_force};
 
 /// Everything the world needs for one flight (already drawn for this throw).
 #[derive(Clone, Debug, PartialEq)]

@@ -49,7 +49,8 @@ fn reference_gate(p: &FlightParams, h: f64) -> (f64, [f64; 3]) {
     let mut v = p.launch_velocity_m_s;
     let mut t = p.release_time_s;
     loop {
-        let add = |a: [f64; 3], b: [f64; 3], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
+        let add =
+            |a: [f64; 3], b: [f64; 3], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
         let k1v = acc(v);
         let k1x = v;
         let k2v = acc(add(v, k1v, h / 2.0));
@@ -67,7 +68,11 @@ fn reference_gate(p: &FlightParams, h: f64) -> (f64, [f64; 3]) {
         if xn[0] >= p.gate_x_m {
             // Linear interpolation within a 1e-6 s step: error ~ a h^2 / 8 ~ 1e-12 m.
             let s = (p.gate_x_m - x[0]) / (xn[0] - x[0]);
-            let pos = [x[0] + s * (xn[0] - x[0]), x[1] + s * (xn[1] - x[1]), x[2] + s * (xn[2] - x[2])];
+            let pos = [
+                x[0] + s * (xn[0] - x[0]),
+                x[1] + s * (xn[1] - x[1]),
+                x[2] + s * (xn[2] - x[2]),
+            ];
             return (t + s * h, pos);
         }
         x = xn;
@@ -109,7 +114,12 @@ fn drag_flight_matches_an_independent_rk4_at_the_gate_to_0_1_mm() {
         let (t_ref, pos_ref) = reference_gate(&p, 1e-6);
         let dy = (gate.position_m[1] - pos_ref[1]).abs();
         let dz = (gate.position_m[2] - pos_ref[2]).abs();
-        eprintln!("dt = {dt}: gate error dy = {:.2e} m, dz = {:.2e} m, dt_pass = {:.2e} s", dy, dz, gate.t_s - t_ref);
+        eprintln!(
+            "dt = {dt}: gate error dy = {:.2e} m, dz = {:.2e} m, dt_pass = {:.2e} s",
+            dy,
+            dz,
+            gate.t_s - t_ref
+        );
         assert!(dy < 1e-4 && dz < 1e-4, "dt {dt}: dy {dy}, dz {dz}");
         assert!((gate.t_s - t_ref).abs() < 1e-5);
     }

@@ -29,9 +29,11 @@
 //!   one machine, and an ROI is exactly the crop of the full frame.
 //!
 //! # Accuracy
-//! The rendered ball's centroid agrees with [`catchbench_camera::Camera::project`] and
-//! its minor semi-axis with `apparent_radius_px` to well under 0.3 px (tested at 2.5 to
-//! 6 m, with and without distortion; f32 math contributes ~1e-4 px). Across drivers,
+//! The rendered ball's centroid agrees with [`catchbench_camera::Camera::project`] to
+//! < 0.1 px and its silhouette's minor semi-axis with the exact `f R / sqrt(Z^2 - R^2)`
+//! (Z: depth) to < 0.25 px, at 2.5 to 6 m, with and without distortion (f32 math
+//! contributes ~1e-4 px). `apparent_radius_px` equals that on the optical axis but is
+//! `cos(theta)` smaller off it (it uses the distance, not the depth). Across drivers,
 //! f32 transcendental functions may differ by an ulp, so goldens are compared with a
 //! tolerance, not bytewise.
 

@@ -168,7 +168,10 @@ pub fn load_scene_str(
         issues,
     };
     // 1. The file alone: syntax, unknown keys and types, with the file's positions.
-    let tree = DeTable::parse(text).map_err(|e| invalid(vec![file_issue(text, None, &e)]))?;
+    let tree = DeTable::parse(text).map_err(|e| {
+        let field = e.span().and_then(|s| syntax_context(text, s.start));
+        invalid(vec![file_issue(text, field, &e)])
+    })?;
     let mut scene: Scene = toml::from_str(text).map_err(|e| {
         let field = e
             .span()
@@ -178,9 +181,8 @@ pub fn load_scene_str(
     })?;
     // 2. Each override in turn, so that an error names the flag that caused it.
     if !overrides.is_empty() {
-        let mut table: toml::Table = toml::from_str(text).map_err(|e| {
-            invalid(vec![file_issue(text, None, &e)])
-        })?;
+        let mut table: toml::Table =
+            toml::from_str(text).map_err(|e| invalid(vec![file_issue(text, None, &e)]))?;
         for o in overrides {
             set_path(&mut table, &o.path, o.value.clone()).map_err(|message| {
                 invalid(vec![SceneIssue {
@@ -226,9 +228,9 @@ fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(
         let entry = cur
             .entry((*k).to_owned())
             .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        cur = entry.as_table_mut().ok_or_else(|| {
-            format!("`{}` is a value, not a table", keys[..=i].join("."))
-        })?;
+        cur = entry
+            .as_table_mut()
+            .ok_or_else(|| format!("`{}` is a value, not a table", keys[..=i].join(".")))?;
     }
     if cur.get(last).is_some_and(toml::Value::is_table) && !value.is_table() {
         return Err(format!("`{path}` is a table; set one of its fields"));
@@ -246,7 +248,9 @@ fn locate(
 ) -> SceneIssue {
     // The last override that set this field or one of its parents wins.
     if let Some(o) = overrides.iter().rev().find(|o| {
-        field == o.path || field.starts_with(&format!("{}.", o.path)) || o.path.starts_with(&format!("{field}."))
+        field == o.path
+            || field.starts_with(&format!("{}.", o.path))
+            || o.path.starts_with(&format!("{field}."))
     }) {
         return SceneIssue {
             field: Some(field),
@@ -293,6 +297,31 @@ fn position(text: &str, offset: usize) -> Location {
         line,
         column,
         text: line_text,
+    }
+}
+
+/// For a syntax error (no tree to walk): the enclosing `[table]` header and the line's key.
+fn syntax_context(text: &str, offset: usize) -> Option<String> {
+    let before = text.get(..offset.min(text.len()))?;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let line = text.get(line_start..)?.lines().next().unwrap_or("");
+    let table = before
+        .get(..line_start)?
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_owned());
+    let key = line
+        .trim()
+        .split(|c: char| c.is_whitespace() || c == '=')
+        .next()
+        .filter(|k| !k.is_empty() && !k.starts_with('#') && !k.starts_with('['))
+        .map(str::to_owned);
+    match (table, key) {
+        (Some(t), Some(k)) => Some(format!("{t}.{k}")),
+        (Some(t), None) => Some(t),
+        (None, k) => k,
     }
 }
 
@@ -364,7 +393,10 @@ fn span_of_path(table: &DeTable<'_>, dotted: &str) -> Option<usize> {
     let mut best = cur.span().start;
     for k in keys {
         let next = match cur.get_ref() {
-            DeValue::Table(t) => t.iter().find(|(kk, _)| kk.get_ref().as_ref() == k).map(|(_, v)| v),
+            DeValue::Table(t) => t
+                .iter()
+                .find(|(kk, _)| kk.get_ref().as_ref() == k)
+                .map(|(_, v)| v),
             DeValue::Array(a) => k.parse::<usize>().ok().and_then(|i| a.iter().nth(i)),
             _ => None,
         };

@@ -194,6 +194,12 @@ pub struct StageSpec {
     pub floor_albedo: f64,
     /// Albedo of the back wall, 0-1.
     pub wall_albedo: f64,
+    /// Direction towards the key light (world, need not be normalised).
+    pub key_light_direction: [f64; 3],
+    /// Radiance the key light gives a white surface facing it (1 reaches ~200 DN).
+    pub key_radiance: f64,
+    /// Radiance of the ambient light on a white surface.
+    pub ambient_radiance: f64,
 }
 
 /// The cameras of the set-up.
@@ -284,7 +290,7 @@ pub enum RefineSpec {
 #[serde(deny_unknown_fields)]
 pub struct TrackerSpec {
     /// Threshold of b(.) on |I_t - B|, DN.
-    pub motion_threshold_dn: u8,
+    pub motion_threshold_dn: f64,
     /// Share of edge points that vote (IV-B: 20 %).
     pub sample_fraction: f64,
     /// One- or two-sided votes.
@@ -304,6 +310,8 @@ pub struct TrackerSpec {
 pub enum EstimatorKind {
     /// The paper's monocular estimator (eq. 3-13).
     Paper,
+    /// A least-squares fit of all rays and the barrier speed to the 3-D drag model.
+    Lsq,
 }
 
 /// The predictor's model and timing.

@@ -44,7 +44,13 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
         problems: Vec::new(),
     };
     // World.
-    c.range("world.gravity_m_s2", s.world.gravity_m_s2, 0.0, 30.0, "m/s^2");
+    c.range(
+        "world.gravity_m_s2",
+        s.world.gravity_m_s2,
+        0.0,
+        30.0,
+        "m/s^2",
+    );
     c.range("world.physics_dt_s", s.world.physics_dt_s, 1e-6, 0.01, "s");
     c.range("world.max_flight_s", s.world.max_flight_s, 0.01, 10.0, "s");
     // Object (Table I: 16-80 g, radii 14-44 mm; allow a generous margin).
@@ -53,9 +59,24 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
     // Air.
     c.range("air.density_kg_m3", s.air.density_kg_m3, 0.0, 2.0, "kg/m^3");
     c.range("air.drag_coefficient", s.air.drag_coefficient, 0.0, 2.0, "");
-    c.range("air.drag_coefficient_sd", s.air.drag_coefficient_sd, 0.0, 0.5, "");
-    c.range("air.turbulence_coefficient_rms", s.air.turbulence_coefficient_rms, 0.0, 1.0, "");
-    c.positive("air.turbulence_correlation_s", s.air.turbulence_correlation_s);
+    c.range(
+        "air.drag_coefficient_sd",
+        s.air.drag_coefficient_sd,
+        0.0,
+        0.5,
+        "",
+    );
+    c.range(
+        "air.turbulence_coefficient_rms",
+        s.air.turbulence_coefficient_rms,
+        0.0,
+        1.0,
+        "",
+    );
+    c.positive(
+        "air.turbulence_correlation_s",
+        s.air.turbulence_correlation_s,
+    );
     // Launcher.
     let l = &s.launcher;
     c.finite3("launcher.release_point_m", l.release_point_m);
@@ -63,17 +84,53 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
     c.range("launcher.speed_m_s", l.speed_m_s, 0.1, 100.0, "m/s");
     c.range("launcher.elevation_rad", l.elevation_rad, -1.2, 1.2, "rad");
     c.range("launcher.azimuth_rad", l.azimuth_rad, -1.2, 1.2, "rad");
-    c.range("launcher.speed_sd_m_s", l.speed_sd_m_s, 0.0, 0.5 * l.speed_m_s.abs(), "m/s");
-    c.range("launcher.elevation_sd_rad", l.elevation_sd_rad, 0.0, 0.3, "rad");
+    c.range(
+        "launcher.speed_sd_m_s",
+        l.speed_sd_m_s,
+        0.0,
+        0.5 * l.speed_m_s.abs(),
+        "m/s",
+    );
+    c.range(
+        "launcher.elevation_sd_rad",
+        l.elevation_sd_rad,
+        0.0,
+        0.3,
+        "rad",
+    );
     c.range("launcher.azimuth_sd_rad", l.azimuth_sd_rad, 0.0, 0.3, "rad");
-    c.range("launcher.release_time_sd_s", l.release_time_sd_s, 0.0, 0.05, "s");
+    c.range(
+        "launcher.release_time_sd_s",
+        l.release_time_sd_s,
+        0.0,
+        0.05,
+        "s",
+    );
     // Barriers.
     let b = &s.barriers;
     c.positive("barriers.first_after_release_m", b.first_after_release_m);
     c.positive("barriers.spacing_m", b.spacing_m);
-    c.range("barriers.timer_resolution_s", b.timer_resolution_s, 0.0, 1e-3, "s");
-    c.range("barriers.timer_jitter_sd_s", b.timer_jitter_sd_s, 0.0, 1e-3, "s");
-    c.range("barriers.fault_probability", b.fault_probability, 0.0, 1.0, "");
+    c.range(
+        "barriers.timer_resolution_s",
+        b.timer_resolution_s,
+        0.0,
+        1e-3,
+        "s",
+    );
+    c.range(
+        "barriers.timer_jitter_sd_s",
+        b.timer_jitter_sd_s,
+        0.0,
+        1e-3,
+        "s",
+    );
+    c.range(
+        "barriers.fault_probability",
+        b.fault_probability,
+        0.0,
+        1.0,
+        "",
+    );
     let last_barrier_x = l.release_point_m[0] + b.first_after_release_m + b.spacing_m;
     if c.finite("gate.x_m", s.gate.x_m) && s.gate.x_m <= last_barrier_x {
         c.fail(
@@ -134,31 +191,104 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
         );
     }
     for (i, h) in s.stage.device_half_extents_m.iter().enumerate() {
-        c.range(&format!("stage.device_half_extents_m.{i}"), *h, 0.0, 2.0, "m");
+        c.range(
+            &format!("stage.device_half_extents_m.{i}"),
+            *h,
+            0.0,
+            2.0,
+            "m",
+        );
     }
-    c.range("stage.portal_opening_m", s.stage.portal_opening_m[0], g.workspace_m[0], 5.0, "m (at least the workspace)");
-    c.range("stage.portal_opening_m", s.stage.portal_opening_m[1], g.workspace_m[1], 5.0, "m (at least the workspace)");
+    c.range(
+        "stage.portal_opening_m",
+        s.stage.portal_opening_m[0],
+        g.workspace_m[0],
+        5.0,
+        "m (at least the workspace)",
+    );
+    c.range(
+        "stage.portal_opening_m",
+        s.stage.portal_opening_m[1],
+        g.workspace_m[1],
+        5.0,
+        "m (at least the workspace)",
+    );
     c.range("stage.portal_beam_m", s.stage.portal_beam_m, 0.0, 1.0, "m");
     c.range("stage.floor_albedo", s.stage.floor_albedo, 0.0, 1.0, "");
     c.range("stage.wall_albedo", s.stage.wall_albedo, 0.0, 1.0, "");
+    let d = s.stage.key_light_direction;
+    if c.finite3("stage.key_light_direction", d) && d.iter().all(|x| *x == 0.0) {
+        c.fail(
+            "stage.key_light_direction",
+            "must not be the zero vector".to_owned(),
+        );
+    }
+    c.range("stage.key_radiance", s.stage.key_radiance, 0.0, 10.0, "");
+    c.range(
+        "stage.ambient_radiance",
+        s.stage.ambient_radiance,
+        0.0,
+        10.0,
+        "",
+    );
     // Camera A.
     camera(&mut c, "cameras.a", &s.cameras.a, s);
     // Tracker.
-    c.range("tracker.sample_fraction", s.tracker.sample_fraction, 1e-3, 1.0, "");
-    c.range("tracker.min_confidence", s.tracker.min_confidence, 0.0, 1.0, "");
+    c.range(
+        "tracker.motion_threshold_dn",
+        s.tracker.motion_threshold_dn,
+        1.0,
+        254.0,
+        "DN",
+    );
+    c.range(
+        "tracker.sample_fraction",
+        s.tracker.sample_fraction,
+        1e-3,
+        1.0,
+        "",
+    );
+    c.range(
+        "tracker.min_confidence",
+        s.tracker.min_confidence,
+        0.0,
+        1.0,
+        "",
+    );
     if s.tracker.roi_half_size_px == Some(0) {
         c.fail("tracker.roi_half_size_px", "must be > 0".to_owned());
     }
     // Predictor.
     let p = &s.predictor;
-    c.range("predictor.air_density_kg_m3", p.air_density_kg_m3, 0.0, 2.0, "kg/m^3");
-    c.range("predictor.drag_coefficient", p.drag_coefficient, 0.0, 2.0, "");
+    c.range(
+        "predictor.air_density_kg_m3",
+        p.air_density_kg_m3,
+        0.0,
+        2.0,
+        "kg/m^3",
+    );
+    c.range(
+        "predictor.drag_coefficient",
+        p.drag_coefficient,
+        0.0,
+        2.0,
+        "",
+    );
     c.range("predictor.rk4_step_s", p.rk4_step_s, 1e-6, 0.01, "s");
-    c.range("predictor.processing_latency_s", p.processing_latency_s, 0.0, 0.1, "s");
+    c.range(
+        "predictor.processing_latency_s",
+        p.processing_latency_s,
+        0.0,
+        0.1,
+        "s",
+    );
     if p.min_detections < 2 {
         c.fail(
             "predictor.min_detections",
-            format!("the paper's estimator needs at least 2 detections (got {})", p.min_detections),
+            format!(
+                "the paper's estimator needs at least 2 detections (got {})",
+                p.min_detections
+            ),
         );
     }
     c.problems
@@ -167,16 +297,40 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
 fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
     let f = |name: &str| format!("{at}.{name}");
     c.range(&f("fps"), cam.fps, 0.1, 10_000.0, "frames/s");
-    c.range(&f("first_frame_after_release_s"), cam.first_frame_after_release_s, 0.0, 1.0, "s");
+    c.range(
+        &f("first_frame_after_release_s"),
+        cam.first_frame_after_release_s,
+        0.0,
+        1.0,
+        "s",
+    );
     let i = &cam.intrinsics;
     if i.width_px == 0 || i.width_px > 16_384 {
-        c.fail(&f("intrinsics.width_px"), format!("must lie in [1, 16384] (got {})", i.width_px));
+        c.fail(
+            &f("intrinsics.width_px"),
+            format!("must lie in [1, 16384] (got {})", i.width_px),
+        );
     }
     if i.height_px == 0 || i.height_px > 16_384 {
-        c.fail(&f("intrinsics.height_px"), format!("must lie in [1, 16384] (got {})", i.height_px));
+        c.fail(
+            &f("intrinsics.height_px"),
+            format!("must lie in [1, 16384] (got {})", i.height_px),
+        );
     }
-    c.range(&f("intrinsics.pixel_pitch_m"), i.pixel_pitch_m, 1e-7, 1e-4, "m");
-    c.range(&f("intrinsics.focal_length_m"), i.focal_length_m, 1e-4, 1.0, "m");
+    c.range(
+        &f("intrinsics.pixel_pitch_m"),
+        i.pixel_pitch_m,
+        1e-7,
+        1e-4,
+        "m",
+    );
+    c.range(
+        &f("intrinsics.focal_length_m"),
+        i.focal_length_m,
+        1e-4,
+        1.0,
+        "m",
+    );
     for (name, v) in [
         ("k1", i.distortion.k1),
         ("k2", i.distortion.k2),
@@ -184,25 +338,53 @@ fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
         ("p1", i.distortion.p1),
         ("p2", i.distortion.p2),
     ] {
-        c.range(&f(&format!("intrinsics.distortion.{name}")), v, -2.0, 2.0, "");
+        c.range(
+            &f(&format!("intrinsics.distortion.{name}")),
+            v,
+            -2.0,
+            2.0,
+            "",
+        );
     }
     let p = &cam.pose;
     if !c.finite3(&f("pose.position_m"), p.position_m) {
         return;
     }
-    for (name, v) in [("yaw_rad", p.yaw_rad), ("pitch_rad", p.pitch_rad), ("roll_rad", p.roll_rad)] {
+    for (name, v) in [
+        ("yaw_rad", p.yaw_rad),
+        ("pitch_rad", p.pitch_rad),
+        ("roll_rad", p.roll_rad),
+    ] {
         c.range(&f(&format!("pose.{name}")), v, -7.0, 7.0, "rad");
     }
     let sn = &cam.sensor;
-    c.range(&f("sensor.exposure_s"), sn.exposure_s, 1e-6, 0.9 / cam.fps.max(1e-3), "s (shorter than a frame)");
+    c.range(
+        &f("sensor.exposure_s"),
+        sn.exposure_s,
+        1e-6,
+        0.9 / cam.fps.max(1e-3),
+        "s (shorter than a frame)",
+    );
     c.positive(&f("sensor.full_well_e"), sn.full_well_e);
     c.non_negative(&f("sensor.read_noise_e"), sn.read_noise_e);
     c.positive(&f("sensor.gain_dn_per_e"), sn.gain_dn_per_e);
-    c.range(&f("sensor.black_level_dn"), sn.black_level_dn, 0.0, 254.0, "DN");
-    c.positive(&f("sensor.radiance_scale_e_per_s"), sn.radiance_scale_e_per_s);
+    c.range(
+        &f("sensor.black_level_dn"),
+        sn.black_level_dn,
+        0.0,
+        254.0,
+        "DN",
+    );
+    c.positive(
+        &f("sensor.radiance_scale_e_per_s"),
+        sn.radiance_scale_e_per_s,
+    );
     c.range(&f("sensor.vignetting"), sn.vignetting, 0.0, 1.0, "");
     if sn.blur_samples == 0 || sn.blur_samples > 64 {
-        c.fail(&f("sensor.blur_samples"), format!("must lie in [1, 64] (got {})", sn.blur_samples));
+        c.fail(
+            &f("sensor.blur_samples"),
+            format!("must lie in [1, 64] (got {})", sn.blur_samples),
+        );
     }
     // Geometry: camera A stands beyond the gate, faces the ball, and sees the release point.
     if p.position_m[0] <= s.gate.x_m {
@@ -220,9 +402,9 @@ fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
     let p_c = camera.world_to_camera(&nalgebra_point(release));
     if p_c.z <= 0.0 {
         c.fail(
-            &f("pose"),
+            &f("pose.yaw_rad"),
             format!(
-                "the camera faces away from the release point (depth {:.3} m)",
+                "the camera faces away from the release point (depth {:.3} m along its axis)",
                 p_c.z
             ),
         );

@@ -577,7 +577,7 @@ pub fn sobel_at(img: &[f32], w: usize, h: usize, x: usize, y: usize) -> [f32; 2]
 
 /// An accumulator over a window of the image, padded by `pad` cells on every side so
 /// that centres of balls partly outside the window can be voted for. Cell (i, j) is
-/// image pixel (origin[0] + i − pad, origin[1] + j − pad).
+/// image pixel `(origin[0] + i − pad, origin[1] + j − pad)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct AccGeometry {
     /// Width in cells.

@@ -120,3 +120,25 @@ fn backend_choice_parses() {
     assert!(no.to_string().contains("VULKAN"));
     assert!(NO_ADAPTER_HINT.contains("apt-get install mesa-vulkan-drivers"));
 }
+
+/// The context and the renderer can move to (and the context be shared across) threads.
+#[test]
+fn context_is_shareable() {
+    fn assert_send_sync<T: Send + Sync>() {}
+    fn assert_send<T: Send>() {}
+    assert_send_sync::<catchbench_render::GpuContext>();
+    assert_send::<Renderer>();
+    let ctx = ctx();
+    let handle = std::thread::spawn(move || {
+        let mut r = Renderer::new(&ctx, &SceneGeometry::default()).unwrap();
+        let roi = Roi {
+            x0: 0,
+            y0: 0,
+            width: 16,
+            height: 4,
+        };
+        r.render(&[request(camera_a(0.0), roi, Vec::new(), quiet_sensor())])
+            .unwrap()
+    });
+    assert_eq!(handle.join().unwrap()[0].pixels.len(), 64);
+}

@@ -3,6 +3,9 @@
 //!
 //! One test binary (modules below) so the wgpu-heavy link happens once.
 
+// Test helpers outside #[test] functions unwrap too: a failure there is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod batch;
 mod common;
 mod determinism;

@@ -5,10 +5,8 @@
 //!
 //! The silhouette of a sphere (centre at camera depth Z, radius R) through a pinhole is
 //! an ellipse whose minor (tangential) semi-axis is exactly `f R / sqrt(Z^2 - R^2)`
-//! (solve `(p.c)^2 = |p|^2 (|c|^2 - R^2)` on the plane z = 1). `apparent_radius_px` uses
-//! the distance `d` instead of the depth `Z`, which agrees on the optical axis and is
-//! `cos(theta)` too small off it (0.7 px at the corners at 2.5 m), so it is checked
-//! against the render within 0.3 px only near the axis, and the exact form everywhere.
+//! (solve `(p.c)^2 = |p|^2 (|c|^2 - R^2)` on the plane z = 1); `apparent_radius_px`
+//! returns exactly that, and the render is checked against it everywhere.
 //!
 //! Expected errors (all well below the bound): the silhouette's centre lies
 //! `~f (R/Z)^2 tan(theta)` outward of the projected centre (< 0.07 px here); k1 = -0.1
@@ -23,9 +21,6 @@ use nalgebra::{Point3, Vector3};
 
 /// Centroid and radius tolerance, pixels (the issue's sub-pixel accuracy requirement).
 const TOLERANCE_PX: f64 = 0.3;
-/// Off-axis distance (px) within which `apparent_radius_px` is compared: there its
-/// `cos(theta)` deficit is below 0.1 px for a 2.5 m ball (theta < 0.1 rad).
-const NEAR_AXIS_PX: f64 = 130.0;
 /// ROI side around each ball, pixels (a 2.5 m ball is ~36 px across).
 const ROI_SIDE: u32 = 96;
 
@@ -167,7 +162,6 @@ fn check(distortion: Distortion) {
     }
     let frames = renderer.render(&requests).unwrap();
     let mut worst = (0.0_f64, 0.0_f64);
-    let [cx, cy] = cam.intrinsics.principal_point();
     for (k, &(depth, uv, r, exact, roi)) in cases.iter().enumerate() {
         let (c, minor, area_r) = measure(&frames[2 * k].pixels, &frames[2 * k + 1].pixels, roi);
         let (du, dv) = (c[0] - uv[0], c[1] - uv[1]);
@@ -187,13 +181,16 @@ fn check(distortion: Distortion) {
             e_r < TOLERANCE_PX,
             "radius off by {e_r:.3} px at depth {depth}, {uv:?}"
         );
-        if (uv[0] - cx).hypot(uv[1] - cy) < NEAR_AXIS_PX {
-            let e_a = (minor - r).abs();
-            assert!(
-                e_a < TOLERANCE_PX,
-                "apparent_radius_px off by {e_a:.3} px at {uv:?}"
-            );
-        }
+        // The camera model's formula and the closed form agree to rounding.
+        assert!(
+            (r - exact).abs() < 1e-9,
+            "apparent_radius_px {r} vs {exact}"
+        );
+        let e_a = (minor - r).abs();
+        assert!(
+            e_a < TOLERANCE_PX,
+            "apparent_radius_px off by {e_a:.3} px at {uv:?}"
+        );
         worst = (worst.0.max(e_c), worst.1.max(e_r));
     }
     eprintln!(
@@ -214,4 +211,84 @@ fn ball_matches_projection_with_distortion() {
         p1: 1e-3,
         ..Distortion::default()
     });
+}
+
+/// Motion blur: a ball moving 12 px sideways during the exposure (16 samples) smears into
+/// the convolution of its disc with the path, so the contrast-weighted centroid is the
+/// mean of the samples' projections (within the 0.3 px bound) and the weighted variance
+/// along the motion grows by the path's `L^2 (n^2 - 1) / (12 n^2)` over the static ball's
+/// (within 5 %; subtracting the static ball's moments removes its own anisotropy, e.g. the
+/// off-axis ellipse; what remains is quantisation of the smear's faint ends).
+#[test]
+fn motion_blur_smears_along_the_path() {
+    let ctx = ctx();
+    let scene = flat_scene();
+    let mut renderer = Renderer::new(&ctx, &scene).unwrap();
+    let cam = camera(Distortion::default());
+    let depth = 4.0;
+    let c0 = point_at_pixel(&cam, 300.0, 200.0, depth);
+    let path_px = 12.0;
+    let n = 16;
+    // Camera-frame +x (image right) in world coordinates, scaled to `path_px` pixels.
+    let right =
+        cam.pose.world_from_camera() * Vector3::x() * (path_px * depth / cam.intrinsics.focal_px());
+    let samples: Vec<_> = (0..n)
+        .map(|k| {
+            let s = (f64::from(k) + 0.5) / f64::from(n) - 0.5;
+            let mut b = ball_at([
+                c0[0] + s * right.x,
+                c0[1] + s * right.y,
+                c0[2] + s * right.z,
+            ]);
+            b[0].rotation_xyzw = [0.0, 0.0, 0.0, 1.0];
+            b[0]
+        })
+        .collect();
+    let mean_uv = samples.iter().fold([0.0, 0.0], |acc, s| {
+        let uv = cam.project(&Point3::from(s.center_m)).unwrap();
+        [acc[0] + uv[0] / f64::from(n), acc[1] + uv[1] / f64::from(n)]
+    });
+    let roi = roi_around(&cam, mean_uv);
+    let sensor = SensorModel {
+        noise: false,
+        ..SensorModel::default()
+    };
+    let frames = renderer
+        .render(&[
+            request(cam, roi, samples, sensor),
+            request(cam, roi, Vec::new(), sensor),
+            request(cam, roi, ball_at(c0), sensor),
+        ])
+        .unwrap();
+    let (c, blurred) = weighted_moments(&frames[0].pixels, &frames[1].pixels, roi);
+    let (_, still) = weighted_moments(&frames[2].pixels, &frames[1].pixels, roi);
+    let excess = blurred - still;
+    let want = path_px * path_px * (f64::from(n * n) - 1.0) / (12.0 * f64::from(n * n));
+    eprintln!(
+        "blur: centroid ({:.3}, {:.3}) vs ({:.3}, {:.3}); variance excess {excess:.2} px^2 \
+         (blurred {blurred:.2}, still {still:.2}) vs {want:.2} px^2",
+        c[0], c[1], mean_uv[0], mean_uv[1]
+    );
+    assert!((c[0] - mean_uv[0]).hypot(c[1] - mean_uv[1]) < TOLERANCE_PX);
+    assert!(
+        (excess / want - 1.0).abs() < 0.05,
+        "variance excess {excess} vs {want}"
+    );
+}
+
+/// |I - B|-weighted centroid and (variance along x - variance along y).
+fn weighted_moments(ball: &[u8], bg: &[u8], roi: Roi) -> ([f64; 2], f64) {
+    let (mut w, mut sx, mut sy, mut sxx, mut syy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (i, (&a, &b)) in ball.iter().zip(bg).enumerate() {
+        let d = (f64::from(a) - f64::from(b)).abs();
+        let x = f64::from(roi.x0) + f64::from(i as u32 % roi.width);
+        let y = f64::from(roi.y0) + f64::from(i as u32 / roi.width);
+        w += d;
+        sx += d * x;
+        sy += d * y;
+        sxx += d * x * x;
+        syy += d * y * y;
+    }
+    let (cx, cy) = (sx / w, sy / w);
+    ([cx, cy], (sxx / w - cx * cx) - (syy / w - cy * cy))
 }

@@ -1,0 +1,558 @@
+//! Running a study: worker threads, the reorder buffer, the append-only throws.csv, and
+//! resume.
+//!
+//! # Work units and order
+//! A *unit* is one throw at one sweep point, run for all estimators at once (one call of
+//! [`ThrowWorker::run`]). This shard's units are numbered `u = j · P + p` for its j-th
+//! throw (study index [`Shard::throw_index`]`(j)`) and sweep point p of P; throws.csv
+//! holds them in that order, each unit as one row per estimator in the study's estimator
+//! order. So the file is sorted by throw, then sweep point, then estimator.
+//!
+//! # Threads
+//! `threads` workers each build their own [`ThrowWorker`] once (per-thread state such as
+//! a renderer lives there) and claim units from a shared counter. A worker may only claim
+//! unit u while `u < written + window`, so at most `window` finished units wait in the
+//! reorder buffer for an earlier one: memory is flat in the number of throws. The calling
+//! thread writes units in order as soon as they are contiguous, so the bytes do not
+//! depend on the thread count.
+//!
+//! # Durability and resume
+//! Rows are appended; after each batch of units written (or, with a
+//! `min_sync_interval`, at most that often) the file is `fsync`ed, and only then do the
+//! units count as done (progress). A SIGKILL can leave a torn last line or a unit with
+//! only some of its estimator rows; `--resume` drops both (truncating the file to the
+//! end of the last complete unit), checks that every kept row is the one the study
+//! expects at its position (throw, seed, sweep point, estimator), and carries on.
+
+use std::collections::BTreeMap;
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, IsTerminal as _, Write as _};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+use std::sync::mpsc;
+use std::sync::{Condvar, Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+use crate::csvio::ThrowsReader;
+use crate::error::io_err;
+use crate::manifest::{StudyManifest, StudySpec, sync_dir};
+use crate::row::csv_header;
+use crate::{Shard, StudyError, Summary, SweepPoint, ThrowRow, sweep_points, throw_seed};
+
+/// Runs throws. One worker per thread: it is created on its thread and used only there,
+/// so it may hold state that is neither `Send` nor `Sync` (a GPU context, scratch buffers).
+pub trait ThrowWorker {
+    /// Runs throw `index` (seed `seed`) at one sweep point (its overrides) for all the
+    /// given estimators, and returns one row per estimator in the given order.
+    ///
+    /// Must be deterministic in (seed, overrides, estimators). The engine fills in the
+    /// rows' `throw`, `seed`, `sweep_point` and `swept`.
+    fn run(
+        &mut self,
+        index: u64,
+        seed: u64,
+        point: &SweepPoint,
+        estimators: &[String],
+    ) -> Result<Vec<ThrowRow>, String>;
+}
+
+/// Makes one [`ThrowWorker`] per worker thread.
+pub trait ThrowRunner: Sync {
+    /// Called once on each worker thread, before its first throw.
+    fn worker(&self) -> Result<Box<dyn ThrowWorker + '_>, String>;
+}
+
+/// A stateless runner from a function (each worker calls the same function).
+#[derive(Debug)]
+pub struct FnRunner<F>(pub F);
+
+/// The function type [`FnRunner`] wraps.
+pub trait ThrowFn:
+    Fn(u64, u64, &SweepPoint, &[String]) -> Result<Vec<ThrowRow>, String> + Sync
+{
+}
+impl<F> ThrowFn for F where
+    F: Fn(u64, u64, &SweepPoint, &[String]) -> Result<Vec<ThrowRow>, String> + Sync
+{
+}
+
+struct FnWorker<'a, F>(&'a F);
+
+impl<F: ThrowFn> ThrowWorker for FnWorker<'_, F> {
+    fn run(
+        &mut self,
+        index: u64,
+        seed: u64,
+        point: &SweepPoint,
+        estimators: &[String],
+    ) -> Result<Vec<ThrowRow>, String> {
+        (self.0)(index, seed, point, estimators)
+    }
+}
+
+impl<F: ThrowFn> ThrowRunner for FnRunner<F> {
+    fn worker(&self) -> Result<Box<dyn ThrowWorker + '_>, String> {
+        Ok(Box::new(FnWorker(&self.0)))
+    }
+}
+
+/// How to run a study (none of this changes its results).
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Worker threads (≥ 1).
+    pub threads: usize,
+    /// This process's share.
+    pub shard: Shard,
+    /// Continue the study already in the folder (or start it if there is none).
+    pub resume: bool,
+    /// Draw a progress bar on stderr (only ever when stderr is a terminal).
+    pub progress: bool,
+    /// Units allowed to wait in the reorder buffer; `None`: 4 × threads.
+    pub reorder_window: Option<usize>,
+    /// fsync at most this often (zero: after every batch of units written). Units
+    /// count as done only once synced, whatever this is.
+    pub min_sync_interval: Duration,
+    /// Write the figures and index.html at the end.
+    pub report: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            threads: 1,
+            shard: Shard::WHOLE,
+            resume: false,
+            progress: true,
+            reorder_window: None,
+            min_sync_interval: Duration::ZERO,
+            report: true,
+        }
+    }
+}
+
+/// What a run did.
+#[derive(Clone, Debug)]
+pub struct StudyOutcome {
+    /// Units (throw × sweep point) this run executed.
+    pub units_run: u64,
+    /// Units found complete in throws.csv on resume.
+    pub units_resumed: u64,
+    /// The most units that ever waited in the reorder buffer.
+    pub max_reorder_buffer: usize,
+    /// The bound on that, the window.
+    pub reorder_window: usize,
+    /// The summary written to summary.json.
+    pub summary: Summary,
+}
+
+/// The name of the per-row results file.
+pub const THROWS_FILE: &str = "throws.csv";
+/// The name of the summary file.
+pub const SUMMARY_FILE: &str = "summary.json";
+/// The name of the manifest.
+pub const MANIFEST_FILE: &str = "study.json";
+
+pub(crate) fn validate(spec: &StudySpec) -> Result<Vec<SweepPoint>, StudyError> {
+    let bad = |message: String| Err(StudyError::BadConfig { message });
+    if spec.estimators.is_empty() {
+        return bad("no estimators".to_owned());
+    }
+    for (i, e) in spec.estimators.iter().enumerate() {
+        if e.is_empty() || e.contains([',', '"', '\n', '\r']) {
+            return bad(format!(
+                "estimator name `{e}` is empty or has , \" or a line break"
+            ));
+        }
+        if spec.estimators[..i].contains(e) {
+            return bad(format!("estimator `{e}` is listed twice"));
+        }
+    }
+    sweep_points(&spec.sweeps)
+}
+
+/// What the study expects at one unit.
+struct Layout<'a> {
+    spec: &'a StudySpec,
+    shard: Shard,
+    points: &'a [SweepPoint],
+}
+
+impl Layout<'_> {
+    fn units(&self) -> u64 {
+        self.shard.len(self.spec.throws) * self.points.len() as u64
+    }
+
+    /// (throw index, seed, sweep point) of unit u.
+    fn unit(&self, u: u64) -> (u64, u64, &SweepPoint) {
+        let p = self.points.len() as u64;
+        let i = self.shard.throw_index(u / p);
+        (
+            i,
+            throw_seed(self.spec.seed, i),
+            &self.points[(u % p) as usize],
+        )
+    }
+}
+
+/// Runs (or, with `resume`, continues) a study into `out`: study.json, throws.csv,
+/// summary.json and, with `opts.report`, the report. See the module docs for how.
+pub fn run_study(
+    spec: &StudySpec,
+    opts: &RunOptions,
+    out: &Path,
+    runner: &dyn ThrowRunner,
+) -> Result<StudyOutcome, StudyError> {
+    let points = validate(spec)?;
+    if opts.threads == 0 {
+        return Err(StudyError::BadConfig {
+            message: "threads must be at least 1".to_owned(),
+        });
+    }
+    let layout = Layout {
+        spec,
+        shard: opts.shard,
+        points: &points,
+    };
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    let manifest = StudyManifest::new(spec, opts.shard);
+    let csv_path = out.join(THROWS_FILE);
+    let keys: Vec<String> = spec.sweeps.iter().map(|s| s.key.clone()).collect();
+    let header = csv_header(&keys);
+
+    let exists = csv_path.exists() || out.join(MANIFEST_FILE).exists();
+    let (file, start) = if exists && !opts.resume {
+        return Err(StudyError::OutputExists {
+            path: out.to_owned(),
+        });
+    } else if exists && csv_path.exists() {
+        let found = StudyManifest::read(out).map_err(|e| StudyError::ResumeMismatch {
+            path: out.to_owned(),
+            message: format!("cannot read its study.json: {e}"),
+        })?;
+        let diff = found.differences(&manifest);
+        if !diff.is_empty() {
+            return Err(StudyError::ResumeMismatch {
+                path: out.to_owned(),
+                message: format!("it is a different study ({})", diff.join("; ")),
+            });
+        }
+        let (valid_len, units) = scan_for_resume(&csv_path, &header, &layout)?;
+        let file = OpenOptions::new()
+            .write(true)
+            .open(&csv_path)
+            .map_err(io_err(&csv_path))?;
+        file.set_len(valid_len).map_err(io_err(&csv_path))?;
+        file.sync_all().map_err(io_err(&csv_path))?;
+        let file = OpenOptions::new()
+            .append(true)
+            .open(&csv_path)
+            .map_err(io_err(&csv_path))?;
+        (file, units)
+    } else {
+        manifest.write(out)?;
+        let mut file = File::create(&csv_path).map_err(io_err(&csv_path))?;
+        file.write_all(header.as_bytes())
+            .map_err(io_err(&csv_path))?;
+        file.sync_all().map_err(io_err(&csv_path))?;
+        sync_dir(&csv_path);
+        (file, 0)
+    };
+
+    let window = opts.reorder_window.unwrap_or(4 * opts.threads).max(1);
+    let (units_run, max_buf) = execute(&layout, opts, window, start, file, &csv_path, runner)?;
+    let summary = crate::report::finish_dir(out, opts.report)?;
+    Ok(StudyOutcome {
+        units_run,
+        units_resumed: start,
+        max_reorder_buffer: max_buf,
+        reorder_window: window,
+        summary,
+    })
+}
+
+/// Checks an existing throws.csv against the study; returns the byte length of its
+/// valid prefix (complete units only) and the number of complete units.
+fn scan_for_resume(path: &Path, header: &str, layout: &Layout) -> Result<(u64, u64), StudyError> {
+    let mismatch = |message: String| StudyError::ResumeMismatch {
+        path: path.to_owned(),
+        message,
+    };
+    let meta = std::fs::metadata(path).map_err(io_err(path))?;
+    if meta.len() < header.len() as u64 {
+        // Killed while writing the header: start over.
+        let mut f = File::create(path).map_err(io_err(path))?;
+        f.write_all(header.as_bytes()).map_err(io_err(path))?;
+        f.sync_all().map_err(io_err(path))?;
+        return Ok((header.len() as u64, 0));
+    }
+    let mut reader = ThrowsReader::open(path)?;
+    if reader.header != header {
+        return Err(mismatch("its header is not this study's".to_owned()));
+    }
+    let est = &layout.spec.estimators;
+    let e_count = est.len() as u64;
+    let total_rows = layout.units() * e_count;
+    let mut rows = 0u64;
+    let mut valid_len = reader.offset;
+    while let Some(line) = reader.next_line()? {
+        if rows >= total_rows {
+            return Err(mismatch(format!(
+                "line {} is past the study's {total_rows} rows",
+                reader.line_no()
+            )));
+        }
+        let u = rows / e_count;
+        let (i, seed, point) = layout.unit(u);
+        let e = &est[(rows % e_count) as usize];
+        let r = &line.row;
+        if r.throw != i || r.seed != seed || r.sweep_point != point.index || r.estimator != *e {
+            return Err(mismatch(format!(
+                "line {} holds throw {} seed {} sweep point {} estimator {}, expected throw {i} seed {seed} sweep point {} estimator {e}",
+                reader.line_no(),
+                r.throw,
+                r.seed,
+                r.sweep_point,
+                r.estimator,
+                point.index
+            )));
+        }
+        rows += 1;
+        if rows.is_multiple_of(e_count) {
+            valid_len = line.end;
+        }
+    }
+    Ok((valid_len, rows / e_count))
+}
+
+struct Claims {
+    next: u64,
+    written: u64,
+    abort: bool,
+}
+
+type UnitResult = (u64, Result<Vec<ThrowRow>, String>);
+
+fn lock(m: &Mutex<Claims>) -> std::sync::MutexGuard<'_, Claims> {
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+fn execute(
+    layout: &Layout,
+    opts: &RunOptions,
+    window: usize,
+    start: u64,
+    file: File,
+    path: &Path,
+    runner: &dyn ThrowRunner,
+) -> Result<(u64, usize), StudyError> {
+    let end = layout.units();
+    if start >= end {
+        return Ok((0, 0));
+    }
+    let claims = Mutex::new(Claims {
+        next: start,
+        written: start,
+        abort: false,
+    });
+    let cv = Condvar::new();
+    let estimators = &layout.spec.estimators;
+    let (tx, rx) = mpsc::channel::<UnitResult>();
+
+    std::thread::scope(|s| {
+        for _ in 0..opts.threads {
+            let tx = tx.clone();
+            let (claims, cv) = (&claims, &cv);
+            s.spawn(move || {
+                let mut worker = match catch_unwind(AssertUnwindSafe(|| runner.worker())) {
+                    Ok(Ok(w)) => w,
+                    Ok(Err(m)) => {
+                        let u = lock(claims).written;
+                        let _ = tx.send((u, Err(format!("could not start a worker: {m}"))));
+                        return;
+                    }
+                    Err(_) => {
+                        let u = lock(claims).written;
+                        let _ = tx.send((u, Err("the worker factory panicked".to_owned())));
+                        return;
+                    }
+                };
+                loop {
+                    let u = {
+                        let mut c = lock(claims);
+                        while !c.abort && c.next < end && c.next >= c.written + window as u64 {
+                            c = cv.wait(c).unwrap_or_else(PoisonError::into_inner);
+                        }
+                        if c.abort || c.next >= end {
+                            return;
+                        }
+                        c.next += 1;
+                        c.next - 1
+                    };
+                    let (i, seed, point) = layout.unit(u);
+                    let result =
+                        catch_unwind(AssertUnwindSafe(|| worker.run(i, seed, point, estimators)))
+                            .unwrap_or_else(|_| Err("the runner panicked".to_owned()));
+                    if tx.send((u, result)).is_err() {
+                        return;
+                    }
+                }
+            });
+        }
+        drop(tx);
+        let result = write_in_order(layout, opts, start, file, path, rx, &claims, &cv);
+        lock(&claims).abort = true;
+        cv.notify_all();
+        result
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn write_in_order(
+    layout: &Layout,
+    opts: &RunOptions,
+    start: u64,
+    file: File,
+    path: &Path,
+    rx: mpsc::Receiver<UnitResult>,
+    claims: &Mutex<Claims>,
+    cv: &Condvar,
+) -> Result<(u64, usize), StudyError> {
+    let end = layout.units();
+    let estimators = &layout.spec.estimators;
+    let mut out = BufWriter::new(file);
+    let mut pending: BTreeMap<u64, Vec<ThrowRow>> = BTreeMap::new();
+    let mut next_write = start;
+    let mut max_buf = 0usize;
+    let mut last_sync = Instant::now();
+    let mut progress = Progress::new(opts.progress, start, end, layout.points.len() as u64);
+    let fail = |u: u64, message: String| {
+        let (i, _, p) = layout.unit(u);
+        StudyError::Runner {
+            throw: i,
+            sweep_point: p.index,
+            message,
+        }
+    };
+    while next_write < end {
+        let Ok((u, result)) = rx.recv() else {
+            return Err(fail(next_write, "the workers stopped early".to_owned()));
+        };
+        let mut rows = result.map_err(|m| fail(u, m))?;
+        if rows.len() != estimators.len()
+            || rows.iter().zip(estimators).any(|(r, e)| r.estimator != *e)
+        {
+            let got: Vec<&str> = rows.iter().map(|r| r.estimator.as_str()).collect();
+            return Err(fail(
+                u,
+                format!(
+                    "returned rows for [{}], expected one per estimator [{}]",
+                    got.join(","),
+                    estimators.join(",")
+                ),
+            ));
+        }
+        let (i, seed, point) = layout.unit(u);
+        for r in &mut rows {
+            r.throw = i;
+            r.seed = seed;
+            r.sweep_point = point.index;
+            r.swept.clone_from(&point.overrides);
+        }
+        pending.insert(u, rows);
+        max_buf = max_buf.max(pending.len());
+        let before = next_write;
+        while let Some(rows) = pending.remove(&next_write) {
+            for r in &rows {
+                out.write_all(r.to_csv_line().as_bytes())
+                    .map_err(io_err(path))?;
+            }
+            next_write += 1;
+        }
+        if next_write == before {
+            continue;
+        }
+        {
+            lock(claims).written = next_write;
+            cv.notify_all();
+        }
+        if next_write == end || last_sync.elapsed() >= opts.min_sync_interval {
+            out.flush().map_err(io_err(path))?;
+            out.get_ref().sync_data().map_err(io_err(path))?;
+            last_sync = Instant::now();
+            progress.update(next_write);
+        }
+    }
+    out.flush().map_err(io_err(path))?;
+    out.get_ref().sync_data().map_err(io_err(path))?;
+    progress.update(next_write);
+    progress.finish();
+    Ok((next_write - start, max_buf))
+}
+
+/// The progress bar: throws done, throws/s, ETA; drawn at most every 200 ms.
+struct Progress {
+    enabled: bool,
+    started: Instant,
+    last: Option<Instant>,
+    start_units: u64,
+    end_units: u64,
+    per_throw: u64,
+    done: u64,
+}
+
+const PROGRESS_EVERY: Duration = Duration::from_millis(200);
+const BAR_WIDTH: usize = 30;
+
+impl Progress {
+    fn new(wanted: bool, start: u64, end: u64, per_throw: u64) -> Progress {
+        Progress {
+            enabled: wanted && std::io::stderr().is_terminal(),
+            started: Instant::now(),
+            last: None,
+            start_units: start,
+            end_units: end,
+            per_throw: per_throw.max(1),
+            done: start,
+        }
+    }
+
+    fn update(&mut self, done_units: u64) {
+        self.done = done_units;
+        if !self.enabled || self.last.is_some_and(|t| t.elapsed() < PROGRESS_EVERY) {
+            return;
+        }
+        self.last = Some(Instant::now());
+        self.draw();
+    }
+
+    fn draw(&self) {
+        let total = self.end_units / self.per_throw;
+        let done = self.done / self.per_throw;
+        let secs = self.started.elapsed().as_secs_f64();
+        let rate = (self.done - self.start_units) as f64 / self.per_throw as f64 / secs.max(1e-9);
+        let frac = if self.end_units == 0 {
+            1.0
+        } else {
+            self.done as f64 / self.end_units as f64
+        };
+        let filled = ((frac * BAR_WIDTH as f64) as usize).min(BAR_WIDTH);
+        let eta = if rate > 0.0 {
+            let s = ((self.end_units - self.done) as f64 / self.per_throw as f64 / rate) as u64;
+            format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+        } else {
+            "--:--:--".to_owned()
+        };
+        eprint!(
+            "\r[{}{}] {done}/{total} throws  {rate:.2} throws/s  ETA {eta}  ",
+            "#".repeat(filled),
+            ".".repeat(BAR_WIDTH - filled)
+        );
+    }
+
+    fn finish(&mut self) {
+        if self.enabled {
+            self.draw();
+            eprintln!();
+        }
+    }
+}

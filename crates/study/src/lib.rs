@@ -1,0 +1,38 @@
+//! Monte Carlo studies of catchbench: many closed-loop throws, deterministic for any
+//! thread count, shard split or resume, streamed to `throws.csv` in throw order and
+//! turned into `summary.json` and a report (figures as PNG and SVG, and `index.html`).
+//!
+//! The crate knows nothing of how a throw is run: the caller passes a [`ThrowRunner`],
+//! which makes one [`ThrowWorker`] per worker thread (see [`engine`] for threads,
+//! ordering, durability and resume).
+//!
+//! A study folder holds:
+//! - `study.json` ([`StudyManifest`]): seed, throws, shard, sweeps, estimators, scene
+//!   digest, code version;
+//! - `throws.csv`: one row per throw × sweep point × estimator ([`ThrowRow`]);
+//! - `summary.json` ([`Summary`]), computed from throws.csv;
+//! - `report/`: `index.html` and the figures.
+
+mod csvio;
+pub mod engine;
+mod error;
+mod manifest;
+mod merge;
+pub mod report;
+mod row;
+mod seed;
+pub mod stats;
+mod sweep;
+
+pub use engine::{
+    FnRunner, MANIFEST_FILE, RunOptions, SUMMARY_FILE, StudyOutcome, THROWS_FILE, ThrowFn,
+    ThrowRunner, ThrowWorker, run_study,
+};
+pub use error::StudyError;
+pub use manifest::{FORMAT_VERSION, StudyManifest, StudySpec};
+pub use merge::merge;
+pub use report::{report, summarize_dir};
+pub use row::{CSV_COLUMNS, ThrowRow, csv_header};
+pub use seed::throw_seed;
+pub use stats::{GroupSummary, Summary, summarize, wilson_interval};
+pub use sweep::{Shard, Sweep, SweepPoint, parse_sweep, sweep_points};

@@ -1,0 +1,137 @@
+//! `study.json`: what a study folder holds, so that `--resume` and `merge` can check that
+//! the pieces belong together.
+
+use std::io::Write as _;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::io_err;
+use crate::{Shard, StudyError, Sweep};
+
+/// The version of the study folder layout (throws.csv columns, study.json fields).
+pub const FORMAT_VERSION: u32 = 1;
+
+/// What defines a study: two runs with equal specs give byte-identical throws.csv.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StudySpec {
+    /// The study seed; throw i uses [`crate::throw_seed`]`(seed, i)`.
+    pub seed: u64,
+    /// Throws in the whole study (all shards together).
+    pub throws: u64,
+    /// The sweeps, in the order given (their cartesian product are the sweep points).
+    pub sweeps: Vec<Sweep>,
+    /// The estimators, in output order.
+    pub estimators: Vec<String>,
+    /// A digest of the scene and its `--set` overrides, from the caller; resume and merge
+    /// refuse to mix studies of different scenes.
+    pub scene_digest: String,
+    /// The caller's code version; resume and merge refuse to mix versions.
+    pub code_version: String,
+}
+
+/// The contents of `study.json`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StudyManifest {
+    /// [`FORMAT_VERSION`].
+    pub format: u32,
+    /// The study.
+    #[serde(flatten)]
+    pub spec: StudySpec,
+    /// Which share of it this folder holds ([`Shard::WHOLE`] for a whole or merged study).
+    pub shard: Shard,
+}
+
+impl StudyManifest {
+    pub(crate) fn new(spec: &StudySpec, shard: Shard) -> StudyManifest {
+        StudyManifest {
+            format: FORMAT_VERSION,
+            spec: spec.clone(),
+            shard,
+        }
+    }
+
+    /// Reads `dir/study.json`.
+    pub fn read(dir: &Path) -> Result<StudyManifest, StudyError> {
+        let path = dir.join(crate::MANIFEST_FILE);
+        let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
+        serde_json::from_str(&text).map_err(|source| StudyError::Json { path, source })
+    }
+
+    /// Writes `dir/study.json` durably (temporary file, fsync, rename).
+    pub(crate) fn write(&self, dir: &Path) -> Result<(), StudyError> {
+        let path = dir.join(crate::MANIFEST_FILE);
+        let text = serde_json::to_string_pretty(self).map_err(|source| StudyError::Json {
+            path: path.clone(),
+            source,
+        })? + "\n";
+        write_durably(&path, text.as_bytes())
+    }
+
+    /// The fields in which `self` differs from `other`, for error messages.
+    pub(crate) fn differences(&self, other: &StudyManifest) -> Vec<String> {
+        let mut d = Vec::new();
+        let (a, b) = (&self.spec, &other.spec);
+        if self.format != other.format {
+            d.push(format!("format {} vs {}", self.format, other.format));
+        }
+        if a.seed != b.seed {
+            d.push(format!("seed {} vs {}", a.seed, b.seed));
+        }
+        if a.throws != b.throws {
+            d.push(format!("throws {} vs {}", a.throws, b.throws));
+        }
+        if a.sweeps != b.sweeps {
+            d.push("the sweeps differ".to_owned());
+        }
+        if a.estimators != b.estimators {
+            d.push(format!(
+                "estimators {} vs {}",
+                a.estimators.join(","),
+                b.estimators.join(",")
+            ));
+        }
+        if a.scene_digest != b.scene_digest {
+            d.push(format!(
+                "scene digest {} vs {}",
+                a.scene_digest, b.scene_digest
+            ));
+        }
+        if a.code_version != b.code_version {
+            d.push(format!(
+                "code version {} vs {}",
+                a.code_version, b.code_version
+            ));
+        }
+        if self.shard != other.shard {
+            d.push(format!(
+                "shard {}/{} vs {}/{}",
+                self.shard.index, self.shard.count, other.shard.index, other.shard.count
+            ));
+        }
+        d
+    }
+}
+
+/// Writes a whole file so that a kill leaves either the old or the new contents.
+pub(crate) fn write_durably(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
+    let tmp = path.with_extension("tmp");
+    {
+        let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
+        f.write_all(bytes).map_err(io_err(&tmp))?;
+        f.sync_all().map_err(io_err(&tmp))?;
+    }
+    std::fs::rename(&tmp, path).map_err(io_err(path))?;
+    sync_dir(path);
+    Ok(())
+}
+
+/// fsyncs the folder holding `path`, so a new or renamed file's name is durable too.
+/// Best effort: not every platform lets a folder be opened for syncing.
+pub(crate) fn sync_dir(path: &Path) {
+    if let Some(dir) = path.parent()
+        && let Ok(d) = std::fs::File::open(dir)
+    {
+        let _ = d.sync_all();
+    }
+}

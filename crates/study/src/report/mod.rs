@@ -1,0 +1,433 @@
+//! summary.json and the report (figures as PNG and SVG, and index.html), both computed
+//! from throws.csv alone, so that they are the same for any threads, shards or resume.
+
+mod canvas;
+mod font;
+mod plot;
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::csvio::ThrowsReader;
+use crate::engine::{MANIFEST_FILE, SUMMARY_FILE, THROWS_FILE};
+use crate::error::io_err;
+use crate::manifest::{StudyManifest, write_durably};
+use crate::stats::{GroupAcc, Grouper, Z_95, catch_rate_at, tolerance_grid_m, wilson_interval};
+use crate::{StudyError, Summary};
+
+use plot::{BandCurve, BarSeries};
+
+/// The report's folder inside a study folder.
+pub const REPORT_DIR: &str = "report";
+
+/// Points drawn per scatter plot (the first ones in throw order); a study of a million
+/// throws would otherwise give an SVG nobody can open.
+pub const MAX_SCATTER_POINTS: usize = 5_000;
+
+/// Groups (sweep point × estimator) that get their own Fig. 7a/7b/7c and tolerance
+/// figures; the summary table and the comparison figures cover all groups.
+pub const MAX_GROUP_FIGURES: usize = 24;
+
+const MM: f64 = 1000.0;
+
+/// One group's data for the figures.
+#[derive(Debug, Default)]
+struct Data {
+    pred_mm: Vec<(f64, f64)>,
+    true_mm: Vec<(f64, f64)>,
+}
+
+/// Scatter data per (sweep point, estimator).
+type ScatterData = BTreeMap<(u32, String), Data>;
+
+/// Reads throws.csv once: the per-group accumulators and the scatter data.
+fn read_groups(dir: &Path) -> Result<(Vec<GroupAcc>, ScatterData), StudyError> {
+    let mut reader = ThrowsReader::open(&dir.join(THROWS_FILE))?;
+    let mut grouper = Grouper::default();
+    let mut data = ScatterData::new();
+    while let Some(line) = reader.next_line()? {
+        let r = &line.row;
+        grouper.add(r);
+        let d = data
+            .entry((r.sweep_point, r.estimator.clone()))
+            .or_default();
+        if d.pred_mm.len() < MAX_SCATTER_POINTS
+            && let (Some(y), Some(z)) = (r.pred_y_m, r.pred_z_m)
+        {
+            d.pred_mm.push((y * MM, z * MM));
+        }
+        if d.true_mm.len() < MAX_SCATTER_POINTS
+            && let (Some(y), Some(z)) = (r.pass_y_m, r.pass_z_m)
+        {
+            d.true_mm.push((y * MM, z * MM));
+        }
+    }
+    Ok((grouper.into_groups(), data))
+}
+
+fn write_summary(dir: &Path, summary: &Summary) -> Result<(), StudyError> {
+    let path = dir.join(SUMMARY_FILE);
+    let text = serde_json::to_string_pretty(summary).map_err(|source| StudyError::Json {
+        path: path.clone(),
+        source,
+    })? + "\n";
+    write_durably(&path, text.as_bytes())
+}
+
+/// Computes summary.json from `dir/throws.csv` and writes it; returns it.
+pub fn summarize_dir(dir: &Path) -> Result<Summary, StudyError> {
+    let (groups, _) = read_groups(dir)?;
+    let summary = Summary {
+        groups: groups.into_iter().map(GroupAcc::finish).collect(),
+    };
+    write_summary(dir, &summary)?;
+    Ok(summary)
+}
+
+/// Writes summary.json and, if `report`, the report; returns the summary.
+pub(crate) fn finish_dir(dir: &Path, report: bool) -> Result<Summary, StudyError> {
+    if report {
+        write_report(dir).map(|(s, _)| s)
+    } else {
+        summarize_dir(dir)
+    }
+}
+
+/// `catchbench report DIR`: (re)writes `DIR/summary.json` and the report in
+/// `DIR/report/` from `DIR/throws.csv`; returns the path of `index.html`.
+pub fn report(dir: &Path) -> Result<PathBuf, StudyError> {
+    write_report(dir).map(|(_, p)| p)
+}
+
+fn stem_part(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+fn html(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn pct(r: f64) -> String {
+    format!("{:.1}", r * 100.0)
+}
+
+fn mm(v: Option<f64>) -> String {
+    v.map_or_else(|| "–".to_owned(), |v| format!("{:.1}", v * MM))
+}
+
+fn point_label(swept: &BTreeMap<String, String>) -> String {
+    if swept.is_empty() {
+        "all".to_owned()
+    } else {
+        swept
+            .iter()
+            .map(|(k, v)| format!("{}={v}", k.rsplit('.').next().unwrap_or(k)))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+}
+
+fn write_report(dir: &Path) -> Result<(Summary, PathBuf), StudyError> {
+    let (groups, data) = read_groups(dir)?;
+    let mut curves = Vec::new();
+    for g in &groups {
+        let mut req = g.required.clone();
+        req.sort_by(f64::total_cmp);
+        let pts: Vec<(f64, f64, f64, f64)> = tolerance_grid_m()
+            .into_iter()
+            .map(|t| {
+                let (r, lo, hi) = catch_rate_at(&req, g.throws, t);
+                (t * MM, r, lo, hi)
+            })
+            .collect();
+        curves.push(pts);
+    }
+    let summary = Summary {
+        groups: groups.into_iter().map(GroupAcc::finish).collect(),
+    };
+    write_summary(dir, &summary)?;
+
+    let rdir = dir.join(REPORT_DIR);
+    std::fs::create_dir_all(&rdir).map_err(io_err(&rdir))?;
+    let mut figures: Vec<(String, String)> = Vec::new(); // (stem, caption)
+    let several = summary.groups.len() > 1;
+
+    for (gi, (g, curve)) in summary.groups.iter().zip(&curves).enumerate() {
+        if gi >= MAX_GROUP_FIGURES {
+            break;
+        }
+        let tag = if several {
+            format!(" ({}, {})", g.estimator, point_label(&g.swept))
+        } else {
+            format!(" ({})", g.estimator)
+        };
+        let suffix = format!("p{}_{}", g.sweep_point, stem_part(&g.estimator));
+        let empty = Data::default();
+        let d = data
+            .get(&(g.sweep_point, g.estimator.clone()))
+            .unwrap_or(&empty);
+
+        let stem = format!("fig7a_{suffix}");
+        plot::passage_scatter(
+            &format!("Fig. 7a: predicted vs actual passage positions{tag}"),
+            &d.pred_mm,
+            &d.true_mm,
+        )
+        .save(&rdir, &stem)?;
+        figures.push((
+            stem,
+            format!(
+                "Fig. 7a{tag}: predicted (red circles) and actual (blue crosses) passage positions"
+            ),
+        ));
+
+        let (ey, ez) = errors_mm(dir, g.sweep_point, &g.estimator)?;
+        let stem = format!("fig7b_{suffix}");
+        plot::histogram(
+            &format!("Fig. 7b: horizontal prediction error{tag}"),
+            "horizontal error, predicted - true (mm)",
+            &ey,
+            crate::stats::WITHIN_M * MM,
+        )
+        .save(&rdir, &stem)?;
+        figures.push((stem, format!("Fig. 7b{tag}: horizontal errors")));
+        let stem = format!("fig7c_{suffix}");
+        plot::histogram(
+            &format!("Fig. 7c: vertical prediction error{tag}"),
+            "vertical error, predicted - true (mm)",
+            &ez,
+            crate::stats::WITHIN_M * MM,
+        )
+        .save(&rdir, &stem)?;
+        figures.push((stem, format!("Fig. 7c{tag}: vertical errors")));
+
+        let mut marks = Vec::new();
+        if let Some(t) = g.tolerance_for_95pct_m {
+            marks.push((t * MM, format!("95% catches at {:.1} mm", t * MM)));
+        }
+        if let Some(t) = g.tolerance_for_99pct_m {
+            marks.push((t * MM, format!("99% catches at {:.1} mm", t * MM)));
+        }
+        let stem = format!("tolerance_{suffix}");
+        plot::rate_curve(
+            &format!("Catch rate vs gripper tolerance{tag}"),
+            "gripper tolerance, full width (mm)",
+            &[BandCurve {
+                name: format!("catch rate, {} throws", g.throws),
+                points: curve.clone(),
+            }],
+            &marks,
+        )
+        .save(&rdir, &stem)?;
+        figures.push((
+            stem,
+            format!(
+                "Catch rate against gripper tolerance{tag}, from the gripper errors at the passage"
+            ),
+        ));
+    }
+
+    // Comparisons across sweep points and estimators.
+    let mut estimators: Vec<String> = Vec::new();
+    let mut points: Vec<(u32, BTreeMap<String, String>)> = Vec::new();
+    for g in &summary.groups {
+        if !estimators.contains(&g.estimator) {
+            estimators.push(g.estimator.clone());
+        }
+        if !points.iter().any(|(p, _)| *p == g.sweep_point) {
+            points.push((g.sweep_point, g.swept.clone()));
+        }
+    }
+    let find = |p: u32, e: &str| {
+        summary
+            .groups
+            .iter()
+            .find(|g| g.sweep_point == p && g.estimator == e)
+    };
+    if points.len() > 1 {
+        let cats: Vec<String> = points.iter().map(|(_, s)| point_label(s)).collect();
+        let series: Vec<BarSeries> = estimators
+            .iter()
+            .map(|e| BarSeries {
+                name: e.clone(),
+                values: points
+                    .iter()
+                    .map(|(p, _)| {
+                        find(*p, e).map_or((0.0, 0.0, 0.0), |g| {
+                            (g.catch_rate, g.catch_rate_ci95[0], g.catch_rate_ci95[1])
+                        })
+                    })
+                    .collect(),
+            })
+            .collect();
+        let keys: Vec<&str> = points[0].1.keys().map(String::as_str).collect();
+        plot::grouped_bars(
+            "Catch rate per sweep value",
+            &keys.join(", "),
+            &cats,
+            &series,
+        )
+        .save(&rdir, "catch_rate_by_sweep")?;
+        figures.push((
+            "catch_rate_by_sweep".to_owned(),
+            "Catch rate per sweep value, with 95% Wilson intervals".to_owned(),
+        ));
+    }
+    if estimators.len() > 1 {
+        for (p, swept) in points.iter().take(MAX_GROUP_FIGURES) {
+            let cats: Vec<String> = [
+                "caught",
+                "|err y|<=12.5mm",
+                "|err z|<=12.5mm",
+                "both <=12.5mm",
+                ">20mm",
+            ]
+            .iter()
+            .map(|s| (*s).to_owned())
+            .collect();
+            let series: Vec<BarSeries> = estimators
+                .iter()
+                .filter_map(|e| find(*p, e))
+                .map(|g| {
+                    let r = |x: &crate::stats::Rate| (x.rate, x.ci95[0], x.ci95[1]);
+                    BarSeries {
+                        name: g.estimator.clone(),
+                        values: vec![
+                            (g.catch_rate, g.catch_rate_ci95[0], g.catch_rate_ci95[1]),
+                            r(&g.within_12_5mm_y_rate),
+                            r(&g.within_12_5mm_z_rate),
+                            r(&g.within_12_5mm_both_rate),
+                            r(&g.over_20mm_rate),
+                        ],
+                    }
+                })
+                .collect();
+            let stem = format!("estimators_p{p}");
+            let label = if points.len() > 1 {
+                format!(" ({})", point_label(swept))
+            } else {
+                String::new()
+            };
+            plot::grouped_bars(
+                &format!("Estimators side by side{label}"),
+                "",
+                &cats,
+                &series,
+            )
+            .save(&rdir, &stem)?;
+            figures.push((
+                stem,
+                format!("Estimators side by side{label} (same throws: paired)"),
+            ));
+        }
+    }
+
+    let index = rdir.join("index.html");
+    let manifest = StudyManifest::read(dir).ok();
+    let page = index_html(&summary, &figures, manifest.as_ref());
+    std::fs::write(&index, page).map_err(io_err(&index))?;
+    Ok((summary, index))
+}
+
+/// The errors of one group in mm (a second pass over the file keeps the first pass free
+/// of per-row storage beyond what the summary needs anyway).
+fn errors_mm(dir: &Path, point: u32, estimator: &str) -> Result<(Vec<f64>, Vec<f64>), StudyError> {
+    let mut reader = ThrowsReader::open(&dir.join(THROWS_FILE))?;
+    let (mut ey, mut ez) = (Vec::new(), Vec::new());
+    while let Some(line) = reader.next_line()? {
+        let r = &line.row;
+        if r.sweep_point == point && r.estimator == estimator {
+            ey.extend(r.err_y_m.map(|v| v * MM));
+            ez.extend(r.err_z_m.map(|v| v * MM));
+        }
+    }
+    Ok((ey, ez))
+}
+
+fn index_html(
+    summary: &Summary,
+    figures: &[(String, String)],
+    m: Option<&StudyManifest>,
+) -> String {
+    let mut h = String::new();
+    h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>catchbench study report</title>\n<style>\nbody{font-family:sans-serif;margin:2em;max-width:1100px}\ntable{border-collapse:collapse;font-size:0.9em}\nth,td{border:1px solid #bbb;padding:3px 7px;text-align:right}\nth{background:#eee}\ntd.l{text-align:left}\nfigure{margin:1.5em 0}\nimg{max-width:100%;border:1px solid #ddd}\n</style>\n</head>\n<body>\n<h1>catchbench study report</h1>\n");
+    if let Some(m) = m {
+        let _ = writeln!(
+            h,
+            "<p>Seed {}, {} throws, estimators {}, scene digest <code>{}</code>, code version {}{}.</p>",
+            m.spec.seed,
+            m.spec.throws,
+            html(&m.spec.estimators.join(", ")),
+            html(&m.spec.scene_digest),
+            html(&m.spec.code_version),
+            if m.shard.count > 1 {
+                format!(", shard {}/{} only", m.shard.index, m.shard.count)
+            } else {
+                String::new()
+            }
+        );
+    }
+    let _ = writeln!(
+        h,
+        "<p>Rates over all throws of a row, with 95 % Wilson intervals (z = {Z_95:.2}). Errors are predicted minus true passage position. Files: <a href=\"../{SUMMARY_FILE}\">{SUMMARY_FILE}</a>, <a href=\"../{THROWS_FILE}\">{THROWS_FILE}</a>, <a href=\"../{MANIFEST_FILE}\">{MANIFEST_FILE}</a>.</p>"
+    );
+    h.push_str("<h2>Summary</h2>\n<table>\n<tr><th>sweep point</th><th>estimator</th><th>throws</th><th>caught</th><th>catch rate % [95% CI]</th><th>in reach</th><th>catch rate in reach %</th><th>|err y| ≤ 12.5 mm</th><th>|err z| ≤ 12.5 mm</th><th>both ≤ 12.5 mm</th><th>&gt; 20 mm</th><th>err y mean ± sd (mm)</th><th>err z mean ± sd (mm)</th><th>tolerance for 95 % / 99 % (mm)</th><th>misses</th></tr>\n");
+    for g in &summary.groups {
+        let rate = |r: &crate::stats::Rate| format!("{} ({}%)", r.count, pct(r.rate));
+        let misses: Vec<String> = g
+            .miss_reasons
+            .iter()
+            .map(|(k, v)| format!("{k}: {v}"))
+            .collect();
+        let _ = writeln!(
+            h,
+            "<tr><td class=\"l\">{} {}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{} [{}, {}]</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} ± {}</td><td>{} ± {}</td><td>{} / {}</td><td class=\"l\">{}</td></tr>",
+            g.sweep_point,
+            html(&point_label(&g.swept)),
+            html(&g.estimator),
+            g.throws,
+            g.caught,
+            pct(g.catch_rate),
+            pct(g.catch_rate_ci95[0]),
+            pct(g.catch_rate_ci95[1]),
+            g.in_reach,
+            g.catch_rate_in_reach
+                .as_ref()
+                .map_or_else(|| "–".to_owned(), |r| pct(r.rate)),
+            rate(&g.within_12_5mm_y_rate),
+            rate(&g.within_12_5mm_z_rate),
+            rate(&g.within_12_5mm_both_rate),
+            rate(&g.over_20mm_rate),
+            mm(g.err_y_m.mean_m),
+            mm(g.err_y_m.sd_m),
+            mm(g.err_z_m.mean_m),
+            mm(g.err_z_m.sd_m),
+            mm(g.tolerance_for_95pct_m),
+            mm(g.tolerance_for_99pct_m),
+            html(&misses.join(", ")),
+        );
+    }
+    h.push_str("</table>\n<h2>Figures</h2>\n");
+    for (stem, caption) in figures {
+        let _ = writeln!(
+            h,
+            "<figure><img src=\"{stem}.png\" alt=\"{c}\"><figcaption>{c} (<a href=\"{stem}.svg\">SVG</a>)</figcaption></figure>",
+            c = html(caption)
+        );
+    }
+    h.push_str("</body>\n</html>\n");
+    let _ = wilson_interval; // the intervals above come from the summary
+    h
+}
