@@ -2,6 +2,8 @@
 //! column, and the dotted field (issue 2). Each case edits one line of the paper scene
 //! and checks that the error points at that very line.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

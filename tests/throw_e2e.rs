@@ -7,6 +7,8 @@
 //! - The gantry trace never exceeds its limits or its workspace.
 //! - The same seed gives the same throw.json, byte for byte.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

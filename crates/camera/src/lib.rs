@@ -334,7 +334,7 @@ mod tests {
         let up = cam.project(&Point3::new(0.0, 0.0, 1.1)).unwrap();
         assert!(up[1] < c[1] - 1.0, "+Z must appear up: {up:?}");
         // 0.1 m at 6 m with f = 8 mm / 6 um = 1333.3 px: 22.22 px.
-        assert!((right[0] - c[0] - 1333.333_333 * 0.1 / 6.0).abs() < 1e-6);
+        assert!((right[0] - c[0] - (8e-3 / 6e-6) * 0.1 / 6.0).abs() < 1e-6);
     }
 
     /// Positive pitch tilts the optical axis down.

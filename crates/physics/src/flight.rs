@@ -144,6 +144,8 @@ fn zero_state(t_s: f64) -> State {
 
 /// Cubic Hermite interpolation of position (with the end velocities), linear of
 /// velocity and acceleration, slerp of orientation.
+// Index loops over the three axes read five arrays at once; iterators would obscure it.
+#[allow(clippy::needless_range_loop)]
 fn interpolate(a: &State, b: &State, t_s: f64) -> State {
     let h = b.t_s - a.t_s;
     let s = ((t_s - a.t_s) / h).clamp(0.0, 1.0);

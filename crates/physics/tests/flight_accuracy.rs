@@ -4,6 +4,8 @@
 //! parabola to 1e-6 mm: with the leapfrog start, symplectic Euler is exact for
 //! constant acceleration.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
+
 use catchbench_physics::{AirModel, Flight, FlightParams, Termination, simulate_flight};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

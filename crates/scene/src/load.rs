@@ -397,7 +397,7 @@ fn span_of_path(table: &DeTable<'_>, dotted: &str) -> Option<usize> {
                 .iter()
                 .find(|(kk, _)| kk.get_ref().as_ref() == k)
                 .map(|(_, v)| v),
-            DeValue::Array(a) => k.parse::<usize>().ok().and_then(|i| a.iter().nth(i)),
+            DeValue::Array(a) => k.parse::<usize>().ok().and_then(|i| a.get(i)),
             _ => None,
         };
         match next {

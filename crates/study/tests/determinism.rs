@@ -1,6 +1,7 @@
 //! Determinism as a feature: the same study gives byte-identical throws.csv and
 //! summary.json for any thread count, and memory (the reorder buffer) stays bounded no
 //! matter how many throws.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
 mod common;
 

@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::font::{GLYPH_H, GLYPH_W, glyph};
+use super::font::{DESCENDERS, GLYPH_H, GLYPH_W, glyph};
 use crate::StudyError;
 
 /// An sRGB colour.
@@ -91,7 +91,8 @@ pub(crate) struct Canvas {
 
 /// Text width estimate in canvas units, shared by layout, SVG and raster.
 pub(crate) fn text_width(text: &str, size: f64) -> f64 {
-    text.chars().count() as f64 * size * 0.6
+    // Generous for proportional SVG fonts (≈ 0.55 em) and the PNG's 5×7 font.
+    text.chars().count() as f64 * size * 0.7
 }
 
 fn esc(s: &str) -> String {
@@ -544,6 +545,7 @@ impl Raster {
         let gh = f64::from(GLYPH_H) * s;
         for (k, ch) in text.chars().enumerate() {
             let rows = glyph(ch);
+            let drop = if DESCENDERS.contains(ch) { 2.0 } else { 0.0 };
             for (ry, bits) in rows.iter().enumerate() {
                 for rx in 0..GLYPH_W {
                     if bits & (1 << (GLYPH_W - 1 - rx)) == 0 {
@@ -551,7 +553,7 @@ impl Raster {
                     }
                     // Offsets along the text (u) and down from its top (v), in pixels.
                     let u = (start + k as f64 * advance + f64::from(rx) * s).round();
-                    let v = (ry as f64 * s - gh).round();
+                    let v = ((ry as f64 + drop) * s - gh).round();
                     for dy in 0..s as i64 {
                         for dx in 0..s as i64 {
                             let (uu, vv) = (u + dx as f64, v + dy as f64);

@@ -289,10 +289,10 @@ fn write_report(dir: &Path) -> Result<(Summary, PathBuf), StudyError> {
         for (p, swept) in points.iter().take(MAX_GROUP_FIGURES) {
             let cats: Vec<String> = [
                 "caught",
-                "|err y|<=12.5mm",
-                "|err z|<=12.5mm",
-                "both <=12.5mm",
-                ">20mm",
+                "y within 12.5",
+                "z within 12.5",
+                "both within",
+                "over 20 mm",
             ]
             .iter()
             .map(|s| (*s).to_owned())
@@ -322,7 +322,7 @@ fn write_report(dir: &Path) -> Result<(Summary, PathBuf), StudyError> {
             };
             plot::grouped_bars(
                 &format!("Estimators side by side{label}"),
-                "",
+                "share of all throws (prediction errors in mm)",
                 &cats,
                 &series,
             )

@@ -153,7 +153,7 @@ pub fn opts(threads: usize) -> RunOptions {
 /// A fresh, empty scratch folder under the target dir (kept after the test for
 /// inspection; wiped at the start).
 pub fn scratch(name: &str) -> PathBuf {
-    let base = std::env::var_os("CARGO_TARGET_TMPDIR")
+    let base = option_env!("CARGO_TARGET_TMPDIR")
         .map(PathBuf::from)
         .unwrap_or_else(std::env::temp_dir)
         .join("catchbench-study-tests")

@@ -1,0 +1,56 @@
+//! The report: every figure exists as a decodable PNG and a well-formed SVG, and
+//! index.html shows them with the summary table.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+
+mod common;
+
+use catchbench_study::{RunOptions, report, run_study};
+use common::*;
+
+#[test]
+fn report_files_exist_decode_and_are_referenced() {
+    let dir = scratch("report_study");
+    let o = RunOptions {
+        report: true,
+        ..opts(2)
+    };
+    let mut s = spec(200);
+    s.sweeps.truncate(1);
+    run_study(&s, &o, &dir, &runner(false)).unwrap();
+    let rdir = dir.join("report");
+    let index = std::fs::read_to_string(rdir.join("index.html")).unwrap();
+    assert!(index.contains("<table>") && index.contains("catch rate"));
+    let mut stems = vec!["catch_rate_by_sweep".to_owned()];
+    for p in 0..2 {
+        for e in ["paper", "lsq"] {
+            for f in ["fig7a", "fig7b", "fig7c", "tolerance"] {
+                stems.push(format!("{f}_p{p}_{e}"));
+            }
+        }
+        stems.push(format!("estimators_p{p}"));
+    }
+    for stem in &stems {
+        let png = rdir.join(format!("{stem}.png"));
+        let img = image::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+        assert_eq!((img.width(), img.height()), (1600, 1040), "{stem}");
+        let svg = std::fs::read_to_string(rdir.join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{stem}"
+        );
+        assert_eq!(svg.matches("<text").count(), svg.matches("</text>").count());
+        assert!(
+            index.contains(&format!("src=\"{stem}.png\"")),
+            "{stem} not in index.html"
+        );
+        assert!(
+            index.contains(&format!("href=\"{stem}.svg\"")),
+            "{stem} svg not linked"
+        );
+    }
+    // `report` alone rewrites the same summary.
+    let before = read(&dir.join("summary.json"));
+    let index_path = report(&dir).unwrap();
+    assert_eq!(index_path, rdir.join("index.html"));
+    assert_eq!(read(&dir.join("summary.json")), before);
+}
