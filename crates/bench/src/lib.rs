@@ -16,6 +16,7 @@ pub use rng::{Stream, stream, throw_seed};
 pub use setup::{camera_a_calibrated, render_geometry, sensor_model, tracker_params};
 pub use throw::{
     GantryRow, MissReason, ObservationRow, ThrowOptions, ThrowOutcome, ThrowRecord, run_throw,
+    run_throw_estimators,
 };
 
 /// Errors of the closed loop.

@@ -22,7 +22,7 @@ fn opt(v: Option<f64>) -> String {
 pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let json =
-        serde_json::to_string_pretty(&outcome.record).map_err(|source| BenchError::Json {
+        serde_json::to_string_pretty(&outcome.records.first()).map_err(|source| BenchError::Json {
             what: "throw.json",
             source,
         })?;

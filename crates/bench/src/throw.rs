@@ -1,9 +1,9 @@
 //! One closed-loop throw.
 
-use catchbench_camera::{Camera, Frame, Point3};
+use catchbench_camera::{Camera, Frame, Point3, Roi};
 use catchbench_control::{AxisLimits, GantryLimits, GantryPlan, GantryState, plan_move};
 use catchbench_physics::{
-    AirModel, BarrierReading, BarrierSensor, Flight, FlightParams, LightBarrier, State,
+    AirModel, BarrierReading, BarrierSensor, Flight, FlightParams, GatePass, LightBarrier, State,
     simulate_flight,
 };
 use catchbench_predict::{
@@ -55,6 +55,10 @@ pub struct ThrowOptions {
     pub keep_frames: bool,
     /// Render frames until the ball crosses the plane (true), or only until the deadline.
     pub frames_until_pass: bool,
+    /// Render only the tracker's search window of each frame (and of the background)
+    /// instead of full frames. The tracker reads exactly these pixels and the sensor
+    /// noise is keyed by sensor pixel, so the detections are the same; it is much faster.
+    pub render_roi: bool,
 }
 
 impl Default for ThrowOptions {
@@ -62,6 +66,7 @@ impl Default for ThrowOptions {
         Self {
             keep_frames: false,
             frames_until_pass: true,
+            render_roi: false,
         }
     }
 }
@@ -115,6 +120,9 @@ pub struct ThrowRecord {
     pub frames_rendered: usize,
     /// Frames in which the tracker found the ball.
     pub frames_detected: usize,
+    /// Whether the true crossing was reachable: inside the workspace, and a time-optimal
+    /// move from home sent at the deadline arrives before the ball.
+    pub in_reach: bool,
     /// Detections the predictor used (those available before the deadline).
     pub detections_used: usize,
     /// This throw's drag coefficient.
@@ -154,8 +162,8 @@ pub struct GantryRow {
 /// Everything one throw produced.
 #[derive(Debug)]
 pub struct ThrowOutcome {
-    /// The summary record.
-    pub record: ThrowRecord,
+    /// One record per estimator evaluated, in the order asked for.
+    pub records: Vec<ThrowRecord>,
     /// Ground truth at every physics step.
     pub trajectory: Vec<State>,
     /// One row per camera frame.
@@ -305,10 +313,10 @@ pub(crate) fn paper_estimator(scene: &Scene) -> PaperEstimator {
     }
 }
 
-/// The estimator the scene names, configured with the predictor's own model.
-pub(crate) fn estimator(scene: &Scene) -> Box<dyn Estimator> {
+/// An estimator, configured with the scene's predictor model.
+pub(crate) fn estimator_of(scene: &Scene, kind: EstimatorKind) -> Box<dyn Estimator> {
     let paper = paper_estimator(scene);
-    match scene.predictor.estimator {
+    match kind {
         EstimatorKind::Paper => Box::new(paper),
         EstimatorKind::Lsq => Box::new(LsqEstimator {
             params: LsqParams {
@@ -358,31 +366,69 @@ fn point(p: [f64; 3]) -> Point3<f64> {
     Point3::new(p[0], p[1], p[2])
 }
 
-/// Runs one closed-loop throw of `scene` with `seed`, rendering with `renderer`.
+/// Runs one closed-loop throw of `scene` with `seed` and the scene's estimator.
 pub fn run_throw(
     scene: &Scene,
     seed: u64,
     renderer: &mut Renderer,
     opts: ThrowOptions,
 ) -> Result<ThrowOutcome, BenchError> {
+    run_throw_estimators(scene, seed, renderer, opts, &[scene.predictor.estimator])
+}
+
+/// The tracker's search window around a hint, clipped to the sensor: exactly the
+/// pixels `Tracker::detect` reads when given this hint.
+fn tracker_window(center: [f64; 2], half_px: u32, width: u32, height: u32) -> Option<Roi> {
+    let hs = f64::from(half_px);
+    // One pixel more on each side than the tracker's own rounding, to be safe.
+    let x0 = (center[0] - hs).floor() - 1.0;
+    let y0 = (center[1] - hs).floor() - 1.0;
+    let x1 = (center[0] + hs).ceil() + 2.0;
+    let y1 = (center[1] + hs).ceil() + 2.0;
+    let x0 = x0.max(0.0);
+    let y0 = y0.max(0.0);
+    let x1 = x1.min(f64::from(width));
+    let y1 = y1.min(f64::from(height));
+    if !(x1 > x0 && y1 > y0) {
+        return None;
+    }
+    Some(Roi {
+        x0: x0 as u32,
+        y0: y0 as u32,
+        width: (x1 - x0) as u32,
+        height: (y1 - y0) as u32,
+    })
+}
+
+/// Runs one closed-loop throw and evaluates several estimators on the very same
+/// detections (paired: same physics, frames and tracking). The outcome's records come
+/// in the order of `estimators`; its gantry trace is the first estimator's.
+pub fn run_throw_estimators(
+    scene: &Scene,
+    seed: u64,
+    renderer: &mut Renderer,
+    opts: ThrowOptions,
+    estimators: &[EstimatorKind],
+) -> Result<ThrowOutcome, BenchError> {
+    if estimators.is_empty() {
+        return Err(BenchError::Scene {
+            scene: scene.name.clone(),
+            reason: "no estimator to evaluate".to_owned(),
+        });
+    }
     // 1. Physics: launch, flight, barriers (all ground truth stays in this function).
     let launch = draw_launch(scene, seed);
-    let flight = simulate_flight(
-        &flight_params(scene, &launch),
-        &mut stream(seed, Stream::Turbulence),
-    )?;
-    let barriers: BarrierReading = barrier_sensor(scene).read(
-        &flight,
-        scene.object.radius_m,
-        &mut stream(seed, Stream::Barriers),
-    );
+    let flight = simulate_flight(&flight_params(scene, &launch), &mut stream(seed, Stream::Turbulence))?;
+    let barriers: BarrierReading =
+        barrier_sensor(scene).read(&flight, scene.object.radius_m, &mut stream(seed, Stream::Barriers));
     let v0_measured = barriers.speed_m_s(scene.barriers.spacing_m);
     let gate = flight.gate();
     let t_nominal = scene.launcher.release_time_s;
     let command_time = t_nominal + scene.gantry.deadline_s;
 
-    // 2. Camera A frames (ground-truth camera), rendered in one batch.
+    // 2. Camera A's schedule, and how its frames are rendered.
     let true_cam = scene.cameras.a.camera();
+    let (width, height) = (true_cam.intrinsics.width_px, true_cam.intrinsics.height_px);
     let sensor = sensor_model(&scene.cameras.a.sensor);
     let latency = scene.predictor.processing_latency_s;
     let t_end = match (opts.frames_until_pass, gate) {
@@ -392,74 +438,57 @@ pub fn run_throw(
     };
     let times = frame_times(scene, t_end);
     let mut sensor_rng = stream(seed, Stream::Sensor);
-    let gripper_home = [
-        scene.gate.x_m,
-        scene.gantry.center_m[0],
-        scene.gantry.center_m[1],
-    ];
-    let request = |t: f64, with_ball: bool, noise_seed: u64, gripper: [f64; 3]| FrameRequest {
+    // The gripper waits at home until the command; frames are rendered before the plan
+    // exists, so frames after the deadline (for the record only) show it at home too.
+    let gripper_home = [scene.gate.x_m, scene.gantry.center_m[0], scene.gantry.center_m[1]];
+    let request = |t: f64, with_ball: bool, noise_seed: u64, roi: Roi| FrameRequest {
         camera_name: "a".to_owned(),
         camera: true_cam,
-        roi: catchbench_camera::Roi::full(
-            true_cam.intrinsics.width_px,
-            true_cam.intrinsics.height_px,
-        ),
+        roi,
         t_mid_s: t,
         ball_samples: if with_ball {
-            ball_samples(
-                &flight,
-                t,
-                sensor.exposure_s,
-                scene.cameras.a.sensor.blur_samples,
-            )
+            ball_samples(&flight, t, sensor.exposure_s, scene.cameras.a.sensor.blur_samples)
         } else {
             Vec::new()
         },
-        gripper_center_m: Some(gripper),
+        gripper_center_m: Some(gripper_home),
         sensor,
         noise_seed,
     };
     let background_seed: u64 = sensor_rng.random();
-    // The gripper waits at home until the command; frames after it show it moving.
-    // Frames are rendered before the plan exists, so they show the gripper at home; the
-    // few frames after the deadline are for the record only and are not tracked.
-    let mut requests = vec![request(t_nominal, false, background_seed, gripper_home)];
-    for &t in &times {
-        let s: u64 = sensor_rng.random();
-        requests.push(request(t, true, s, gripper_home));
-    }
-    let mut frames = renderer.render(&requests)?;
-    if frames.is_empty() {
-        return Err(BenchError::Scene {
+    let frame_seeds: Vec<u64> = times.iter().map(|_| sensor_rng.random()).collect();
+    let full = Roi::full(width, height);
+    let window = scene.tracker.roi_half_size_px.filter(|_| opts.render_roi);
+    // Full frames: one batch (background first). ROI mode renders frame by frame below.
+    let (background, mut full_frames) = if window.is_none() {
+        let mut requests = vec![request(t_nominal, false, background_seed, full)];
+        requests.extend(times.iter().zip(&frame_seeds).map(|(&t, &s)| request(t, true, s, full)));
+        let mut frames = renderer.render(&requests)?.into_iter();
+        let bg = frames.next().ok_or_else(|| BenchError::Scene {
             scene: scene.name.clone(),
             reason: "the renderer returned no background frame".to_owned(),
-        });
-    }
-    let background = frames.remove(0);
+        })?;
+        (Some(bg), frames.map(Some).collect::<Vec<_>>())
+    } else {
+        (None, Vec::new())
+    };
 
     // 3. Tracking and spatial positions, frame by frame, with only pixels and times.
     let cal_cam: Camera = camera_a_calibrated(scene);
     let hinter = paper_estimator(scene);
-    let estimator = estimator(scene);
     let flight_model = hinter.params.flight();
     // Without a barrier speed the tracker's hint falls back on the nominal speed.
     let hint_v0 = v0_measured.or(Some(
-        scene.launcher.speed_m_s
-            * scene.launcher.elevation_rad.cos()
-            * scene.launcher.azimuth_rad.cos(),
+        scene.launcher.speed_m_s * scene.launcher.elevation_rad.cos() * scene.launcher.azimuth_rad.cos(),
     ));
-    let mut tracker = Tracker::new(
-        true_cam.intrinsics.width_px,
-        true_cam.intrinsics.height_px,
-        tracker_params(scene),
-    );
+    let mut tracker = Tracker::new(width, height, tracker_params(scene));
     let mut tracker_rng = stream(seed, Stream::Tracker);
     let nominal_dir = nominal_direction(scene);
     let mut detections: Vec<PixelObservation> = Vec::new();
-    let mut observations = Vec::with_capacity(frames.len());
-    let mut frames_detected = 0;
-    for frame in &frames {
-        let t = frame.t_mid_s;
+    let mut observations = Vec::with_capacity(times.len());
+    let mut kept_frames = Vec::new();
+    let mut frames_rendered = 0;
+    for (k, (&t, &frame_seed)) in times.iter().zip(&frame_seeds).enumerate() {
         let tracker_seed: u64 = tracker_rng.random();
         // The predictor's hint uses only detections that had arrived by this frame.
         let known: Vec<PixelObservation> = detections
@@ -472,53 +501,93 @@ pub fn run_throw(
             v0_m_s: hint_v0,
             detections: &known,
         };
-        let expected = hinter.expected_position(&cal_cam, &m, t, nominal_dir).ok();
-        let hint = expected.and_then(|p| {
-            let c = point(p);
-            let r = cal_cam.apparent_radius_px(&c, scene.object.radius_m).ok()?;
-            let uv = cal_cam.project(&c).ok()?;
-            Some(Hint {
-                radius_px: r,
-                center_px: Some(uv),
-            })
-        });
-        let detection = match hint {
-            Some(h) => tracker.detect(frame, &background, &h, tracker_seed)?,
+        let hint = hinter
+            .expected_position(&cal_cam, &m, t, nominal_dir)
+            .ok()
+            .and_then(|p| {
+                let c = point(p);
+                let r = cal_cam.apparent_radius_px(&c, scene.object.radius_m).ok()?;
+                let uv = cal_cam.project(&c).ok()?;
+                Some(Hint {
+                    radius_px: r,
+                    center_px: Some(uv),
+                })
+            });
+        // The frame, and the background crop when only the window is rendered.
+        let pair: Option<(Frame, Option<Frame>)> = match (&background, window) {
+            (Some(_), _) => full_frames.get_mut(k).and_then(Option::take).map(|f| (f, None)),
+            (None, Some(half)) => {
+                // Exactly the tracker's window: the same pixels as a full frame's crop
+                // (the sensor noise is keyed by sensor pixel), far fewer to render.
+                let roi = hint
+                    .as_ref()
+                    .and_then(|h| h.center_px)
+                    .and_then(|c| tracker_window(c, half, width, height))
+                    .unwrap_or(full);
+                let mut two = renderer
+                    .render(&[
+                        request(t_nominal, false, background_seed, roi),
+                        request(t, true, frame_seed, roi),
+                    ])?
+                    .into_iter();
+                match (two.next(), two.next()) {
+                    (Some(bg), Some(f)) => Some((f, Some(bg))),
+                    _ => None,
+                }
+            }
+            (None, None) => None,
+        };
+        let Some((frame, bg_crop)) = pair else {
+            return Err(BenchError::Scene {
+                scene: scene.name.clone(),
+                reason: format!("the renderer returned no frame for t = {t} s"),
+            });
+        };
+        let Some(bg) = bg_crop.as_ref().or(background.as_ref()) else {
+            return Err(BenchError::Scene {
+                scene: scene.name.clone(),
+                reason: "no background frame".to_owned(),
+            });
+        };
+        frames_rendered += 1;
+        let detection = match &hint {
+            Some(h) => tracker.detect(&frame, bg, h, tracker_seed)?,
             None => None,
         };
         let truth = flight.state_at(t);
-        let uv_true = true_cam.project(&point(truth.position_m)).ok();
         let mut row = ObservationRow {
             t_s: t,
             camera: "a",
             detected: detection.is_some(),
             uv_px: None,
             confidence: None,
-            uv_true_px: uv_true,
+            uv_true_px: true_cam.project(&point(truth.position_m)).ok(),
             est_m: None,
             true_m: truth.position_m,
         };
         if let Some(d) = detection {
-            frames_detected += 1;
             row.uv_px = Some([d.u_px, d.v_px]);
             row.confidence = Some(d.confidence);
-            let obs = PixelObservation {
+            if let Some(v0) = v0_measured {
+                // Eq. 5-12: the ray through the detection meets the plane x = W_x + s(t).
+                let c = scene.launcher.release_point_m[0] + flight_model.distance_at(v0, t - t_nominal).0;
+                row.est_m = spatial::spatial_position(&cal_cam, d.u_px, d.v_px, c).ok();
+            }
+            detections.push(PixelObservation {
                 t_s: t,
                 u_px: d.u_px,
                 v_px: d.v_px,
-            };
-            if let Some(v0) = v0_measured {
-                // Eq. 5-12: the ray through the detection meets the plane x = W_x + s(t).
-                let c = scene.launcher.release_point_m[0]
-                    + flight_model.distance_at(v0, t - t_nominal).0;
-                row.est_m = spatial::spatial_position(&cal_cam, d.u_px, d.v_px, c).ok();
-            }
-            detections.push(obs);
+            });
         }
         observations.push(row);
+        if opts.keep_frames {
+            kept_frames.push(frame);
+        }
     }
+    let frames_detected = detections.len();
 
-    // 4. Prediction at the deadline, from the detections that arrived in time.
+    // 4. At the deadline: the detections that arrived in time, each estimator, the
+    // gantry's move, and the verdict when the ball crosses the plane.
     let usable: Vec<PixelObservation> = detections
         .iter()
         .copied()
@@ -529,68 +598,95 @@ pub fn run_throw(
         v0_m_s: v0_measured,
         detections: &usable,
     };
-    let prediction: Result<Prediction, PredictError> =
-        if usable.len() < scene.predictor.min_detections {
+    let limits = gantry_limits(scene);
+    let home = GantryState::at_rest(scene.gantry.center_m[0], scene.gantry.center_m[1]);
+    let in_reach = gate.is_some_and(|g| {
+        let plan = plan_move(home, g.position_m[1], g.position_m[2], command_time, &limits);
+        !plan.clamped_y && !plan.clamped_z && plan.arrival_time_s() <= g.t_s
+    });
+    let t_trace_end = gate.map_or(command_time + 0.2, |g| g.t_s.max(command_time) + 0.05);
+    let mut records = Vec::with_capacity(estimators.len());
+    let mut first_plan: Option<Option<GantryPlan>> = None;
+    for &kind in estimators {
+        let est = estimator_of(scene, kind);
+        let prediction: Result<Prediction, PredictError> = if usable.len() < scene.predictor.min_detections {
             Err(PredictError::TooFewDetections {
                 required: scene.predictor.min_detections,
                 actual: usable.len(),
             })
         } else {
-            estimator.predict(&cal_cam, &m)
+            est.predict(&cal_cam, &m)
         };
-
-    // 5. The gantry moves from rest at home once the command is sent.
-    let limits = gantry_limits(scene);
-    let home = GantryState::at_rest(scene.gantry.center_m[0], scene.gantry.center_m[1]);
-    let plan: Option<GantryPlan> = prediction
-        .as_ref()
-        .ok()
-        .map(|p| plan_move(home, p.y_m, p.z_m, command_time, &limits));
-    let t_trace_end = gate.map_or(command_time + 0.2, |g| g.t_s.max(command_time) + 0.05);
-    let gantry = gantry_trace(plan.as_ref(), home, t_nominal, t_trace_end);
-
-    // 6. The verdict, when the ball's centre crosses the gripper plane.
-    let tol = 0.5 * scene.gantry.gripper_tolerance_m;
-    let mut record = ThrowRecord {
-        seed,
-        scene: scene.name.clone(),
-        estimator: estimator.name().to_owned(),
-        caught: false,
-        miss_reason: None,
-        miss_detail: None,
-        v0_true_m_s: launch.velocity_m_s[0],
-        v0_measured_m_s: v0_measured,
-        barrier_times_s: barriers.measured_times_s,
-        t_launch_s: launch.release_time_s,
-        t_pass_s: gate.map(|g| g.t_s),
-        command_time_s: command_time,
-        t_pass_pred_s: prediction.as_ref().ok().map(|p| p.t_g_s),
-        pass_true_m: gate.map(|g| g.position_m),
-        pass_pred_m: prediction
+        let plan: Option<GantryPlan> = prediction
             .as_ref()
             .ok()
-            .map(|p| [scene.gate.x_m, p.y_m, p.z_m]),
-        gantry_target_m: plan.as_ref().map(|p| {
-            let (y, z) = p.target_m();
-            [y, z]
-        }),
-        gantry_arrival_s: plan.as_ref().map(GantryPlan::arrival_time_s),
-        gripper_at_pass_m: None,
-        err_y_m: None,
-        err_z_m: None,
-        gripper_err_m: None,
-        frames_rendered: frames.len(),
-        frames_detected,
-        detections_used: usable.len(),
-        drag_coefficient_true: launch.drag_coefficient,
-    };
-    if let (Ok(p), Some(g)) = (&prediction, gate) {
+            .map(|p| plan_move(home, p.y_m, p.z_m, command_time, &limits));
+        let mut record = ThrowRecord {
+            seed,
+            scene: scene.name.clone(),
+            estimator: est.name().to_owned(),
+            caught: false,
+            miss_reason: None,
+            miss_detail: None,
+            v0_true_m_s: launch.velocity_m_s[0],
+            v0_measured_m_s: v0_measured,
+            barrier_times_s: barriers.measured_times_s,
+            t_launch_s: launch.release_time_s,
+            t_pass_s: gate.map(|g| g.t_s),
+            command_time_s: command_time,
+            t_pass_pred_s: prediction.as_ref().ok().map(|p| p.t_g_s),
+            pass_true_m: gate.map(|g| g.position_m),
+            pass_pred_m: prediction.as_ref().ok().map(|p| [scene.gate.x_m, p.y_m, p.z_m]),
+            gantry_target_m: plan.as_ref().map(|p| {
+                let (y, z) = p.target_m();
+                [y, z]
+            }),
+            gantry_arrival_s: plan.as_ref().map(GantryPlan::arrival_time_s),
+            gripper_at_pass_m: None,
+            err_y_m: None,
+            err_z_m: None,
+            gripper_err_m: None,
+            in_reach,
+            frames_rendered,
+            frames_detected,
+            detections_used: usable.len(),
+            drag_coefficient_true: launch.drag_coefficient,
+        };
+        verdict(&mut record, &prediction, gate, plan.as_ref(), v0_measured, scene);
+        records.push(record);
+        if first_plan.is_none() {
+            first_plan = Some(plan);
+        }
+    }
+    let plan = first_plan.flatten();
+    let gantry = gantry_trace(plan.as_ref(), home, t_nominal, t_trace_end);
+    Ok(ThrowOutcome {
+        records,
+        trajectory: flight.states().to_vec(),
+        observations,
+        gantry,
+        frames: kept_frames,
+    })
+}
+
+/// Caught when the gripper has arrived and is within +-tolerance/2 on both axes when
+/// the ball's centre crosses the plane; otherwise the first reason that applies.
+fn verdict(
+    record: &mut ThrowRecord,
+    prediction: &Result<Prediction, PredictError>,
+    gate: Option<GatePass>,
+    plan: Option<&GantryPlan>,
+    v0_measured: Option<f64>,
+    scene: &Scene,
+) {
+    let tol = 0.5 * scene.gantry.gripper_tolerance_m;
+    if let (Ok(p), Some(g)) = (prediction, gate) {
         record.err_y_m = Some(p.y_m - g.position_m[1]);
         record.err_z_m = Some(p.z_m - g.position_m[2]);
     }
-    let verdict = match (&prediction, gate, plan.as_ref()) {
+    let outcome = match (prediction, gate, plan) {
+        _ if v0_measured.is_none() => Err((MissReason::NoSpeed, None)),
         (Err(PredictError::NoSpeed), _, _) => Err((MissReason::NoSpeed, None)),
-        (_, _, _) if v0_measured.is_none() => Err((MissReason::NoSpeed, None)),
         (Err(e @ PredictError::TooFewDetections { .. }), _, _) => {
             Err((MissReason::NotDetected, Some(e.to_string())))
         }
@@ -616,20 +712,13 @@ pub fn run_throw(
             }
         }
     };
-    match verdict {
+    match outcome {
         Ok(()) => record.caught = true,
         Err((reason, detail)) => {
             record.miss_reason = Some(reason);
             record.miss_detail = detail;
         }
     }
-    Ok(ThrowOutcome {
-        record,
-        trajectory: flight.states().to_vec(),
-        observations,
-        gantry,
-        frames: if opts.keep_frames { frames } else { Vec::new() },
-    })
 }
 
 /// The gantry trace at 1 ms from release to `t_end_s`.
@@ -650,4 +739,11 @@ fn gantry_trace(
             }
         })
         .collect()
+}
+
+impl ThrowOutcome {
+    /// The first estimator's record (the scene's estimator for [`run_throw`]).
+    pub fn record(&self) -> Option<&ThrowRecord> {
+        self.records.first()
+    }
 }

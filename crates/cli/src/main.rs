@@ -142,7 +142,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     ..ThrowOptions::default()
                 },
             )?;
-            let r = &outcome.record;
+            let r = outcome
+                .record()
+                .ok_or_else(|| anyhow::anyhow!("the throw produced no record"))?;
             let mm = |v: Option<f64>| {
                 v.map_or_else(|| "n/a".to_owned(), |x| format!("{:+.1} mm", x * 1e3))
             };
