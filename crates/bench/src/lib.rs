@@ -9,10 +9,12 @@
 mod output;
 mod rng;
 mod setup;
+mod study;
 mod throw;
 
 pub use output::write_outputs;
 pub use rng::{Stream, stream, throw_seed};
+pub use study::{BenchRunner, estimator_kind, report_index, row, scene_digest};
 pub use setup::{camera_a_calibrated, render_geometry, sensor_model, tracker_params};
 pub use throw::{
     GantryRow, MissReason, ObservationRow, ThrowOptions, ThrowOutcome, ThrowRecord, run_throw,

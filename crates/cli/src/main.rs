@@ -60,6 +60,52 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
     },
+    /// Run a Monte Carlo study of closed-loop throws, with summary and report.
+    Study {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Throws in the study (all shards together).
+        #[arg(long)]
+        throws: u64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Study seed; throw i uses a seed derived from (seed, i).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: available cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Sweep a field: k=v1,v2,... or k=a:b:step (repeatable: cartesian product).
+        #[arg(long = "sweep", value_name = "K=VALUES")]
+        sweep: Vec<String>,
+        /// Estimators to evaluate on the same throws, comma-separated (paper, lsq).
+        #[arg(long, value_delimiter = ',', default_value = "paper")]
+        estimators: Vec<String>,
+        /// Run only shard K of N (throws i with i % N == K).
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Continue a killed run in --out.
+        #[arg(long)]
+        resume: bool,
+        /// wgpu backend: auto, vulkan or gl.
+        #[arg(long)]
+        backend: Option<String>,
+    },
+    /// Merge the shards of a study into one directory.
+    Merge {
+        /// Shard directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// (Re)write the figures and index.html of a study directory.
+    Report {
+        /// Study directory.
+        dir: PathBuf,
+    },
 }
 
 /// An error with the exit status it maps to.
@@ -71,7 +117,15 @@ struct Failure {
 impl<E: Into<anyhow::Error>> From<E> for Failure {
     fn from(e: E) -> Self {
         let error: anyhow::Error = e.into();
-        let status = if error.downcast_ref::<SceneError>().is_some() {
+        let status = if error.downcast_ref::<SceneError>().is_some()
+            || matches!(
+                error.downcast_ref::<catchbench_study::StudyError>(),
+                Some(
+                    catchbench_study::StudyError::BadSweep { .. }
+                        | catchbench_study::StudyError::BadShard { .. }
+                )
+            )
+        {
             2
         } else if matches!(
             error.downcast_ref::<RenderError>(),
@@ -112,6 +166,27 @@ fn backend(flag: Option<&str>) -> Result<BackendChoice, Failure> {
 
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
+        Command::Study {
+            scene,
+            throws,
+            out,
+            seed,
+            threads,
+            sweep,
+            estimators,
+            shard,
+            resume,
+            backend,
+        } => study(scene, throws, out, seed, threads, sweep, estimators, shard, resume, backend)?,
+        Command::Merge { dirs, out } => {
+            let summary = catchbench_study::merge(&dirs, &out, true)?;
+            println!("{}", serde_json::to_string_pretty(&summary)?);
+            println!("report: {}", catchbench_bench::report_index(&out).display());
+        }
+        Command::Report { dir } => {
+            let index = catchbench_study::report(&dir)?;
+            println!("report: {}", index.display());
+        }
         Command::Check { scene } => {
             let s = load(&scene)?;
             print!("{}", s.to_toml()?);
@@ -172,6 +247,83 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
         }
     }
+    Ok(())
+}
+
+fn bad_flag(flag: &str, e: impl std::fmt::Display) -> Failure {
+    Failure {
+        status: 2,
+        error: anyhow::anyhow!("{flag}: {e}"),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn study(
+    scene: SceneArgs,
+    throws: u64,
+    out: PathBuf,
+    seed: u64,
+    threads: Option<usize>,
+    sweep: Vec<String>,
+    estimators: Vec<String>,
+    shard: Option<String>,
+    resume: bool,
+    backend_flag: Option<String>,
+) -> Result<(), Failure> {
+    use catchbench_study as st;
+    if throws == 0 {
+        return Err(bad_flag("--throws", "must be at least 1"));
+    }
+    for e in &estimators {
+        if catchbench_bench::estimator_kind(e).is_none() {
+            return Err(bad_flag("--estimators", format!("unknown estimator `{e}` (known: paper, lsq)")));
+        }
+    }
+    let sweeps = sweep
+        .iter()
+        .map(|f| st::parse_sweep(f))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| Failure { status: 2, error: e.into() })?;
+    let points = st::sweep_points(&sweeps).map_err(|e| Failure { status: 2, error: e.into() })?;
+    let shard = match shard {
+        Some(s) => st::Shard::parse(&s).map_err(|e| Failure { status: 2, error: e.into() })?,
+        None => st::Shard::WHOLE,
+    };
+    let overrides: Vec<Override> = scene
+        .set
+        .iter()
+        .map(|s| parse_override(s))
+        .collect::<Result<_, _>>()?;
+    let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
+    let runner = catchbench_bench::BenchRunner::new(ctx, &scene.scene, &overrides, scene.ideal, &points)?;
+    let spec = st::StudySpec {
+        seed,
+        throws,
+        sweeps,
+        estimators,
+        scene_digest: catchbench_bench::scene_digest(runner.scenes())?,
+        code_version: env!("CARGO_PKG_VERSION").to_owned(),
+    };
+    let threads = threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let opts = st::RunOptions {
+        threads,
+        shard,
+        resume,
+        ..st::RunOptions::default()
+    };
+    let started = std::time::Instant::now();
+    let outcome = st::run_study(&spec, &opts, &out, &runner)?;
+    let secs = started.elapsed().as_secs_f64();
+    eprintln!(
+        "{} throw units in {secs:.1} s ({:.2} units/s, {threads} threads); {} resumed",
+        outcome.units_run,
+        outcome.units_run as f64 / secs.max(1e-9),
+        outcome.units_resumed
+    );
+    println!("{}", serde_json::to_string_pretty(&outcome.summary)?);
+    println!("report: {}", catchbench_bench::report_index(&out).display());
     Ok(())
 }
 

@@ -1,0 +1,150 @@
+//! The closed-loop throw as a study runner: each worker thread owns a renderer on the
+//! shared GPU context, and every sweep point's scene is resolved and validated before
+//! the study starts.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use catchbench_render::{GpuContext, Renderer};
+use catchbench_scene::{EstimatorKind, Override, Scene, SceneError, load_scene, parse_override};
+use catchbench_study::{SweepPoint, ThrowRow, ThrowRunner, ThrowWorker};
+
+use crate::throw::{ThrowOptions, ThrowRecord, run_throw_estimators};
+use crate::setup::render_geometry;
+
+/// Parses an estimator name of `--estimators`.
+pub fn estimator_kind(name: &str) -> Option<EstimatorKind> {
+    match name {
+        "paper" => Some(EstimatorKind::Paper),
+        "lsq" => Some(EstimatorKind::Lsq),
+        _ => None,
+    }
+}
+
+/// The bench's throw runner for `catchbench study`.
+#[derive(Debug)]
+pub struct BenchRunner {
+    ctx: GpuContext,
+    /// The resolved scene of each sweep point, by sweep-point index.
+    scenes: Vec<Scene>,
+}
+
+impl BenchRunner {
+    /// Resolves the scene of every sweep point (base overrides, then the point's own,
+    /// then `--ideal`), validating each: a bad sweep value is an error before any throw.
+    pub fn new(
+        ctx: GpuContext,
+        scene_path: &Path,
+        overrides: &[Override],
+        ideal: bool,
+        points: &[SweepPoint],
+    ) -> Result<Self, SceneError> {
+        let mut scenes = Vec::with_capacity(points.len());
+        for p in points {
+            let mut all = overrides.to_vec();
+            for (k, v) in &p.overrides {
+                let mut o = parse_override(&format!("{k}={v}"))?;
+                o.raw = format!("(--sweep) {k}={v}");
+                all.push(o);
+            }
+            let mut scene = load_scene(scene_path, &all)?;
+            if ideal {
+                scene.idealize();
+            }
+            scenes.push(scene);
+        }
+        Ok(Self { ctx, scenes })
+    }
+
+    /// The resolved scenes, one per sweep point.
+    pub fn scenes(&self) -> &[Scene] {
+        &self.scenes
+    }
+}
+
+/// FNV-1a 64 of the resolved scenes: a study's identity for resume and merge.
+pub fn scene_digest(scenes: &[Scene]) -> Result<String, SceneError> {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for s in scenes {
+        for b in s.to_toml()?.bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    Ok(format!("fnv1a64:{h:016x}"))
+}
+
+struct BenchWorker<'a> {
+    runner: &'a BenchRunner,
+    /// One renderer per sweep point (its static geometry may differ).
+    renderers: HashMap<u32, Renderer>,
+}
+
+impl ThrowRunner for BenchRunner {
+    fn worker(&self) -> Result<Box<dyn ThrowWorker + '_>, String> {
+        Ok(Box::new(BenchWorker {
+            runner: self,
+            renderers: HashMap::new(),
+        }))
+    }
+}
+
+impl ThrowWorker for BenchWorker<'_> {
+    fn run(
+        &mut self,
+        _index: u64,
+        seed: u64,
+        point: &SweepPoint,
+        estimators: &[String],
+    ) -> Result<Vec<ThrowRow>, String> {
+        let scene = self
+            .runner
+            .scenes
+            .get(point.index as usize)
+            .ok_or_else(|| format!("no scene for sweep point {}", point.index))?;
+        let kinds = estimators
+            .iter()
+            .map(|n| estimator_kind(n).ok_or_else(|| format!("unknown estimator `{n}`")))
+            .collect::<Result<Vec<_>, _>>()?;
+        let renderer = match self.renderers.entry(point.index) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(e) => e.insert(
+                Renderer::new(&self.runner.ctx, &render_geometry(scene)).map_err(|e| e.to_string())?,
+            ),
+        };
+        let opts = ThrowOptions {
+            keep_frames: false,
+            frames_until_pass: false,
+            render_roi: true,
+        };
+        let outcome = run_throw_estimators(scene, seed, renderer, opts, &kinds).map_err(|e| e.to_string())?;
+        Ok(outcome.records.iter().map(row).collect())
+    }
+}
+
+/// A study row from a throw record (the engine fills in throw, seed, point, swept).
+pub fn row(r: &ThrowRecord) -> ThrowRow {
+    ThrowRow {
+        estimator: r.estimator.clone(),
+        caught: r.caught,
+        miss_reason: r.miss_reason.map(|m| m.as_str().to_owned()),
+        err_y_m: r.err_y_m,
+        err_z_m: r.err_z_m,
+        pass_y_m: r.pass_true_m.map(|p| p[1]),
+        pass_z_m: r.pass_true_m.map(|p| p[2]),
+        pred_y_m: r.pass_pred_m.map(|p| p[1]),
+        pred_z_m: r.pass_pred_m.map(|p| p[2]),
+        v0_true_m_s: r.v0_true_m_s,
+        v0_measured_m_s: r.v0_measured_m_s,
+        frames_detected: u32::try_from(r.frames_detected).unwrap_or(u32::MAX),
+        gripper_err_y_m: r.gripper_err_m.map(|g| g[0]),
+        gripper_err_z_m: r.gripper_err_m.map(|g| g[1]),
+        in_reach: r.in_reach,
+        ..ThrowRow::default()
+    }
+}
+
+/// Where a study's report ends up.
+pub fn report_index(dir: &Path) -> PathBuf {
+    dir.join("report").join("index.html")
+}
