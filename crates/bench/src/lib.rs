@@ -6,12 +6,14 @@
 //! This crate is the only one that sees everything: it keeps the ground truth for the
 //! records and the verdict, and hands each stage only what DESIGN.md allows it.
 
+mod annotate;
 mod output;
 mod rng;
 mod setup;
 mod study;
 mod throw;
 
+pub use annotate::write_annotated_png;
 pub use output::write_outputs;
 pub use rng::{Stream, stream, throw_seed};
 pub use study::{BenchRunner, estimator_kind, report_index, row, scene_digest};

@@ -84,6 +84,11 @@ pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchErro
         for (i, f) in outcome.frames.iter().enumerate() {
             let p = fdir.join(format!("{}_{i:04}.png", f.camera));
             catchbench_render::write_png_grey(f, &p)?;
+            // The same frame with the detection (green) and the truth (red) drawn.
+            let obs = outcome.observations.get(i);
+            let det = obs.and_then(|o| o.uv_px.zip(o.radius_px));
+            let p = fdir.join(format!("{}_{i:04}-detection.png", f.camera));
+            crate::annotate::write_annotated_png(f, det, obs.and_then(|o| o.uv_true_px), &p)?;
         }
     }
     Ok(())

@@ -142,6 +142,8 @@ pub struct ObservationRow {
     pub uv_px: Option<[f64; 2]>,
     /// Tracker confidence.
     pub confidence: Option<f64>,
+    /// Radius of the detected circle, px.
+    pub radius_px: Option<f64>,
     /// Projection of the true centre through the true camera.
     pub uv_true_px: Option<[f64; 2]>,
     /// Position estimated from this detection (eq. 5-12), m.
@@ -561,6 +563,7 @@ pub fn run_throw_estimators(
             detected: detection.is_some(),
             uv_px: None,
             confidence: None,
+            radius_px: None,
             uv_true_px: true_cam.project(&point(truth.position_m)).ok(),
             est_m: None,
             true_m: truth.position_m,
@@ -568,6 +571,7 @@ pub fn run_throw_estimators(
         if let Some(d) = detection {
             row.uv_px = Some([d.u_px, d.v_px]);
             row.confidence = Some(d.confidence);
+            row.radius_px = Some(d.radius_px);
             if let Some(v0) = v0_measured {
                 // Eq. 5-12: the ray through the detection meets the plane x = W_x + s(t).
                 let c = scene.launcher.release_point_m[0] + flight_model.distance_at(v0, t - t_nominal).0;
