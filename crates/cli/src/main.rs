@@ -180,8 +180,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
         } => study(scene, throws, out, seed, threads, sweep, estimators, shard, resume, backend)?,
         Command::Merge { dirs, out } => {
             let summary = catchbench_study::merge(&dirs, &out, true)?;
-            println!("{}", serde_json::to_string_pretty(&summary)?);
-            println!("report: {}", catchbench_bench::report_index(&out).display());
+            print_summary(&summary);
+            println!("report:  {}", catchbench_bench::report_index(&out).display());
         }
         Command::Report { dir } => {
             let index = catchbench_study::report(&dir)?;
@@ -322,9 +322,40 @@ fn study(
         outcome.units_run as f64 / secs.max(1e-9),
         outcome.units_resumed
     );
-    println!("{}", serde_json::to_string_pretty(&outcome.summary)?);
-    println!("report: {}", catchbench_bench::report_index(&out).display());
+    print_summary(&outcome.summary);
+    println!("summary: {}", out.join(catchbench_study::SUMMARY_FILE).display());
+    println!("report:  {}", catchbench_bench::report_index(&out).display());
     Ok(())
+}
+
+/// One line per sweep point and estimator: the numbers a person reads first.
+fn print_summary(summary: &catchbench_study::Summary) {
+    let pct = |r: &catchbench_study::stats::Rate| {
+        format!("{:5.1} % [{:4.1}, {:5.1}]", 100.0 * r.rate, 100.0 * r.ci95[0], 100.0 * r.ci95[1])
+    };
+    println!(
+        "{:<6} {:<10} {:>6}  {:<22}  {:<22}  {:<22}  {:<22}  swept",
+        "point", "estimator", "throws", "caught", "|dy|<=12.5 mm", "|dz|<=12.5 mm", "off by >20 mm"
+    );
+    for g in &summary.groups {
+        let caught = catchbench_study::stats::Rate {
+            count: g.caught,
+            rate: g.catch_rate,
+            ci95: g.catch_rate_ci95,
+        };
+        let swept: Vec<String> = g.swept.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        println!(
+            "{:<6} {:<10} {:>6}  {:<22}  {:<22}  {:<22}  {:<22}  {}",
+            g.sweep_point,
+            g.estimator,
+            g.throws,
+            pct(&caught),
+            pct(&g.within_12_5mm_y_rate),
+            pct(&g.within_12_5mm_z_rate),
+            pct(&g.over_20mm_rate),
+            swept.join(" ")
+        );
+    }
 }
 
 fn main() -> ExitCode {

@@ -1,0 +1,124 @@
+//! Studies through the binary, with the real closed loop (rapier, wgpu, tracker,
+//! predictor, gantry): byte-identical results for any thread count, for 4 shards run as
+//! separate processes and merged, and for a run resumed after it was cut off (issue 7).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const THROWS: &str = "6";
+
+fn scene() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml")
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("study_e2e").join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn study(out: &Path, extra: &[&str]) {
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .arg("study")
+        .arg(scene())
+        .args(["--throws", THROWS, "--seed", "5", "--estimators", "paper,lsq", "--out"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "study {extra:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn read(d: &Path, f: &str) -> Vec<u8> {
+    std::fs::read(d.join(f)).unwrap_or_else(|e| panic!("{}: {e}", d.join(f).display()))
+}
+
+#[test]
+fn threads_shards_and_resume_give_the_same_bytes() {
+    let one = dir("threads1");
+    study(&one, &["--threads", "1"]);
+    let csv = String::from_utf8(read(&one, "throws.csv")).unwrap();
+    // 6 throws x 2 estimators, plus the header.
+    assert_eq!(csv.lines().count(), 13, "{csv}");
+    assert!(one.join("report/index.html").exists());
+
+    let two = dir("threads2");
+    study(&two, &["--threads", "2"]);
+    for f in ["throws.csv", "summary.json", "study.json"] {
+        assert_eq!(read(&one, f), read(&two, f), "{f} differs between 1 and 2 threads");
+    }
+
+    // Four shards as four processes, then merged.
+    let shards: Vec<PathBuf> = (0..4).map(|k| dir(&format!("shard{k}"))).collect();
+    let handles: Vec<_> = shards
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let d = d.clone();
+            std::thread::spawn(move || study(&d, &["--threads", "1", "--shard", &format!("{k}/4")]))
+        })
+        .collect();
+    for h in handles {
+        h.join().unwrap();
+    }
+    let merged = dir("merged");
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .arg("merge")
+        .args(&shards)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["throws.csv", "summary.json", "study.json"] {
+        assert_eq!(read(&one, f), read(&merged, f), "{f} differs between 1 run and 4 merged shards");
+    }
+    // A missing shard is an error.
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .arg("merge")
+        .args(&shards[..3])
+        .arg("--out")
+        .arg(dir("merged-missing"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "merging 3 of 4 shards must fail");
+
+    // A run cut off mid-row, resumed.
+    let cut = dir("resumed");
+    study(&cut, &["--threads", "2"]);
+    let full = read(&cut, "throws.csv");
+    let text = String::from_utf8(full.clone()).unwrap();
+    let keep: usize = text.lines().take(6).map(|l| l.len() + 1).sum::<usize>() + 17;
+    std::fs::write(cut.join("throws.csv"), &full[..keep]).unwrap();
+    study(&cut, &["--threads", "2", "--resume"]);
+    assert_eq!(read(&cut, "throws.csv"), full, "resumed throws.csv differs");
+    assert_eq!(read(&cut, "summary.json"), read(&one, "summary.json"));
+}
+
+#[test]
+fn bad_study_flags_name_the_flag() {
+    for (args, flag) in [
+        (vec!["--sweep", "gantry.deadline_s"], "--sweep"),
+        (vec!["--estimators", "kalman"], "--estimators"),
+        (vec!["--shard", "5/4"], "shard"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+            .arg("study")
+            .arg(scene())
+            .args(["--throws", "2", "--out"])
+            .arg(dir("bad"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(flag), "{args:?}: {stderr}");
+    }
+}
