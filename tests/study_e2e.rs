@@ -14,7 +14,9 @@ fn scene() -> PathBuf {
 }
 
 fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("study_e2e").join(name);
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("study_e2e")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     d
 }
@@ -23,7 +25,15 @@ fn study(out: &Path, extra: &[&str]) {
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("study")
         .arg(scene())
-        .args(["--throws", THROWS, "--seed", "5", "--estimators", "paper,lsq", "--out"])
+        .args([
+            "--throws",
+            THROWS,
+            "--seed",
+            "5",
+            "--estimators",
+            "paper,lsq",
+            "--out",
+        ])
         .arg(out)
         .args(extra)
         .output()
@@ -52,7 +62,11 @@ fn threads_shards_and_resume_give_the_same_bytes() {
     let two = dir("threads2");
     study(&two, &["--threads", "2"]);
     for f in ["throws.csv", "summary.json", "study.json"] {
-        assert_eq!(read(&one, f), read(&two, f), "{f} differs between 1 and 2 threads");
+        assert_eq!(
+            read(&one, f),
+            read(&two, f),
+            "{f} differs between 1 and 2 threads"
+        );
     }
 
     // Four shards as four processes, then merged.
@@ -78,7 +92,11 @@ fn threads_shards_and_resume_give_the_same_bytes() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in ["throws.csv", "summary.json", "study.json"] {
-        assert_eq!(read(&one, f), read(&merged, f), "{f} differs between 1 run and 4 merged shards");
+        assert_eq!(
+            read(&one, f),
+            read(&merged, f),
+            "{f} differs between 1 run and 4 merged shards"
+        );
     }
     // A missing shard is an error.
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))

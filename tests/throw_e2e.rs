@@ -2,8 +2,8 @@
 //! (rapier, wgpu on lavapipe, the tracker, the paper's predictor, the gantry).
 //!
 //! - With `--ideal` the nominal throw is caught, the prediction is within 5 mm on each
-//!   axis, and the ball crosses the gate where an independent RK4 integration of the
-//!   same drag ODE says, to 0.1 mm.
+//!   axis (simple launcher), and the ball crosses the gate where an independent RK4
+//!   integration of the same drag ODE says, to 0.1 mm.
 //! - The gantry trace never exceeds its limits or its workspace.
 //! - The same seed gives the same throw.json, byte for byte.
 
@@ -50,9 +50,8 @@ fn f(v: &serde_json::Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
 }
 
-/// RK4 at 1 us of dv/dt = g - k/m |v| v from the nominal launch: the gate crossing.
-fn reference_pass(scene: &catchbench_scene::Scene) -> [f64; 3] {
-    let l = &scene.launcher;
+/// RK4 at 1 us of dv/dt = g - k/m |v| v from a release state: the gate crossing.
+fn reference_pass(scene: &catchbench_scene::Scene, x0: [f64; 3], v0: [f64; 3]) -> [f64; 3] {
     let k =
         0.5 * scene.air.density_kg_m3 * scene.air.drag_coefficient * scene.object.frontal_area_m2()
             / scene.object.mass_kg;
@@ -61,13 +60,7 @@ fn reference_pass(scene: &catchbench_scene::Scene) -> [f64; 3] {
         let s = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         [-k * s * v[0], -k * s * v[1], -g - k * s * v[2]]
     };
-    let (el, az) = (l.elevation_rad, l.azimuth_rad);
-    let mut v = [
-        l.speed_m_s * el.cos() * az.cos(),
-        l.speed_m_s * el.cos() * az.sin(),
-        l.speed_m_s * el.sin(),
-    ];
-    let mut x = l.release_point_m;
+    let (mut x, mut v) = (x0, v0);
     let h = 1e-6;
     let add =
         |a: [f64; 3], b: [f64; 3], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
@@ -93,10 +86,28 @@ fn reference_pass(scene: &catchbench_scene::Scene) -> [f64; 3] {
     }
 }
 
+/// The first row of trajectory.csv: the release state (position, velocity).
+fn release_state(out: &Path) -> ([f64; 3], [f64; 3]) {
+    let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let row: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|s| s.parse().unwrap())
+        .collect();
+    ([row[1], row[2], row[3]], [row[4], row[5], row[6]])
+}
+
+/// The spine's promise (issue 2), with its simple launcher (no spin): caught, the
+/// paper's estimator within 5 mm on each axis.
 #[test]
-fn ideal_paper_throw_is_caught_within_5_mm_and_flies_true() {
-    let out = out_dir("ideal");
-    let r = throw(&["--ideal", "--seed", "1"], &out);
+fn ideal_paper_throw_is_caught_within_5_mm() {
+    let out = out_dir("ideal-simple");
+    let r = throw(
+        &["--ideal", "--seed", "1", "--set", "launcher.model=simple"],
+        &out,
+    );
     assert_eq!(r["caught"], serde_json::Value::Bool(true), "{r:#}");
     assert!(r["miss_reason"].is_null());
     let (ey, ez) = (f(&r["err_y_m"]), f(&r["err_z_m"]));
@@ -104,18 +115,6 @@ fn ideal_paper_throw_is_caught_within_5_mm_and_flies_true() {
         ey.abs() < 5e-3 && ez.abs() < 5e-3,
         "prediction error y {ey} z {ez}"
     );
-    let mut scene = load_scene(&scene_path(), &[]).unwrap();
-    scene.idealize();
-    let reference = reference_pass(&scene);
-    let pass: Vec<f64> = r["pass_true_m"].as_array().unwrap().iter().map(f).collect();
-    for k in 1..3 {
-        assert!(
-            (pass[k] - reference[k]).abs() < 1e-4,
-            "axis {k}: world {} vs reference {}",
-            pass[k],
-            reference[k]
-        );
-    }
     // Every output file is there, with its header.
     for (file, header) in [
         ("trajectory.csv", "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s"),
@@ -134,6 +133,51 @@ fn ideal_paper_throw_is_caught_within_5_mm_and_flies_true() {
         assert!(text.lines().count() > 10, "{file} is nearly empty");
     }
     assert!(f(&r["frames_detected"]) >= 12.0, "{r:#}");
+}
+
+/// With device A's spring arm, the ideal throw leaves with the arm's topspin; the
+/// paper's model has no lift, so its prediction is biased by the Magnus drop (about
+/// 12 mm at the gate) but the throw is still caught.
+#[test]
+fn ideal_device_a_throw_is_caught() {
+    let out = out_dir("ideal-spring");
+    let r = throw(&["--ideal", "--seed", "1"], &out);
+    assert_eq!(r["caught"], serde_json::Value::Bool(true), "{r:#}");
+    let (ey, ez) = (f(&r["err_y_m"]), f(&r["err_z_m"]));
+    assert!(
+        ey.abs() < 5e-3 && ez.abs() < 12.5e-3,
+        "prediction error y {ey} z {ez}"
+    );
+}
+
+/// The world's flight crosses the gate where an independent RK4 of the same drag ODE,
+/// started from the recorded release state, says, to 0.1 mm (Magnus off: the reference
+/// has no spin model).
+#[test]
+fn world_flight_matches_an_independent_integration() {
+    let mut scene = load_scene(&scene_path(), &[]).unwrap();
+    scene.idealize();
+    for (name, model) in [
+        ("simple", "launcher.model=simple"),
+        ("spring", "launcher.model=spring"),
+    ] {
+        let out = out_dir(&format!("reference-{name}"));
+        let r = throw(
+            &["--ideal", "--set", "air.magnus=false", "--set", model],
+            &out,
+        );
+        let (x0, v0) = release_state(&out);
+        let reference = reference_pass(&scene, x0, v0);
+        let pass: Vec<f64> = r["pass_true_m"].as_array().unwrap().iter().map(f).collect();
+        for k in 1..3 {
+            assert!(
+                (pass[k] - reference[k]).abs() < 1e-4,
+                "{name}: axis {k}: world {} vs reference {}",
+                pass[k],
+                reference[k]
+            );
+        }
+    }
 }
 
 #[test]
@@ -182,4 +226,24 @@ fn same_seed_same_throw_json() {
     let oa = std::fs::read(a.join("observations.csv")).unwrap();
     let ob = std::fs::read(b.join("observations.csv")).unwrap();
     assert_eq!(oa, ob);
+}
+
+#[test]
+fn no_adapter_is_a_clear_error_not_a_hang() {
+    // No Vulkan driver visible to the loader, and only Vulkan allowed.
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .arg("throw")
+        .arg(scene_path())
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("CATCHBENCH_WGPU_BACKEND", "vulkan")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("mesa-vulkan-drivers"),
+        "the message must name the fix: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
 }

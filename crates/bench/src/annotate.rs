@@ -54,7 +54,11 @@ impl Canvas {
         let n = ((2.0 * std::f64::consts::PI * r) * 2.0).ceil().max(16.0) as usize;
         for k in 0..n {
             let a = k as f64 / n as f64 * std::f64::consts::TAU;
-            self.put((cx + r * a.cos()).round() as i64, (cy + r * a.sin()).round() as i64, c);
+            self.put(
+                (cx + r * a.cos()).round() as i64,
+                (cy + r * a.sin()).round() as i64,
+                c,
+            );
         }
     }
     fn cross(&mut self, cx: f64, cy: f64, half: i64, c: Rgb) {
@@ -91,7 +95,12 @@ pub fn write_annotated_png(
             }
         }
         for d in -1..=side {
-            for (x, y) in [(x_off + d, y_off - 1), (x_off + d, y_off + side), (x_off - 1, y_off + d), (x_off + side, y_off + d)] {
+            for (x, y) in [
+                (x_off + d, y_off - 1),
+                (x_off + d, y_off + side),
+                (x_off - 1, y_off + d),
+                (x_off + side, y_off + d),
+            ] {
                 c.put(x, y, WHITE);
             }
         }

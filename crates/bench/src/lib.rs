@@ -8,6 +8,7 @@
 
 mod annotate;
 mod output;
+mod perf;
 mod rng;
 mod setup;
 mod study;
@@ -15,12 +16,13 @@ mod throw;
 
 pub use annotate::write_annotated_png;
 pub use output::write_outputs;
+pub use perf::{PerfReport, run_perf};
 pub use rng::{Stream, stream, throw_seed};
-pub use study::{BenchRunner, estimator_kind, report_index, row, scene_digest};
 pub use setup::{camera_a_calibrated, render_geometry, sensor_model, tracker_params};
+pub use study::{BenchRunner, estimator_kind, report_index, row, scene_digest};
 pub use throw::{
-    GantryRow, MissReason, ObservationRow, ThrowOptions, ThrowOutcome, ThrowRecord, run_throw,
-    run_throw_estimators,
+    GantryRow, MissReason, ObservationRow, PhysicsThrow, ThrowOptions, ThrowOutcome, ThrowRecord,
+    physics_throw, run_throw, run_throw_estimators,
 };
 
 /// Errors of the closed loop.

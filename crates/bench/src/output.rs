@@ -21,11 +21,12 @@ fn opt(v: Option<f64>) -> String {
 /// Writes every output file of a throw into `dir` (created if needed).
 pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let json =
-        serde_json::to_string_pretty(&outcome.records.first()).map_err(|source| BenchError::Json {
+    let json = serde_json::to_string_pretty(&outcome.records.first()).map_err(|source| {
+        BenchError::Json {
             what: "throw.json",
             source,
-        })?;
+        }
+    })?;
     let p = dir.join("throw.json");
     std::fs::write(&p, json + "\n").map_err(io(&p))?;
 

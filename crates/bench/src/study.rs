@@ -9,8 +9,8 @@ use catchbench_render::{GpuContext, Renderer};
 use catchbench_scene::{EstimatorKind, Override, Scene, SceneError, load_scene, parse_override};
 use catchbench_study::{SweepPoint, ThrowRow, ThrowRunner, ThrowWorker};
 
-use crate::throw::{ThrowOptions, ThrowRecord, run_throw_estimators};
 use crate::setup::render_geometry;
+use crate::throw::{ThrowOptions, ThrowRecord, run_throw_estimators};
 
 /// Parses an estimator name of `--estimators`.
 pub fn estimator_kind(name: &str) -> Option<EstimatorKind> {
@@ -109,7 +109,8 @@ impl ThrowWorker for BenchWorker<'_> {
         let renderer = match self.renderers.entry(point.index) {
             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
             std::collections::hash_map::Entry::Vacant(e) => e.insert(
-                Renderer::new(&self.runner.ctx, &render_geometry(scene)).map_err(|e| e.to_string())?,
+                Renderer::new(&self.runner.ctx, &render_geometry(scene))
+                    .map_err(|e| e.to_string())?,
             ),
         };
         let opts = ThrowOptions {
@@ -117,7 +118,8 @@ impl ThrowWorker for BenchWorker<'_> {
             frames_until_pass: false,
             render_roi: true,
         };
-        let outcome = run_throw_estimators(scene, seed, renderer, opts, &kinds).map_err(|e| e.to_string())?;
+        let outcome =
+            run_throw_estimators(scene, seed, renderer, opts, &kinds).map_err(|e| e.to_string())?;
         Ok(outcome.records.iter().map(row).collect())
     }
 }

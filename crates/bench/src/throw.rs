@@ -3,16 +3,17 @@
 use catchbench_camera::{Camera, Frame, Point3, Roi};
 use catchbench_control::{AxisLimits, GantryLimits, GantryPlan, GantryState, plan_move};
 use catchbench_physics::{
-    AirModel, BarrierReading, BarrierSensor, Flight, FlightParams, GatePass, LightBarrier, State,
-    simulate_flight,
+    AirEffects, BarrierReading, BarrierSensor, DeviceAParams, DeviceBParams, Flight, GatePass,
+    LightBarrier, ObjectFlightParams, ObjectKind as PhysObjectKind, ObjectParams, Release, State,
+    TurbulenceModel, launch_device_a, launch_device_b, simulate_object_flight,
 };
 use catchbench_predict::{
     Estimator, FlightModel, LsqEstimator, LsqParams, Measurements, PaperEstimator, PaperParams,
     PixelObservation, PredictError, Prediction, spatial,
 };
 use catchbench_render::{BallSample, FrameRequest, Renderer};
-use catchbench_scene::EstimatorKind;
 use catchbench_scene::Scene;
+use catchbench_scene::{Device, DeviceASpec, DeviceBSpec, EstimatorKind, LaunchModel, ObjectKind};
 use catchbench_vision::{Hint, Tracker};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
@@ -176,10 +177,10 @@ pub struct ThrowOutcome {
     pub frames: Vec<Frame>,
 }
 
-/// What one throw's launch drew.
+/// What one throw's launch drew: the release state and this throw's c_w.
+#[derive(Clone, Copy, Debug)]
 struct Launch {
-    release_time_s: f64,
-    velocity_m_s: [f64; 3],
+    release: Release,
     drag_coefficient: f64,
 }
 
@@ -189,50 +190,176 @@ fn gauss<R: rand::Rng + ?Sized>(rng: &mut R, sd: f64) -> f64 {
     n * sd
 }
 
-fn draw_launch(scene: &Scene, seed: u64) -> Launch {
-    let l = &scene.launcher;
-    let mut rng = stream(seed, Stream::Launch);
-    // Always draw every value, in a fixed order, so streams stay aligned across --ideal.
-    let ds = gauss(&mut rng, l.speed_sd_m_s);
-    let de = gauss(&mut rng, l.elevation_sd_rad);
-    let da = gauss(&mut rng, l.azimuth_sd_rad);
-    let dt = gauss(&mut rng, l.release_time_sd_s);
-    let dc = gauss(&mut rng, scene.air.drag_coefficient_sd);
-    let speed = (l.speed_m_s + ds).max(0.1);
-    let (el, az) = (l.elevation_rad + de, l.azimuth_rad + da);
-    Launch {
-        // The device releases no earlier than it is triggered.
-        release_time_s: l.release_time_s + dt.abs(),
-        velocity_m_s: [
-            speed * el.cos() * az.cos(),
-            speed * el.cos() * az.sin(),
-            speed * el.sin(),
-        ],
-        drag_coefficient: (scene.air.drag_coefficient + dc).max(0.0),
+/// The physics crate's description of the scene's object.
+pub(crate) fn object_params(scene: &Scene) -> ObjectParams {
+    let o = &scene.object;
+    ObjectParams {
+        kind: match o.kind {
+            ObjectKind::TennisBall => PhysObjectKind::TennisBall,
+            ObjectKind::BigSphere => PhysObjectKind::BigSphere,
+            ObjectKind::SmallSphere => PhysObjectKind::SmallSphere,
+            ObjectKind::Cube => PhysObjectKind::Cube,
+            ObjectKind::Cylinder => PhysObjectKind::Cylinder,
+        },
+        mass_kg: o.mass_kg,
+        radius_m: o.radius_m,
+        length_m: o.length_m,
+        shell_wall_m: o.shell_wall_m,
+        drag_coefficient: scene.air.drag_coefficient,
     }
 }
 
-fn flight_params(scene: &Scene, launch: &Launch) -> FlightParams {
-    FlightParams {
+fn air_effects(scene: &Scene) -> AirEffects {
+    let a = &scene.air;
+    AirEffects {
+        drag: true,
+        magnus: a.magnus,
+        turbulence: a.turbulence.then_some(TurbulenceModel {
+            coefficient_rms_ref: a.turbulence_coefficient_rms,
+            reynolds_ref: a.turbulence_reynolds_ref,
+            reynolds_exponent: a.turbulence_reynolds_exponent,
+            correlation_s: a.turbulence_correlation_s,
+            ..TurbulenceModel::default()
+        }),
+        spin_decay: a.spin_decay_coefficient,
+    }
+}
+
+fn device_a_params(scene: &Scene, d: &DeviceASpec, trigger_time_s: f64) -> DeviceAParams {
+    DeviceAParams {
+        object: object_params(scene),
+        release_point_m: scene.launcher.release_point_m,
+        trigger_time_s,
+        gravity_m_s2: scene.world.gravity_m_s2,
+        arm_length_m: d.arm_length_m,
+        arm_bar_length_m: d.arm_bar_length_m,
+        arm_mass_kg: d.arm_mass_kg,
+        release_elevation_rad: d.release_elevation_rad,
+        sweep_rad: d.sweep_rad,
+        spring_stiffness_n_m_rad: d.spring_stiffness_n_m_rad,
+        spring_preload_rad: d.spring_preload_rad,
+        bearing_friction_n_m: d.bearing_friction_n_m,
+        stop_overtravel_rad: d.stop_overtravel_rad,
+        spring_energy_sd_rel: d.spring_energy_sd_rel,
+        release_timing_sd_s: d.release_timing_sd_s,
+        lateral_wobble_sd_rad: d.lateral_wobble_sd_rad,
+        dt_s: d.dt_s,
+    }
+}
+
+fn device_b_params(scene: &Scene, d: &DeviceBSpec, trigger_time_s: f64) -> DeviceBParams {
+    DeviceBParams {
+        object: object_params(scene),
+        release_point_m: scene.launcher.release_point_m,
+        trigger_time_s,
+        gravity_m_s2: scene.world.gravity_m_s2,
+        rail_elevation_rad: d.rail_elevation_rad,
+        ram_mass_kg: d.ram_mass_kg,
+        spring_stiffness_n_m: d.spring_stiffness_n_m,
+        spring_compression_m: d.spring_compression_m,
+        stroke_m: d.stroke_m,
+        rail_run_out_m: d.rail_run_out_m,
+        ram_face_radius_m: d.ram_face_radius_m,
+        ram_face_friction: d.ram_face_friction,
+        rail_friction: d.rail_friction,
+        latch_delay_s: d.latch_delay_s,
+        latch_jitter_sd_s: d.latch_jitter_sd_s,
+        spring_energy_sd_rel: d.spring_energy_sd_rel,
+        ram_face_offset_sd_m: d.ram_face_offset_sd_m,
+        rail_play_sd_rad: d.rail_play_sd_rad,
+        dt_s: d.dt_s,
+    }
+}
+
+/// Runs the scene's device once; `nominal` switches its scatter off.
+fn run_device<R: rand::Rng + ?Sized>(
+    scene: &Scene,
+    trigger_time_s: f64,
+    nominal: bool,
+    rng: &mut R,
+) -> Result<Option<Release>, BenchError> {
+    let l = &scene.launcher;
+    Ok(match (l.device, l.device_a, l.device_b) {
+        (Device::A, Some(d), _) => {
+            let mut p = device_a_params(scene, &d, trigger_time_s);
+            if nominal {
+                p.spring_energy_sd_rel = 0.0;
+                p.release_timing_sd_s = 0.0;
+                p.lateral_wobble_sd_rad = 0.0;
+            }
+            Some(launch_device_a(&p, rng)?)
+        }
+        (Device::B, _, Some(d)) => {
+            let mut p = device_b_params(scene, &d, trigger_time_s);
+            if nominal {
+                p.latch_jitter_sd_s = 0.0;
+                p.spring_energy_sd_rel = 0.0;
+                p.ram_face_offset_sd_m = 0.0;
+                p.rail_play_sd_rad = 0.0;
+            }
+            Some(launch_device_b(&p, rng)?)
+        }
+        _ => None,
+    })
+}
+
+fn draw_launch(scene: &Scene, seed: u64) -> Result<Launch, BenchError> {
+    let l = &scene.launcher;
+    let mut rng = stream(seed, Stream::Launch);
+    // Always draw every value, in a fixed order, so streams stay aligned across --ideal.
+    let dc = gauss(&mut rng, scene.air.drag_coefficient_sd);
+    let drag_coefficient = (scene.air.drag_coefficient + dc).max(0.0);
+    let release = match l.model {
+        LaunchModel::Simple => {
+            let ds = gauss(&mut rng, l.speed_sd_m_s);
+            let de = gauss(&mut rng, l.elevation_sd_rad);
+            let da = gauss(&mut rng, l.azimuth_sd_rad);
+            let dt = gauss(&mut rng, l.release_time_sd_s);
+            let speed = (l.speed_m_s + ds).max(0.1);
+            let (el, az) = (l.elevation_rad + de, l.azimuth_rad + da);
+            Release {
+                // The device releases no earlier than it is triggered.
+                t_s: l.release_time_s + dt.abs(),
+                position_m: l.release_point_m,
+                velocity_m_s: [
+                    speed * el.cos() * az.cos(),
+                    speed * el.cos() * az.sin(),
+                    speed * el.sin(),
+                ],
+                spin_rad_s: [0.0; 3],
+                rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
+            }
+        }
+        LaunchModel::Spring => {
+            // The device is triggered early enough that its nominal release falls at
+            // the scene's (known) release time.
+            let mut none = stream(0, Stream::Launch);
+            let nominal = run_device(scene, 0.0, true, &mut none)?;
+            let lead = nominal.map_or(0.0, |r| r.t_s);
+            run_device(scene, l.release_time_s - lead, false, &mut rng)?.ok_or_else(|| {
+                BenchError::Scene {
+                    scene: scene.name.clone(),
+                    reason: "launcher.model = \"spring\" needs the device's table".to_owned(),
+                }
+            })?
+        }
+    };
+    Ok(Launch {
+        release,
+        drag_coefficient,
+    })
+}
+
+fn flight_params(scene: &Scene, launch: &Launch) -> ObjectFlightParams {
+    ObjectFlightParams {
         gravity_m_s2: scene.world.gravity_m_s2,
         dt_s: scene.world.physics_dt_s,
         max_flight_s: scene.world.max_flight_s,
-        mass_kg: scene.object.mass_kg,
-        radius_m: scene.object.radius_m,
-        air: AirModel {
-            density_kg_m3: scene.air.density_kg_m3,
-            drag_coefficient: launch.drag_coefficient,
-            frontal_area_m2: scene.object.frontal_area_m2(),
-        },
-        drag: true,
-        turbulence: scene.air.turbulence.then_some((
-            scene.air.turbulence_coefficient_rms,
-            scene.air.turbulence_correlation_s,
-        )),
-        release_point_m: scene.launcher.release_point_m,
-        release_time_s: launch.release_time_s,
-        launch_velocity_m_s: launch.velocity_m_s,
-        launch_spin_rad_s: [0.0; 3],
+        object: object_params(scene),
+        density_kg_m3: scene.air.density_kg_m3,
+        drag_coefficient: launch.drag_coefficient,
+        effects: air_effects(scene),
+        release: launch.release,
         gate_x_m: scene.gate.x_m,
         floor_z_m: scene.stage.floor_z_m,
         after_gate_s: 0.02,
@@ -368,6 +495,35 @@ fn point(p: [f64; 3]) -> Point3<f64> {
     Point3::new(p[0], p[1], p[2])
 }
 
+/// The physical part of a throw: what the launch drew, the flight, the barrier readings.
+#[derive(Debug)]
+pub struct PhysicsThrow {
+    launch: Launch,
+    /// The simulated flight (ground truth).
+    pub flight: Flight,
+    /// The light barriers' readings.
+    pub barriers: BarrierReading,
+}
+
+/// Runs only the physics of throw `seed`: launch, flight and light barriers.
+pub fn physics_throw(scene: &Scene, seed: u64) -> Result<PhysicsThrow, BenchError> {
+    let launch = draw_launch(scene, seed)?;
+    let flight = simulate_object_flight(
+        &flight_params(scene, &launch),
+        &mut stream(seed, Stream::Turbulence),
+    )?;
+    let barriers = barrier_sensor(scene).read(
+        &flight,
+        scene.object.bounding_radius_m(),
+        &mut stream(seed, Stream::Barriers),
+    );
+    Ok(PhysicsThrow {
+        launch,
+        flight,
+        barriers,
+    })
+}
+
 /// Runs one closed-loop throw of `scene` with `seed` and the scene's estimator.
 pub fn run_throw(
     scene: &Scene,
@@ -419,10 +575,11 @@ pub fn run_throw_estimators(
         });
     }
     // 1. Physics: launch, flight, barriers (all ground truth stays in this function).
-    let launch = draw_launch(scene, seed);
-    let flight = simulate_flight(&flight_params(scene, &launch), &mut stream(seed, Stream::Turbulence))?;
-    let barriers: BarrierReading =
-        barrier_sensor(scene).read(&flight, scene.object.radius_m, &mut stream(seed, Stream::Barriers));
+    let PhysicsThrow {
+        launch,
+        flight,
+        barriers,
+    } = physics_throw(scene, seed)?;
     let v0_measured = barriers.speed_m_s(scene.barriers.spacing_m);
     let gate = flight.gate();
     let t_nominal = scene.launcher.release_time_s;
@@ -442,14 +599,23 @@ pub fn run_throw_estimators(
     let mut sensor_rng = stream(seed, Stream::Sensor);
     // The gripper waits at home until the command; frames are rendered before the plan
     // exists, so frames after the deadline (for the record only) show it at home too.
-    let gripper_home = [scene.gate.x_m, scene.gantry.center_m[0], scene.gantry.center_m[1]];
+    let gripper_home = [
+        scene.gate.x_m,
+        scene.gantry.center_m[0],
+        scene.gantry.center_m[1],
+    ];
     let request = |t: f64, with_ball: bool, noise_seed: u64, roi: Roi| FrameRequest {
         camera_name: "a".to_owned(),
         camera: true_cam,
         roi,
         t_mid_s: t,
         ball_samples: if with_ball {
-            ball_samples(&flight, t, sensor.exposure_s, scene.cameras.a.sensor.blur_samples)
+            ball_samples(
+                &flight,
+                t,
+                sensor.exposure_s,
+                scene.cameras.a.sensor.blur_samples,
+            )
         } else {
             Vec::new()
         },
@@ -464,7 +630,12 @@ pub fn run_throw_estimators(
     // Full frames: one batch (background first). ROI mode renders frame by frame below.
     let (background, mut full_frames) = if window.is_none() {
         let mut requests = vec![request(t_nominal, false, background_seed, full)];
-        requests.extend(times.iter().zip(&frame_seeds).map(|(&t, &s)| request(t, true, s, full)));
+        requests.extend(
+            times
+                .iter()
+                .zip(&frame_seeds)
+                .map(|(&t, &s)| request(t, true, s, full)),
+        );
         let mut frames = renderer.render(&requests)?.into_iter();
         let bg = frames.next().ok_or_else(|| BenchError::Scene {
             scene: scene.name.clone(),
@@ -481,7 +652,9 @@ pub fn run_throw_estimators(
     let flight_model = hinter.params.flight();
     // Without a barrier speed the tracker's hint falls back on the nominal speed.
     let hint_v0 = v0_measured.or(Some(
-        scene.launcher.speed_m_s * scene.launcher.elevation_rad.cos() * scene.launcher.azimuth_rad.cos(),
+        scene.launcher.speed_m_s
+            * scene.launcher.elevation_rad.cos()
+            * scene.launcher.azimuth_rad.cos(),
     ));
     let mut tracker = Tracker::new(width, height, tracker_params(scene));
     let mut tracker_rng = stream(seed, Stream::Tracker);
@@ -517,7 +690,10 @@ pub fn run_throw_estimators(
             });
         // The frame, and the background crop when only the window is rendered.
         let pair: Option<(Frame, Option<Frame>)> = match (&background, window) {
-            (Some(_), _) => full_frames.get_mut(k).and_then(Option::take).map(|f| (f, None)),
+            (Some(_), _) => full_frames
+                .get_mut(k)
+                .and_then(Option::take)
+                .map(|f| (f, None)),
             (None, Some(half)) => {
                 // Exactly the tracker's window: the same pixels as a full frame's crop
                 // (the sensor noise is keyed by sensor pixel), far fewer to render.
@@ -574,7 +750,8 @@ pub fn run_throw_estimators(
             row.radius_px = Some(d.radius_px);
             if let Some(v0) = v0_measured {
                 // Eq. 5-12: the ray through the detection meets the plane x = W_x + s(t).
-                let c = scene.launcher.release_point_m[0] + flight_model.distance_at(v0, t - t_nominal).0;
+                let c = scene.launcher.release_point_m[0]
+                    + flight_model.distance_at(v0, t - t_nominal).0;
                 row.est_m = spatial::spatial_position(&cal_cam, d.u_px, d.v_px, c).ok();
             }
             detections.push(PixelObservation {
@@ -605,7 +782,13 @@ pub fn run_throw_estimators(
     let limits = gantry_limits(scene);
     let home = GantryState::at_rest(scene.gantry.center_m[0], scene.gantry.center_m[1]);
     let in_reach = gate.is_some_and(|g| {
-        let plan = plan_move(home, g.position_m[1], g.position_m[2], command_time, &limits);
+        let plan = plan_move(
+            home,
+            g.position_m[1],
+            g.position_m[2],
+            command_time,
+            &limits,
+        );
         !plan.clamped_y && !plan.clamped_z && plan.arrival_time_s() <= g.t_s
     });
     let t_trace_end = gate.map_or(command_time + 0.2, |g| g.t_s.max(command_time) + 0.05);
@@ -613,14 +796,15 @@ pub fn run_throw_estimators(
     let mut first_plan: Option<Option<GantryPlan>> = None;
     for &kind in estimators {
         let est = estimator_of(scene, kind);
-        let prediction: Result<Prediction, PredictError> = if usable.len() < scene.predictor.min_detections {
-            Err(PredictError::TooFewDetections {
-                required: scene.predictor.min_detections,
-                actual: usable.len(),
-            })
-        } else {
-            est.predict(&cal_cam, &m)
-        };
+        let prediction: Result<Prediction, PredictError> =
+            if usable.len() < scene.predictor.min_detections {
+                Err(PredictError::TooFewDetections {
+                    required: scene.predictor.min_detections,
+                    actual: usable.len(),
+                })
+            } else {
+                est.predict(&cal_cam, &m)
+            };
         let plan: Option<GantryPlan> = prediction
             .as_ref()
             .ok()
@@ -632,15 +816,18 @@ pub fn run_throw_estimators(
             caught: false,
             miss_reason: None,
             miss_detail: None,
-            v0_true_m_s: launch.velocity_m_s[0],
+            v0_true_m_s: launch.release.velocity_m_s[0],
             v0_measured_m_s: v0_measured,
             barrier_times_s: barriers.measured_times_s,
-            t_launch_s: launch.release_time_s,
+            t_launch_s: launch.release.t_s,
             t_pass_s: gate.map(|g| g.t_s),
             command_time_s: command_time,
             t_pass_pred_s: prediction.as_ref().ok().map(|p| p.t_g_s),
             pass_true_m: gate.map(|g| g.position_m),
-            pass_pred_m: prediction.as_ref().ok().map(|p| [scene.gate.x_m, p.y_m, p.z_m]),
+            pass_pred_m: prediction
+                .as_ref()
+                .ok()
+                .map(|p| [scene.gate.x_m, p.y_m, p.z_m]),
             gantry_target_m: plan.as_ref().map(|p| {
                 let (y, z) = p.target_m();
                 [y, z]
@@ -656,7 +843,14 @@ pub fn run_throw_estimators(
             detections_used: usable.len(),
             drag_coefficient_true: launch.drag_coefficient,
         };
-        verdict(&mut record, &prediction, gate, plan.as_ref(), v0_measured, scene);
+        verdict(
+            &mut record,
+            &prediction,
+            gate,
+            plan.as_ref(),
+            v0_measured,
+            scene,
+        );
         records.push(record);
         if first_plan.is_none() {
             first_plan = Some(plan);

@@ -92,6 +92,20 @@ enum Command {
         #[arg(long)]
         backend: Option<String>,
     },
+    /// Measure the throughput of each stage against a baseline in the same run.
+    Bench {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Multiply the repetition counts (1: a quick run of some seconds).
+        #[arg(long, default_value_t = 1)]
+        scale: usize,
+        /// Also write the figures as JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// wgpu backend: auto, vulkan or gl.
+        #[arg(long)]
+        backend: Option<String>,
+    },
     /// Merge the shards of a study into one directory.
     Merge {
         /// Shard directories.
@@ -124,8 +138,7 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
                     catchbench_study::StudyError::BadSweep { .. }
                         | catchbench_study::StudyError::BadShard { .. }
                 )
-            )
-        {
+            ) {
             2
         } else if matches!(
             error.downcast_ref::<RenderError>(),
@@ -177,11 +190,41 @@ fn run(cli: Cli) -> Result<(), Failure> {
             shard,
             resume,
             backend,
-        } => study(scene, throws, out, seed, threads, sweep, estimators, shard, resume, backend)?,
+        } => study(
+            scene, throws, out, seed, threads, sweep, estimators, shard, resume, backend,
+        )?,
+        Command::Bench {
+            scene,
+            scale,
+            json,
+            backend: backend_flag,
+        } => {
+            let s = load(&scene)?;
+            let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
+            let report = catchbench_bench::run_perf(&s, &ctx, scale)?;
+            println!("adapter: {}", report.adapter);
+            for f in &report.figures {
+                let vs =
+                    f.vs.as_ref()
+                        .map(|(b, r)| format!("  ({r:.2}x {b})"))
+                        .unwrap_or_default();
+                println!(
+                    "{:<70} {:>10.1} /s {:>9.3} ms{vs}",
+                    f.name, f.per_s, f.ms_each
+                );
+            }
+            if let Some(p) = json {
+                std::fs::write(&p, serde_json::to_string_pretty(&report)? + "\n")
+                    .with_context(|| format!("writing {}", p.display()))?;
+            }
+        }
         Command::Merge { dirs, out } => {
             let summary = catchbench_study::merge(&dirs, &out, true)?;
             print_summary(&summary);
-            println!("report:  {}", catchbench_bench::report_index(&out).display());
+            println!(
+                "report:  {}",
+                catchbench_bench::report_index(&out).display()
+            );
         }
         Command::Report { dir } => {
             let index = catchbench_study::report(&dir)?;
@@ -276,17 +319,29 @@ fn study(
     }
     for e in &estimators {
         if catchbench_bench::estimator_kind(e).is_none() {
-            return Err(bad_flag("--estimators", format!("unknown estimator `{e}` (known: paper, lsq)")));
+            return Err(bad_flag(
+                "--estimators",
+                format!("unknown estimator `{e}` (known: paper, lsq)"),
+            ));
         }
     }
     let sweeps = sweep
         .iter()
         .map(|f| st::parse_sweep(f))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| Failure { status: 2, error: e.into() })?;
-    let points = st::sweep_points(&sweeps).map_err(|e| Failure { status: 2, error: e.into() })?;
+        .map_err(|e| Failure {
+            status: 2,
+            error: e.into(),
+        })?;
+    let points = st::sweep_points(&sweeps).map_err(|e| Failure {
+        status: 2,
+        error: e.into(),
+    })?;
     let shard = match shard {
-        Some(s) => st::Shard::parse(&s).map_err(|e| Failure { status: 2, error: e.into() })?,
+        Some(s) => st::Shard::parse(&s).map_err(|e| Failure {
+            status: 2,
+            error: e.into(),
+        })?,
         None => st::Shard::WHOLE,
     };
     let overrides: Vec<Override> = scene
@@ -295,7 +350,8 @@ fn study(
         .map(|s| parse_override(s))
         .collect::<Result<_, _>>()?;
     let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
-    let runner = catchbench_bench::BenchRunner::new(ctx, &scene.scene, &overrides, scene.ideal, &points)?;
+    let runner =
+        catchbench_bench::BenchRunner::new(ctx, &scene.scene, &overrides, scene.ideal, &points)?;
     let spec = st::StudySpec {
         seed,
         throws,
@@ -323,15 +379,26 @@ fn study(
         outcome.units_resumed
     );
     print_summary(&outcome.summary);
-    println!("summary: {}", out.join(catchbench_study::SUMMARY_FILE).display());
-    println!("report:  {}", catchbench_bench::report_index(&out).display());
+    println!(
+        "summary: {}",
+        out.join(catchbench_study::SUMMARY_FILE).display()
+    );
+    println!(
+        "report:  {}",
+        catchbench_bench::report_index(&out).display()
+    );
     Ok(())
 }
 
 /// One line per sweep point and estimator: the numbers a person reads first.
 fn print_summary(summary: &catchbench_study::Summary) {
     let pct = |r: &catchbench_study::stats::Rate| {
-        format!("{:5.1} % [{:4.1}, {:5.1}]", 100.0 * r.rate, 100.0 * r.ci95[0], 100.0 * r.ci95[1])
+        format!(
+            "{:5.1} % [{:4.1}, {:5.1}]",
+            100.0 * r.rate,
+            100.0 * r.ci95[0],
+            100.0 * r.ci95[1]
+        )
     };
     println!(
         "{:<6} {:<10} {:>6}  {:<22}  {:<22}  {:<22}  {:<22}  swept",

@@ -65,24 +65,119 @@ impl Turbulence {
         }
     }
 
+    /// The current coefficients along the two axes perpendicular to the velocity.
+    pub fn coefficients(&self) -> [f64; 2] {
+        self.state
+    }
+
     /// The side force for velocity `v`, N.
     pub fn force(&self, air: &AirModel, v: &Vector3<f64>) -> Vector3<f64> {
-        let speed = v.norm();
-        if speed < 1e-9 {
-            return Vector3::zeros();
+        side_force(self.state, air.density_kg_m3, air.frontal_area_m2, v)
+    }
+}
+
+/// The force of side-force coefficients `c` (horizontal, "up" perpendicular to `v`)
+/// times the dynamic pressure and `area_m2`, N.
+pub(crate) fn side_force(
+    c: [f64; 2],
+    density: f64,
+    area_m2: f64,
+    v: &Vector3<f64>,
+) -> Vector3<f64> {
+    let speed = v.norm();
+    if speed < 1e-9 {
+        return Vector3::zeros();
+    }
+    let dir = v / speed;
+    // Two axes perpendicular to the flight: horizontal (e1) and "up" (e2).
+    let e1 = {
+        let h = Vector3::z().cross(&dir);
+        if h.norm() < 1e-9 {
+            Vector3::x()
+        } else {
+            h.normalize()
         }
-        let dir = v / speed;
-        // Two axes perpendicular to the flight: horizontal (e1) and "up" (e2).
-        let e1 = {
-            let h = Vector3::z().cross(&dir);
-            if h.norm() < 1e-9 {
-                Vector3::x()
-            } else {
-                h.normalize()
-            }
-        };
-        let e2 = dir.cross(&e1);
-        let q = 0.5 * air.density_kg_m3 * speed * speed;
-        (e1 * self.state[0] + e2 * self.state[1]) * q * air.frontal_area_m2
+    };
+    let e2 = dir.cross(&e1);
+    let q = 0.5 * density * speed * speed;
+    (e1 * c[0] + e2 * c[1]) * q * area_m2
+}
+
+/// Dynamic viscosity of air at 20 C, Pa s (standard tables: 1.81e-5).
+pub const AIR_VISCOSITY_PA_S: f64 = 1.81e-5;
+
+/// Magnus lift coefficient of a spinning tennis ball from its spin ratio
+/// S = r omega / |v|: C_L = S / (2.022 S + 0.981), i.e. 1 / (2.022 + 0.981 / S), the
+/// fit of Stepanek (1988), "The aerodynamics of tennis balls: the topspin lob",
+/// Am. J. Phys. 56, 138. Used for every object (for the others it is an assumption).
+pub fn lift_coefficient(spin_ratio: f64) -> f64 {
+    let s = spin_ratio.abs();
+    if s < 1e-12 {
+        0.0
+    } else {
+        s / (2.022 * s + 0.981)
+    }
+}
+
+/// Magnus lift F = 1/2 rho A C_L(S) |v| (omega_hat x v), N.
+pub fn magnus_force(
+    density_kg_m3: f64,
+    area_m2: f64,
+    spin_radius_m: f64,
+    v: &Vector3<f64>,
+    omega: &Vector3<f64>,
+) -> Vector3<f64> {
+    let speed = v.norm();
+    let w = omega.norm();
+    if speed < 1e-9 || w < 1e-12 {
+        return Vector3::zeros();
+    }
+    let cl = lift_coefficient(spin_radius_m * w / speed);
+    (omega / w).cross(v) * (0.5 * density_kg_m3 * area_m2 * cl * speed)
+}
+
+/// The turbulent side force's strength and how it grows with the Reynolds number:
+/// coefficient RMS sigma(Re) = `coefficient_rms_ref` (Re / `reynolds_ref`)^`reynolds_exponent`,
+/// Re = rho |v| D / mu. The coefficients are a unit Ornstein-Uhlenbeck process with
+/// correlation time `correlation_s`, scaled by sigma(Re) at every step. See
+/// docs/noise-model.md for the fit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TurbulenceModel {
+    /// Side-force coefficient RMS at `reynolds_ref`.
+    pub coefficient_rms_ref: f64,
+    /// Reference Reynolds number (a tennis ball at 10 m/s in air at 20 C: ~43 000).
+    pub reynolds_ref: f64,
+    /// Exponent p of the growth with Re.
+    pub reynolds_exponent: f64,
+    /// Correlation time of the coefficients, s.
+    pub correlation_s: f64,
+    /// Dynamic viscosity mu, Pa s.
+    pub viscosity_pa_s: f64,
+}
+
+impl Default for TurbulenceModel {
+    fn default() -> Self {
+        Self {
+            coefficient_rms_ref: 0.13,
+            reynolds_ref: 43_000.0,
+            reynolds_exponent: 2.0,
+            correlation_s: 0.1,
+            viscosity_pa_s: AIR_VISCOSITY_PA_S,
+        }
+    }
+}
+
+impl TurbulenceModel {
+    /// Reynolds number rho |v| D / mu.
+    pub fn reynolds(&self, density_kg_m3: f64, speed_m_s: f64, length_m: f64) -> f64 {
+        density_kg_m3 * speed_m_s * length_m / self.viscosity_pa_s
+    }
+
+    /// Coefficient RMS at Reynolds number `re`.
+    pub fn coefficient_rms(&self, re: f64) -> f64 {
+        if self.reynolds_ref <= 0.0 {
+            return self.coefficient_rms_ref;
+        }
+        self.coefficient_rms_ref * (re.max(0.0) / self.reynolds_ref).powf(self.reynolds_exponent)
     }
 }

@@ -90,6 +90,18 @@ pub struct Flight {
 }
 
 impl Flight {
+    pub(crate) fn from_parts(
+        states: Vec<State>,
+        gate: Option<GatePass>,
+        termination: Termination,
+    ) -> Self {
+        Self {
+            states,
+            gate,
+            termination,
+        }
+    }
+
     /// States at every physics step, release first.
     pub fn states(&self) -> &[State] {
         &self.states
@@ -195,10 +207,10 @@ fn quat(xyzw: [f64; 4]) -> UnitQuaternion<f64> {
 }
 
 // Conversions at the one boundary between nalgebra (ours) and glam (rapier 0.36).
-fn to_glam(v: &Vector3<f64>) -> rapier3d_f64::math::Vector {
+pub(crate) fn to_glam(v: &Vector3<f64>) -> rapier3d_f64::math::Vector {
     rapier3d_f64::math::Vector::new(v.x, v.y, v.z)
 }
-fn from_glam(v: rapier3d_f64::math::Vector) -> Vector3<f64> {
+pub(crate) fn from_glam(v: rapier3d_f64::math::Vector) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
@@ -343,7 +355,7 @@ pub fn simulate_flight<R: Rng + ?Sized>(
 }
 
 /// Locates the gate crossing within a step by bisection on the Hermite interpolant.
-fn gate_crossing(a: &State, b: &State, gate_x_m: f64) -> GatePass {
+pub(crate) fn gate_crossing(a: &State, b: &State, gate_x_m: f64) -> GatePass {
     let (mut lo, mut hi) = (a.t_s, b.t_s);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);

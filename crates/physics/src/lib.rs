@@ -17,11 +17,29 @@
 
 mod air;
 mod barrier;
+mod device_a;
+mod device_b;
 mod flight;
+mod object;
+mod object_flight;
+mod range;
 
-pub use air::{AirModel, Turbulence, drag_force};
+pub use air::{
+    AIR_VISCOSITY_PA_S, AirModel, Turbulence, TurbulenceModel, drag_force, lift_coefficient,
+    magnus_force,
+};
 pub use barrier::{BarrierReading, BarrierSensor, LightBarrier};
+pub use device_a::{DeviceAParams, launch_device_a};
+pub use device_b::{DeviceBParams, launch_device_b};
 pub use flight::{Flight, FlightParams, GatePass, State, Termination, simulate_flight};
+pub use object::{ObjectKind, ObjectParams, TENNIS_WALL_M};
+pub use object_flight::{
+    AirEffects, DEFAULT_SPIN_DECAY, ObjectFlightParams, Release, aero_force, simulate_object_flight,
+};
+pub use range::{
+    AIR_STREAM, Device, LAUNCH_STREAM, Passage, RangeResult, RangeSetup, range_experiment, ranges,
+    throw_seed, throw_through_gate,
+};
 
 /// Errors of the physics stage.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -33,6 +51,14 @@ pub enum PhysicsError {
         name: &'static str,
         /// Why it is invalid.
         reason: String,
+    },
+    /// A throwing device did not release its object within its time limit.
+    #[error("device {device} did not release the object by t = {t_s} s")]
+    DeviceStalled {
+        /// Which device.
+        device: &'static str,
+        /// Sim time at which it gave up.
+        t_s: f64,
     },
     /// The simulation produced a non-finite state.
     #[error("the flight became non-finite at t = {t_s} s")]

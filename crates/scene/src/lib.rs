@@ -22,6 +22,17 @@ impl Scene {
         l.elevation_sd_rad = 0.0;
         l.azimuth_sd_rad = 0.0;
         l.release_time_sd_s = 0.0;
+        if let Some(a) = l.device_a.as_mut() {
+            a.spring_energy_sd_rel = 0.0;
+            a.release_timing_sd_s = 0.0;
+            a.lateral_wobble_sd_rad = 0.0;
+        }
+        if let Some(b) = l.device_b.as_mut() {
+            b.latch_jitter_sd_s = 0.0;
+            b.spring_energy_sd_rel = 0.0;
+            b.ram_face_offset_sd_m = 0.0;
+            b.rail_play_sd_rad = 0.0;
+        }
         self.air.drag_coefficient_sd = 0.0;
         self.air.turbulence = false;
         self.barriers.timer_jitter_sd_s = 0.0;

@@ -47,30 +47,67 @@ pub struct WorldSpec {
     pub max_flight_s: f64,
 }
 
-/// Shape of the thrown object.
+/// The objects of Table I.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum ObjectShape {
-    /// A sphere (tennis ball, Table I's spheres).
-    Sphere,
+pub enum ObjectKind {
+    /// Tennis ball (a hollow rubber shell).
+    TennisBall,
+    /// Table I's big sphere (solid).
+    BigSphere,
+    /// Table I's small sphere (solid).
+    SmallSphere,
+    /// Table I's cube.
+    Cube,
+    /// Table I's cylinder.
+    Cylinder,
+}
+
+impl ObjectKind {
+    /// Spheres look the same from every side; only they can be rendered and tracked.
+    pub fn is_sphere(self) -> bool {
+        matches!(
+            self,
+            ObjectKind::TennisBall | ObjectKind::BigSphere | ObjectKind::SmallSphere
+        )
+    }
 }
 
 /// The thrown object (Table I).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
-    /// Shape.
-    pub shape: ObjectShape,
-    /// Radius, m.
+    /// Which object.
+    pub kind: ObjectKind,
+    /// Sphere radius, or the cylinder's face radius, m (0 for the cube).
     pub radius_m: f64,
+    /// Cube edge or cylinder length, m (0 for spheres).
+    #[serde(default)]
+    pub length_m: f64,
+    /// Wall thickness of a hollow sphere, m (none: solid).
+    #[serde(default)]
+    pub shell_wall_m: Option<f64>,
     /// Mass, kg.
     pub mass_kg: f64,
 }
 
 impl ObjectSpec {
-    /// Frontal area of the sphere, m^2 (the A of eq. 4).
+    /// Nominal frontal area, m^2 (the A of eq. 4): the sphere's or the cylinder's
+    /// disc, the cube's face.
     pub fn frontal_area_m2(&self) -> f64 {
-        std::f64::consts::PI * self.radius_m * self.radius_m
+        match self.kind {
+            ObjectKind::Cube => self.length_m * self.length_m,
+            _ => std::f64::consts::PI * self.radius_m * self.radius_m,
+        }
+    }
+
+    /// Radius of the smallest sphere around the object, m.
+    pub fn bounding_radius_m(&self) -> f64 {
+        match self.kind {
+            ObjectKind::Cube => 0.5 * 3f64.sqrt() * self.length_m,
+            ObjectKind::Cylinder => self.radius_m.hypot(0.5 * self.length_m),
+            _ => self.radius_m,
+        }
     }
 }
 
@@ -84,10 +121,20 @@ pub struct AirSpec {
     pub drag_coefficient: f64,
     /// Per-throw standard deviation of c_w.
     pub drag_coefficient_sd: f64,
+    /// Magnus lift from the object's spin on or off.
+    pub magnus: bool,
+    /// Spin-decay torque coefficient (none: the spin stays constant).
+    #[serde(default)]
+    pub spin_decay_coefficient: Option<f64>,
     /// Turbulent side force on or off.
     pub turbulence: bool,
-    /// RMS of the turbulent side-force coefficient (force / (dynamic pressure * area)).
+    /// RMS of the turbulent side-force coefficient (force / (dynamic pressure * area))
+    /// at the reference Reynolds number.
     pub turbulence_coefficient_rms: f64,
+    /// Reynolds number at which the RMS applies.
+    pub turbulence_reynolds_ref: f64,
+    /// Exponent of the RMS's growth with the Reynolds number.
+    pub turbulence_reynolds_exponent: f64,
     /// Correlation time of the turbulent side force (Ornstein-Uhlenbeck), s.
     pub turbulence_correlation_s: f64,
 }
@@ -102,12 +149,29 @@ pub enum Device {
     B,
 }
 
+/// How the launch is simulated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LaunchModel {
+    /// The device's spring mechanism in rapier (`device_a` / `device_b` below).
+    Spring,
+    /// The nominal launch plus Gaussian scatter of speed, angles and release time.
+    Simple,
+}
+
 /// The throwing device, as a launcher of the object at the acceleration endpoint.
+///
+/// `speed_m_s`, `elevation_rad` and `azimuth_rad` are the nominal launch the cell is
+/// set up for (the light barriers are aligned with it, and the tracker's first search
+/// window follows it). With `model = "spring"` the throw itself comes from the device
+/// simulation, and the `*_sd` values are not used.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LauncherSpec {
     /// Which device of the paper this is.
     pub device: Device,
+    /// How the launch is simulated.
+    pub model: LaunchModel,
     /// Acceleration endpoint W, where the object is released, m (world).
     pub release_point_m: [f64; 3],
     /// Time of release on the sim clock, s (known to the predictor, Section I).
@@ -126,6 +190,80 @@ pub struct LauncherSpec {
     pub azimuth_sd_rad: f64,
     /// Standard deviation of the actual release time about the nominal one, s.
     pub release_time_sd_s: f64,
+    /// Device A's mechanism (used when `device = "a"` and `model = "spring"`).
+    #[serde(default)]
+    pub device_a: Option<DeviceASpec>,
+    /// Device B's mechanism (used when `device = "b"` and `model = "spring"`).
+    #[serde(default)]
+    pub device_b: Option<DeviceBSpec>,
+}
+
+/// Device A: a torsion-spring arm on a revolute joint with a hard stop (Section II-A).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeviceASpec {
+    /// Pivot to cup centre, m.
+    pub arm_length_m: f64,
+    /// Length of the arm bar from the pivot, m.
+    pub arm_bar_length_m: f64,
+    /// Mass of the arm bar and cup, kg.
+    pub arm_mass_kg: f64,
+    /// Elevation of the release velocity at the nominal stop, rad.
+    pub release_elevation_rad: f64,
+    /// Swing from cocked to the nominal stop, rad.
+    pub sweep_rad: f64,
+    /// Torsion spring stiffness, N m/rad.
+    pub spring_stiffness_n_m_rad: f64,
+    /// Wind-up left at the nominal stop (preload), rad.
+    pub spring_preload_rad: f64,
+    /// Bearing friction torque, N m.
+    pub bearing_friction_n_m: f64,
+    /// Hard stop beyond the nominal release angle, rad.
+    pub stop_overtravel_rad: f64,
+    /// Relative SD of the spring energy.
+    pub spring_energy_sd_rel: f64,
+    /// SD of the release instant (cup friction, bumper contact), s.
+    pub release_timing_sd_s: f64,
+    /// SD of the yaw of the arm's plane at release, rad.
+    pub lateral_wobble_sd_rad: f64,
+    /// Physics step of the swing, s.
+    pub dt_s: f64,
+}
+
+/// Device B: a spring ram on a guide rail, held by a solenoid latch (Section II-A).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeviceBSpec {
+    /// Elevation of the rail, rad.
+    pub rail_elevation_rad: f64,
+    /// Ram mass, kg.
+    pub ram_mass_kg: f64,
+    /// Spring stiffness, N/m.
+    pub spring_stiffness_n_m: f64,
+    /// Spring compression when latched, m.
+    pub spring_compression_m: f64,
+    /// Ram stroke to the end stop, m.
+    pub stroke_m: f64,
+    /// Rail length beyond the end stop, m.
+    pub rail_run_out_m: f64,
+    /// Radius of the crowned ram face, m.
+    pub ram_face_radius_m: f64,
+    /// Friction coefficient of the ram face.
+    pub ram_face_friction: f64,
+    /// Friction coefficient of the rail.
+    pub rail_friction: f64,
+    /// Delay of the solenoid latch after the trigger, s.
+    pub latch_delay_s: f64,
+    /// SD of that delay, s.
+    pub latch_jitter_sd_s: f64,
+    /// Relative SD of the spring energy.
+    pub spring_energy_sd_rel: f64,
+    /// SD of the ram face's off-centre offset, m.
+    pub ram_face_offset_sd_m: f64,
+    /// SD of the sideways angle from the rail's play, rad.
+    pub rail_play_sd_rad: f64,
+    /// Physics step of the ram, s.
+    pub dt_s: f64,
 }
 
 /// The two light barriers that measure v0 (eq. 2).

@@ -53,9 +53,25 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
     );
     c.range("world.physics_dt_s", s.world.physics_dt_s, 1e-6, 0.01, "s");
     c.range("world.max_flight_s", s.world.max_flight_s, 0.01, 10.0, "s");
-    // Object (Table I: 16-80 g, radii 14-44 mm; allow a generous margin).
-    c.range("object.radius_m", s.object.radius_m, 1e-3, 0.5, "m");
-    c.range("object.mass_kg", s.object.mass_kg, 1e-4, 10.0, "kg");
+    // Object (Table I: 16-80 g, sizes 17-88 mm; allow a generous margin).
+    use crate::ObjectKind;
+    let o = &s.object;
+    if o.kind != ObjectKind::Cube {
+        c.range("object.radius_m", o.radius_m, 1e-3, 0.5, "m");
+    }
+    if matches!(o.kind, ObjectKind::Cube | ObjectKind::Cylinder) {
+        c.range("object.length_m", o.length_m, 1e-3, 1.0, "m");
+    }
+    if let Some(w) = o.shell_wall_m
+        && c.finite("object.shell_wall_m", w)
+        && !(w > 0.0 && w <= o.radius_m)
+    {
+        c.fail(
+            "object.shell_wall_m",
+            format!("must lie in (0, radius_m] (got {w})"),
+        );
+    }
+    c.range("object.mass_kg", o.mass_kg, 1e-4, 10.0, "kg");
     // Air.
     c.range("air.density_kg_m3", s.air.density_kg_m3, 0.0, 2.0, "kg/m^3");
     c.range("air.drag_coefficient", s.air.drag_coefficient, 0.0, 2.0, "");
@@ -106,6 +122,21 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
         0.05,
         "s",
     );
+    use crate::{Device, LaunchModel};
+    if l.model == LaunchModel::Spring {
+        match (l.device, &l.device_a, &l.device_b) {
+            (Device::A, Some(a), _) => device_a(&mut c, a),
+            (Device::B, _, Some(b)) => device_b(&mut c, b),
+            (Device::A, None, _) => c.fail(
+                "launcher.device_a",
+                "model = \"spring\" with device A needs a [launcher.device_a] table".to_owned(),
+            ),
+            (Device::B, _, None) => c.fail(
+                "launcher.device_b",
+                "model = \"spring\" with device B needs a [launcher.device_b] table".to_owned(),
+            ),
+        }
+    }
     // Barriers.
     let b = &s.barriers;
     c.positive("barriers.first_after_release_m", b.first_after_release_m);
@@ -292,6 +323,102 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
         );
     }
     c.problems
+}
+
+fn device_a(c: &mut Checker, a: &crate::DeviceASpec) {
+    let f = |n: &str| format!("launcher.device_a.{n}");
+    c.range(&f("arm_length_m"), a.arm_length_m, 0.01, 3.0, "m");
+    c.range(
+        &f("arm_bar_length_m"),
+        a.arm_bar_length_m,
+        a.arm_length_m,
+        3.5,
+        "m (at least arm_length_m)",
+    );
+    c.positive(&f("arm_mass_kg"), a.arm_mass_kg);
+    c.range(
+        &f("release_elevation_rad"),
+        a.release_elevation_rad,
+        -1.0,
+        1.2,
+        "rad",
+    );
+    c.range(&f("sweep_rad"), a.sweep_rad, 0.1, 3.0, "rad");
+    c.positive(&f("spring_stiffness_n_m_rad"), a.spring_stiffness_n_m_rad);
+    c.non_negative(&f("spring_preload_rad"), a.spring_preload_rad);
+    c.non_negative(&f("bearing_friction_n_m"), a.bearing_friction_n_m);
+    c.range(
+        &f("stop_overtravel_rad"),
+        a.stop_overtravel_rad,
+        0.0,
+        1.0,
+        "rad",
+    );
+    c.range(
+        &f("spring_energy_sd_rel"),
+        a.spring_energy_sd_rel,
+        0.0,
+        0.3,
+        "",
+    );
+    c.range(
+        &f("release_timing_sd_s"),
+        a.release_timing_sd_s,
+        0.0,
+        0.05,
+        "s",
+    );
+    c.range(
+        &f("lateral_wobble_sd_rad"),
+        a.lateral_wobble_sd_rad,
+        0.0,
+        0.3,
+        "rad",
+    );
+    c.range(&f("dt_s"), a.dt_s, 1e-6, 1e-2, "s");
+}
+
+fn device_b(c: &mut Checker, b: &crate::DeviceBSpec) {
+    let f = |n: &str| format!("launcher.device_b.{n}");
+    c.range(
+        &f("rail_elevation_rad"),
+        b.rail_elevation_rad,
+        -1.0,
+        1.2,
+        "rad",
+    );
+    c.positive(&f("ram_mass_kg"), b.ram_mass_kg);
+    c.positive(&f("spring_stiffness_n_m"), b.spring_stiffness_n_m);
+    c.positive(&f("spring_compression_m"), b.spring_compression_m);
+    c.range(
+        &f("stroke_m"),
+        b.stroke_m,
+        1e-3,
+        b.spring_compression_m.max(1e-3),
+        "m (at most the compression)",
+    );
+    c.non_negative(&f("rail_run_out_m"), b.rail_run_out_m);
+    c.positive(&f("ram_face_radius_m"), b.ram_face_radius_m);
+    c.range(&f("ram_face_friction"), b.ram_face_friction, 0.0, 2.0, "");
+    c.range(&f("rail_friction"), b.rail_friction, 0.0, 2.0, "");
+    c.range(&f("latch_delay_s"), b.latch_delay_s, 0.0, 1.0, "s");
+    c.range(&f("latch_jitter_sd_s"), b.latch_jitter_sd_s, 0.0, 0.1, "s");
+    c.range(
+        &f("spring_energy_sd_rel"),
+        b.spring_energy_sd_rel,
+        0.0,
+        0.3,
+        "",
+    );
+    c.range(
+        &f("ram_face_offset_sd_m"),
+        b.ram_face_offset_sd_m,
+        0.0,
+        0.05,
+        "m",
+    );
+    c.range(&f("rail_play_sd_rad"), b.rail_play_sd_rad, 0.0, 0.3, "rad");
+    c.range(&f("dt_s"), b.dt_s, 1e-6, 1e-2, "s");
 }
 
 fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {

@@ -1,0 +1,225 @@
+//! `catchbench bench`: throughput of each stage, measured in this process, each next
+//! to a baseline measured the same way in the same run (so the ratios, not the absolute
+//! figures of a shared machine, are what to compare).
+
+use std::time::Instant;
+
+use catchbench_camera::Roi;
+use catchbench_render::{BallSample, FrameRequest, GpuContext, Renderer, SceneGeometry};
+use catchbench_scene::Scene;
+use catchbench_vision::{Hint, Tracker};
+use serde::Serialize;
+
+use crate::BenchError;
+use crate::setup::{render_geometry, sensor_model, tracker_params};
+use crate::throw::{ThrowOptions, physics_throw, run_throw};
+
+/// One measured figure.
+#[derive(Clone, Debug, Serialize)]
+pub struct Figure {
+    /// What was measured.
+    pub name: String,
+    /// Operations per second.
+    pub per_s: f64,
+    /// Milliseconds per operation.
+    pub ms_each: f64,
+    /// Operations timed.
+    pub count: usize,
+    /// The baseline it is compared with, and the ratio (this / baseline).
+    pub vs: Option<(String, f64)>,
+}
+
+/// All figures of one `catchbench bench` run.
+#[derive(Clone, Debug, Serialize)]
+pub struct PerfReport {
+    /// The adapter used.
+    pub adapter: String,
+    /// The figures.
+    pub figures: Vec<Figure>,
+}
+
+fn time<F: FnMut() -> Result<(), BenchError>>(count: usize, mut f: F) -> Result<f64, BenchError> {
+    f()?; // warm-up: pipelines, buffers, caches
+    let t0 = Instant::now();
+    for _ in 0..count {
+        f()?;
+    }
+    Ok(t0.elapsed().as_secs_f64())
+}
+
+fn figure(name: &str, count: usize, secs: f64) -> Figure {
+    Figure {
+        name: name.to_owned(),
+        per_s: count as f64 / secs.max(1e-12),
+        ms_each: 1e3 * secs / count.max(1) as f64,
+        count,
+        vs: None,
+    }
+}
+
+fn versus(mut f: Figure, base: &Figure) -> Figure {
+    f.vs = Some((base.name.clone(), f.per_s / base.per_s.max(1e-12)));
+    f
+}
+
+/// Measures physics-only throws, camera A frames (full and 128x128 ROI) against a
+/// one-disc render, the tracker per frame, and closed-loop throws. `scale` multiplies
+/// the repetition counts (1 = a quick run of a few seconds).
+pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfReport, BenchError> {
+    let scale = scale.max(1);
+    let mut figures = Vec::new();
+
+    // Physics only: launch, rapier flight to the gate, barriers.
+    let n = 200 * scale;
+    let mut seed = 0_u64;
+    let secs = time(n, || {
+        seed += 1;
+        physics_throw(scene, seed).map(|_| ())
+    })?;
+    figures.push(figure(
+        "physics-only throw (launch to gate, 1 thread)",
+        n,
+        secs,
+    ));
+
+    // Rendering: the paper scene vs a trivial one-disc scene, same camera and sensor.
+    let cam = scene.cameras.a.camera();
+    let sensor = sensor_model(&scene.cameras.a.sensor);
+    let flight = physics_throw(scene, 1)?.flight;
+    let t = scene.gantry.deadline_s * 0.9;
+    let s = flight.state_at(t);
+    let samples: Vec<BallSample> = (0..scene.cameras.a.sensor.blur_samples)
+        .map(|_| BallSample {
+            center_m: s.position_m,
+            rotation_xyzw: s.rotation_xyzw,
+        })
+        .collect();
+    let full = Roi::full(cam.intrinsics.width_px, cam.intrinsics.height_px);
+    let uv = cam
+        .project(&catchbench_camera::Point3::from(s.position_m))
+        .unwrap_or([375.5, 239.5]);
+    let roi = Roi {
+        x0: (uv[0] - 64.0).clamp(0.0, f64::from(full.width - 128)) as u32,
+        y0: (uv[1] - 64.0).clamp(0.0, f64::from(full.height - 128)) as u32,
+        width: 128,
+        height: 128,
+    };
+    let req = |roi: Roi, k: u64| FrameRequest {
+        camera_name: "a".to_owned(),
+        camera: cam,
+        roi,
+        t_mid_s: t,
+        ball_samples: samples.clone(),
+        gripper_center_m: Some([
+            scene.gate.x_m,
+            scene.gantry.center_m[0],
+            scene.gantry.center_m[1],
+        ]),
+        sensor,
+        noise_seed: k,
+    };
+    let trivial = SceneGeometry {
+        floor_z_m: None,
+        back_wall_x_m: None,
+        boxes: Vec::new(),
+        ball_radius_m: scene.object.radius_m,
+        ..SceneGeometry::default()
+    };
+    let batch: usize = 8;
+    for (label, geometry) in [
+        ("one-disc scene", trivial),
+        ("paper scene", render_geometry(scene)),
+    ] {
+        let mut r = Renderer::new(ctx, &geometry)?;
+        for (what, roi, reps) in [
+            ("full 752x480 frame", full, 2 * scale),
+            ("128x128 ROI", roi, 20 * scale),
+        ] {
+            let reqs: Vec<FrameRequest> = (0..batch as u64).map(|k| req(roi, k)).collect();
+            let secs = time(reps, || {
+                r.render(&reqs).map(|_| ()).map_err(BenchError::from)
+            })?;
+            figures.push(figure(
+                &format!("render {what}, {label} (batches of {batch})"),
+                reps * batch,
+                secs,
+            ));
+        }
+    }
+    // Ratios of the paper scene to the one-disc floor.
+    let (n_full, n_roi) = (figures.len() - 2, figures.len() - 1);
+    let (b_full, b_roi) = (figures[n_full - 2].clone(), figures[n_roi - 2].clone());
+    figures[n_full] = versus(figures[n_full].clone(), &b_full);
+    figures[n_roi] = versus(figures[n_roi].clone(), &b_roi);
+
+    // The tracker on a rendered full frame: with the predictor's hint (its window) and
+    // without (whole frame).
+    let mut r = Renderer::new(ctx, &render_geometry(scene))?;
+    let mut bg_req = req(full, 99);
+    bg_req.ball_samples.clear();
+    let frames = r.render(&[bg_req, req(full, 7)])?;
+    if let [bg, frame] = frames.as_slice() {
+        let radius = cam
+            .apparent_radius_px(
+                &catchbench_camera::Point3::from(s.position_m),
+                scene.object.radius_m,
+            )
+            .unwrap_or(8.0);
+        let reps = 200 * scale;
+        for (what, center) in [
+            ("whole frame, no position hint", None),
+            ("with the predictor's hint", Some(uv)),
+        ] {
+            let hint = Hint {
+                radius_px: radius,
+                center_px: center,
+            };
+            let mut params = tracker_params(scene);
+            if center.is_none() {
+                params.roi_half_size_px = None;
+            }
+            let mut tracker = Tracker::new(full.width, full.height, params);
+            let secs = time(reps, || {
+                tracker
+                    .detect(frame, bg, &hint, 1)
+                    .map(|_| ())
+                    .map_err(BenchError::from)
+            })?;
+            figures.push(figure(
+                &format!("tracker, 752x480 frame, {what}"),
+                reps,
+                secs,
+            ));
+        }
+    }
+
+    // The closed loop: full frames vs rendering only the tracker's window.
+    let mut r = Renderer::new(ctx, &render_geometry(scene))?;
+    let reps = 3 * scale;
+    let mut results = Vec::new();
+    for (what, render_roi) in [("full frames", false), ("tracker windows only", true)] {
+        let opts = ThrowOptions {
+            keep_frames: false,
+            frames_until_pass: false,
+            render_roi,
+        };
+        let mut seed = 100_u64;
+        let secs = time(reps, || {
+            seed += 1;
+            run_throw(scene, seed, &mut r, opts).map(|_| ())
+        })?;
+        results.push(figure(
+            &format!("closed-loop throw, {what} (1 thread)"),
+            reps,
+            secs,
+        ));
+    }
+    if let [a, b] = results.as_slice() {
+        figures.push(a.clone());
+        figures.push(versus(b.clone(), a));
+    }
+    Ok(PerfReport {
+        adapter: ctx.describe(),
+        figures,
+    })
+}

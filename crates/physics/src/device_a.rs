@@ -1,0 +1,332 @@
+//! Throwing device A (Section II-A): a torsion-spring arm.
+//!
+//! In rapier: a fixed base and an arm on a revolute joint about Y, so the arm swings in
+//! the XZ plane (the flight plane; a sideways arm about Z would throw sideways, and
+//! the paper's device throws along X). The arm's angle theta is measured from +Z
+//! towards +X (rotation about +Y); the cup's centre sits at `arm_length_m` along the
+//! arm. The torsion spring is a torque applied each step,
+//! tau = k (1 + eps) (theta_free - theta), with theta_free = theta_stop + preload (a
+//! joint motor would hide the spring inside the solver's implicit motor model, and the
+//! energy balance could not be read off; an explicit torque keeps it plain). A constant
+//! bearing friction torque opposes the swing. The object is carried in the cup as a
+//! compound collider of the arm body (its own mass and inertia), so the arm and object
+//! are one rigid body until the release. The arm is arrested by the joint's upper
+//! limit (the hard stop) `stop_overtravel_rad` beyond the nominal release angle.
+//!
+//! The object leaves the cup by inertia as the arm reaches the stop. When exactly
+//! depends on the cup's friction and the bumper's contact; we model the instant as the
+//! arm's passage through theta_stop plus a release-timing jitter, which turns into
+//! an elevation error omega * dt. The arm's plane is yawed by a small random angle
+//! about the vertical through the pivot (bearing play and the arm's torsional
+//! flex), which spreads the throws horizontally, as the paper says A does. Since the
+//! yaw is about the vertical, gravity is unchanged by it, and rotating the release
+//! state about the pivot's vertical is exact.
+//!
+//! Scatter sources (each zero to switch it off): `spring_energy_sd_rel`,
+//! `release_timing_sd_s`, `lateral_wobble_sd_rad`.
+
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::prelude::{
+    ColliderBuilder, PhysicsWorld, RevoluteJointBuilder, RigidBodyBuilder,
+};
+
+use crate::PhysicsError;
+use crate::object::ObjectParams;
+use crate::object_flight::Release;
+
+/// Half the side of the arm's square cross-section, m (a 20 x 20 mm aluminium bar).
+const ARM_HALF_WIDTH_M: f64 = 0.01;
+/// Longest simulated swing before the device is declared stalled, s.
+const MAX_SWING_S: f64 = 1.0;
+
+/// Device A: geometry, spring and scatter. SI units throughout.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeviceAParams {
+    /// The object in the cup.
+    pub object: ObjectParams,
+    /// The cup centre at the nominal release (the acceleration endpoint), m.
+    pub release_point_m: [f64; 3],
+    /// When the latch lets the arm go, s.
+    pub trigger_time_s: f64,
+    /// Gravity (along -Z), m/s^2.
+    pub gravity_m_s2: f64,
+    /// Pivot to cup centre, m.
+    pub arm_length_m: f64,
+    /// Length of the arm bar from the pivot, m.
+    pub arm_bar_length_m: f64,
+    /// Mass of the arm bar (and cup), kg.
+    pub arm_mass_kg: f64,
+    /// Elevation of the release velocity at the nominal stop, rad (the arm then leans
+    /// back from vertical by this angle).
+    pub release_elevation_rad: f64,
+    /// Angle through which the arm swings from cocked to the nominal stop, rad.
+    pub sweep_rad: f64,
+    /// Torsion spring stiffness k_theta, N m/rad.
+    pub spring_stiffness_n_m_rad: f64,
+    /// Wind-up the spring still has at the nominal stop (preload), rad.
+    pub spring_preload_rad: f64,
+    /// Constant bearing friction torque, N m.
+    pub bearing_friction_n_m: f64,
+    /// Where the hard stop arrests the arm, beyond the nominal release angle, rad.
+    pub stop_overtravel_rad: f64,
+    /// Relative SD of the spring energy (cocking position and preload scatter).
+    pub spring_energy_sd_rel: f64,
+    /// SD of the release instant around the arm's passage through the stop angle, s
+    /// (cup friction and bumper contact).
+    pub release_timing_sd_s: f64,
+    /// SD of the yaw of the arm's plane about the vertical at release, rad.
+    pub lateral_wobble_sd_rad: f64,
+    /// Physics step of the swing, s.
+    pub dt_s: f64,
+}
+
+impl Default for DeviceAParams {
+    /// A 0.3 m arm that throws a tennis ball at ~10 m/s, 0.16 rad up; scatter fitted
+    /// in docs/noise-model.md.
+    fn default() -> Self {
+        Self {
+            object: ObjectParams::tennis_ball(),
+            release_point_m: [0.0, 0.0, 1.0],
+            trigger_time_s: 0.0,
+            gravity_m_s2: 9.81,
+            arm_length_m: 0.30,
+            arm_bar_length_m: 0.34,
+            arm_mass_kg: 0.15,
+            release_elevation_rad: 0.16,
+            sweep_rad: 1.4,
+            spring_stiffness_n_m_rad: 3.9,
+            spring_preload_rad: 0.5,
+            bearing_friction_n_m: 0.02,
+            stop_overtravel_rad: 0.15,
+            spring_energy_sd_rel: 0.02,
+            release_timing_sd_s: 4.0e-4,
+            lateral_wobble_sd_rad: 0.021,
+            dt_s: 2.5e-4,
+        }
+    }
+}
+
+/// The nominal stop angle (arm leaning back by the elevation).
+fn theta_stop(p: &DeviceAParams) -> f64 {
+    -p.release_elevation_rad
+}
+
+impl DeviceAParams {
+    /// Moment of inertia of arm plus object about the pivot axis (Y), kg m^2.
+    pub fn inertia_about_pivot_kg_m2(&self) -> f64 {
+        let l = self.arm_bar_length_m;
+        let w = 2.0 * ARM_HALF_WIDTH_M;
+        let bar = self.arm_mass_kg * (w * w + l * l) / 12.0 + self.arm_mass_kg * (0.5 * l).powi(2);
+        let [_, iy, _] = self.object.principal_inertia_kg_m2();
+        bar + self.object.mass_kg * self.arm_length_m.powi(2) + iy
+    }
+
+    /// Spring energy released from the cocked angle to the nominal stop, J.
+    pub fn spring_energy_j(&self) -> f64 {
+        let t0 = self.spring_preload_rad;
+        let t1 = t0 + self.sweep_rad;
+        0.5 * self.spring_stiffness_n_m_rad * (t1 * t1 - t0 * t0)
+    }
+
+    /// The energy balance at the nominal stop: spring energy minus the arm's and the
+    /// object's rise against gravity, minus bearing friction, equals the kinetic energy
+    /// 1/2 I omega^2 of arm plus object. Returns the object's speed omega L, m/s.
+    pub fn nominal_release_speed_m_s(&self) -> f64 {
+        let ts = theta_stop(self);
+        let t0 = ts - self.sweep_rad;
+        let lever = self.arm_mass_kg * 0.5 * self.arm_bar_length_m
+            + self.object.mass_kg * self.arm_length_m;
+        let rise = lever * self.gravity_m_s2 * (ts.cos() - t0.cos());
+        let friction = self.bearing_friction_n_m * self.sweep_rad;
+        let ke = (self.spring_energy_j() - rise - friction).max(0.0);
+        (2.0 * ke / self.inertia_about_pivot_kg_m2()).sqrt() * self.arm_length_m
+    }
+
+    fn validate(&self) -> Result<(), PhysicsError> {
+        self.object.validate()?;
+        let positive = [
+            ("arm_length_m", self.arm_length_m),
+            ("arm_bar_length_m", self.arm_bar_length_m),
+            ("arm_mass_kg", self.arm_mass_kg),
+            ("sweep_rad", self.sweep_rad),
+            ("spring_stiffness_n_m_rad", self.spring_stiffness_n_m_rad),
+            ("stop_overtravel_rad", self.stop_overtravel_rad),
+            ("dt_s", self.dt_s),
+        ];
+        let non_negative = [
+            ("spring_preload_rad", self.spring_preload_rad),
+            ("bearing_friction_n_m", self.bearing_friction_n_m),
+            ("spring_energy_sd_rel", self.spring_energy_sd_rel),
+            ("release_timing_sd_s", self.release_timing_sd_s),
+            ("lateral_wobble_sd_rad", self.lateral_wobble_sd_rad),
+            ("gravity_m_s2", self.gravity_m_s2),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(PhysicsError::InvalidParameter {
+                    name,
+                    reason: format!("must be a positive number, got {v}"),
+                });
+            }
+        }
+        for (name, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(PhysicsError::InvalidParameter {
+                    name,
+                    reason: format!("must be a non-negative number, got {v}"),
+                });
+            }
+        }
+        if self.arm_length_m > self.arm_bar_length_m {
+            return Err(PhysicsError::InvalidParameter {
+                name: "arm_length_m",
+                reason: "the cup must sit on the bar (arm_length_m <= arm_bar_length_m)".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+fn gauss<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    StandardNormal.sample(rng)
+}
+
+/// The arm's angle about +Y (from +Z towards +X).
+fn arm_angle(rot: &Rotation) -> f64 {
+    let d = *rot * Vector::Z;
+    d.x.atan2(d.z)
+}
+
+/// Swings the arm and releases the object; returns its state at the release.
+///
+/// Draws, in this order and always: the spring-energy scatter, the release-timing
+/// jitter, the arm's yaw.
+pub fn launch_device_a<R: Rng + ?Sized>(
+    p: &DeviceAParams,
+    rng: &mut R,
+) -> Result<Release, PhysicsError> {
+    p.validate()?;
+    let eps = gauss(rng) * p.spring_energy_sd_rel;
+    let dt_release = gauss(rng) * p.release_timing_sd_s;
+    let yaw = gauss(rng) * p.lateral_wobble_sd_rad;
+
+    let ts = theta_stop(p);
+    let t_cocked = ts - p.sweep_rad;
+    let theta_free = ts + p.spring_preload_rad;
+    let k = p.spring_stiffness_n_m_rad * (1.0 + eps).max(0.0);
+    let release = Vector3::from(p.release_point_m);
+    let pivot = release - Vector3::new(ts.sin(), 0.0, ts.cos()) * p.arm_length_m;
+
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(0.0, 0.0, -p.gravity_m_s2);
+    world.integration_parameters.dt = p.dt_s;
+    let pivot_g = Vector::new(pivot.x, pivot.y, pivot.z);
+    let base = world.insert_body(RigidBodyBuilder::fixed().translation(pivot_g));
+    let arm = world.insert_body(
+        RigidBodyBuilder::dynamic()
+            .pose(Pose::from_parts(
+                pivot_g,
+                Rotation::from_rotation_y(t_cocked),
+            ))
+            .can_sleep(false),
+    );
+    let half = 0.5 * p.arm_bar_length_m;
+    world.insert_collider(
+        ColliderBuilder::cuboid(ARM_HALF_WIDTH_M, ARM_HALF_WIDTH_M, half)
+            .translation(Vector::new(0.0, 0.0, half))
+            .mass(p.arm_mass_kg),
+        Some(arm),
+    );
+    world.insert_collider(
+        p.object
+            .collider_builder()
+            .translation(Vector::new(0.0, 0.0, p.arm_length_m)),
+        Some(arm),
+    );
+    world.insert_impulse_joint(
+        base,
+        arm,
+        RevoluteJointBuilder::new(Vector::Y)
+            .limits([t_cocked - 0.5, ts + p.stop_overtravel_rad])
+            .build(),
+    );
+
+    // (t, theta, omega) at every step; the release is interpolated between two of them.
+    let mut history: Vec<(f64, f64, f64)> = Vec::with_capacity(1024);
+    let mut t_pass: Option<f64> = None;
+    let max_steps = (MAX_SWING_S / p.dt_s).ceil() as usize;
+    for n in 0..max_steps {
+        let t = n as f64 * p.dt_s;
+        let Some(rb) = world.bodies.get_mut(arm) else {
+            return Err(PhysicsError::NonFinite { t_s: t });
+        };
+        let theta = arm_angle(rb.rotation());
+        let omega = rb.angvel().y;
+        if !(theta.is_finite() && omega.is_finite()) {
+            return Err(PhysicsError::NonFinite {
+                t_s: p.trigger_time_s + t,
+            });
+        }
+        if let Some(&(t0, th0, _)) = history.last()
+            && t_pass.is_none()
+            && th0 < ts
+            && theta >= ts
+        {
+            t_pass = Some(t0 + (ts - th0) / (theta - th0) * (t - t0));
+        }
+        history.push((t, theta, omega));
+        if t_pass.is_some_and(|tp| tp + dt_release <= t) {
+            break;
+        }
+        let friction = if omega > 0.0 {
+            p.bearing_friction_n_m
+        } else {
+            0.0
+        };
+        let torque = k * (theta_free - theta) - friction;
+        rb.reset_torques(false);
+        rb.add_torque(Vector::new(0.0, torque, 0.0), true);
+        world.step();
+    }
+    let Some(tp) = t_pass else {
+        return Err(PhysicsError::DeviceStalled {
+            device: "A",
+            t_s: p.trigger_time_s + MAX_SWING_S,
+        });
+    };
+    let (t_rel, theta, omega) = interpolate_history(&history, tp + dt_release);
+
+    // The cup's state on the rigid arm, then the yaw of the arm's plane about the
+    // vertical through the pivot.
+    let r = Vector3::new(theta.sin(), 0.0, theta.cos()) * p.arm_length_m;
+    let v = Vector3::new(theta.cos(), 0.0, -theta.sin()) * (omega * p.arm_length_m);
+    let w = Vector3::new(0.0, omega, 0.0);
+    let q_yaw = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+    let q_arm = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), theta);
+    let q = q_yaw * q_arm;
+    let pos = pivot + q_yaw * r;
+    Ok(Release {
+        t_s: p.trigger_time_s + t_rel,
+        position_m: pos.into(),
+        velocity_m_s: (q_yaw * v).into(),
+        spin_rad_s: (q_yaw * w).into(),
+        rotation_xyzw: [q.i, q.j, q.k, q.w],
+    })
+}
+
+/// Linear interpolation of (t, theta, omega) samples at `t`, clamped to their span.
+fn interpolate_history(h: &[(f64, f64, f64)], t: f64) -> (f64, f64, f64) {
+    let i = h.partition_point(|s| s.0 <= t);
+    match (i.checked_sub(1).and_then(|j| h.get(j)), h.get(i)) {
+        (Some(&a), Some(&b)) => {
+            let s = ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
+            (t, a.1 + s * (b.1 - a.1), a.2 + s * (b.2 - a.2))
+        }
+        (Some(&a), None) => a,
+        (None, Some(&b)) => b,
+        (None, None) => (t, 0.0, 0.0),
+    }
+}
