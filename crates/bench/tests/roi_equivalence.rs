@@ -24,8 +24,21 @@ fn window_rendering_equals_full_frames() {
             render_roi: false,
         };
         let full = run_throw(&scene, seed, &mut renderer, base).unwrap();
-        let roi = run_throw(&scene, seed, &mut renderer, ThrowOptions { render_roi: true, ..base }).unwrap();
-        assert!(full.record().unwrap().frames_detected >= 10, "{:?}", full.record());
+        let roi = run_throw(
+            &scene,
+            seed,
+            &mut renderer,
+            ThrowOptions {
+                render_roi: true,
+                ..base
+            },
+        )
+        .unwrap();
+        assert!(
+            full.record().unwrap().frames_detected >= 10,
+            "{:?}",
+            full.record()
+        );
         assert_eq!(
             serde_json::to_string(&full.records).unwrap(),
             serde_json::to_string(&roi.records).unwrap(),
