@@ -9,6 +9,7 @@
 mod annotate;
 mod output;
 mod perf;
+mod range;
 mod rng;
 mod setup;
 mod study;
@@ -17,6 +18,7 @@ mod throw;
 pub use annotate::write_annotated_png;
 pub use output::write_outputs;
 pub use perf::{PerfReport, run_perf};
+pub use range::{Passage, RangeSummary, range_experiment, write_range};
 pub use rng::{Stream, stream, throw_seed};
 pub use setup::{camera_a_calibrated, render_geometry, sensor_model, tracker_params};
 pub use study::{BenchRunner, estimator_kind, report_index, row, scene_digest};

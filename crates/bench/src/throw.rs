@@ -303,6 +303,37 @@ fn run_device<R: rand::Rng + ?Sized>(
     })
 }
 
+/// Time from trigger to release of the device with its scatter off, cached per device
+/// and object (the nominal run is deterministic, so the cache changes no result).
+fn nominal_lead_s(scene: &Scene) -> Result<f64, BenchError> {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static CACHE: OnceLock<Mutex<HashMap<String, f64>>> = OnceLock::new();
+    let l = &scene.launcher;
+    let key = format!(
+        "{:?}",
+        (
+            l.device,
+            l.device_a,
+            l.device_b,
+            l.release_point_m,
+            scene.object,
+            scene.air.drag_coefficient,
+            scene.world.gravity_m_s2
+        )
+    );
+    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(v) = cache.lock().ok().and_then(|m| m.get(&key).copied()) {
+        return Ok(v);
+    }
+    let mut unused = stream(0, Stream::Launch);
+    let lead = run_device(scene, 0.0, true, &mut unused)?.map_or(0.0, |r| r.t_s);
+    if let Ok(mut m) = cache.lock() {
+        m.insert(key, lead);
+    }
+    Ok(lead)
+}
+
 fn draw_launch(scene: &Scene, seed: u64) -> Result<Launch, BenchError> {
     let l = &scene.launcher;
     let mut rng = stream(seed, Stream::Launch);
@@ -333,9 +364,7 @@ fn draw_launch(scene: &Scene, seed: u64) -> Result<Launch, BenchError> {
         LaunchModel::Spring => {
             // The device is triggered early enough that its nominal release falls at
             // the scene's (known) release time.
-            let mut none = stream(0, Stream::Launch);
-            let nominal = run_device(scene, 0.0, true, &mut none)?;
-            let lead = nominal.map_or(0.0, |r| r.t_s);
+            let lead = nominal_lead_s(scene)?;
             run_device(scene, l.release_time_s - lead, false, &mut rng)?.ok_or_else(|| {
                 BenchError::Scene {
                     scene: scene.name.clone(),
@@ -572,6 +601,15 @@ pub fn run_throw_estimators(
         return Err(BenchError::Scene {
             scene: scene.name.clone(),
             reason: "no estimator to evaluate".to_owned(),
+        });
+    }
+    if !scene.object.kind.is_sphere() {
+        return Err(BenchError::Scene {
+            scene: scene.name.clone(),
+            reason: format!(
+                "the renderer and the tracker handle spheres only, not a {:?}; `catchbench range` simulates its flights",
+                scene.object.kind
+            ),
         });
     }
     // 1. Physics: launch, flight, barriers (all ground truth stays in this function).

@@ -92,6 +92,20 @@ enum Command {
         #[arg(long)]
         backend: Option<String>,
     },
+    /// The range experiment (Section II): N throws through the gate, no catching.
+    Range {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Throws.
+        #[arg(long)]
+        throws: u64,
+        /// Seed; throw i is physically throw i of a study with the same seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Directory for passages.csv, range.json and range.png/svg.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Measure the throughput of each stage against a baseline in the same run.
     Bench {
         #[command(flatten)]
@@ -193,6 +207,35 @@ fn run(cli: Cli) -> Result<(), Failure> {
         } => study(
             scene, throws, out, seed, threads, sweep, estimators, shard, resume, backend,
         )?,
+        Command::Range {
+            scene,
+            throws,
+            seed,
+            out,
+        } => {
+            if throws == 0 {
+                return Err(bad_flag("--throws", "must be at least 1"));
+            }
+            let s = load(&scene)?;
+            let started = std::time::Instant::now();
+            let (passages, summary) = catchbench_bench::range_experiment(&s, throws, seed)?;
+            let secs = started.elapsed().as_secs_f64();
+            println!(
+                "{}: {} passages ({} lost); mean (y, z) = ({:.1}, {:.1}) mm; range_y {:.1} mm, range_z {:.1} mm (eq. 1); {:.0} throws/s",
+                s.name,
+                summary.throws,
+                summary.lost,
+                1e3 * summary.mean_y_m,
+                1e3 * summary.mean_z_m,
+                1e3 * summary.range_y_m,
+                1e3 * summary.range_z_m,
+                throws as f64 / secs.max(1e-9)
+            );
+            if let Some(dir) = out {
+                catchbench_bench::write_range(&dir, &s, &passages, &summary)?;
+                eprintln!("wrote {}", dir.display());
+            }
+        }
         Command::Bench {
             scene,
             scale,

@@ -31,7 +31,7 @@ pub use engine::{
 pub use error::StudyError;
 pub use manifest::{FORMAT_VERSION, StudyManifest, StudySpec};
 pub use merge::merge;
-pub use report::{report, summarize_dir};
+pub use report::{report, summarize_dir, write_passage_scatter};
 pub use row::{CSV_COLUMNS, ThrowRow, csv_header};
 pub use seed::throw_seed;
 pub use stats::{GroupSummary, Summary, summarize, wilson_interval};

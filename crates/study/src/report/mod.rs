@@ -75,6 +75,17 @@ fn write_summary(dir: &Path, summary: &Summary) -> Result<(), StudyError> {
     write_durably(&path, text.as_bytes())
 }
 
+/// Writes a scatter plot of passage positions (mm), as `DIR/STEM.png` and `.svg`: the
+/// range experiment's figure (Section II).
+pub fn write_passage_scatter(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    passages_mm: &[(f64, f64)],
+) -> Result<(), StudyError> {
+    plot::passage_scatter(title, &[], passages_mm).save(dir, stem)
+}
+
 /// Computes summary.json from `dir/throws.csv` and writes it; returns it.
 pub fn summarize_dir(dir: &Path) -> Result<Summary, StudyError> {
     let (groups, _) = read_groups(dir)?;

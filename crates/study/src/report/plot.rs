@@ -238,21 +238,18 @@ pub(crate) fn passage_scatter(
     for &(x, y) in pred_mm {
         c.circle(a.p(x, y), 4.0, Rgb::RED, 1.2);
     }
-    legend(
-        &mut c,
-        &a,
-        &[
-            (
-                Mark::Circle(Rgb::RED),
-                format!("predicted ({})", pred_mm.len()),
-            ),
-            (
-                Mark::Cross(Rgb::BLUE),
-                format!("actual ({})", true_mm.len()),
-            ),
-        ],
-        false,
-    );
+    let mut entries = Vec::new();
+    if !pred_mm.is_empty() {
+        entries.push((
+            Mark::Circle(Rgb::RED),
+            format!("predicted ({})", pred_mm.len()),
+        ));
+    }
+    entries.push((
+        Mark::Cross(Rgb::BLUE),
+        format!("actual ({})", true_mm.len()),
+    ));
+    legend(&mut c, &a, &entries, false);
     c
 }
 
