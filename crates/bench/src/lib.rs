@@ -7,6 +7,7 @@
 //! records and the verdict, and hands each stage only what DESIGN.md allows it.
 
 mod annotate;
+mod calibration;
 mod output;
 mod perf;
 mod range;
@@ -16,11 +17,12 @@ mod study;
 mod throw;
 
 pub use annotate::write_annotated_png;
+pub use calibration::{CalibrationReport, calibrate_camera_a, camera_a_for_loop};
 pub use output::write_outputs;
 pub use perf::{PerfReport, run_perf};
 pub use range::{Passage, RangeSummary, range_experiment, write_range};
 pub use rng::{Stream, stream, throw_seed};
-pub use setup::{camera_a_calibrated, render_geometry, sensor_model, tracker_params};
+pub use setup::{render_geometry, sensor_model, tracker_params};
 pub use study::{BenchRunner, estimator_kind, report_index, row, scene_digest};
 pub use throw::{
     GantryRow, MissReason, ObservationRow, PhysicsThrow, ThrowOptions, ThrowOutcome, ThrowRecord,
@@ -56,6 +58,9 @@ pub enum BenchError {
         #[source]
         source: std::io::Error,
     },
+    /// Camera calibration failed.
+    #[error("camera calibration: {0}")]
+    Calibration(String),
     /// Serialising a record failed.
     #[error("cannot serialise {what}: {source}")]
     Json {

@@ -1,6 +1,5 @@
 //! From the scene to each stage's own parameters.
 
-use catchbench_camera::Camera;
 use catchbench_render::{BoxPrim, Disc, Lighting, PlaneMaterial, SceneGeometry, SensorModel};
 use catchbench_scene::{RefineSpec, Scene, SensorSpec, VoteSpec};
 use catchbench_vision::{Refine, TrackerParams, VoteMode};
@@ -128,12 +127,4 @@ pub fn tracker_params(scene: &Scene) -> TrackerParams {
         min_confidence: t.min_confidence,
         ..TrackerParams::default()
     }
-}
-
-/// The camera the tracker and predictor use: the calibrated one.
-///
-/// Until calibration lands (issue 5) the scene's declared camera stands for the result
-/// of a perfect calibration.
-pub fn camera_a_calibrated(scene: &Scene) -> Camera {
-    scene.cameras.a.camera()
 }

@@ -21,7 +21,8 @@ use serde::Serialize;
 
 use crate::BenchError;
 use crate::rng::{Stream, stream};
-use crate::setup::{camera_a_calibrated, sensor_model, tracker_params};
+use crate::calibration::camera_a_for_loop;
+use crate::setup::{sensor_model, tracker_params};
 
 /// Why a throw was not caught.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -685,7 +686,8 @@ pub fn run_throw_estimators(
     };
 
     // 3. Tracking and spatial positions, frame by frame, with only pixels and times.
-    let cal_cam: Camera = camera_a_calibrated(scene);
+    // The calibrated camera (Section IV-A), never the renderer's ground truth.
+    let cal_cam: Camera = camera_a_for_loop(scene, renderer.context())?;
     let hinter = paper_estimator(scene);
     let flight_model = hinter.params.flight();
     // Without a barrier speed the tracker's hint falls back on the nominal speed.

@@ -92,6 +92,17 @@ enum Command {
         #[arg(long)]
         backend: Option<String>,
     },
+    /// Calibrate camera A from rendered checkerboard views (Section IV-A) and write CAMERA.toml.
+    Calibrate {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Where to write the calibrated camera (TOML); point `cameras.a.calibration` at it.
+        #[arg(long)]
+        out: PathBuf,
+        /// wgpu backend: auto, vulkan or gl.
+        #[arg(long)]
+        backend: Option<String>,
+    },
     /// The range experiment (Section II): N throws through the gate, no catching.
     Range {
         #[command(flatten)]
@@ -207,6 +218,43 @@ fn run(cli: Cli) -> Result<(), Failure> {
         } => study(
             scene, throws, out, seed, threads, sweep, estimators, shard, resume, backend,
         )?,
+        Command::Calibrate {
+            scene,
+            out,
+            backend: backend_flag,
+        } => {
+            let s = load(&scene)?;
+            let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
+            let (cal, r) = catchbench_bench::calibrate_camera_a(&s, &ctx)?;
+            let cam = cal
+                .camera()
+                .ok_or_else(|| anyhow::anyhow!("the calibration gave no world pose"))?;
+            let text = format!(
+                "# Camera A of {}, calibrated by `catchbench calibrate` from {} rendered checkerboard views.\n\
+                 # RMS reprojection {:.4} px.\n{}",
+                s.name,
+                r.views,
+                r.rms_px,
+                toml::to_string_pretty(&cam)?
+            );
+            std::fs::write(&out, text).with_context(|| format!("writing {}", out.display()))?;
+            println!(
+                "{} views: RMS reprojection {:.3} px; against the ground truth: corners {:.3} px RMS, \
+                 focal length {:+.3} px, principal point ({:+.3}, {:+.3}) px, position {:.3} mm, \
+                 yaw/pitch/roll {:.4}/{:.4}/{:.4} deg",
+                r.views,
+                r.rms_px,
+                r.corner_rms_px,
+                r.focal_error_px,
+                r.principal_point_error_px[0],
+                r.principal_point_error_px[1],
+                1e3 * r.position_error_m,
+                r.angle_errors_deg[0],
+                r.angle_errors_deg[1],
+                r.angle_errors_deg[2]
+            );
+            eprintln!("wrote {}", out.display());
+        }
         Command::Range {
             scene,
             throws,

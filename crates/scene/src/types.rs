@@ -362,9 +362,16 @@ pub struct CameraSpec {
     pub pose: Pose,
     /// Sensor response and noise.
     pub sensor: SensorSpec,
-    /// A calibrated camera file to use instead of the ground truth (path relative to the scene).
-    #[serde(default)]
-    pub calibration_file: Option<String>,
+    /// The camera the tracker and predictor use: `"checkerboard"` calibrates it from
+    /// rendered checkerboard views (Section IV-A), `"ground_truth"` hands them the true
+    /// camera (a perfect calibration), anything else is the path of a `CAMERA.toml`
+    /// written by `catchbench calibrate` (relative to the working directory).
+    #[serde(default = "default_calibration")]
+    pub calibration: String,
+}
+
+fn default_calibration() -> String {
+    "checkerboard".to_owned()
 }
 
 impl CameraSpec {

@@ -18,6 +18,7 @@
 //! ground truth. Coordinates are full-sensor pixels with OpenCV's convention (the centre
 //! of pixel (i, j) is (u, v) = (i, j)), also for ROI frames.
 
+pub mod calib;
 mod error;
 mod params;
 pub mod pgm;

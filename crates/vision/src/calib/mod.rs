@@ -1,0 +1,262 @@
+//! Camera calibration (issue 5, replacing the paper's use of OpenCV in Section IV-A).
+//!
+//! - [`corners`]: the checkerboard's inner corners in a grey image, to sub-pixel accuracy.
+//! - [`zhang`]: a homography per view, Zhang's closed form (square pixels, zero skew),
+//!   then Levenberg–Marquardt over the focal length, principal point, distortion and
+//!   every board pose on the reprojection error.
+//! - [`pose`]: the camera's pose in the world from a board at a known world pose, as the
+//!   paper's yaw, pitch, roll and focal point; planar PnP.
+//!
+//! [`calibrate`] ties them together and returns the intrinsics in
+//! `catchbench_camera`'s model (square pixels, one focal length, OpenCV's distortion
+//! order), the camera's pose if a view shows a board at a known world pose, and the
+//! reprojection errors.
+
+mod board;
+pub mod corners;
+mod error;
+mod lm;
+mod model;
+pub mod pose;
+pub mod zhang;
+
+pub use board::{Board, BoardPose};
+pub use corners::{CornerParams, find_corners};
+pub use error::CalibError;
+pub use model::Extrinsics;
+pub use zhang::RefineOptions;
+
+use catchbench_camera::{Camera, Distortion, Intrinsics, Pose};
+use serde::{Deserialize, Serialize};
+
+/// One view of the board: its inner corners in pixels, ordered like
+/// [`Board::object_points`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct View {
+    /// Corner positions (u, v), px, OpenCV convention (pixel centres at integers).
+    pub image_points_px: Vec<[f64; 2]>,
+}
+
+impl View {
+    /// Detects the board in a grey image ([`find_corners`]).
+    pub fn detect(
+        image: &[u8],
+        width: usize,
+        height: usize,
+        board: &Board,
+        params: &CornerParams,
+    ) -> Result<Self, CalibError> {
+        Ok(Self {
+            image_points_px: find_corners(image, width, height, board, params)?,
+        })
+    }
+}
+
+/// The sensor the calibration is for (what images cannot tell: the pixel pitch).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorGeometry {
+    /// Width, px.
+    pub width_px: u32,
+    /// Height, px.
+    pub height_px: u32,
+    /// Pixel pitch, metres.
+    pub pixel_pitch_m: f64,
+}
+
+impl SensorGeometry {
+    /// The sensor of given intrinsics.
+    pub fn of(k: &Intrinsics) -> Self {
+        Self {
+            width_px: k.width_px,
+            height_px: k.height_px,
+            pixel_pitch_m: k.pixel_pitch_m,
+        }
+    }
+}
+
+/// A view whose board lies at a known world pose (e.g. hung in the gate plane, or held
+/// by the gantry at known positions), fixing the camera's pose in the world. All such
+/// views share the one camera pose in the refinement.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldBoard {
+    /// Index of the view into the views given to [`calibrate`].
+    pub view: usize,
+    /// Where that view's board lies in the world.
+    pub pose: BoardPose,
+}
+
+/// The result of [`calibrate`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    /// Estimated intrinsics (`focal_length_m = f_px * pixel_pitch_m`).
+    pub intrinsics: Intrinsics,
+    /// The camera's pose in the world, if [`WorldBoard`]s were given.
+    pub pose: Option<Pose>,
+    /// RMS reprojection error over all corners of all views, px (Euclidean, as OpenCV's
+    /// `calibrateCamera` reports it).
+    pub rms_px: f64,
+    /// RMS reprojection error per view, px.
+    pub per_view_rms_px: Vec<f64>,
+    /// The board's pose in the camera frame, per view.
+    pub extrinsics: Vec<Extrinsics>,
+    /// Levenberg–Marquardt iterations used.
+    pub iterations: usize,
+}
+
+impl Calibration {
+    /// The calibrated camera, if its world pose is known.
+    pub fn camera(&self) -> Option<Camera> {
+        self.pose.map(|pose| Camera {
+            intrinsics: self.intrinsics,
+            pose,
+        })
+    }
+}
+
+/// Views Zhang's method needs when it fits the principal point too.
+pub const MIN_VIEWS: usize = 3;
+
+/// Calibrates a camera from views of one board: Zhang's closed form, then a joint
+/// Levenberg–Marquardt refinement; with boards at known world poses (`world`), also the
+/// camera's world pose, refined jointly with everything else.
+pub fn calibrate(
+    views: &[View],
+    board: &Board,
+    sensor: &SensorGeometry,
+    world: &[WorldBoard],
+    options: &RefineOptions,
+) -> Result<Calibration, CalibError> {
+    board.validate()?;
+    if sensor.width_px < 2
+        || sensor.height_px < 2
+        || !(sensor.pixel_pitch_m.is_finite() && sensor.pixel_pitch_m > 0.0)
+    {
+        return Err(CalibError::InvalidSensor {
+            width_px: sensor.width_px,
+            height_px: sensor.height_px,
+            pixel_pitch_m: sensor.pixel_pitch_m,
+        });
+    }
+    if views.len() < MIN_VIEWS {
+        return Err(CalibError::TooFewViews {
+            what: "calibration",
+            required: MIN_VIEWS,
+            actual: views.len(),
+        });
+    }
+    for w in world {
+        if w.view >= views.len() {
+            return Err(CalibError::WorldViewOutOfRange {
+                index: w.view,
+                views: views.len(),
+            });
+        }
+        w.pose.world_from_board()?;
+    }
+    let object = board.object_points();
+    for (v, view) in views.iter().enumerate() {
+        if view.image_points_px.len() != object.len() {
+            return Err(CalibError::CornerCount {
+                view: v,
+                expected: object.len(),
+                actual: view.image_points_px.len(),
+            });
+        }
+        if let Some(point) = view
+            .image_points_px
+            .iter()
+            .position(|p| !p.iter().all(|x| x.is_finite()))
+        {
+            return Err(CalibError::NonFinitePoint { view: v, point });
+        }
+    }
+    let w = f64::from(sensor.width_px);
+    let h = f64::from(sensor.height_px);
+    let centre = [(w - 1.0) / 2.0, (h - 1.0) / 2.0];
+    let homographies = views
+        .iter()
+        .map(|v| zhang::homography(&object, &v.image_points_px))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (f0, cx0, cy0) =
+        zhang::closed_form_intrinsics(&homographies, centre, 0.5 * (w + h), [w, h])?;
+    let extr0 = homographies
+        .iter()
+        .map(|hm| zhang::extrinsics_from_homography(hm, f0, cx0, cy0))
+        .collect::<Result<Vec<_>, _>>()?;
+    let observed: Vec<Vec<[f64; 2]>> = views.iter().map(|v| v.image_points_px.clone()).collect();
+    let mut known = Vec::with_capacity(world.len());
+    for w in world {
+        known.push(zhang::KnownBoard {
+            view: w.view,
+            world_from_board: w.pose.world_from_board()?,
+            origin_m: nalgebra::Vector3::from(w.pose.origin_m),
+        });
+    }
+    // The camera's initial world pose from the first known board's closed-form pose.
+    let camera0 = match (known.first(), world.first()) {
+        (Some(k), Some(w)) => {
+            let e = extr0.get(k.view).ok_or(CalibError::WorldViewOutOfRange {
+                index: k.view,
+                views: views.len(),
+            })?;
+            let p = pose::camera_pose(&w.pose, e)?;
+            let r_wc = p.world_from_camera();
+            Some(zhang::CameraInWorld {
+                camera_from_world: r_wc.inverse(),
+                center_m: nalgebra::Vector3::from(p.position_m),
+            })
+        }
+        _ => None,
+    };
+    let refined = zhang::refine(
+        &object,
+        &observed,
+        zhang::pinhole(f0, cx0, cy0),
+        &extr0,
+        &known,
+        camera0,
+        options,
+    );
+    let k = refined.intrinsics;
+    if !(k.iter().all(|v| v.is_finite()) && k[model::I_F] > 0.0) {
+        return Err(CalibError::Degenerate {
+            what: "refinement diverged",
+        });
+    }
+    let (per_view_rms_px, rms_px) =
+        zhang::reprojection_rms(&object, &observed, &k, &refined.extrinsics);
+    let intrinsics = Intrinsics {
+        width_px: sensor.width_px,
+        height_px: sensor.height_px,
+        pixel_pitch_m: sensor.pixel_pitch_m,
+        focal_length_m: k[model::I_F] * sensor.pixel_pitch_m,
+        principal_point_px: Some([k[model::I_CX], k[model::I_CY]]),
+        distortion: Distortion {
+            k1: k[model::I_K1],
+            k2: k[model::I_K2],
+            k3: k[model::I_K3],
+            p1: k[model::I_P1],
+            p2: k[model::I_P2],
+        },
+    };
+    let pose = refined.camera.map(|c| {
+        let r_wc = c.camera_from_world.inverse();
+        let (yaw_rad, pitch_rad, roll_rad) = pose::yaw_pitch_roll(&r_wc);
+        Pose {
+            position_m: c.center_m.into(),
+            yaw_rad,
+            pitch_rad,
+            roll_rad,
+        }
+    });
+    Ok(Calibration {
+        intrinsics,
+        pose,
+        rms_px,
+        per_view_rms_px,
+        extrinsics: refined.extrinsics,
+        iterations: refined.iterations,
+    })
+}
