@@ -1,7 +1,7 @@
 //! The range experiment (Section II) through the binary on the committed scenes: the
 //! noise model's defaults reproduce paper-notes.md's reading. Device A with the tennis
 //! ball spans about 260 mm x 165 mm over 45 throws (within +-25 %), device B is
-//! narrower horizontally than A, and the small sphere scatters least of Table I.
+//! narrower horizontally than A, and the small sphere scatters least of Table I. (The median is over 20 seeds.)
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -64,7 +64,7 @@ fn device_a_spans_the_paper_range_and_b_is_narrower() {
     // The median over several seeds, too.
     let mut ys = vec![ay];
     let mut zs = vec![az];
-    for seed in 2..=7 {
+    for seed in 2..=20 {
         let (y, z) = range("paper-device-a.toml", seed);
         ys.push(y);
         zs.push(z);

@@ -55,7 +55,8 @@ pub struct CalibrationReport {
 }
 
 fn board() -> Result<Board, BenchError> {
-    Board::new(BOARD_SQUARES.0, BOARD_SQUARES.1, BOARD_SQUARE_M).map_err(|e| BenchError::Calibration(e.to_string()))
+    Board::new(BOARD_SQUARES.0, BOARD_SQUARES.1, BOARD_SQUARE_M)
+        .map_err(|e| BenchError::Calibration(e.to_string()))
 }
 
 fn world_board(b: &Board, c: [f64; 3]) -> BoardPose {
@@ -83,19 +84,32 @@ fn to_world(cam: &Camera, e: &Extrinsics) -> BoardPose {
 /// from the camera, wherever the whole board with its border is 10 px inside the sensor.
 fn waved_poses(cam: &Camera, b: &Board) -> Vec<Extrinsics> {
     let mut rng = ChaCha8Rng::seed_from_u64(POSE_SEED);
-    let c = Vector3::new(0.5 * f64::from(b.cols) * b.square_m, 0.5 * f64::from(b.rows) * b.square_m, 0.0);
+    let c = Vector3::new(
+        0.5 * f64::from(b.cols) * b.square_m,
+        0.5 * f64::from(b.rows) * b.square_m,
+        0.0,
+    );
     let u = |rng: &mut ChaCha8Rng, lo: f64, hi: f64| lo + (hi - lo) * rng.random::<f64>();
     let mut out = Vec::new();
     for _ in 0..100_000 {
         if out.len() >= WAVED_VIEWS {
             break;
         }
-        let r = Rotation3::from_euler_angles(u(&mut rng, -0.7, 0.7), u(&mut rng, -0.7, 0.7), u(&mut rng, -0.5, 0.5));
+        let r = Rotation3::from_euler_angles(
+            u(&mut rng, -0.7, 0.7),
+            u(&mut rng, -0.7, 0.7),
+            u(&mut rng, -0.5, 0.5),
+        );
         let z = u(&mut rng, 1.7, 2.6);
         let centre = Vector3::new(u(&mut rng, -0.35, 0.35) * z, u(&mut rng, -0.2, 0.2) * z, z);
         let t = centre - r * c;
         let s = b.square_m;
-        let corners = [[-s, -s], [2.0 * c.x + s, -s], [-s, 2.0 * c.y + s], [2.0 * c.x + s, 2.0 * c.y + s]];
+        let corners = [
+            [-s, -s],
+            [2.0 * c.x + s, -s],
+            [-s, 2.0 * c.y + s],
+            [2.0 * c.x + s, 2.0 * c.y + s],
+        ];
         let inside = corners.iter().all(|o| {
             cam.project_camera_point(&(r * Vector3::new(o[0], o[1], 0.0) + t))
                 .is_ok_and(|uv| cam.in_view(uv, 10.0))
@@ -113,7 +127,10 @@ fn angle_diff_deg(a: f64, b: f64) -> f64 {
 }
 
 /// Calibrates camera A of `scene` from rendered checkerboard views.
-pub fn calibrate_camera_a(scene: &Scene, ctx: &GpuContext) -> Result<(Calibration, CalibrationReport), BenchError> {
+pub fn calibrate_camera_a(
+    scene: &Scene,
+    ctx: &GpuContext,
+) -> Result<(Calibration, CalibrationReport), BenchError> {
     let cam = scene.cameras.a.camera();
     let sensor = sensor_model(&scene.cameras.a.sensor);
     let b = board()?;
@@ -126,7 +143,10 @@ pub fn calibrate_camera_a(scene: &Scene, ctx: &GpuContext) -> Result<(Calibratio
         [x + 0.1, cy - 0.2, cz + 0.2],
         [x + 0.1, cy + 0.2, cz + 0.2],
     ];
-    let mut poses: Vec<BoardPose> = waved_poses(&cam, &b).iter().map(|e| to_world(&cam, e)).collect();
+    let mut poses: Vec<BoardPose> = waved_poses(&cam, &b)
+        .iter()
+        .map(|e| to_world(&cam, e))
+        .collect();
     let n_waved = poses.len();
     poses.extend(world_centres.iter().map(|&c| world_board(&b, c)));
     let k = cam.intrinsics;
@@ -166,7 +186,9 @@ pub fn calibrate_camera_a(scene: &Scene, ctx: &GpuContext) -> Result<(Calibratio
                 n_pts += 1;
             }
         }
-        views.push(View { image_points_px: pts });
+        views.push(View {
+            image_points_px: pts,
+        });
     }
     let world: Vec<WorldBoard> = poses
         .iter()
@@ -174,8 +196,14 @@ pub fn calibrate_camera_a(scene: &Scene, ctx: &GpuContext) -> Result<(Calibratio
         .skip(n_waved)
         .map(|(i, p)| WorldBoard { view: i, pose: *p })
         .collect();
-    let cal = calib::calibrate(&views, &b, &SensorGeometry::of(&k), &world, &RefineOptions::default())
-        .map_err(|e| BenchError::Calibration(e.to_string()))?;
+    let cal = calib::calibrate(
+        &views,
+        &b,
+        &SensorGeometry::of(&k),
+        &world,
+        &RefineOptions::default(),
+    )
+    .map_err(|e| BenchError::Calibration(e.to_string()))?;
     let est = cal
         .camera()
         .ok_or_else(|| BenchError::Calibration("no world pose from the calibration".to_owned()))?;
@@ -187,7 +215,8 @@ pub fn calibrate_camera_a(scene: &Scene, ctx: &GpuContext) -> Result<(Calibratio
         corner_rms_px: (se / n_pts.max(1) as f64).sqrt(),
         focal_error_px: est.intrinsics.focal_px() - k.focal_px(),
         principal_point_error_px: [pp[0] - pp_t[0], pp[1] - pp_t[1]],
-        position_error_m: (Vector3::from(est.pose.position_m) - Vector3::from(cam.pose.position_m)).norm(),
+        position_error_m: (Vector3::from(est.pose.position_m) - Vector3::from(cam.pose.position_m))
+            .norm(),
         angle_errors_deg: [
             angle_diff_deg(est.pose.yaw_rad, cam.pose.yaw_rad),
             angle_diff_deg(est.pose.pitch_rad, cam.pose.pitch_rad),
@@ -207,15 +236,25 @@ pub fn camera_a_for_loop(scene: &Scene, ctx: &GpuContext) -> Result<Camera, Benc
             static CACHE: OnceLock<Mutex<HashMap<String, Camera>>> = OnceLock::new();
             let a = &scene.cameras.a;
             // The calibration depends on the camera, its sensor and the scenery only.
-            let key = format!("{:?}", (a.intrinsics, a.pose, a.sensor, scene.stage, scene.gate, scene.gantry.center_m));
+            let key = format!(
+                "{:?}",
+                (
+                    a.intrinsics,
+                    a.pose,
+                    a.sensor,
+                    scene.stage,
+                    scene.gate,
+                    scene.gantry.center_m
+                )
+            );
             let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
             if let Some(c) = cache.lock().ok().and_then(|m| m.get(&key).copied()) {
                 return Ok(c);
             }
             let (cal, _) = calibrate_camera_a(scene, ctx)?;
-            let cam = cal
-                .camera()
-                .ok_or_else(|| BenchError::Calibration("no world pose from the calibration".to_owned()))?;
+            let cam = cal.camera().ok_or_else(|| {
+                BenchError::Calibration("no world pose from the calibration".to_owned())
+            })?;
             if let Ok(mut m) = cache.lock() {
                 m.insert(key, cam);
             }
@@ -226,7 +265,8 @@ pub fn camera_a_for_loop(scene: &Scene, ctx: &GpuContext) -> Result<Camera, Benc
                 path: path.into(),
                 source,
             })?;
-            toml::from_str::<Camera>(&text).map_err(|e| BenchError::Calibration(format!("{path}: {e}")))
+            toml::from_str::<Camera>(&text)
+                .map_err(|e| BenchError::Calibration(format!("{path}: {e}")))
         }
     }
 }

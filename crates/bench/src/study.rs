@@ -17,6 +17,7 @@ pub fn estimator_kind(name: &str) -> Option<EstimatorKind> {
     match name {
         "paper" => Some(EstimatorKind::Paper),
         "lsq" => Some(EstimatorKind::Lsq),
+        "ekf" => Some(EstimatorKind::Ekf),
         _ => None,
     }
 }

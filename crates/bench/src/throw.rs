@@ -8,8 +8,8 @@ use catchbench_physics::{
     TurbulenceModel, launch_device_a, launch_device_b, simulate_object_flight,
 };
 use catchbench_predict::{
-    Estimator, FlightModel, LsqEstimator, LsqParams, Measurements, PaperEstimator, PaperParams,
-    PixelObservation, PredictError, Prediction, spatial,
+    EkfEstimator, EkfParams, Estimator, FlightModel, LsqEstimator, LsqParams, Measurements,
+    PaperEstimator, PaperParams, PixelObservation, PredictError, Prediction, spatial,
 };
 use catchbench_render::{BallSample, FrameRequest, Renderer};
 use catchbench_scene::Scene;
@@ -20,8 +20,8 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::Serialize;
 
 use crate::BenchError;
-use crate::rng::{Stream, stream};
 use crate::calibration::camera_a_for_loop;
+use crate::rng::{Stream, stream};
 use crate::setup::{sensor_model, tracker_params};
 
 /// Why a throw was not caught.
@@ -213,7 +213,7 @@ pub(crate) fn object_params(scene: &Scene) -> ObjectParams {
 fn air_effects(scene: &Scene) -> AirEffects {
     let a = &scene.air;
     AirEffects {
-        drag: true,
+        drag: a.drag,
         magnus: a.magnus,
         turbulence: a.turbulence.then_some(TurbulenceModel {
             coefficient_rms_ref: a.turbulence_coefficient_rms,
@@ -483,7 +483,22 @@ pub(crate) fn estimator_of(scene: &Scene, kind: EstimatorKind) -> Box<dyn Estima
                 rk4_step_s: paper.params.rk4_step_s,
                 launch_point_m: paper.params.launch_point_m,
                 gripper_plane_x_m: paper.params.gripper_plane_x_m,
+                barrier_first_m: scene.barriers.first_after_release_m,
+                barrier_spacing_m: scene.barriers.spacing_m,
+                object_radius_m: scene.object.radius_m,
                 ..LsqParams::default()
+            },
+        }),
+        EstimatorKind::Ekf => Box::new(EkfEstimator {
+            params: EkfParams {
+                model: paper.params.model,
+                rk4_step_s: paper.params.rk4_step_s,
+                launch_point_m: paper.params.launch_point_m,
+                gripper_plane_x_m: paper.params.gripper_plane_x_m,
+                barrier_first_m: scene.barriers.first_after_release_m,
+                barrier_spacing_m: scene.barriers.spacing_m,
+                object_radius_m: scene.object.radius_m,
+                ..EkfParams::default()
             },
         }),
     }

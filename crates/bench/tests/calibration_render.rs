@@ -21,7 +21,8 @@ use catchbench_render::{BackendChoice, GpuContext};
 #[test]
 fn calibrates_camera_a_from_rendered_checkerboards() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let scene = catchbench_scene::load_scene(&root.join("scenes/paper-device-a.toml"), &[]).expect("paper scene");
+    let scene = catchbench_scene::load_scene(&root.join("scenes/paper-device-a.toml"), &[])
+        .expect("paper scene");
     let ctx = GpuContext::new_blocking(BackendChoice::from_env().expect("backend choice"))
         .expect("a wgpu adapter (lavapipe will do) is required; this test does not skip");
     let (cal, r) = calibrate_camera_a(&scene, &ctx).expect("calibration");
@@ -30,6 +31,14 @@ fn calibrates_camera_a_from_rendered_checkerboards() {
     eprintln!("  calibrated camera: {est:?}");
     assert!(r.views >= 20);
     assert!(r.rms_px <= 0.2, "RMS reprojection {} px", r.rms_px);
-    assert!(r.position_error_m <= 2e-3, "position error {} m", r.position_error_m);
-    assert!(r.angle_errors_deg.iter().all(|a| *a <= 0.05), "angles {:?} deg", r.angle_errors_deg);
+    assert!(
+        r.position_error_m <= 2e-3,
+        "position error {} m",
+        r.position_error_m
+    );
+    assert!(
+        r.angle_errors_deg.iter().all(|a| *a <= 0.05),
+        "angles {:?} deg",
+        r.angle_errors_deg
+    );
 }

@@ -79,7 +79,7 @@ enum Command {
         /// Sweep a field: k=v1,v2,... or k=a:b:step (repeatable: cartesian product).
         #[arg(long = "sweep", value_name = "K=VALUES")]
         sweep: Vec<String>,
-        /// Estimators to evaluate on the same throws, comma-separated (paper, lsq).
+        /// Estimators to evaluate on the same throws, comma-separated (paper, lsq, ekf).
         #[arg(long, value_delimiter = ',', default_value = "paper")]
         estimators: Vec<String>,
         /// Run only shard K of N (throws i with i % N == K).
@@ -412,7 +412,7 @@ fn study(
         if catchbench_bench::estimator_kind(e).is_none() {
             return Err(bad_flag(
                 "--estimators",
-                format!("unknown estimator `{e}` (known: paper, lsq)"),
+                format!("unknown estimator `{e}` (known: paper, lsq, ekf)"),
             ));
         }
     }

@@ -4,12 +4,17 @@
 //! - [`spatial`]: a pixel and the flight distance to a spatial position (eq. 5-12).
 //! - [`PaperEstimator`] (`"paper"`): Section IV-D's prediction, exactly.
 //! - [`LsqEstimator`] (`"lsq"`): a Levenberg-Marquardt fit of the launch velocity to all
-//!   pixel observations under full 3-D drag, with the barrier speed as a prior.
+//!   pixel observations under full 3-D drag, with the barrier speed as a prior, and
+//!   optionally the lift, a side acceleration and the drag.
+//! - [`EkfEstimator`] (`"ekf"`): an extended Kalman filter over position, velocity and a
+//!   vertical acceleration bias, updated at every frame.
 //!
 //! Estimators see only measurements (barrier speed, detection pixels and times) and the
 //! *calibrated* camera; never the world state.
 
+mod ekf;
 mod error;
+mod flight3d;
 mod lsq;
 pub mod model;
 mod paper;
@@ -17,10 +22,13 @@ pub mod spatial;
 
 use catchbench_camera::Camera;
 
+pub use ekf::{EKF_MIN_DETECTIONS, EkfEstimator, EkfParams};
 pub use error::PredictError;
+pub use flight3d::Flight3d;
 pub use lsq::{
-    DEFAULT_MAX_ITERATIONS, DEFAULT_V0_SIGMA_M_S, Drag3d, LSQ_MIN_DETECTIONS, LsqEstimator,
-    LsqParams,
+    DEFAULT_BARRIER_FIRST_M, DEFAULT_BARRIER_SPACING_M, DEFAULT_DRAG_REL_SIGMA,
+    DEFAULT_LIFT_SIGMA_M_S2, DEFAULT_MAX_ITERATIONS, DEFAULT_SIDE_SIGMA_M_S2, DEFAULT_V0_SIGMA_M_S,
+    Drag3d, LSQ_MIN_DETECTIONS, LsqEstimator, LsqFit, LsqParams,
 };
 pub use model::{FlightModel, PaperFlight};
 pub use paper::{
@@ -78,7 +86,7 @@ pub struct Prediction {
 
 /// A predictor of the gripper-plane crossing.
 pub trait Estimator: Send + Sync {
-    /// Short name used in records (`"paper"`, `"lsq"`).
+    /// Short name used in records (`"paper"`, `"lsq"`, `"ekf"`).
     fn name(&self) -> &'static str;
     /// Predicts the crossing from the measurements so far, with the calibrated camera.
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError>;

@@ -1,18 +1,28 @@
-//! A least-squares estimator (`"lsq"`): fits the launch velocity to every pixel.
+//! A least-squares estimator (`"lsq"`): fits the launch velocity, and optionally the
+//! lift, a side acceleration and the drag, to every pixel and the barrier speed.
 //!
 //! The unknowns are the launch velocity `(v_x, v_y, v_z)` at the known launch point and
-//! time. The model is full 3-D drag, `m a = -k |v| v - m g e_z` (k from eq. 4), by
-//! fixed-step RK4. The residuals are the reprojection errors of all detections through
-//! the calibrated camera, divided by `pixel_sigma_px`, plus the barrier speed as a prior
-//! on `v_x`, divided by `v0_sigma_m_s`. Levenberg-Marquardt with a central-difference
-//! Jacobian minimises them; the sigmas propagate the fit's covariance `(J^T J)^-1` to
-//! the crossing through the crossing's Jacobian. Like the paper's sigmas they leave out
-//! model error.
+//! time and, switched by [`LsqParams`], a constant vertical acceleration `a_lift` (the
+//! Magnus drop of a ball thrown with topspin is nearly constant over the flight), a
+//! constant horizontal acceleration `a_side` along Y, and a relative drag deviation
+//! `delta` (`k = k_model (1 + delta)`). The model is full 3-D drag,
+//! `a = -(k/m) |v| v - g e_z + (0, a_side, a_lift)`, by fixed-step RK4 ([`Flight3d`]).
+//! The residuals are the reprojection errors of all detections through the calibrated
+//! camera, divided by `pixel_sigma_px`; the barrier speed, divided by `v0_sigma_m_s`; and
+//! a zero-mean Gaussian prior on each optional parameter. The barrier residual compares
+//! the measured speed with what the barriers would read on the model's trajectory (the
+//! mean v_x between the two beams, eq. 2), not with v_x(0).
+//! Levenberg-Marquardt with a central-difference Jacobian minimises them; the sigmas
+//! propagate the fit's covariance `(J^T J)^-1` to the crossing through the crossing's
+//! Jacobian. They leave out model error beyond the fitted parameters (turbulence).
 
 use catchbench_camera::Camera;
-use nalgebra::{Matrix3, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Point3};
 
-use crate::model::{DEFAULT_RK4_STEP_S, FlightModel, MAX_FLIGHT_S, PaperFlight};
+use crate::flight3d::Flight3d;
+use crate::model::{
+    DEFAULT_RK4_STEP_S, FlightModel, MAX_FLIGHT_S, PaperFlight, TENNIS_BALL_RADIUS_M,
+};
 use crate::paper::{DEFAULT_GRIPPER_PLANE_X_M, DEFAULT_PIXEL_SIGMA_PX};
 use crate::spatial::spatial_position;
 use crate::{
@@ -24,8 +34,23 @@ use crate::{
 pub const DEFAULT_V0_SIGMA_M_S: f64 = 0.05;
 /// Default Levenberg-Marquardt iteration limit.
 pub const DEFAULT_MAX_ITERATIONS: usize = 50;
-/// Detections the fit needs (5 residuals for 3 unknowns).
+/// Detections the fit needs (5 residuals for 3 unknowns; the optional parameters have
+/// priors, so the fit stays determined).
 pub const LSQ_MIN_DETECTIONS: usize = 2;
+/// Default distance along X from the launch point to the first light barrier, m (paper
+/// Section IV-A / the brief: the barriers sit 200-300 mm after release).
+pub const DEFAULT_BARRIER_FIRST_M: f64 = 0.2;
+/// Default spacing of the two light barriers, m (eq. 2: 100 mm).
+pub const DEFAULT_BARRIER_SPACING_M: f64 = 0.1;
+/// Default prior SD of the lift acceleration, m/s^2: weak (the Magnus drop of a tennis
+/// ball at 10 m/s with 33 rad/s topspin is ~0.3 m/s^2).
+pub const DEFAULT_LIFT_SIGMA_M_S2: f64 = 2.0;
+/// Default prior SD of the side acceleration, m/s^2 (the world's turbulent side force at
+/// 10 m/s: coefficient RMS 0.13 times q A / m = 0.46 m/s^2).
+pub const DEFAULT_SIDE_SIGMA_M_S2: f64 = 0.5;
+/// Default prior SD of the relative drag deviation (the world's c_w 0.55 +- 0.024 and
+/// rho 1.204 against the model's 1.294: k is 7 % low, +- 4 %).
+pub const DEFAULT_DRAG_REL_SIGMA: f64 = 0.1;
 /// Relative parameter step below which the fit has converged.
 const STEP_TOLERANCE: f64 = 1e-12;
 /// Relative finite-difference step of the Jacobians.
@@ -34,10 +59,6 @@ const JACOBIAN_STEP: f64 = 1e-6;
 const LM_LAMBDA_START: f64 = 1e-3;
 /// Damping at which no step can reduce the cost any more: converged.
 const LM_LAMBDA_MAX: f64 = 1e12;
-/// Newton iterations allowed when locating the plane crossing inside a step.
-const CROSSING_MAX_ITERATIONS: usize = 50;
-/// Tolerance on x when locating the crossing, m.
-const CROSSING_TOLERANCE_M: f64 = 1e-12;
 
 /// Parameters of the least-squares estimator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,6 +77,32 @@ pub struct LsqParams {
     pub v0_sigma_m_s: f64,
     /// Levenberg-Marquardt iteration limit.
     pub max_iterations: usize,
+    /// Fit a constant vertical acceleration `a_lift` (Magnus lift), with prior SD
+    /// `lift_sigma_m_s2` about 0.
+    pub fit_lift: bool,
+    /// Prior SD of `a_lift`, m/s^2.
+    pub lift_sigma_m_s2: f64,
+    /// Fit a constant horizontal acceleration along Y, with prior SD `side_sigma_m_s2`.
+    /// On by default: under the world's turbulence it brings the share within 12.5 mm
+    /// from 72 % to 82 % (tests/lift_ekf.rs), at the cost of y precision without it
+    /// (RMS 0.8 mm to 3.7 mm at 0.2 px).
+    pub fit_side_accel: bool,
+    /// Prior SD of the side acceleration, m/s^2.
+    pub side_sigma_m_s2: f64,
+    /// Fit the relative drag deviation `delta` (`k = k_model (1 + delta)`).
+    pub fit_drag: bool,
+    /// Prior SD of `delta`.
+    pub drag_rel_sigma: f64,
+    /// The barrier speed is the mean v_x between the beams (true) or v_x(0) (false, the
+    /// paper's reading).
+    pub v0_is_barrier_mean: bool,
+    /// Distance along X from the launch point to the first barrier, m.
+    pub barrier_first_m: f64,
+    /// Spacing of the barriers, m.
+    pub barrier_spacing_m: f64,
+    /// Radius of the object, m: a beam breaks when the leading surface reaches it, with
+    /// the centre `object_radius_m` short of the beam.
+    pub object_radius_m: f64,
 }
 
 impl Default for LsqParams {
@@ -68,31 +115,125 @@ impl Default for LsqParams {
             pixel_sigma_px: DEFAULT_PIXEL_SIGMA_PX,
             v0_sigma_m_s: DEFAULT_V0_SIGMA_M_S,
             max_iterations: DEFAULT_MAX_ITERATIONS,
+            fit_lift: true,
+            lift_sigma_m_s2: DEFAULT_LIFT_SIGMA_M_S2,
+            fit_side_accel: true,
+            side_sigma_m_s2: DEFAULT_SIDE_SIGMA_M_S2,
+            fit_drag: true,
+            drag_rel_sigma: DEFAULT_DRAG_REL_SIGMA,
+            v0_is_barrier_mean: true,
+            barrier_first_m: DEFAULT_BARRIER_FIRST_M,
+            barrier_spacing_m: DEFAULT_BARRIER_SPACING_M,
+            object_radius_m: TENNIS_BALL_RADIUS_M,
         }
     }
 }
 
 impl LsqParams {
+    /// The 3-D drag fit of the first version: no lift, no side force, fixed drag, the
+    /// barrier speed read as v_x(0).
+    pub fn drag_only() -> Self {
+        Self {
+            fit_lift: false,
+            fit_side_accel: false,
+            fit_drag: false,
+            v0_is_barrier_mean: false,
+            ..Self::default()
+        }
+    }
+
     /// Checks every parameter.
     pub fn validate(&self) -> Result<(), PredictError> {
         PaperFlight::new(self.model, self.rk4_step_s).validate()?;
         check_finite(&self.launch_point_m, "launch_point_m")?;
         check_finite(&[self.gripper_plane_x_m], "gripper_plane_x_m")?;
-        if !(self.pixel_sigma_px.is_finite() && self.pixel_sigma_px > 0.0) {
-            return Err(PredictError::InvalidParameter {
-                what: "pixel_sigma_px",
-            });
+        let positive = [
+            ("pixel_sigma_px", self.pixel_sigma_px),
+            ("v0_sigma_m_s", self.v0_sigma_m_s),
+            ("lift_sigma_m_s2", self.lift_sigma_m_s2),
+            ("side_sigma_m_s2", self.side_sigma_m_s2),
+            ("drag_rel_sigma", self.drag_rel_sigma),
+            ("barrier_spacing_m", self.barrier_spacing_m),
+        ];
+        if let Some((what, _)) = positive.iter().find(|(_, x)| !(x.is_finite() && *x > 0.0)) {
+            return Err(PredictError::InvalidParameter { what });
         }
-        if !(self.v0_sigma_m_s.is_finite() && self.v0_sigma_m_s > 0.0) {
+        let first = self.barrier_first_m - self.object_radius_m;
+        if !(first.is_finite() && first > 0.0 && self.object_radius_m >= 0.0) {
             return Err(PredictError::InvalidParameter {
-                what: "v0_sigma_m_s",
+                what: "barrier_first_m",
             });
         }
         Ok(())
     }
+
+    /// Where the parameters sit in the fitted vector.
+    fn layout(&self) -> Layout {
+        let mut n = 3;
+        let mut next = |on: bool| {
+            on.then(|| {
+                n += 1;
+                n - 1
+            })
+        };
+        let lift = next(self.fit_lift);
+        let side = next(self.fit_side_accel);
+        let drag = next(self.fit_drag);
+        Layout {
+            lift,
+            side,
+            drag,
+            n,
+        }
+    }
+
+    /// X of the centre at the two barrier triggers, m.
+    fn barrier_x(&self) -> (f64, f64) {
+        let x1 = self.launch_point_m[0] + self.barrier_first_m - self.object_radius_m;
+        (x1, x1 + self.barrier_spacing_m)
+    }
 }
 
-/// The 3-D drag trajectory integrator.
+/// Indices of the optional parameters in the fitted vector; `n` is its length.
+#[derive(Clone, Copy, Debug)]
+struct Layout {
+    lift: Option<usize>,
+    side: Option<usize>,
+    drag: Option<usize>,
+    n: usize,
+}
+
+/// Converts the mean speed over `[s1, s2]` of 1-D quadratic drag (`v = v0 e^{-c s}`) to
+/// the speed at s = 0: `v0 = v_b (e^{c s2} - e^{c s1}) / (c (s2 - s1))`, m/s.
+pub(crate) fn speed_at_launch(v_mean: f64, c_per_m: f64, s1_m: f64, s2_m: f64) -> f64 {
+    let ds = s2_m - s1_m;
+    if c_per_m * ds <= 0.0 {
+        return v_mean;
+    }
+    v_mean * ((c_per_m * s2_m).exp() - (c_per_m * s1_m).exp()) / (c_per_m * ds)
+}
+
+/// The fitted parameters and their covariance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LsqFit {
+    /// Launch velocity, m/s.
+    pub velocity_m_s: [f64; 3],
+    /// Fitted vertical acceleration offset, m/s^2 (0 when not fitted).
+    pub lift_m_s2: f64,
+    /// Fitted horizontal (Y) acceleration offset, m/s^2 (0 when not fitted).
+    pub side_m_s2: f64,
+    /// Fitted relative drag deviation (0 when not fitted).
+    pub drag_rel: f64,
+    /// Covariance of the fitted vector (velocity, then the fitted options in the order
+    /// lift, side, drag).
+    pub covariance: Vec<Vec<f64>>,
+    /// Weighted cost (sum of squared residuals) at the solution.
+    pub cost: f64,
+    /// Levenberg-Marquardt iterations.
+    pub iterations: usize,
+}
+
+/// The 3-D drag trajectory integrator (no lift): [`Flight3d`] with no offset.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Drag3d {
     /// k / m, 1/m.
@@ -102,8 +243,6 @@ pub struct Drag3d {
     /// RK4 step, s.
     pub rk4_step_s: f64,
 }
-
-type State = (Vector3<f64>, Vector3<f64>);
 
 impl Drag3d {
     /// The integrator for a model and step.
@@ -115,76 +254,26 @@ impl Drag3d {
         }
     }
 
-    fn accel(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        -self.k_over_m * v.norm() * v - Vector3::new(0.0, 0.0, self.gravity_m_s2)
-    }
-
-    fn step(&self, (p, v): &State, h: f64) -> State {
-        let k1v = self.accel(v);
-        let k1p = *v;
-        let v2 = v + 0.5 * h * k1v;
-        let k2v = self.accel(&v2);
-        let v3 = v + 0.5 * h * k2v;
-        let k3v = self.accel(&v3);
-        let v4 = v + h * k3v;
-        let k4v = self.accel(&v4);
-        (
-            p + h / 6.0 * (k1p + 2.0 * v2 + 2.0 * v3 + v4),
-            v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
-        )
+    /// The same integrator as a [`Flight3d`] with no acceleration offset.
+    pub fn flight(&self) -> Flight3d {
+        Flight3d {
+            k_over_m: self.k_over_m,
+            gravity_m_s2: self.gravity_m_s2,
+            extra_accel_m_s2: [0.0; 3],
+            rk4_step_s: self.rk4_step_s,
+        }
     }
 
     /// Positions at `dts` (times after launch, increasing) from `p0` with velocity `v0`.
     /// Steps stay on the grid `i h`; each output takes one partial step off it.
     pub fn positions_at(&self, p0: [f64; 3], v0: [f64; 3], dts: &[f64]) -> Vec<[f64; 3]> {
-        let h = self.rk4_step_s;
-        let mut state: State = (Vector3::from(p0), Vector3::from(v0));
-        let mut t = 0.0;
-        let mut i: u64 = 0;
-        dts.iter()
-            .map(|&dt| {
-                while (i + 1) as f64 * h <= dt {
-                    state = self.step(&state, h);
-                    i += 1;
-                    t = i as f64 * h;
-                }
-                let (p, _) = self.step(&state, dt - t);
-                [p.x, p.y, p.z]
-            })
-            .collect()
+        self.flight().positions_at(p0, v0, dts)
     }
 
     /// Where and when (after launch) the trajectory crosses the plane x = `x_plane`:
     /// `(y, z, dt)`, or `None` within [`MAX_FLIGHT_S`].
     pub fn crossing(&self, p0: [f64; 3], v0: [f64; 3], x_plane: f64) -> Option<(f64, f64, f64)> {
-        let h = self.rk4_step_s;
-        let mut state: State = (Vector3::from(p0), Vector3::from(v0));
-        if state.0.x >= x_plane {
-            return (state.0.x == x_plane).then_some((state.0.y, state.0.z, 0.0));
-        }
-        let max_steps = (MAX_FLIGHT_S / h).ceil() as u64;
-        for i in 0..max_steps {
-            let next = self.step(&state, h);
-            if next.0.x >= x_plane {
-                let mut tau = if state.1.x > 0.0 {
-                    ((x_plane - state.0.x) / state.1.x).clamp(0.0, h)
-                } else {
-                    h / 2.0
-                };
-                for _ in 0..CROSSING_MAX_ITERATIONS {
-                    let (p, v) = self.step(&state, tau);
-                    let err = p.x - x_plane;
-                    if err.abs() < CROSSING_TOLERANCE_M || v.x.is_nan() || v.x <= 0.0 {
-                        break;
-                    }
-                    tau = (tau - err / v.x).clamp(0.0, h);
-                }
-                let (p, _) = self.step(&state, tau);
-                return Some((p.y, p.z, i as f64 * h + tau));
-            }
-            state = next;
-        }
-        None
+        self.flight().crossing(p0, v0, x_plane)
     }
 }
 
@@ -195,37 +284,72 @@ pub struct LsqEstimator {
     pub params: LsqParams,
 }
 
+type Theta = DVector<f64>;
+
 impl LsqEstimator {
     /// The estimator with these parameters.
     pub fn new(params: LsqParams) -> Self {
         Self { params }
     }
 
-    fn drag(&self) -> Drag3d {
-        Drag3d::new(&self.params.model, self.params.rk4_step_s)
+    /// The flight model for a parameter vector.
+    fn flight(&self, lay: &Layout, theta: &Theta) -> Flight3d {
+        let get = |i: Option<usize>| i.map_or(0.0, |i| theta[i]);
+        Flight3d {
+            k_over_m: self.params.model.k_over_m() * (1.0 + get(lay.drag)),
+            gravity_m_s2: self.params.model.gravity_m_s2,
+            extra_accel_m_s2: [0.0, get(lay.side), get(lay.lift)],
+            rk4_step_s: self.params.rk4_step_s,
+        }
     }
 
-    /// Weighted residuals: reprojection errors / sigma_px, then the speed prior.
+    fn velocity(theta: &Theta) -> [f64; 3] {
+        [theta[0], theta[1], theta[2]]
+    }
+
+    /// Weighted residuals: reprojection errors / sigma_px, the speed prior, the priors of
+    /// the optional parameters.
     fn residuals(
         &self,
         camera: &Camera,
         m: &Measurements,
+        lay: &Layout,
         v0_meas: f64,
-        theta: &Vector3<f64>,
+        theta: &Theta,
     ) -> Result<Vec<f64>, PredictError> {
+        let p = &self.params;
+        let flight = self.flight(lay, theta);
         let dts: Vec<f64> = m.detections.iter().map(|d| d.t_s - m.t_launch_s).collect();
-        let ps = self
-            .drag()
-            .positions_at(self.params.launch_point_m, (*theta).into(), &dts);
-        let mut r = Vec::with_capacity(2 * ps.len() + 1);
-        for (d, p) in m.detections.iter().zip(&ps) {
+        let ps = flight.positions_at(p.launch_point_m, Self::velocity(theta), &dts);
+        let mut r = Vec::with_capacity(2 * ps.len() + 1 + lay.n - 3);
+        for (d, pos) in m.detections.iter().zip(&ps) {
             let uv = camera
-                .project(&Point3::from(*p))
+                .project(&Point3::from(*pos))
                 .map_err(|_| PredictError::BehindCamera { lambda: 0.0 })?;
-            r.push((uv[0] - d.u_px) / self.params.pixel_sigma_px);
-            r.push((uv[1] - d.v_px) / self.params.pixel_sigma_px);
+            r.push((uv[0] - d.u_px) / p.pixel_sigma_px);
+            r.push((uv[1] - d.v_px) / p.pixel_sigma_px);
         }
-        r.push((theta.x - v0_meas) / self.params.v0_sigma_m_s);
+        let v_model = if p.v0_is_barrier_mean {
+            let (x1, x2) = p.barrier_x();
+            flight
+                .barrier_speed(p.launch_point_m, Self::velocity(theta), x1, x2)
+                .ok_or(PredictError::NonFinite {
+                    what: "barrier speed",
+                })?
+        } else {
+            theta[0]
+        };
+        r.push((v_model - v0_meas) / p.v0_sigma_m_s);
+        let priors = [
+            (lay.lift, p.lift_sigma_m_s2),
+            (lay.side, p.side_sigma_m_s2),
+            (lay.drag, p.drag_rel_sigma),
+        ];
+        for (i, sigma) in priors {
+            if let Some(i) = i {
+                r.push(theta[i] / sigma);
+            }
+        }
         if r.iter().all(|x| x.is_finite()) {
             Ok(r)
         } else {
@@ -233,17 +357,17 @@ impl LsqEstimator {
         }
     }
 
-    /// Central-difference Jacobian of `f` (n outputs) at `theta`.
+    /// Central-difference Jacobian of `f` at `theta` (rows: outputs).
     fn jacobian(
-        theta: &Vector3<f64>,
-        mut f: impl FnMut(&Vector3<f64>) -> Result<Vec<f64>, PredictError>,
-    ) -> Result<Vec<[f64; 3]>, PredictError> {
-        let mut cols: Vec<Vec<f64>> = Vec::with_capacity(3);
-        for i in 0..3 {
+        theta: &Theta,
+        mut f: impl FnMut(&Theta) -> Result<Vec<f64>, PredictError>,
+    ) -> Result<DMatrix<f64>, PredictError> {
+        let mut cols: Vec<Vec<f64>> = Vec::with_capacity(theta.len());
+        for i in 0..theta.len() {
             let h = JACOBIAN_STEP * theta[i].abs().max(1.0);
-            let mut tp = *theta;
+            let mut tp = theta.clone();
             tp[i] += h;
-            let mut tm = *theta;
+            let mut tm = theta.clone();
             tm[i] -= h;
             let (fp, fm) = (f(&tp)?, f(&tm)?);
             cols.push(
@@ -253,53 +377,51 @@ impl LsqEstimator {
                     .collect(),
             );
         }
-        let n = cols[0].len();
-        Ok((0..n)
-            .map(|r| [cols[0][r], cols[1][r], cols[2][r]])
-            .collect())
+        let rows = cols.first().map_or(0, Vec::len);
+        Ok(DMatrix::from_fn(rows, theta.len(), |r, c| cols[c][r]))
     }
 
-    fn normal_equations(j: &[[f64; 3]], r: &[f64]) -> (Matrix3<f64>, Vector3<f64>) {
-        let mut a = Matrix3::zeros();
-        let mut g = Vector3::zeros();
-        for (row, &ri) in j.iter().zip(r) {
-            let jr = Vector3::from(*row);
-            a += jr * jr.transpose();
-            g += jr * ri;
-        }
-        (a, g)
-    }
-
-    /// The starting guess: v_x from the barriers, v_y and v_z from the last detection's
-    /// eq. 5-12 position (straight line in XY, drag-free parabola in Z).
-    fn initial_guess(&self, camera: &Camera, m: &Measurements, v0: f64) -> Vector3<f64> {
-        let [wx, wy, wz] = self.params.launch_point_m;
-        let flight = PaperFlight::new(self.params.model, self.params.rk4_step_s);
+    /// The starting guess: v_x from the barriers (carried back to the launch), v_y and
+    /// v_z from the last detection's eq. 5-12 position (straight line in XY, drag-free
+    /// parabola in Z); the optional parameters at their prior means.
+    fn initial_guess(&self, camera: &Camera, m: &Measurements, lay: &Layout, v0: f64) -> Theta {
+        let p = &self.params;
+        let [wx, wy, wz] = p.launch_point_m;
+        let vx0 = if p.v0_is_barrier_mean {
+            let (x1, x2) = p.barrier_x();
+            speed_at_launch(v0, p.model.k_over_m(), x1 - wx, x2 - wx)
+        } else {
+            v0
+        };
+        let flight = PaperFlight::new(p.model, p.rk4_step_s);
         let guess = m.detections.last().and_then(|d| {
             let dt = d.t_s - m.t_launch_s;
-            let (s, _) = flight.distance_at(v0, dt);
-            let p = spatial_position(camera, d.u_px, d.v_px, wx + s).ok()?;
+            let (s, _) = flight.distance_at(vx0, dt);
+            let pos = spatial_position(camera, d.u_px, d.v_px, wx + s).ok()?;
             (s > 0.0 && dt > 0.0).then(|| {
-                let g = self.params.model.gravity_m_s2;
-                Vector3::new(
-                    v0,
-                    v0 * (p[1] - wy) / s,
-                    (p[2] - wz + 0.5 * g * dt * dt) / dt,
-                )
+                let g = p.model.gravity_m_s2;
+                [
+                    vx0,
+                    vx0 * (pos[1] - wy) / s,
+                    (pos[2] - wz + 0.5 * g * dt * dt) / dt,
+                ]
             })
         });
-        guess
+        let v = guess
             .filter(|g| g.iter().all(|x| x.is_finite()))
-            .unwrap_or(Vector3::new(v0, 0.0, 0.0))
-    }
-}
-
-impl Estimator for LsqEstimator {
-    fn name(&self) -> &'static str {
-        "lsq"
+            .unwrap_or([vx0, 0.0, 0.0]);
+        let mut theta = Theta::zeros(lay.n);
+        theta.as_mut_slice()[..3].copy_from_slice(&v);
+        theta
     }
 
-    fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
+    /// Fits the parameters to the measurements.
+    pub fn fit(&self, camera: &Camera, m: &Measurements) -> Result<LsqFit, PredictError> {
+        let (fit, _) = self.solve(camera, m)?;
+        Ok(fit)
+    }
+
+    fn solve(&self, camera: &Camera, m: &Measurements) -> Result<(LsqFit, Theta), PredictError> {
         self.params.validate()?;
         let v0 = launch_speed(m)?;
         check_detections(m)?;
@@ -309,9 +431,10 @@ impl Estimator for LsqEstimator {
                 actual: m.detections.len(),
             });
         }
-        let resid = |th: &Vector3<f64>| self.residuals(camera, m, v0, th);
+        let lay = self.params.layout();
+        let resid = |th: &Theta| self.residuals(camera, m, &lay, v0, th);
         let cost = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
-        let mut theta = self.initial_guess(camera, m, v0);
+        let mut theta = self.initial_guess(camera, m, &lay, v0);
         let mut r = resid(&theta)?;
         let mut c = cost(&r);
         let mut lambda = LM_LAMBDA_START;
@@ -320,13 +443,14 @@ impl Estimator for LsqEstimator {
         while iterations < self.params.max_iterations && !converged {
             iterations += 1;
             let j = Self::jacobian(&theta, resid)?;
-            let (a, g) = Self::normal_equations(&j, &r);
+            let a = j.transpose() * &j;
+            let g = j.transpose() * DVector::from_column_slice(&r);
             loop {
-                let damped = a + lambda * Matrix3::from_diagonal(&a.diagonal());
-                let step = damped.try_inverse().map(|inv| -(inv * g));
+                let damped = &a + lambda * DMatrix::from_diagonal(&a.diagonal());
+                let step = damped.cholesky().map(|ch| -ch.solve(&g));
                 let trial = step
-                    .map(|s| (s, theta + s))
-                    .and_then(|(s, t)| resid(&t).ok().map(|rt| (s, t, cost(&rt), rt)));
+                    .map(|s| (theta.clone() + &s, s))
+                    .and_then(|(t, s)| resid(&t).ok().map(|rt| (s, t, cost(&rt), rt)));
                 match trial {
                     Some((s, t, ct, rt)) if ct <= c => {
                         let small = s.norm() <= STEP_TOLERANCE * theta.norm().max(1.0);
@@ -350,32 +474,56 @@ impl Estimator for LsqEstimator {
         if !theta.iter().all(|x| x.is_finite()) {
             return Err(PredictError::NoConvergence { iterations });
         }
-        let drag = self.drag();
+        let j = Self::jacobian(&theta, resid)?;
+        let cov = (j.transpose() * &j)
+            .try_inverse()
+            .filter(|c| c.iter().all(|x| x.is_finite()))
+            .ok_or(PredictError::NoConvergence { iterations })?;
+        let get = |i: Option<usize>| i.map_or(0.0, |i| theta[i]);
+        let fit = LsqFit {
+            velocity_m_s: Self::velocity(&theta),
+            lift_m_s2: get(lay.lift),
+            side_m_s2: get(lay.side),
+            drag_rel: get(lay.drag),
+            covariance: (0..lay.n)
+                .map(|r| (0..lay.n).map(|c| cov[(r, c)]).collect())
+                .collect(),
+            cost: c,
+            iterations,
+        };
+        Ok((fit, theta))
+    }
+}
+
+impl Estimator for LsqEstimator {
+    fn name(&self) -> &'static str {
+        "lsq"
+    }
+
+    fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
+        let (fit, theta) = self.solve(camera, m)?;
+        let lay = self.params.layout();
         let w = self.params.launch_point_m;
         let x_g = self.params.gripper_plane_x_m;
         let never = PredictError::NeverReachesGripper {
             distance_m: x_g - w[0],
             max_flight_s: MAX_FLIGHT_S,
         };
-        let (y, z, dt_g) = drag.crossing(w, theta.into(), x_g).ok_or(never.clone())?;
-        // Covariance of the fit and its image at the crossing.
-        let j = Self::jacobian(&theta, resid)?;
-        let (a, _) = Self::normal_equations(&j, &r);
-        let cov = a
-            .try_inverse()
-            .ok_or(PredictError::NoConvergence { iterations })?;
-        let gcross = Self::jacobian(&theta, |th| {
-            drag.crossing(w, (*th).into(), x_g)
-                .map(|(y, z, _)| vec![y, z])
+        let cross = |th: &Theta| {
+            self.flight(&lay, th)
+                .crossing(w, Self::velocity(th), x_g)
                 .ok_or(never.clone())
-        })?;
-        let gy = Vector3::from(gcross[0]);
-        let gz = Vector3::from(gcross[1]);
-        let sigma_y = (gy.transpose() * cov * gy)[0].max(0.0).sqrt();
-        let sigma_z = (gz.transpose() * cov * gz)[0].max(0.0).sqrt();
+        };
+        let (y, z, dt_g) = cross(&theta)?;
+        let g = Self::jacobian(&theta, |th| cross(th).map(|(y, z, _)| vec![y, z]))?;
+        let cov = DMatrix::from_fn(lay.n, lay.n, |r, c| fit.covariance[r][c]);
+        let s = &g * cov * g.transpose();
+        let sigma_y = s[(0, 0)].max(0.0).sqrt();
+        let sigma_z = s[(1, 1)].max(0.0).sqrt();
         let dts: Vec<f64> = m.detections.iter().map(|d| d.t_s - m.t_launch_s).collect();
-        let positions = drag
-            .positions_at(w, theta.into(), &dts)
+        let positions = self
+            .flight(&lay, &theta)
+            .positions_at(w, Self::velocity(&theta), &dts)
             .into_iter()
             .zip(m.detections)
             .map(|(p_m, d)| PositionEstimate { t_s: d.t_s, p_m })

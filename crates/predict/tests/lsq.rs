@@ -14,11 +14,12 @@ use common::*;
 /// 0.1 mm: the brief's bound for a noise-free prediction from the estimator's own model.
 const EXACT_M: f64 = 1e-4;
 
+/// The drag-only fit (the barrier speed read as v_x(0), as these throws are made).
 fn lsq() -> LsqEstimator {
     LsqEstimator::new(LsqParams {
         launch_point_m: W,
         gripper_plane_x_m: X_G,
-        ..LsqParams::default()
+        ..LsqParams::drag_only()
     })
 }
 

@@ -13,7 +13,8 @@ pub const NO_ADAPTER_HINT: &str = "install a Vulkan driver; for the software one
 /// Which wgpu backend to use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BackendChoice {
-    /// Let wgpu pick, trying Vulkan first.
+    /// Vulkan on a real GPU; on a CPU-only machine, OpenGL on llvmpipe if it is there
+    /// (see [`GpuContext::new`]), else Vulkan on lavapipe; else any backend.
     #[default]
     Auto,
     /// Vulkan only (lavapipe on a machine without a GPU).
@@ -71,26 +72,43 @@ impl GpuContext {
     /// Obtains an adapter and a device for the chosen backend.
     ///
     /// Returns [`RenderError::NoAdapter`] (with the fix in its message) when there is none.
+    ///
+    /// With [`BackendChoice::Auto`], a Vulkan adapter that is a CPU device (Mesa's
+    /// lavapipe) gives way to the OpenGL backend on Mesa's llvmpipe when that exists:
+    /// with wgpu 30, lavapipe's resident memory grows by about 0.37 MB per submission
+    /// (measured: 40 closed-loop throws, 190 -> 500 MB; llvmpipe GL stays at 89 MB) and
+    /// renders more slowly (20.2 s against 14.6 s for the same 40 throws). Both give
+    /// byte-identical frames. A real GPU keeps Vulkan.
     pub async fn new(choice: BackendChoice) -> Result<Self, RenderError> {
         let mut tried = Vec::new();
         for backends in choice.attempts() {
             tried.push(format!("{backends:?}"));
-            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-            desc.backends = backends;
-            let instance = wgpu::Instance::new(desc);
-            let options = wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                ..Default::default()
-            };
-            let Ok(adapter) = instance.request_adapter(&options).await else {
+            let Some(adapter) = Self::adapter(backends).await else {
                 continue;
             };
+            if choice == BackendChoice::Auto
+                && adapter.get_info().device_type == wgpu::DeviceType::Cpu
+                && let Some(gl) = Self::adapter(wgpu::Backends::GL).await
+            {
+                return Self::from_adapter(gl).await;
+            }
             return Self::from_adapter(adapter).await;
         }
         Err(RenderError::NoAdapter {
             backends: tried.join(", then "),
             hint: NO_ADAPTER_HINT.to_owned(),
         })
+    }
+
+    async fn adapter(backends: wgpu::Backends) -> Option<wgpu::Adapter> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let options = wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        };
+        instance.request_adapter(&options).await.ok()
     }
 
     /// [`GpuContext::new`], blocking the calling thread.

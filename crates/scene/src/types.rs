@@ -121,6 +121,9 @@ pub struct AirSpec {
     pub drag_coefficient: f64,
     /// Per-throw standard deviation of c_w.
     pub drag_coefficient_sd: f64,
+    /// Quadratic drag on or off (off: a vacuum flight, for checks against closed forms).
+    #[serde(default = "yes")]
+    pub drag: bool,
     /// Magnus lift from the object's spin on or off.
     pub magnus: bool,
     /// Spin-decay torque coefficient (none: the spin stays constant).
@@ -370,6 +373,10 @@ pub struct CameraSpec {
     pub calibration: String,
 }
 
+fn yes() -> bool {
+    true
+}
+
 fn default_calibration() -> String {
     "checkerboard".to_owned()
 }
@@ -455,8 +462,12 @@ pub struct TrackerSpec {
 pub enum EstimatorKind {
     /// The paper's monocular estimator (eq. 3-13).
     Paper,
-    /// A least-squares fit of all rays and the barrier speed to the 3-D drag model.
+    /// A least-squares fit of all rays and the barrier speed to the 3-D drag model,
+    /// with a constant lift and side acceleration and c_w fitted under priors.
     Lsq,
+    /// An extended Kalman filter over position, velocity and a vertical acceleration
+    /// bias, updated at every frame.
+    Ekf,
 }
 
 /// The predictor's model and timing.

@@ -2,6 +2,8 @@
 // Test helpers: each test binary uses a subset, and a failed set-up should panic.
 #![allow(dead_code, clippy::unwrap_used)]
 
+pub mod world;
+
 use catchbench_camera::{Camera, Intrinsics, Pose};
 use catchbench_predict::{Drag3d, FlightModel, PaperFlight, PixelObservation};
 use nalgebra::Point3;

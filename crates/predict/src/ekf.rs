@@ -1,0 +1,366 @@
+//! An extended Kalman filter (`"ekf"`): updates at every frame, gives a covariance.
+//!
+//! - State: position, velocity and a vertical acceleration bias (the Magnus lift of a
+//!   ball with topspin, which the drag model lacks), `x = (p, v, b)` in m, m/s, m/s^2.
+//! - Prior at the launch time: the known launch point W (SD `launch_point_sigma_m`), v_x
+//!   from the barrier speed carried back to the launch (the barriers read the mean v_x
+//!   between the beams: eq. 2 under 1-D drag), v_y = v_z = 0 with SD
+//!   `velocity_prior_sigma_m_s`, and the bias at 0 with SD `bias_sigma_m_s2`.
+//! - Process: RK4 of 3-D drag and gravity plus `b e_z` ([`Flight3d`]) between frames,
+//!   with a central-difference transition Jacobian; the turbulence is white acceleration
+//!   noise of spectral density `2 sigma_a^2 tau` on each axis (the OU force's
+//!   low-frequency limit).
+//! - Measurement: the detection pixel through the calibrated camera (`Camera::project`,
+//!   central-difference Jacobian), iterated (Gauss-Newton) `update_iterations` times.
+//! - At the last detection the state and covariance are propagated to the gripper plane;
+//!   the sigmas are the covariance of (y, z) in that plane, with the crossing-time
+//!   uncertainty folded in (`dy_plane = dy - (v_y / v_x) dx`).
+
+use catchbench_camera::Camera;
+use nalgebra::{Point3, SMatrix, SVector, Vector3};
+
+use crate::flight3d::{Flight3d, State};
+use crate::lsq::{
+    DEFAULT_BARRIER_FIRST_M, DEFAULT_BARRIER_SPACING_M, DEFAULT_LIFT_SIGMA_M_S2,
+    DEFAULT_V0_SIGMA_M_S, speed_at_launch,
+};
+use crate::model::{DEFAULT_RK4_STEP_S, FlightModel, MAX_FLIGHT_S, TENNIS_BALL_RADIUS_M};
+use crate::paper::{DEFAULT_GRIPPER_PLANE_X_M, DEFAULT_PIXEL_SIGMA_PX};
+use crate::{
+    Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_detections,
+    check_finite, launch_speed,
+};
+
+/// Detections the filter needs (as the other estimators: the prior alone says little).
+pub const EKF_MIN_DETECTIONS: usize = 2;
+/// Default SD of the launch point, m (the launch point is known to the device's
+/// repeatability, about a millimetre).
+pub const DEFAULT_LAUNCH_POINT_SIGMA_M: f64 = 1e-3;
+/// Default prior SD of the launch v_y and v_z, m/s (uninformative for a 10 m/s throw).
+pub const DEFAULT_VELOCITY_PRIOR_SIGMA_M_S: f64 = 5.0;
+/// Default turbulence acceleration RMS, m/s^2 (the world's side-force coefficient RMS
+/// 0.13 at Re 43 000, i.e. 10 m/s, times q A / m = 0.46 m/s^2).
+pub const DEFAULT_TURBULENCE_ACCEL_SD_M_S2: f64 = 0.46;
+/// Default turbulence correlation time, s (the world's OU process: 0.1 s).
+pub const DEFAULT_TURBULENCE_CORRELATION_S: f64 = 0.1;
+/// Default iterations of the measurement update (1: the plain EKF).
+pub const DEFAULT_UPDATE_ITERATIONS: usize = 3;
+/// Relative finite-difference step of the Jacobians.
+const JACOBIAN_STEP: f64 = 1e-6;
+
+/// Parameters of the filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EkfParams {
+    /// The object and the air.
+    pub model: FlightModel,
+    /// RK4 step, s.
+    pub rk4_step_s: f64,
+    /// The launch point W, m.
+    pub launch_point_m: [f64; 3],
+    /// SD of the launch point, m.
+    pub launch_point_sigma_m: f64,
+    /// X of the gripper plane, m.
+    pub gripper_plane_x_m: f64,
+    /// Detection noise (SD per pixel coordinate), px.
+    pub pixel_sigma_px: f64,
+    /// SD of the barrier speed, m/s.
+    pub v0_sigma_m_s: f64,
+    /// Prior SD of the launch v_y and v_z, m/s.
+    pub velocity_prior_sigma_m_s: f64,
+    /// Estimate the vertical acceleration bias (false: held at 0).
+    pub estimate_bias: bool,
+    /// Prior SD of the vertical acceleration bias, m/s^2.
+    pub bias_sigma_m_s2: f64,
+    /// Turbulence acceleration RMS per axis, m/s^2 (0: no process noise).
+    pub turbulence_accel_sd_m_s2: f64,
+    /// Turbulence correlation time, s.
+    pub turbulence_correlation_s: f64,
+    /// The barrier speed is the mean v_x between the beams (true) or v_x(0) (false).
+    pub v0_is_barrier_mean: bool,
+    /// Distance along X from the launch point to the first barrier, m.
+    pub barrier_first_m: f64,
+    /// Spacing of the barriers, m.
+    pub barrier_spacing_m: f64,
+    /// Radius of the object, m (a beam breaks at the leading surface).
+    pub object_radius_m: f64,
+    /// Gauss-Newton iterations of each measurement update (>= 1).
+    pub update_iterations: usize,
+}
+
+impl Default for EkfParams {
+    fn default() -> Self {
+        Self {
+            model: FlightModel::paper_tennis_ball(),
+            rk4_step_s: DEFAULT_RK4_STEP_S,
+            launch_point_m: [0.0; 3],
+            launch_point_sigma_m: DEFAULT_LAUNCH_POINT_SIGMA_M,
+            gripper_plane_x_m: DEFAULT_GRIPPER_PLANE_X_M,
+            pixel_sigma_px: DEFAULT_PIXEL_SIGMA_PX,
+            v0_sigma_m_s: DEFAULT_V0_SIGMA_M_S,
+            velocity_prior_sigma_m_s: DEFAULT_VELOCITY_PRIOR_SIGMA_M_S,
+            estimate_bias: true,
+            bias_sigma_m_s2: DEFAULT_LIFT_SIGMA_M_S2,
+            turbulence_accel_sd_m_s2: DEFAULT_TURBULENCE_ACCEL_SD_M_S2,
+            turbulence_correlation_s: DEFAULT_TURBULENCE_CORRELATION_S,
+            v0_is_barrier_mean: true,
+            barrier_first_m: DEFAULT_BARRIER_FIRST_M,
+            barrier_spacing_m: DEFAULT_BARRIER_SPACING_M,
+            object_radius_m: TENNIS_BALL_RADIUS_M,
+            update_iterations: DEFAULT_UPDATE_ITERATIONS,
+        }
+    }
+}
+
+impl EkfParams {
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), PredictError> {
+        crate::PaperFlight::new(self.model, self.rk4_step_s).validate()?;
+        check_finite(&self.launch_point_m, "launch_point_m")?;
+        check_finite(&[self.gripper_plane_x_m], "gripper_plane_x_m")?;
+        let positive = [
+            ("launch_point_sigma_m", self.launch_point_sigma_m),
+            ("pixel_sigma_px", self.pixel_sigma_px),
+            ("v0_sigma_m_s", self.v0_sigma_m_s),
+            ("velocity_prior_sigma_m_s", self.velocity_prior_sigma_m_s),
+            ("bias_sigma_m_s2", self.bias_sigma_m_s2),
+            ("turbulence_correlation_s", self.turbulence_correlation_s),
+            ("barrier_spacing_m", self.barrier_spacing_m),
+        ];
+        if let Some((what, _)) = positive.iter().find(|(_, x)| !(x.is_finite() && *x > 0.0)) {
+            return Err(PredictError::InvalidParameter { what });
+        }
+        if !(self.turbulence_accel_sd_m_s2.is_finite() && self.turbulence_accel_sd_m_s2 >= 0.0) {
+            return Err(PredictError::InvalidParameter {
+                what: "turbulence_accel_sd_m_s2",
+            });
+        }
+        let first = self.barrier_first_m - self.object_radius_m;
+        if !(first.is_finite() && first > 0.0 && self.object_radius_m >= 0.0) {
+            return Err(PredictError::InvalidParameter {
+                what: "barrier_first_m",
+            });
+        }
+        if self.update_iterations == 0 {
+            return Err(PredictError::InvalidParameter {
+                what: "update_iterations",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Filter state `(p, v, b)`.
+type X = SVector<f64, 7>;
+/// Its covariance.
+type P = SMatrix<f64, 7, 7>;
+
+/// The extended Kalman filter (`"ekf"`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EkfEstimator {
+    /// Its parameters.
+    pub params: EkfParams,
+}
+
+impl EkfEstimator {
+    /// The filter with these parameters.
+    pub fn new(params: EkfParams) -> Self {
+        Self { params }
+    }
+
+    fn flight(&self, bias: f64) -> Flight3d {
+        Flight3d {
+            k_over_m: self.params.model.k_over_m(),
+            gravity_m_s2: self.params.model.gravity_m_s2,
+            extra_accel_m_s2: [0.0, 0.0, bias],
+            rk4_step_s: self.params.rk4_step_s,
+        }
+    }
+
+    fn split(x: &X) -> State {
+        (
+            Vector3::new(x[0], x[1], x[2]),
+            Vector3::new(x[3], x[4], x[5]),
+        )
+    }
+
+    fn join((p, v): &State, b: f64) -> X {
+        X::from_column_slice(&[p.x, p.y, p.z, v.x, v.y, v.z, b])
+    }
+
+    /// The state `dt` later.
+    fn propagate(&self, x: &X, dt: f64) -> X {
+        Self::join(&self.flight(x[6]).propagate(&Self::split(x), dt), x[6])
+    }
+
+    /// Central-difference transition Jacobian over `dt`.
+    fn transition(&self, x: &X, dt: f64) -> SMatrix<f64, 7, 7> {
+        let mut f = SMatrix::<f64, 7, 7>::zeros();
+        for i in 0..7 {
+            let h = JACOBIAN_STEP * x[i].abs().max(1.0);
+            let mut xp = *x;
+            xp[i] += h;
+            let mut xm = *x;
+            xm[i] -= h;
+            let col = (self.propagate(&xp, dt) - self.propagate(&xm, dt)) / (2.0 * h);
+            f.set_column(i, &col);
+        }
+        f
+    }
+
+    /// Process noise over `dt`: white acceleration of density `2 sigma_a^2 tau` per axis.
+    fn process_noise(&self, dt: f64) -> P {
+        let sa = self.params.turbulence_accel_sd_m_s2;
+        let q = 2.0 * sa * sa * self.params.turbulence_correlation_s;
+        let mut m = P::zeros();
+        for a in 0..3 {
+            m[(a, a)] = q * dt.powi(3) / 3.0;
+            m[(a, a + 3)] = q * dt * dt / 2.0;
+            m[(a + 3, a)] = q * dt * dt / 2.0;
+            m[(a + 3, a + 3)] = q * dt;
+        }
+        m
+    }
+
+    fn predict_step(&self, x: &X, p: &P, dt: f64) -> (X, P) {
+        if dt <= 0.0 {
+            return (*x, *p);
+        }
+        let f = self.transition(x, dt);
+        let pn = f * p * f.transpose() + self.process_noise(dt);
+        (self.propagate(x, dt), 0.5 * (pn + pn.transpose()))
+    }
+
+    fn project(camera: &Camera, x: &X) -> Result<[f64; 2], PredictError> {
+        camera
+            .project(&Point3::new(x[0], x[1], x[2]))
+            .map_err(|_| PredictError::BehindCamera { lambda: 0.0 })
+    }
+
+    /// Iterated EKF update with one pixel.
+    fn update(&self, camera: &Camera, x: &X, p: &P, uv: [f64; 2]) -> Result<(X, P), PredictError> {
+        let s2 = self.params.pixel_sigma_px.powi(2);
+        let r = SMatrix::<f64, 2, 2>::identity() * s2;
+        let z = SVector::<f64, 2>::new(uv[0], uv[1]);
+        let mut xi = *x;
+        let mut gain = SMatrix::<f64, 7, 2>::zeros();
+        let mut hm = SMatrix::<f64, 2, 7>::zeros();
+        for _ in 0..self.params.update_iterations {
+            let h0 = Self::project(camera, &xi)?;
+            for i in 0..3 {
+                let h = JACOBIAN_STEP * xi[i].abs().max(1.0);
+                let mut xp = xi;
+                xp[i] += h;
+                let mut xm = xi;
+                xm[i] -= h;
+                let (a, b) = (Self::project(camera, &xp)?, Self::project(camera, &xm)?);
+                hm[(0, i)] = (a[0] - b[0]) / (2.0 * h);
+                hm[(1, i)] = (a[1] - b[1]) / (2.0 * h);
+            }
+            let s = hm * p * hm.transpose() + r;
+            let s_inv = s
+                .try_inverse()
+                .ok_or(PredictError::NonFinite { what: "innovation" })?;
+            gain = p * hm.transpose() * s_inv;
+            let innov = z - SVector::<f64, 2>::new(h0[0], h0[1]) - hm * (x - xi);
+            xi = x + gain * innov;
+        }
+        // Joseph form keeps the covariance symmetric and positive.
+        let ikh = P::identity() - gain * hm;
+        let pn = ikh * p * ikh.transpose() + gain * r * gain.transpose();
+        Ok((xi, 0.5 * (pn + pn.transpose())))
+    }
+
+    /// The prior at the launch.
+    fn prior(&self, v0: f64) -> (X, P) {
+        let pr = &self.params;
+        let [wx, wy, wz] = pr.launch_point_m;
+        let (vx, svx) = if pr.v0_is_barrier_mean {
+            let s1 = pr.barrier_first_m - pr.object_radius_m;
+            let s2 = s1 + pr.barrier_spacing_m;
+            let c = pr.model.k_over_m();
+            let vx = speed_at_launch(v0, c, s1, s2);
+            (vx, pr.v0_sigma_m_s * vx / v0)
+        } else {
+            (v0, pr.v0_sigma_m_s)
+        };
+        let x = X::from_column_slice(&[wx, wy, wz, vx, 0.0, 0.0, 0.0]);
+        let sp = pr.launch_point_sigma_m.powi(2);
+        let sv = pr.velocity_prior_sigma_m_s.powi(2);
+        let sb = if pr.estimate_bias {
+            pr.bias_sigma_m_s2.powi(2)
+        } else {
+            0.0
+        };
+        let p = P::from_diagonal(&X::from_column_slice(&[sp, sp, sp, svx * svx, sv, sv, sb]));
+        (x, p)
+    }
+}
+
+impl Estimator for EkfEstimator {
+    fn name(&self) -> &'static str {
+        "ekf"
+    }
+
+    fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
+        self.params.validate()?;
+        let v0 = launch_speed(m)?;
+        check_detections(m)?;
+        if m.detections.len() < EKF_MIN_DETECTIONS {
+            return Err(PredictError::TooFewDetections {
+                required: EKF_MIN_DETECTIONS,
+                actual: m.detections.len(),
+            });
+        }
+        let (mut x, mut p) = self.prior(v0);
+        let mut t = m.t_launch_s;
+        let mut positions = Vec::with_capacity(m.detections.len());
+        for d in m.detections {
+            (x, p) = self.predict_step(&x, &p, d.t_s - t);
+            t = d.t_s;
+            (x, p) = self.update(camera, &x, &p, [d.u_px, d.v_px])?;
+            if !(x.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())) {
+                return Err(PredictError::NonFinite {
+                    what: "filter state",
+                });
+            }
+            positions.push(PositionEstimate {
+                t_s: d.t_s,
+                p_m: [x[0], x[1], x[2]],
+            });
+        }
+        let x_g = self.params.gripper_plane_x_m;
+        let never = PredictError::NeverReachesGripper {
+            distance_m: x_g - self.params.launch_point_m[0],
+            max_flight_s: MAX_FLIGHT_S,
+        };
+        let (_, dt_c) = self
+            .flight(x[6])
+            .crossing_state(&Self::split(&x), x_g)
+            .ok_or(never)?;
+        let (xc, pc) = self.predict_step(&x, &p, dt_c);
+        if !(xc[3].is_finite() && xc[3] > 0.0) {
+            return Err(PredictError::NonFinite {
+                what: "crossing velocity",
+            });
+        }
+        let mut hp = SMatrix::<f64, 2, 7>::zeros();
+        hp[(0, 0)] = -xc[4] / xc[3];
+        hp[(0, 1)] = 1.0;
+        hp[(1, 0)] = -xc[5] / xc[3];
+        hp[(1, 2)] = 1.0;
+        let s = hp * pc * hp.transpose();
+        let (y, z) = (xc[1], xc[2]);
+        let sigma_y = s[(0, 0)].max(0.0).sqrt();
+        let sigma_z = s[(1, 1)].max(0.0).sqrt();
+        let t_g = t + dt_c;
+        check_finite(&[y, z, t_g, sigma_y, sigma_z], "prediction")?;
+        Ok(Prediction {
+            y_m: y,
+            z_m: z,
+            t_g_s: t_g,
+            sigma_y_m: sigma_y,
+            sigma_z_m: sigma_z,
+            positions,
+        })
+    }
+}
