@@ -140,3 +140,63 @@ fn bad_study_flags_name_the_flag() {
         assert!(stderr.contains(flag), "{args:?}: {stderr}");
     }
 }
+
+/// The error budget: every configuration runs the same throws (paired), and each row's
+/// difference is the difference of its catches against its reference configuration.
+#[test]
+fn budget_pairs_every_source() {
+    let out = dir("budget");
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .arg("budget")
+        .arg(scene())
+        .args(["--throws", "2", "--seed", "3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let b: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("budget.json")).unwrap()).unwrap();
+    let rows = b["rows"].as_array().unwrap();
+    let names: Vec<&str> = rows.iter().map(|r| r["source"].as_str().unwrap()).collect();
+    assert_eq!(
+        names,
+        [
+            "launch scatter",
+            "drag scatter",
+            "turbulence",
+            "barrier timing",
+            "pixel noise",
+            "calibration error",
+            "latency"
+        ]
+    );
+    let caught = |v: &serde_json::Value| v["caught"].as_i64().unwrap();
+    let (on, off) = (caught(&b["all_on"]), caught(&b["all_off"]));
+    assert_eq!(b["all_off"]["delta_caught"].as_i64().unwrap(), off - on);
+    for r in rows {
+        assert_eq!(
+            r["only_off"]["delta_caught"].as_i64().unwrap(),
+            caught(&r["only_off"]) - on,
+            "{r}"
+        );
+        assert_eq!(
+            r["only_on"]["delta_caught"].as_i64().unwrap(),
+            caught(&r["only_on"]) - off,
+            "{r}"
+        );
+    }
+    // The same seeds in every configuration: "all on" is the plain study of the scene.
+    let plain = dir("budget-plain");
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .arg("study")
+        .arg(scene())
+        .args(["--throws", "2", "--seed", "3", "--out"])
+        .arg(&plain)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        read(&plain, "throws.csv"),
+        read(&out.join("all-on"), "throws.csv")
+    );
+}

@@ -7,6 +7,7 @@
 //! records and the verdict, and hands each stage only what DESIGN.md allows it.
 
 mod annotate;
+mod budget;
 mod calibration;
 mod output;
 mod perf;
@@ -17,6 +18,7 @@ mod study;
 mod throw;
 
 pub use annotate::write_annotated_png;
+pub use budget::{Budget, BudgetRow, Paired, Source, run_budget, sources};
 pub use calibration::{CalibrationReport, calibrate_camera_a, camera_a_for_loop};
 pub use output::write_outputs;
 pub use perf::{PerfReport, run_perf};
@@ -58,6 +60,12 @@ pub enum BenchError {
         #[source]
         source: std::io::Error,
     },
+    /// A scene file or override is invalid.
+    #[error(transparent)]
+    SceneFile(#[from] catchbench_scene::SceneError),
+    /// A study failed.
+    #[error(transparent)]
+    Study(#[from] catchbench_study::StudyError),
     /// Camera calibration failed.
     #[error("camera calibration: {0}")]
     Calibration(String),

@@ -131,6 +131,32 @@ enum Command {
         #[arg(long)]
         backend: Option<String>,
     },
+    /// The error budget: how many catches each noise source costs, with paired CIs.
+    Budget {
+        /// Scene file (TOML).
+        scene: PathBuf,
+        /// Throws per configuration (2 + 2 x 7 configurations).
+        #[arg(long)]
+        throws: u64,
+        /// Override a scene field (repeatable).
+        #[arg(long = "set", value_name = "K=V")]
+        set: Vec<String>,
+        /// Study seed (the same throws in every configuration).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: available cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Estimator to evaluate (paper, lsq, ekf).
+        #[arg(long, default_value = "paper")]
+        estimator: String,
+        /// Output directory (one study per configuration, and budget.json).
+        #[arg(long, default_value = "out/budget")]
+        out: PathBuf,
+        /// wgpu backend: auto, vulkan or gl.
+        #[arg(long)]
+        backend: Option<String>,
+    },
     /// Merge the shards of a study into one directory.
     Merge {
         /// Shard directories.
@@ -157,6 +183,10 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
     fn from(e: E) -> Self {
         let error: anyhow::Error = e.into();
         let status = if error.downcast_ref::<SceneError>().is_some()
+            || matches!(
+                error.downcast_ref::<BenchError>(),
+                Some(BenchError::SceneFile(_))
+            )
             || matches!(
                 error.downcast_ref::<catchbench_study::StudyError>(),
                 Some(
@@ -308,6 +338,82 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 std::fs::write(&p, serde_json::to_string_pretty(&report)? + "\n")
                     .with_context(|| format!("writing {}", p.display()))?;
             }
+        }
+        Command::Budget {
+            scene,
+            throws,
+            set,
+            seed,
+            threads,
+            estimator,
+            out,
+            backend: backend_flag,
+        } => {
+            if throws == 0 {
+                return Err(bad_flag("--throws", "must be at least 1"));
+            }
+            if catchbench_bench::estimator_kind(&estimator).is_none() {
+                return Err(bad_flag(
+                    "--estimator",
+                    format!("unknown estimator `{estimator}` (known: paper, lsq, ekf)"),
+                ));
+            }
+            let overrides: Vec<Override> = set
+                .iter()
+                .map(|s| parse_override(s))
+                .collect::<Result<_, _>>()?;
+            let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+                .max(1);
+            let b = catchbench_bench::run_budget(
+                &ctx, &scene, &overrides, throws, seed, threads, &estimator, &out,
+            )?;
+            let pct = |p: &catchbench_bench::Paired| {
+                format!(
+                    "{:5.1} % [{:4.1}, {:5.1}]",
+                    100.0 * p.catch_rate,
+                    100.0 * p.catch_rate_ci95[0],
+                    100.0 * p.catch_rate_ci95[1]
+                )
+            };
+            let delta = |p: &catchbench_bench::Paired| {
+                format!(
+                    "{:+4} ({:+5.1}, {:+5.1}) %",
+                    p.delta_caught,
+                    100.0 * p.delta_rate_ci95[0],
+                    100.0 * p.delta_rate_ci95[1]
+                )
+            };
+            println!(
+                "{} throws per configuration, estimator {}",
+                b.throws, b.estimator
+            );
+            println!("every source on:  caught {}", pct(&b.all_on));
+            println!(
+                "every source off: caught {}  (vs all on: {})",
+                pct(&b.all_off),
+                delta(&b.all_off)
+            );
+            println!(
+                "{:<18}  {:<24} {:<24}  {:<24} {:<24}",
+                "source",
+                "only it off: caught",
+                "  catches vs all on",
+                "only it on: caught",
+                "  catches vs all off"
+            );
+            for r in &b.rows {
+                println!(
+                    "{:<18}  {:<24} {:<24}  {:<24} {:<24}",
+                    r.source,
+                    pct(&r.only_off),
+                    delta(&r.only_off),
+                    pct(&r.only_on),
+                    delta(&r.only_on)
+                );
+            }
+            println!("budget: {}", out.join("budget.json").display());
         }
         Command::Merge { dirs, out } => {
             let summary = catchbench_study::merge(&dirs, &out, true)?;
