@@ -14,6 +14,7 @@ mod perf;
 mod range;
 mod rng;
 mod setup;
+mod snapshot;
 mod study;
 mod throw;
 
@@ -25,6 +26,7 @@ pub use perf::{PerfReport, run_perf};
 pub use range::{Passage, RangeSummary, range_experiment, write_range};
 pub use rng::{Stream, stream, throw_seed};
 pub use setup::{render_geometry, sensor_model, tracker_params};
+pub use snapshot::{FrameTruth, render_snapshot};
 pub use study::{BenchRunner, estimator_kind, report_index, row, scene_digest};
 pub use throw::{
     GantryRow, MissReason, ObservationRow, PhysicsThrow, ThrowOptions, ThrowOutcome, ThrowRecord,

@@ -92,6 +92,26 @@ enum Command {
         #[arg(long)]
         backend: Option<String>,
     },
+    /// Render one camera frame of a throw at a sim time, with its ground truth as F.json.
+    Render {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Camera (only `a` so far).
+        #[arg(long, default_value = "a")]
+        camera: String,
+        /// Exposure mid-time on the sim clock, s.
+        #[arg(long)]
+        time: f64,
+        /// Throw seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output PNG; the sidecar goes next to it with `.json`.
+        #[arg(long)]
+        out: PathBuf,
+        /// wgpu backend: auto, vulkan or gl.
+        #[arg(long)]
+        backend: Option<String>,
+    },
     /// Calibrate camera A from rendered checkerboard views (Section IV-A) and write CAMERA.toml.
     Calibrate {
         #[command(flatten)]
@@ -248,6 +268,38 @@ fn run(cli: Cli) -> Result<(), Failure> {
         } => study(
             scene, throws, out, seed, threads, sweep, estimators, shard, resume, backend,
         )?,
+        Command::Render {
+            scene,
+            camera,
+            time,
+            seed,
+            out,
+            backend: backend_flag,
+        } => {
+            if camera != "a" {
+                return Err(bad_flag(
+                    "--camera",
+                    format!("`{camera}`: only camera `a` is modelled so far"),
+                ));
+            }
+            if !time.is_finite() || time < 0.0 {
+                return Err(bad_flag("--time", format!("{time}: must be a time >= 0 s")));
+            }
+            let s = load(&scene)?;
+            let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
+            let mut renderer = Renderer::new(&ctx, &catchbench_bench::render_geometry(&s))?;
+            let t = catchbench_bench::render_snapshot(&s, seed, time, &mut renderer, &out)?;
+            println!(
+                "{}: camera a at t = {} s: object at ({:.4}, {:.4}, {:.4}) m, pixel {:?}, radius {:?} px",
+                out.display(),
+                t.t_mid_s,
+                t.object_position_m[0],
+                t.object_position_m[1],
+                t.object_position_m[2],
+                t.center_px,
+                t.radius_px
+            );
+        }
         Command::Calibrate {
             scene,
             out,
