@@ -115,3 +115,21 @@ fn launches_are_deterministic_and_bad_parameters_are_errors() {
     };
     assert!(launch_device_b(&bad, &mut ChaCha8Rng::seed_from_u64(3)).is_err());
 }
+
+/// The paper scenes step device A's swing at 1 ms (for throughput); there too the launch
+/// speed must follow from the spring energy to 0.5 %.
+#[test]
+fn device_a_at_the_scenes_step_still_follows_its_energy() {
+    let quiet = DeviceAParams {
+        spring_energy_sd_rel: 0.0,
+        release_timing_sd_s: 0.0,
+        lateral_wobble_sd_rad: 0.0,
+        dt_s: 1e-3,
+        ..DeviceAParams::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let r = launch_device_a(&quiet, &mut rng).unwrap();
+    let (v, expect) = (speed(r.velocity_m_s), quiet.nominal_release_speed_m_s());
+    eprintln!("A quiet at dt 1 ms: rapier {v:.4} m/s, energy balance {expect:.4} m/s");
+    assert!((v / expect - 1.0).abs() < 0.005, "{v} vs {expect}");
+}
