@@ -5,14 +5,14 @@
 use std::path::Path;
 
 use catchbench_camera::{Camera, Point3, Roi};
-use catchbench_render::{BallSample, FrameRequest, Renderer};
+use catchbench_render::{FrameRequest, Renderer};
 use catchbench_scene::Scene;
 use serde::Serialize;
 
 use crate::BenchError;
 use crate::rng::{Stream, stream};
 use crate::setup::sensor_model;
-use crate::throw::physics_throw;
+use crate::throw::{ball_samples, physics_throw};
 
 /// The sidecar of a rendered frame: the ground truth behind it.
 #[derive(Clone, Debug, Serialize)]
@@ -51,19 +51,14 @@ pub fn render_snapshot(
     let flight = physics_throw(scene, seed)?.flight;
     let cam = scene.cameras.a.camera();
     let sensor = sensor_model(&scene.cameras.a.sensor);
-    let n = scene.cameras.a.sensor.blur_samples.max(1);
-    let ball_samples = (0..n)
-        .map(|j| {
-            let t = t_s + sensor.exposure_s * ((f64::from(j) + 0.5) / f64::from(n) - 0.5);
-            let s = flight.state_at(t);
-            BallSample {
-                center_m: s.position_m,
-                rotation_xyzw: s.rotation_xyzw,
-            }
-        })
-        .collect();
-    // The same noise seed as the throw's first frame draw would not be meaningful here;
-    // a seed of its own from the sensor stream keeps renders of one throw reproducible.
+    let ball_samples = ball_samples(
+        &flight,
+        t_s,
+        sensor.exposure_s,
+        scene.cameras.a.sensor.blur_samples,
+    );
+    // A noise seed of its own, from the throw's sensor stream keyed by the time, so
+    // that a render of one throw at one time is reproducible.
     let noise_seed: u64 = rand::RngExt::random(&mut stream(seed ^ t_s.to_bits(), Stream::Sensor));
     let frame = renderer
         .render(&[FrameRequest {

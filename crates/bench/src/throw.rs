@@ -521,7 +521,13 @@ fn frame_times(scene: &Scene, t_end_s: f64) -> Vec<f64> {
         .collect()
 }
 
-fn ball_samples(flight: &Flight, t_mid_s: f64, exposure_s: f64, n: u32) -> Vec<BallSample> {
+/// The ball's poses at the midpoints of `n` equal sub-intervals of the exposure.
+pub(crate) fn ball_samples(
+    flight: &Flight,
+    t_mid_s: f64,
+    exposure_s: f64,
+    n: u32,
+) -> Vec<BallSample> {
     let n = n.max(1);
     (0..n)
         .map(|j| {
