@@ -184,12 +184,17 @@ impl ObjectParams {
             }
             ObjectKind::Cylinder => ColliderBuilder::cylinder(0.5 * self.length_m, self.radius_m),
         };
+        shape.mass_properties(self.mass_properties())
+    }
+
+    /// The mass, centre and principal inertia as rapier's mass properties.
+    pub fn mass_properties(&self) -> MassProperties {
         let [ix, iy, iz] = self.principal_inertia_kg_m2();
-        shape.mass_properties(MassProperties::new(
+        MassProperties::new(
             rapier3d_f64::math::Vector::ZERO,
             self.mass_kg,
             rapier3d_f64::math::Vector::new(ix, iy, iz),
-        ))
+        )
     }
 
     /// The rapier collider (see [`Self::collider_builder`]).

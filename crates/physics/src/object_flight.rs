@@ -128,6 +128,11 @@ pub fn aero_force(
     f
 }
 
+/// The largest rotation a flight step may take: rapier 0.36 clamps |omega| h to pi/4
+/// (`MAX_ROTATION` in its island solver); we stop short of it, with a margin, rather
+/// than let the clamp act.
+const MAX_ROTATION_PER_STEP_RAD: f64 = 0.9 * std::f64::consts::FRAC_PI_4;
+
 fn check(p: &ObjectFlightParams) -> Result<(), PhysicsError> {
     p.object.validate()?;
     let bad = |name, reason: &str| {
@@ -151,6 +156,23 @@ fn check(p: &ObjectFlightParams) -> Result<(), PhysicsError> {
         .any(|x| !x.is_finite())
     {
         return bad("release", "must be finite");
+    }
+    // rapier caps a body's rotation per step at pi/4 (it clamps |omega| to
+    // pi / (4 h)): refuse a step that would silently slow the spin (spin only decays
+    // in flight, so the release spin is the largest).
+    let [wx, wy, wz] = r.spin_rad_s;
+    let spin = (wx * wx + wy * wy + wz * wz).sqrt();
+    if spin * p.dt_s >= MAX_ROTATION_PER_STEP_RAD {
+        return Err(PhysicsError::InvalidParameter {
+            name: "dt_s",
+            reason: format!(
+                "{} s turns the release spin of {spin:.1} rad/s by {:.2} rad a step; rapier caps a step's \
+                 rotation at pi/4, so the step must stay below {:.4} s",
+                p.dt_s,
+                spin * p.dt_s,
+                MAX_ROTATION_PER_STEP_RAD / spin
+            ),
+        });
     }
     if let Some(t) = p.effects.turbulence
         && !(t.correlation_s.is_finite() && t.correlation_s > 0.0)
@@ -215,9 +237,13 @@ pub fn simulate_object_flight<R: Rng + ?Sized>(
         .pose(rapier3d_f64::math::Pose::from_parts(to_glam(&x0), rot0))
         .linvel(to_glam(&v_half))
         .angvel(to_glam(&w0))
+        .additional_mass_properties(p.object.mass_properties())
         .can_sleep(false)
         .build();
-    let (handle, _) = world.insert(body, p.object.collider());
+    // No collider: nothing in the flight world collides (the barriers and the gate read
+    // the states), so the body carries its mass properties itself and rapier's
+    // broad phase, narrow phase and CCD have nothing to do at each step.
+    let handle = world.insert_body(body);
 
     let max_steps = (p.max_flight_s / h).ceil() as usize + 1;
     let mut states: Vec<State> = Vec::with_capacity(max_steps.min(1 << 20));

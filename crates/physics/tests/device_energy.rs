@@ -116,20 +116,40 @@ fn launches_are_deterministic_and_bad_parameters_are_errors() {
     assert!(launch_device_b(&bad, &mut ChaCha8Rng::seed_from_u64(3)).is_err());
 }
 
-/// The paper scenes step device A's swing at 1 ms (for throughput); there too the launch
-/// speed must follow from the spring energy to 0.5 %.
+/// The paper scenes step device A's swing at 2 ms (4 rapier substeps, for throughput);
+/// there too the launch speed must follow from the spring energy to 0.5 % (measured
+/// +0.22 %; +0.11 % at 1 ms, +0.03 % at 0.25 ms).
 #[test]
 fn device_a_at_the_scenes_step_still_follows_its_energy() {
     let quiet = DeviceAParams {
         spring_energy_sd_rel: 0.0,
         release_timing_sd_s: 0.0,
         lateral_wobble_sd_rad: 0.0,
-        dt_s: 1e-3,
+        dt_s: 2e-3,
         ..DeviceAParams::default()
     };
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let r = launch_device_a(&quiet, &mut rng).unwrap();
     let (v, expect) = (speed(r.velocity_m_s), quiet.nominal_release_speed_m_s());
-    eprintln!("A quiet at dt 1 ms: rapier {v:.4} m/s, energy balance {expect:.4} m/s");
+    eprintln!("A quiet at dt 2 ms: rapier {v:.4} m/s, energy balance {expect:.4} m/s");
+    assert!((v / expect - 1.0).abs() < 0.005, "{v} vs {expect}");
+}
+
+/// The shipped device-B scenes step the ram at 0.2 ms; there too the launch speed must
+/// follow from the spring energy to 0.5 % (measured +0.26 %; +0.16 % at 0.1 ms).
+#[test]
+fn device_b_at_the_scenes_step_still_follows_its_energy() {
+    let quiet = DeviceBParams {
+        spring_energy_sd_rel: 0.0,
+        latch_jitter_sd_s: 0.0,
+        ram_face_offset_sd_m: 0.0,
+        rail_play_sd_rad: 0.0,
+        dt_s: 2e-4,
+        ..DeviceBParams::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let r = launch_device_b(&quiet, &mut rng).unwrap();
+    let (v, expect) = (speed(r.velocity_m_s), quiet.nominal_release_speed_m_s());
+    eprintln!("B quiet at dt 0.2 ms: rapier {v:.4} m/s, energy balance {expect:.4} m/s");
     assert!((v / expect - 1.0).abs() < 0.005, "{v} vs {expect}");
 }

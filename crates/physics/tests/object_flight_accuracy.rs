@@ -9,8 +9,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
 use catchbench_physics::{
-    AirEffects, AirModel, FlightParams, ObjectFlightParams, ObjectParams, Release, simulate_flight,
-    simulate_object_flight,
+    AirEffects, AirModel, FlightParams, ObjectFlightParams, ObjectParams, PhysicsError, Release,
+    simulate_flight, simulate_object_flight,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -106,7 +106,8 @@ fn reference_gate(p: &ObjectFlightParams, h: f64) -> (f64, [f64; 3]) {
 fn magnus_flight_matches_an_independent_rk4_at_the_gate_to_0_1_mm() {
     // Device A's topspin (arm rate ~33 rad/s about +Y) and a strong mixed spin.
     for spin in [[0.0, 33.6, 0.0], [20.0, -150.0, 60.0]] {
-        for dt in [1e-3, 2e-3] {
+        // 4 ms is the shipped scenes' `physics_dt_s`.
+        for dt in [1e-3, 2e-3, 4e-3] {
             let p = params(dt, spin, true);
             let f = simulate_object_flight(&p, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
             let g = f.gate().unwrap();
@@ -157,4 +158,19 @@ fn drag_only_object_flight_agrees_with_simulate_flight() {
     for k in 0..3 {
         assert!((ga.position_m[k] - gb.position_m[k]).abs() < 1e-9);
     }
+}
+
+/// rapier clamps a step's rotation to pi/4 (|omega| <= pi / (4 h)): at 5 ms a 163 rad/s
+/// spin would be cut to 157 rad/s without a word. The flight refuses such a step with a
+/// typed error naming `dt_s` instead.
+#[test]
+fn a_step_too_coarse_for_the_spin_is_refused() {
+    let p = params(5e-3, [20.0, -150.0, 60.0], true);
+    match simulate_object_flight(&p, &mut ChaCha8Rng::seed_from_u64(1)) {
+        Err(PhysicsError::InvalidParameter { name, .. }) => assert_eq!(name, "dt_s"),
+        Err(e) => panic!("expected a dt_s error, got {e}"),
+        Ok(_) => panic!("a 163 rad/s spin at 5 ms steps was accepted"),
+    }
+    let ok = params(4e-3, [20.0, -150.0, 60.0], true);
+    assert!(simulate_object_flight(&ok, &mut ChaCha8Rng::seed_from_u64(1)).is_ok());
 }
