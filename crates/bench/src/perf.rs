@@ -62,9 +62,47 @@ fn versus(mut f: Figure, base: &Figure) -> Figure {
     f
 }
 
-/// Measures physics-only throws, camera A frames (full and 128x128 ROI) against a
-/// one-disc render, the tracker per frame, and closed-loop throws. `scale` multiplies
-/// the repetition counts (1 = a quick run of a few seconds).
+/// Wall time for `threads` threads, each with its own renderer of `geometry` on `ctx`
+/// (made and warmed up first, one after the other), to render `reqs` `reps` times each.
+fn render_threads(
+    ctx: &GpuContext,
+    geometry: &SceneGeometry,
+    reqs: &[FrameRequest],
+    reps: usize,
+    threads: usize,
+) -> Result<f64, BenchError> {
+    let mut renderers = Vec::with_capacity(threads);
+    for _ in 0..threads {
+        let mut r = Renderer::new(ctx, geometry)?;
+        r.render(reqs)?;
+        renderers.push(r);
+    }
+    let t0 = Instant::now();
+    std::thread::scope(|s| {
+        let workers: Vec<_> = renderers
+            .into_iter()
+            .map(|mut r| {
+                s.spawn(move || -> Result<(), BenchError> {
+                    for _ in 0..reps {
+                        r.render(reqs)?;
+                    }
+                    Ok(())
+                })
+            })
+            .collect();
+        for w in workers {
+            w.join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
+        }
+        Ok::<(), BenchError>(())
+    })?;
+    Ok(t0.elapsed().as_secs_f64())
+}
+
+/// Measures physics-only throws, camera A frames (full and 128x128 ROI, on one and on
+/// two threads sharing the context) against a one-disc render, the tracker per frame,
+/// and closed-loop throws. `scale` multiplies the repetition counts (1 = a quick run of
+/// a few seconds).
 pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfReport, BenchError> {
     let scale = scale.max(1);
     let mut figures = Vec::new();
@@ -126,31 +164,36 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
         ..SceneGeometry::default()
     };
     let batch: usize = 8;
-    for (label, geometry) in [
+    let scenes = [
         ("one-disc scene", trivial),
         ("paper scene", render_geometry(scene)),
-    ] {
-        let mut r = Renderer::new(ctx, &geometry)?;
-        for (what, roi, reps) in [
-            ("full 752x480 frame", full, 2 * scale),
-            ("128x128 ROI", roi, 20 * scale),
-        ] {
-            let reqs: Vec<FrameRequest> = (0..batch as u64).map(|k| req(roi, k)).collect();
-            let secs = time(reps, || {
-                r.render(&reqs).map(|_| ()).map_err(BenchError::from)
-            })?;
-            figures.push(figure(
-                &format!("render {what}, {label} (batches of {batch})"),
-                reps * batch,
-                secs,
-            ));
+    ];
+    let cases = [
+        ("full 752x480 frame", full, 10 * scale),
+        ("128x128 ROI", roi, 100 * scale),
+    ];
+    // One thread: one renderer; two threads: one renderer each on the shared context.
+    for threads in [1_usize, 2] {
+        let mut floor: Vec<Figure> = Vec::new();
+        for (s_index, (label, geometry)) in scenes.iter().enumerate() {
+            for (c, &(what, roi, reps)) in cases.iter().enumerate() {
+                let reqs: Vec<FrameRequest> = (0..batch as u64).map(|k| req(roi, k)).collect();
+                let secs = render_threads(ctx, geometry, &reqs, reps, threads)?;
+                let thread_s = if threads == 1 { "thread" } else { "threads" };
+                let f = figure(
+                    &format!("render {what}, {label} (batches of {batch}, {threads} {thread_s})"),
+                    threads * reps * batch,
+                    secs,
+                );
+                if s_index == 0 {
+                    floor.push(f.clone());
+                    figures.push(f);
+                } else {
+                    figures.push(versus(f, &floor[c]));
+                }
+            }
         }
     }
-    // Ratios of the paper scene to the one-disc floor.
-    let (n_full, n_roi) = (figures.len() - 2, figures.len() - 1);
-    let (b_full, b_roi) = (figures[n_full - 2].clone(), figures[n_roi - 2].clone());
-    figures[n_full] = versus(figures[n_full].clone(), &b_full);
-    figures[n_roi] = versus(figures[n_roi].clone(), &b_roi);
 
     // The tracker on a rendered full frame: with the predictor's hint (its window) and
     // without (whole frame).

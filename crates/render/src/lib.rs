@@ -2,8 +2,8 @@
 //! truth the tracker is tested against.
 //!
 //! # Rendering model
-//! - **Geometry** is analytic and ray-cast per pixel in a WGSL compute shader (one
-//!   dispatch and one readback per batch): the floor plane `z = floor_z_m` and the back
+//! - **Geometry** is analytic and ray-cast per pixel in WGSL compute shaders (one
+//!   submission and one readback per batch): the floor plane `z = floor_z_m` and the back
 //!   wall `x = back_wall_x_m` (procedural tiles and value noise), axis-aligned boxes
 //!   (launcher, gantry portal), the gripper disc (a short cylinder along X, centre per
 //!   frame), an optional checkerboard target, and the ball: an exact sphere, textured
@@ -19,8 +19,15 @@
 //! - **Anti-aliasing and motion blur**: every pixel averages a stratified 2x2 grid of
 //!   sub-pixel rays for the background; inside the ball's bounding box each of those
 //!   cells is split 2x2 again (16 rays per pixel) and every ray is tested against every
-//!   ball sample of the exposure, so the ball's edge is anti-aliased and blurred along
-//!   its path while static pixels stay bit-identical to a ball-free frame.
+//!   ball sample of the exposure (coverage, hidden where the cell's static surface is
+//!   nearer); each sample is shaded once per pixel, at the centroid of the sub-rays that
+//!   hit it (MSAA-style centroid sampling). So the ball's edge is anti-aliased and
+//!   blurred along its path while static pixels stay bit-identical to a ball-free frame.
+//! - **Passes** (see `renderer.rs`): the static scene's noise-free radiance is traced
+//!   once per camera pose and gripper position into a cache on the device (tiles of 8x8
+//!   pixels, as requests first need them); per frame, a ball pass covers only the ball's
+//!   bounding box and the main pass applies the sensor model to every pixel. Separate
+//!   passes, because llvmpipe/lavapipe run both sides of every branch (masked SIMD).
 //! - **Sensor** ([`SensorModel`]): electrons `e = min(L v k t, full_well)` with `L` the
 //!   pixel's mean radiance, `v` cos^4 vignetting, `k` electrons per radiance-second and
 //!   `t` the exposure; with noise on, Gaussian shot noise (variance `e`) and read noise;
@@ -46,7 +53,7 @@ mod sensor;
 
 pub use context::{BACKEND_ENV_VAR, BackendChoice, GpuContext, NO_ADAPTER_HINT};
 pub use error::RenderError;
-pub use renderer::{MAX_BALL_SAMPLES, MAX_BOXES, Renderer};
+pub use renderer::{MAX_BALL_SAMPLES, MAX_BOXES, RenderTimings, Renderer};
 pub use request::{BallSample, FrameRequest};
 pub use scene::{
     BoxPrim, CHECKER_BLACK_ALBEDO, CHECKER_WHITE_ALBEDO, Checkerboard, Disc, Lighting,

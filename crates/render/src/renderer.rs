@@ -1,17 +1,32 @@
-//! The renderer: one compute pipeline, one dispatch and one readback per batch.
+//! The renderer: two compute passes and one readback per batch.
+//!
+//! The static scene (everything but the ball) does not change between the frames of a
+//! camera, so its noise-free radiance (and each pixel ray's vignetting factor) is traced
+//! once per camera pose and gripper position into a cache on the device, in tiles of
+//! [`TILE`] x [`TILE`] pixels as requests first need them (the `background` pass). Each
+//! frame (the `main` pass) then reads the cache, re-traces only the pixels inside the
+//! ball's bounding box whose rays can reach the ball, and applies the sensor model. The
+//! cached radiance is the very value the same pixel would get without a cache, so frames
+//! do not depend on what was rendered before, on batching or on the ROI.
 
 use crate::{FrameRequest, GpuContext, RenderError, SceneGeometry};
 use bytemuck::{Pod, Zeroable};
 use catchbench_camera::{Camera, Frame};
 use nalgebra::{Point3, Quaternion, UnitQuaternion};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Most boxes a scene may hold (they live in a fixed-size uniform array).
 pub const MAX_BOXES: usize = 32;
 /// Most ball samples (sub-frame instants) one request may carry.
 pub const MAX_BALL_SAMPLES: usize = 256;
-/// Invocations per workgroup; each invocation writes four pixels.
+/// Invocations per workgroup; each invocation of the main pass writes four pixels.
 const WORKGROUP_SIZE: u32 = 64;
+/// Side of the background cache's tiles, pixels.
+const TILE: u32 = 8;
+/// Background caches (camera poses x gripper positions) kept beyond the current batch's.
+const MAX_CACHES: usize = 4;
+/// Floats per sensor pixel in a background cache (`CACHE_STRIDE` in `shader.wgsl`).
+const CACHE_STRIDE: u64 = 10;
 /// Longest wait for one batch before giving up, seconds (lavapipe: ~1 s per full frame).
 const GPU_TIMEOUT_S: u64 = 300;
 /// Margin of the ball's pixel bounding box: relative to its apparent radius, to cover the
@@ -63,6 +78,9 @@ struct FrameGpu {
     bbox: [i32; 4],
     misc: [u32; 4],
     seed: [u32; 4],
+    cache: [u32; 4],
+    job: [u32; 4],
+    ball_job: [u32; 4],
 }
 
 #[repr(C)]
@@ -320,9 +338,92 @@ fn frame_gpu(
             req.noise_seed as u32,
             (req.noise_seed >> 32) as u32,
             intr.width_px,
-            0,
+            pcg(pcg(req.noise_seed as u32) ^ (req.noise_seed >> 32) as u32),
         ],
+        cache: [0; 4],
+        job: [0; 4],
+        ball_job: [0; 4],
     })
+}
+
+/// The shader's PCG hash (`pcg` in `shader.wgsl`), for the per-frame noise base.
+fn pcg(v: u32) -> u32 {
+    let s = v.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+    let w = ((s >> ((s >> 28) + 4)) ^ s).wrapping_mul(277_803_737);
+    (w >> 22) ^ w
+}
+
+/// What the background pass reads of a frame: the camera (pose, intrinsics, distortion,
+/// sensor size) and the gripper, as the exact f32 bits the shader gets.
+fn cache_key(fr: &FrameGpu, height: u32) -> Vec<u32> {
+    let mut key: Vec<u32> = [
+        fr.r0, fr.r1, fr.r2, fr.cam_pos, fr.intr, fr.dist0, fr.gripper,
+    ]
+    .iter()
+    .flatten()
+    .map(|v| v.to_bits())
+    .collect();
+    key.extend([fr.dist1[0].to_bits(), fr.seed[2], height]);
+    key
+}
+
+/// One camera's background cache: per sensor pixel (radiance, cos^4) at `offset` in the
+/// data buffer, valid where its tile has been traced.
+#[derive(Debug)]
+struct BgCache {
+    key: Vec<u32>,
+    offset: u64,
+    width: u32,
+    height: u32,
+    valid: Vec<bool>,
+    last_used: u64,
+}
+
+impl BgCache {
+    fn floats(&self) -> u64 {
+        CACHE_STRIDE * u64::from(self.width) * u64::from(self.height)
+    }
+
+    fn tiles_x(&self) -> u32 {
+        self.width.div_ceil(TILE)
+    }
+
+    /// Marks the tiles under `roi` valid and returns the pixel rectangle
+    /// `[x0, y0, width, height]` that covers those of them not yet traced.
+    fn claim(&mut self, roi: catchbench_camera::Roi) -> [u32; 4] {
+        if roi.width == 0 || roi.height == 0 {
+            return [0; 4];
+        }
+        let (tx0, tx1) = (roi.x0 / TILE, (roi.x0 + roi.width - 1) / TILE);
+        let (ty0, ty1) = (roi.y0 / TILE, (roi.y0 + roi.height - 1) / TILE);
+        let tiles_x = self.tiles_x();
+        let mut missing = [u32::MAX, u32::MAX, 0, 0];
+        for ty in ty0..=ty1 {
+            for tx in tx0..=tx1 {
+                if !self.valid[(ty * tiles_x + tx) as usize] {
+                    missing = [
+                        missing[0].min(tx),
+                        missing[1].min(ty),
+                        missing[2].max(tx),
+                        missing[3].max(ty),
+                    ];
+                }
+            }
+        }
+        if missing[0] == u32::MAX {
+            return [0; 4];
+        }
+        for ty in missing[1]..=missing[3] {
+            for tx in missing[0]..=missing[2] {
+                self.valid[(ty * tiles_x + tx) as usize] = true;
+            }
+        }
+        let x0 = missing[0] * TILE;
+        let y0 = missing[1] * TILE;
+        let x1 = ((missing[2] + 1) * TILE).min(self.width);
+        let y1 = ((missing[3] + 1) * TILE).min(self.height);
+        [x0, y0, x1 - x0, y1 - y0]
+    }
 }
 
 fn ball_gpu(camera: &Camera, s: &crate::BallSample) -> Result<BallGpu, RenderError> {
@@ -355,15 +456,37 @@ fn ball_gpu(camera: &Camera, s: &crate::BallSample) -> Result<BallGpu, RenderErr
     })
 }
 
+/// Wall-clock split of the last [`Renderer::render`] call, seconds (for profiling).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RenderTimings {
+    /// CPU: validating the requests and building the GPU parameters.
+    pub prepare_s: f64,
+    /// Uploading the parameters, encoding and submitting.
+    pub submit_s: f64,
+    /// Waiting for the GPU (`poll` until the submission is done): the compute.
+    pub wait_s: f64,
+    /// Mapping the readback buffer and copying the frames out.
+    pub readback_s: f64,
+}
+
 /// Renders batches of frames of one static scene.
 #[derive(Debug)]
 pub struct Renderer {
+    timings: RenderTimings,
     ctx: GpuContext,
     ball_radius_m: f64,
     pipeline: wgpu::ComputePipeline,
+    bg_pipeline: wgpu::ComputePipeline,
+    ball_pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     scene_buf: wgpu::Buffer,
-    tex_buf: wgpu::Buffer,
+    /// The ball texture's texels (kept to re-upload when the data buffer grows).
+    texels: Vec<f32>,
+    /// The texture, then the background caches.
+    data_buf: wgpu::Buffer,
+    caches: Vec<BgCache>,
+    /// Counts `render` calls (the caches' LRU clock).
+    batch: u64,
     frames_buf: wgpu::Buffer,
     balls_buf: wgpu::Buffer,
     out_buf: wgpu::Buffer,
@@ -449,7 +572,7 @@ impl Renderer {
                 },
                 storage_entry(1, true),
                 storage_entry(2, true),
-                storage_entry(3, true),
+                storage_entry(3, false),
                 storage_entry(4, false),
             ],
         });
@@ -458,14 +581,19 @@ impl Renderer {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("catchbench-render raycast"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let make_pipeline = |entry: &str| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("catchbench-render raycast"),
+                layout: Some(&pipeline_layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let pipeline = make_pipeline("main");
+        let bg_pipeline = make_pipeline("background");
+        let ball_pipeline = make_pipeline("ball");
         let scene_buf = make_buffer(
             device,
             "scene",
@@ -474,14 +602,14 @@ impl Renderer {
         );
         ctx.queue
             .write_buffer(&scene_buf, 0, bytemuck::bytes_of(&scene_data));
-        let tex_buf = make_buffer(
+        let data_buf = make_buffer(
             device,
-            "ball texture",
+            "texture and background caches",
             (texels.len() * 4) as u64,
             STORAGE_IN,
         );
         ctx.queue
-            .write_buffer(&tex_buf, 0, bytemuck::cast_slice(&texels));
+            .write_buffer(&data_buf, 0, bytemuck::cast_slice(&texels));
         let frames_buf = make_buffer(
             device,
             "frames",
@@ -510,17 +638,23 @@ impl Renderer {
         let bind_group = Self::bind(
             device,
             &layout,
-            [&scene_buf, &frames_buf, &balls_buf, &tex_buf, &out_buf],
+            [&scene_buf, &frames_buf, &balls_buf, &data_buf, &out_buf],
         );
         check_scope(validation, "building the pipeline")?;
         check_scope(oom, "building the pipeline")?;
         Ok(Self {
+            timings: RenderTimings::default(),
             ctx: ctx.clone(),
             ball_radius_m: scene.ball_radius_m,
             pipeline,
+            bg_pipeline,
+            ball_pipeline,
             layout,
             scene_buf,
-            tex_buf,
+            texels,
+            data_buf,
+            caches: Vec::new(),
+            batch: 0,
             frames_buf,
             balls_buf,
             out_buf,
@@ -554,10 +688,27 @@ impl Renderer {
         &self.ctx
     }
 
+    /// Where the time of the last [`Renderer::render`] call went.
+    pub fn last_timings(&self) -> RenderTimings {
+        self.timings
+    }
+
     /// Grows the per-batch buffers to hold at least the given sizes (bytes).
-    fn ensure_capacity(&mut self, frames: u64, balls: u64, out: u64) {
+    fn ensure_capacity(&mut self, frames: u64, balls: u64, out: u64, data: u64) {
         let device = &self.ctx.device;
         let mut rebind = false;
+        if self.data_buf.size() < data {
+            self.data_buf = make_buffer(
+                device,
+                "texture and background caches",
+                data.next_multiple_of(1 << 20),
+                STORAGE_IN,
+            );
+            self.ctx
+                .queue
+                .write_buffer(&self.data_buf, 0, bytemuck::cast_slice(&self.texels));
+            rebind = true;
+        }
         let grow = |size: u64| size.next_power_of_two();
         if self.frames_buf.size() < frames {
             self.frames_buf = make_buffer(device, "frames", grow(frames), STORAGE_IN);
@@ -590,7 +741,7 @@ impl Renderer {
                     &self.scene_buf,
                     &self.frames_buf,
                     &self.balls_buf,
-                    &self.tex_buf,
+                    &self.data_buf,
                     &self.out_buf,
                 ],
             );
@@ -602,6 +753,108 @@ impl Renderer {
     /// Frames come back in request order, each with its request's camera name, `t_mid_s`
     /// and ROI. The same batch gives byte-identical frames on the same machine.
     pub fn render(&mut self, requests: &[FrameRequest]) -> Result<Vec<Frame>, RenderError> {
+        let result = self.render_batch(requests);
+        if result.is_err() {
+            // The background passes may not have run: trace the caches again next time.
+            self.caches.clear();
+        }
+        result
+    }
+
+    /// Finds or makes each request's background cache (growing the data buffer, which
+    /// drops all caches, when they do not fit) and returns their indices.
+    fn assign_caches(
+        &mut self,
+        frames: &[FrameGpu],
+        requests: &[FrameRequest],
+    ) -> Result<Vec<usize>, RenderError> {
+        self.batch += 1;
+        let batch = self.batch;
+        if self.caches.len() > MAX_CACHES {
+            self.caches.sort_by_key(|c| std::cmp::Reverse(c.last_used));
+            self.caches.truncate(MAX_CACHES);
+        }
+        let tex_floats = (self.texels.len() as u64).next_multiple_of(64);
+        let max_bytes = self.ctx.device.limits().max_storage_buffer_binding_size;
+        for attempt in 0..2 {
+            let mut indices = Vec::with_capacity(frames.len());
+            for (fr, req) in frames.iter().zip(requests) {
+                let (w, h) = (
+                    req.camera.intrinsics.width_px,
+                    req.camera.intrinsics.height_px,
+                );
+                let key = cache_key(fr, h);
+                let i = if let Some(i) = self.caches.iter().position(|c| c.key == key) {
+                    i
+                } else {
+                    let floats = CACHE_STRIDE * u64::from(w) * u64::from(h);
+                    let reuse = self
+                        .caches
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, c)| c.last_used != batch && c.floats() == floats)
+                        .min_by_key(|(_, c)| c.last_used)
+                        .map(|(i, _)| i);
+                    let offset = match reuse {
+                        Some(i) => self.caches[i].offset,
+                        None => self
+                            .caches
+                            .iter()
+                            .map(|c| c.offset + c.floats())
+                            .max()
+                            .unwrap_or(tex_floats),
+                    };
+                    let fresh = BgCache {
+                        key,
+                        offset,
+                        width: w,
+                        height: h,
+                        valid: vec![false; (w.div_ceil(TILE) * h.div_ceil(TILE)) as usize],
+                        last_used: batch,
+                    };
+                    match reuse {
+                        Some(i) => {
+                            self.caches[i] = fresh;
+                            i
+                        }
+                        None => {
+                            self.caches.push(fresh);
+                            self.caches.len() - 1
+                        }
+                    }
+                };
+                self.caches[i].last_used = batch;
+                indices.push(i);
+            }
+            let end = self
+                .caches
+                .iter()
+                .map(|c| c.offset + c.floats())
+                .max()
+                .unwrap_or(tex_floats);
+            if 4 * end <= self.data_buf.size() || (attempt == 1 && 4 * end <= max_bytes) {
+                self.ensure_capacity(0, 0, 0, 4 * end);
+                return Ok(indices);
+            }
+            // Does not fit: start again with only this batch's caches, packed.
+            self.caches.clear();
+        }
+        Err(RenderError::BatchTooLarge {
+            frames: requests.len(),
+            bytes: 4
+                * CACHE_STRIDE
+                * requests
+                    .iter()
+                    .map(|r| {
+                        u64::from(r.camera.intrinsics.width_px)
+                            * u64::from(r.camera.intrinsics.height_px)
+                    })
+                    .sum::<u64>(),
+        })
+    }
+
+    fn render_batch(&mut self, requests: &[FrameRequest]) -> Result<Vec<Frame>, RenderError> {
+        let t0 = Instant::now();
         let mut frames_gpu = Vec::with_capacity(requests.len());
         let mut balls_gpu = Vec::new();
         let mut word_offset: u64 = 0;
@@ -629,17 +882,43 @@ impl Renderer {
             word_offset += words;
             max_words = max_words.max(words);
         }
+        // The ball pass's radiance: one word per pixel of the ball's box within the ROI,
+        // after the frames' pixels in the output buffer.
+        let mut ball_word = word_offset;
+        let mut max_ball_px: u64 = 0;
+        for (fr, req) in frames_gpu.iter_mut().zip(requests) {
+            let b = fr.bbox;
+            let r = req.roi;
+            let x0 = i64::from(b[0]).max(i64::from(r.x0));
+            let y0 = i64::from(b[1]).max(i64::from(r.y0));
+            let x1 = (i64::from(b[2]) + 1).min(i64::from(r.x0) + i64::from(r.width));
+            let y1 = (i64::from(b[3]) + 1).min(i64::from(r.y0) + i64::from(r.height));
+            if req.ball_samples.is_empty() || x1 <= x0 || y1 <= y0 {
+                continue;
+            }
+            // Inside the ROI, so all of these fit in u32.
+            let (w, h) = ((x1 - x0) as u32, (y1 - y0) as u32);
+            fr.ball_job = [x0 as u32, y0 as u32, w, h];
+            fr.cache[2] = u32::try_from(ball_word).map_err(|_| RenderError::BatchTooLarge {
+                frames: requests.len(),
+                bytes: ball_word * 4,
+            })?;
+            fr.cache[3] = w * h;
+            ball_word += u64::from(w * h);
+            max_ball_px = max_ball_px.max(u64::from(w * h));
+        }
         let total_bytes = word_offset * 4;
+        let out_bytes = ball_word * 4;
         let groups_x = max_words.div_ceil(u64::from(WORKGROUP_SIZE));
         let limits = self.ctx.device.limits();
         let max_groups = u64::from(limits.max_compute_workgroups_per_dimension);
         if groups_x > max_groups
             || requests.len() as u64 > max_groups
-            || total_bytes > limits.max_storage_buffer_binding_size
+            || out_bytes > limits.max_storage_buffer_binding_size
         {
             return Err(RenderError::BatchTooLarge {
                 frames: requests.len(),
-                bytes: total_bytes,
+                bytes: out_bytes,
             });
         }
         if total_bytes == 0 {
@@ -651,14 +930,32 @@ impl Renderer {
         if balls_gpu.is_empty() {
             balls_gpu.push(BallGpu::zeroed());
         }
+        let cache_indices = self.assign_caches(&frames_gpu, requests)?;
+        let mut max_job_px: u64 = 0;
+        for ((fr, req), &i) in frames_gpu.iter_mut().zip(requests).zip(&cache_indices) {
+            let cache = &mut self.caches[i];
+            let job = cache.claim(req.roi);
+            let px = job[2] * job[3];
+            // The job's height is px / width; w carries the sensor height (the cache's
+            // layout, see `cells_at` in the shader).
+            fr.job = [job[0], job[1], job[2], cache.height];
+            fr.cache[0] = u32::try_from(cache.offset).map_err(|_| RenderError::BatchTooLarge {
+                frames: requests.len(),
+                bytes: 4 * cache.offset,
+            })?;
+            fr.cache[1] = px;
+            max_job_px = max_job_px.max(u64::from(px));
+        }
         self.ensure_capacity(
             std::mem::size_of_val(frames_gpu.as_slice()) as u64,
             std::mem::size_of_val(balls_gpu.as_slice()) as u64,
-            total_bytes,
+            out_bytes,
+            0,
         );
 
         let device = &self.ctx.device;
         let queue = &self.ctx.queue;
+        let t1 = Instant::now();
         let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         queue.write_buffer(&self.frames_buf, 0, bytemuck::cast_slice(&frames_gpu));
@@ -666,6 +963,31 @@ impl Renderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("catchbench-render batch"),
         });
+        if max_job_px > 0 {
+            // The background pass strides over jobs larger than the dispatch.
+            let groups = max_job_px
+                .div_ceil(u64::from(WORKGROUP_SIZE))
+                .min(max_groups);
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("background"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.bg_pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.dispatch_workgroups(groups as u32, requests.len() as u32, 1);
+        }
+        if max_ball_px > 0 {
+            let groups = max_ball_px
+                .div_ceil(u64::from(WORKGROUP_SIZE))
+                .min(max_groups);
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("ball"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.ball_pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.dispatch_workgroups(groups as u32, requests.len() as u32, 1);
+        }
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("raycast"),
@@ -683,11 +1005,30 @@ impl Renderer {
             // The receiver only disappears if render() already returned with an error.
             let _ = tx.send(r);
         });
+        let t2 = Instant::now();
+        let mut t3 = t2;
         let result = check_scope(validation, "rendering")
             .and_then(|()| check_scope(oom, "rendering"))
-            .and_then(|()| Self::read_back(device, submission, &rx, slice, requests, &word_ranges));
+            .and_then(|()| {
+                Self::read_back(
+                    device,
+                    submission,
+                    &rx,
+                    slice,
+                    requests,
+                    &word_ranges,
+                    &mut t3,
+                )
+            });
         // Also cancels a pending map on the error paths, so the next batch can map again.
         self.read_buf.unmap();
+        let t4 = Instant::now();
+        self.timings = RenderTimings {
+            prepare_s: (t1 - t0).as_secs_f64(),
+            submit_s: (t2 - t1).as_secs_f64(),
+            wait_s: (t3 - t2).as_secs_f64(),
+            readback_s: (t4 - t3).as_secs_f64(),
+        };
         result
     }
 
@@ -698,6 +1039,7 @@ impl Renderer {
         slice: wgpu::BufferSlice<'_>,
         requests: &[FrameRequest],
         word_ranges: &[(u64, u64)],
+        waited: &mut Instant,
     ) -> Result<Vec<Frame>, RenderError> {
         device
             .poll(wgpu::PollType::Wait {
@@ -705,6 +1047,7 @@ impl Renderer {
                 timeout: Some(Duration::from_secs(GPU_TIMEOUT_S)),
             })
             .map_err(|source| RenderError::Poll { source })?;
+        *waited = Instant::now();
         match rx.recv_timeout(Duration::from_secs(GPU_TIMEOUT_S)) {
             Ok(Ok(())) => {}
             Ok(Err(e)) => {

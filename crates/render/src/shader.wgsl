@@ -1,5 +1,16 @@
-// catchbench-render: analytic ray caster of the bench's scene, one invocation per four
-// pixels (one packed u32) of one frame; gid.y is the frame's index in the batch.
+// catchbench-render: analytic ray caster of the bench's scene. Two entry points, gid.y
+// being the frame's index in the batch:
+// - `background`: one invocation per pixel of the frame's background job (a rectangle of
+//   the sensor not yet in the renderer's cache): the noise-free radiance of the static
+//   scene (everything but the ball) averaged over the pixel's 2x2 sub-rays, and the pixel
+//   ray's cos^4 (vignetting), stored in the cache `data` at the frame's cache offset;
+// - `ball`: one invocation per pixel of the ball's bounding box within the ROI: the
+//   radiance with the ball over the exposure, stored (as f32 bits) in out_words after the
+//   frames' pixels;
+// - `main`: one invocation per four pixels (one packed u32) of the frame's ROI: the cached
+//   or the ball pass's radiance, then the sensor model.
+// The passes are separate because llvmpipe/lavapipe execute both sides of every branch
+// (masked SIMD): expensive code behind a rarely-true condition costs every pixel.
 //
 // All geometry is relative to the camera's focal point (rays start at the origin), so
 // f32 keeps sub-pixel accuracy: the ball's centre arrives already relative (computed in
@@ -54,7 +65,11 @@ struct FrameParams {
     roi: vec4<u32>,       // x0, y0, width, height
     bbox: vec4<i32>,      // ball's pixel bounding box u0, v0, u1, v1 (inclusive)
     misc: vec4<u32>,      // output word offset, ball offset, ball count, words
-    seed: vec4<u32>,      // seed lo, seed hi, sensor width
+    seed: vec4<u32>,      // seed lo, seed hi, sensor width, noise base hash
+    cache: vec4<u32>,     // cache offset (floats), background job pixels,
+                          // ball radiance offset in out_words, ball job pixels
+    job: vec4<u32>,       // background job rectangle x0, y0, width, height; w: sensor height
+    ball_job: vec4<u32>,  // ball job rectangle (bounding box within the ROI)
 }
 
 struct BallGpu {
@@ -67,7 +82,9 @@ struct BallGpu {
 @group(0) @binding(0) var<uniform> scene: SceneParams;
 @group(0) @binding(1) var<storage, read> frames: array<FrameParams>;
 @group(0) @binding(2) var<storage, read> balls: array<BallGpu>;
-@group(0) @binding(3) var<storage, read> tex: array<f32>;
+// The ball texture (texels 0..width*height), then the background caches: per sensor pixel
+// (radiance, cos^4) at each cache's offset.
+@group(0) @binding(3) var<storage, read_write> data: array<f32>;
 @group(0) @binding(4) var<storage, read_write> out_words: array<u32>;
 
 fn pcg(v: u32) -> u32 {
@@ -251,9 +268,10 @@ fn trace_background(fr: FrameParams, d: vec3<f32>) -> Hit {
 fn tex_at(i: i32, j: i32) -> f32 {
     let w = i32(scene.counts.y);
     let h = i32(scene.counts.z);
-    let ii = ((i % w) + w) % w;
+    // i is in [-1, w] (see ball_albedo): wrap without the (slow, scalar) modulo.
+    let ii = select(select(i, i - w, i >= w), i + w, i < 0);
     let jj = clamp(j, 0, h - 1);
-    return tex[u32(jj * w + ii)];
+    return data[u32(jj * w + ii)];
 }
 
 // Bilinear lookup of the equirectangular ball texture at a body-frame unit vector.
@@ -320,7 +338,7 @@ fn world_dir(fr: FrameParams, n: vec2<f32>) -> vec3<f32> {
 
 
 fn gauss2(fr: FrameParams, pix: u32) -> vec2<f32> {
-    let base = pcg(pcg(fr.seed.x) ^ fr.seed.y);
+    let base = fr.seed.w; // pcg(pcg(seed lo) ^ seed hi), computed on the CPU
     let h1 = pcg(pcg(pix * 2u) ^ base);
     let h2 = pcg(pcg(pix * 2u + 1u) ^ base);
     let u1 = (f32(h1 >> 8u) + 0.5) * (1.0 / 16777216.0);
@@ -329,12 +347,16 @@ fn gauss2(fr: FrameParams, pix: u32) -> vec2<f32> {
     return vec2<f32>(r * cos(2.0 * PI * u2), r * sin(2.0 * PI * u2));
 }
 
-fn pixel_value(fi: u32, sx: u32, sy: u32) -> u32 {
-    let fr = frames[fi];
+struct Lens {
+    n0: vec2<f32>,       // undistorted normalised coordinates of the pixel centre
+    jinv: vec4<f32>,     // inverse Jacobian of the distortion there
+}
+
+// Undistorts the pixel centre by Newton iterations; sub-pixel offsets map through the
+// inverse Jacobian there (the linearisation error over half a pixel is ~1e-5 px).
+fn undistort(fr: FrameParams, sx: u32, sy: u32) -> Lens {
     let f = fr.intr.x;
     let nd = vec2<f32>((f32(sx) - fr.intr.y) / f, (f32(sy) - fr.intr.z) / f);
-    // Undistort the pixel centre by Newton iterations; sub-pixel offsets map through the
-    // inverse Jacobian there (the linearisation error over half a pixel is ~1e-5 px).
     var n0 = nd;
     var jinv = vec4<f32>(1.0, 0.0, 0.0, 1.0);
     if (fr.intr.w != 0.0) {
@@ -347,64 +369,158 @@ fn pixel_value(fi: u32, sx: u32, sy: u32) -> u32 {
         }
         jinv = inverse2(distort_jacobian(n0, fr.dist0, fr.dist1.x));
     }
-    let ball_count = fr.misc.z;
-    let in_bbox = ball_count > 0u && i32(sx) >= fr.bbox.x && i32(sx) <= fr.bbox.z
-        && i32(sy) >= fr.bbox.y && i32(sy) <= fr.bbox.w;
+    return Lens(n0, jinv);
+}
+
+fn coarse_offset(ci: u32, cj: u32) -> vec2<f32> {
+    return (vec2<f32>(f32(ci), f32(cj)) + 0.5) / f32(COARSE) - 0.5;
+}
+
+// A background cache of a W x H sensor at offset o: (mean radiance over the coarse
+// sub-rays, cos^4 of the pixel ray) per pixel at o + 2 p (read by every frame), then
+// (distance, radiance) of each of the 4 coarse sub-rays at o + 2 W H + 8 p (read by the
+// ball pass only), for sensor pixel p.
+fn cache_at(fr: FrameParams, sx: u32, sy: u32) -> u32 {
+    return fr.cache.x + 2u * (sy * fr.seed.z + sx);
+}
+
+fn cells_at(fr: FrameParams, sx: u32, sy: u32) -> u32 {
+    return fr.cache.x + 2u * fr.seed.z * fr.job.w + 8u * (sy * fr.seed.z + sx);
+}
+
+@compute @workgroup_size(64)
+fn background(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let fr = frames[gid.y];
+    let stride = groups.x * 64u;
+    for (var p = gid.x; p < fr.cache.y; p = p + stride) {
+        let sx = fr.job.x + p % fr.job.z;
+        let sy = fr.job.y + p / fr.job.z;
+        let lens = undistort(fr, sx, sy);
+        let cos2 = 1.0 / (1.0 + dot(lens.n0, lens.n0));
+        let at = cache_at(fr, sx, sy);
+        let cells = cells_at(fr, sx, sy);
+        let f = fr.intr.x;
+        var sum = 0.0;
+        for (var cj = 0u; cj < COARSE; cj = cj + 1u) {
+            for (var ci = 0u; ci < COARSE; ci = ci + 1u) {
+                let off = coarse_offset(ci, cj);
+                let bg = trace_background(fr, world_dir(fr, lens.n0 + mul2(lens.jinv, off / f)));
+                let cell = cells + 2u * (cj * COARSE + ci);
+                data[cell] = bg.t;
+                data[cell + 1u] = bg.radiance;
+                sum = sum + bg.radiance;
+            }
+        }
+        data[at] = sum / f32(COARSE * COARSE);
+        data[at + 1u] = cos2 * cos2;
+    }
+}
+
+// Sub-rays per pixel for the ball's coverage.
+const SUBS: u32 = 16u; // (COARSE * FINE)^2
+
+// Mean radiance over the pixel with the ball (its samples over the exposure) in front of
+// the static scene. Coverage: each coarse cell of the background is split FINE x FINE,
+// and every sub-ray is tested against every sample (hidden where the cell's static
+// surface is nearer). Shading: once per sample, at the centroid of the sub-rays that
+// hit it (MSAA-style centroid sampling), so the texture costs one lookup per sample.
+// A pixel no sub-ray of which hits the ball keeps the cached radiance.
+fn ball_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
+    let at = cache_at(fr, sx, sy);
+    let cells = cells_at(fr, sx, sy);
+    let lens = undistort(fr, sx, sy);
+    let f = fr.intr.x;
     let radius = scene.shade.z;
-    var sum = 0.0;
+    var dirs: array<vec3<f32>, SUBS>;
+    var cell_t: array<f32, 4>;
+    var cell_l: array<f32, 4>;
+    var bg_sum = 0.0;
     for (var cj = 0u; cj < COARSE; cj = cj + 1u) {
         for (var ci = 0u; ci < COARSE; ci = ci + 1u) {
-            let off = (vec2<f32>(f32(ci), f32(cj)) + 0.5) / f32(COARSE) - 0.5;
-            let d = world_dir(fr, n0 + mul2(jinv, off / f));
-            let bg = trace_background(fr, d);
-            var cell = bg.radiance;
-            if (in_bbox) {
-                var hit_sum = 0.0;
-                var misses = 0u;
-                for (var fj = 0u; fj < FINE; fj = fj + 1u) {
-                    for (var fi2 = 0u; fi2 < FINE; fi2 = fi2 + 1u) {
-                        let sub = ((vec2<f32>(f32(fi2), f32(fj)) + 0.5) / f32(FINE) - 0.5)
-                            / f32(COARSE);
-                        let df = world_dir(fr, n0 + mul2(jinv, (off + sub) / f));
-                        for (var k = 0u; k < ball_count; k = k + 1u) {
-                            let ball = balls[fr.misc.y + k];
-                            let c = ball.center.xyz;
-                            let b = dot(df, c);
-                            // Perpendicular offset first (robust in f32 for small balls far away).
-                            let q = c - b * df;
-                            let h2 = radius * radius - dot(q, q);
-                            var hit = false;
-                            if (b > 0.0 && h2 >= 0.0) {
-                                let t = b - sqrt(h2);
-                                if (t > 0.0 && t < bg.t) {
-                                    let n = (df * t - c) / radius;
-                                    let body = vec3<f32>(
-                                        dot(ball.m0.xyz, n),
-                                        dot(ball.m1.xyz, n),
-                                        dot(ball.m2.xyz, n),
-                                    );
-                                    hit_sum = hit_sum + lambert(ball_albedo(body), n);
-                                    hit = true;
-                                }
-                            }
-                            if (!hit) {
-                                misses = misses + 1u;
-                            }
-                        }
-                    }
-                }
-                let total = FINE * FINE * ball_count;
-                if (misses != total) {
-                    cell = (bg.radiance * f32(misses) + hit_sum) / f32(total);
+            let cell = cj * COARSE + ci;
+            cell_t[cell] = data[cells + 2u * cell];
+            cell_l[cell] = data[cells + 2u * cell + 1u];
+            bg_sum = bg_sum + cell_l[cell];
+            let off = coarse_offset(ci, cj);
+            for (var fj = 0u; fj < FINE; fj = fj + 1u) {
+                for (var fi2 = 0u; fi2 < FINE; fi2 = fi2 + 1u) {
+                    let sub = ((vec2<f32>(f32(fi2), f32(fj)) + 0.5) / f32(FINE) - 0.5)
+                        / f32(COARSE);
+                    dirs[cell * FINE * FINE + fj * FINE + fi2] =
+                        world_dir(fr, lens.n0 + mul2(lens.jinv, (off + sub) / f));
                 }
             }
-            sum = sum + cell;
         }
     }
-    let radiance = sum / f32(COARSE * COARSE);
+    let n = fr.misc.z;
+    // Sum over samples of the hidden background (radiance of the covering cells) and
+    // of the ball's radiance times its coverage, in sub-ray units.
+    var hidden = 0.0;
+    var ball_sum = 0.0;
+    var hits_total = 0u;
+    for (var k = 0u; k < n; k = k + 1u) {
+        let ball = balls[fr.misc.y + k];
+        let c = ball.center.xyz;
+        var hits = 0u;
+        var dsum = vec3<f32>(0.0);
+        for (var i = 0u; i < SUBS; i = i + 1u) {
+            let df = dirs[i];
+            let b = dot(df, c);
+            // Perpendicular offset first (robust in f32 for small balls far away).
+            let q = c - b * df;
+            let h2 = radius * radius - dot(q, q);
+            let t = b - sqrt(max(h2, 0.0));
+            let cell = i / (FINE * FINE);
+            let hit = b > 0.0 && h2 >= 0.0 && t > 0.0 && t < cell_t[cell];
+            hits = hits + select(0u, 1u, hit);
+            hidden = hidden + select(0.0, cell_l[cell], hit);
+            dsum = dsum + select(vec3<f32>(0.0), df, hit);
+        }
+        // The centroid ray of the covering sub-rays lies inside the ball's cone.
+        let dm = normalize(select(c, dsum, hits > 0u));
+        let b = dot(dm, c);
+        let q = c - b * dm;
+        let t = b - sqrt(max(radius * radius - dot(q, q), 0.0));
+        let nrm = (dm * t - c) / radius;
+        let body = vec3<f32>(dot(ball.m0.xyz, nrm), dot(ball.m1.xyz, nrm), dot(ball.m2.xyz, nrm));
+        let shade = lambert(ball_albedo(body), nrm);
+        ball_sum = ball_sum + select(0.0, f32(hits) * shade, hits > 0u);
+        hits_total = hits_total + hits;
+    }
+    let per_cell = f32(FINE * FINE);
+    let rays = f32(SUBS) * f32(n);
+    let mixed = (bg_sum * per_cell * f32(n) - hidden + ball_sum) / rays;
+    return select(data[at], mixed, hits_total > 0u);
+}
+
+@compute @workgroup_size(64)
+fn ball(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let fr = frames[gid.y];
+    let stride = groups.x * 64u;
+    for (var p = gid.x; p < fr.cache.w; p = p + stride) {
+        let sx = fr.ball_job.x + p % fr.ball_job.z;
+        let sy = fr.ball_job.y + p / fr.ball_job.z;
+        out_words[fr.cache.z + p] = bitcast<u32>(ball_radiance(fr, sx, sy));
+    }
+}
+
+fn pixel_value(fr: FrameParams, sx: u32, sy: u32) -> u32 {
+    let at = cache_at(fr, sx, sy);
+    let cos4 = data[at + 1u];
+    // Inside the ball job: the ball pass's radiance (no branch: see the top).
+    let bx = sx - fr.ball_job.x;
+    let by = sy - fr.ball_job.y;
+    let inside = bx < fr.ball_job.z && by < fr.ball_job.w;
+    let bi = select(0u, fr.cache.z + by * fr.ball_job.z + bx, inside);
+    let radiance = select(data[at], bitcast<f32>(out_words[bi]), inside);
     // cos^4 vignetting of the pixel centre's ray.
-    let cos2 = 1.0 / (1.0 + dot(n0, n0));
-    let vig = 1.0 - fr.dist1.y * (1.0 - cos2 * cos2);
+    let vig = 1.0 - fr.dist1.y * (1.0 - cos4);
     var e = min(radiance * vig * fr.dist1.z, fr.dist1.w);
     if (fr.sensor.w != 0.0) {
         let g = gauss2(fr, sy * fr.seed.z + sx);
@@ -416,22 +532,27 @@ fn pixel_value(fi: u32, sx: u32, sy: u32) -> u32 {
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let fi = gid.y;
-    let words = frames[fi].misc.w;
+    let fr = frames[gid.y];
     let word = gid.x;
-    if (word >= words) {
+    if (word >= fr.misc.w) {
         return;
     }
-    let roi = frames[fi].roi;
-    let n_pix = roi.z * roi.w;
+    let width = fr.roi.z;
+    let n_pix = width * fr.roi.w;
+    // One division per word: the ROI pixel of the word's first byte, then step along.
+    let first = word * 4u;
+    var ly = first / width;
+    var lx = first - ly * width;
     var packed = 0u;
     for (var k = 0u; k < 4u; k = k + 1u) {
-        let idx = word * 4u + k;
-        if (idx < n_pix) {
-            let lx = idx % roi.z;
-            let ly = idx / roi.z;
-            packed = packed | (pixel_value(fi, roi.x + lx, roi.y + ly) << (8u * k));
+        if (first + k < n_pix) {
+            packed = packed | (pixel_value(fr, fr.roi.x + lx, fr.roi.y + ly) << (8u * k));
+        }
+        lx = lx + 1u;
+        if (lx == width) {
+            lx = 0u;
+            ly = ly + 1u;
         }
     }
-    out_words[frames[fi].misc.x + word] = packed;
+    out_words[fr.misc.x + word] = packed;
 }
