@@ -149,28 +149,231 @@ pub fn background_offset_dn(
     background: &Frame,
     region: Rect,
 ) -> Result<i32, VisionError> {
-    let mut hist = [0u32; 511];
-    for_rows(frame, background, region, |a, b, _| {
-        for (&p, &q) in a.iter().zip(b) {
-            let bin = (i32::from(p) - i32::from(q) + 255) as usize;
-            if let Some(h) = hist.get_mut(bin) {
-                *h += 1;
-            }
-        }
-    })?;
-    let n: u64 = hist.iter().map(|&h| u64::from(h)).sum();
+    // A candidate from every `OFFSET_SUBSAMPLE_ROWS`-th row, verified on all pixels by
+    // two counts (vectorised): it is the median iff fewer than half of the differences
+    // lie below it and at least half at or below it. Otherwise the full histogram.
+    let n = region.len() as u64;
     if n == 0 {
+        check_pair(frame, background)?;
         return Ok(0);
     }
     let half = n.div_ceil(2);
-    let mut acc = 0u64;
-    for (bin, &h) in hist.iter().enumerate() {
-        acc += u64::from(h);
-        if acc >= half {
-            return Ok(bin as i32 - 255);
+    let candidate = offset_histogram(frame, background, region, OFFSET_SUBSAMPLE_ROWS)?;
+    if let Some(m) = candidate.filter(|m| (-255..=255).contains(m)) {
+        let m = m as i16;
+        let (mut below, mut at_or_below) = (0u64, 0u64);
+        for_rows(frame, background, region, |a, b, _| {
+            let (lt, le) = count_at_or_below(a, b, m);
+            below += lt;
+            at_or_below += le;
+        })?;
+        if below < half && at_or_below >= half {
+            return Ok(i32::from(m));
         }
     }
-    Ok(0)
+    Ok(offset_histogram(frame, background, region, 1)?.unwrap_or(0))
+}
+
+/// Lanes of the explicitly vectorisable loops: 16 bytes, one SSE2 register.
+const LANES: usize = 16;
+
+/// Chunks of `LANES` bytes per block whose per-lane `u16` counts cannot overflow.
+const BLOCK_CHUNKS: usize = 4096;
+
+/// `(#(p − q < m), #(p − q ≤ m))` over the pixel pairs of two rows, in fixed-width
+/// lanes the compiler vectorises.
+fn count_at_or_below(a: &[u8], b: &[u8], m: i16) -> (u64, u64) {
+    let (mut below, mut at_or_below) = (0u64, 0u64);
+    for (ba, bb) in a
+        .chunks(LANES * BLOCK_CHUNKS)
+        .zip(b.chunks(LANES * BLOCK_CHUNKS))
+    {
+        let (mut lt, mut le) = ([0u16; LANES], [0u16; LANES]);
+        let (ca, cb) = (ba.chunks_exact(LANES), bb.chunks_exact(LANES));
+        let (ra, rb) = (ca.remainder(), cb.remainder());
+        for (x, y) in ca.zip(cb) {
+            let (Ok(x), Ok(y)) = (<&[u8; LANES]>::try_from(x), <&[u8; LANES]>::try_from(y)) else {
+                continue;
+            };
+            for i in 0..LANES {
+                let d = i16::from(x[i]) - i16::from(y[i]);
+                lt[i] += u16::from(d < m);
+                le[i] += u16::from(d <= m);
+            }
+        }
+        below += lt.iter().map(|&v| u64::from(v)).sum::<u64>();
+        at_or_below += le.iter().map(|&v| u64::from(v)).sum::<u64>();
+        for (&p, &q) in ra.iter().zip(rb) {
+            let d = i16::from(p) - i16::from(q);
+            below += u64::from(d < m);
+            at_or_below += u64::from(d <= m);
+        }
+    }
+    (below, at_or_below)
+}
+
+/// `mask = |p − q − off| ≥ t` over the pixel pairs of two rows, in fixed-width lanes the
+/// compiler vectorises; returns the number set. `off` in −255..=255, `t` in 0..=511.
+fn mask_row(a: &[u8], b: &[u8], off: i16, t: u16, mask: &mut [u8]) -> u32 {
+    let mut count = 0u32;
+    let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    let mut cm = mask.chunks_exact_mut(LANES);
+    for ((x, y), m) in ca.zip(cb).zip(&mut cm) {
+        let (Ok(x), Ok(y), Ok(m)) = (
+            <&[u8; LANES]>::try_from(x),
+            <&[u8; LANES]>::try_from(y),
+            <&mut [u8; LANES]>::try_from(m),
+        ) else {
+            continue;
+        };
+        let mut n = 0u8;
+        for i in 0..LANES {
+            let v = (i16::from(x[i]) - i16::from(y[i]) - off).unsigned_abs();
+            let on = u8::from(v >= t);
+            m[i] = on;
+            n += on;
+        }
+        count += u32::from(n);
+    }
+    for ((&p, &q), m) in ra.iter().zip(rb).zip(cm.into_remainder()) {
+        let v = (i16::from(p) - i16::from(q) - off).unsigned_abs();
+        *m = u8::from(v >= t);
+        count += u32::from(*m);
+    }
+    count
+}
+
+/// A candidate for [`background_offset_dn`]: the median of `I − B` over every 16th row
+/// of `region`, clamped to ±255 DN (`None`: no pixel). [`motion_mask_counting`] tells
+/// whether it is the whole region's median.
+pub fn background_offset_candidate(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+) -> Result<Option<i32>, VisionError> {
+    Ok(
+        offset_histogram(frame, background, region, OFFSET_SUBSAMPLE_ROWS)?
+            .map(|m| m.clamp(-255, 255)),
+    )
+}
+
+/// [`motion_mask`] with `offset_dn` in −255..=255 that also counts, in the same pass,
+/// the pixels with `I − B < offset_dn` and with `I − B ≤ offset_dn`: `offset_dn` is the
+/// region's median of `I − B` ([`background_offset_dn`]) iff the first count is below
+/// half the region's pixels (rounded up) and the second reaches it. Returns
+/// `(motion pixels, below, at_or_below)`.
+pub fn motion_mask_counting(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+    offset_dn: i32,
+    threshold_dn: f32,
+    mask: &mut [u8],
+) -> Result<(u32, u64, u64), VisionError> {
+    let (w, h) = (region.width as usize, region.height as usize);
+    check_len("mask", mask.len(), w, h)?;
+    let off = offset_dn.clamp(-255, 255) as i16;
+    let t = if threshold_dn.is_nan() {
+        u16::MAX
+    } else {
+        threshold_dn.ceil().clamp(0.0, 65535.0) as u16
+    };
+    let (mut count, mut below, mut at_or_below) = (0u32, 0u64, 0u64);
+    for_rows(frame, background, region, |a, b, r| {
+        let row = r * w;
+        let Some(m) = mask.get_mut(row..row + w) else {
+            return;
+        };
+        let (mut n, mut lt, mut le) = (0u32, 0u32, 0u32);
+        // Fixed-width lanes (vectorised), then the row's remainder.
+        let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+        let (ra, rb) = (ca.remainder(), cb.remainder());
+        let mut cm = m.chunks_exact_mut(LANES);
+        for ((x, y), mm) in ca.zip(cb).zip(&mut cm) {
+            let (Ok(x), Ok(y), Ok(mm)) = (
+                <&[u8; LANES]>::try_from(x),
+                <&[u8; LANES]>::try_from(y),
+                <&mut [u8; LANES]>::try_from(mm),
+            ) else {
+                continue;
+            };
+            let (mut cn, mut clt, mut cle) = (0u8, 0u8, 0u8);
+            for i in 0..LANES {
+                let d = i16::from(x[i]) - i16::from(y[i]) - off;
+                let on = u8::from(d.unsigned_abs() >= t);
+                mm[i] = on;
+                cn += on;
+                clt += u8::from(d < 0);
+                cle += u8::from(d <= 0);
+            }
+            n += u32::from(cn);
+            lt += u32::from(clt);
+            le += u32::from(cle);
+        }
+        for ((&p, &q), m) in ra.iter().zip(rb).zip(cm.into_remainder()) {
+            let d = i16::from(p) - i16::from(q) - off;
+            let on = u8::from(d.unsigned_abs() >= t);
+            *m = on;
+            n += u32::from(on);
+            lt += u32::from(d < 0);
+            le += u32::from(d <= 0);
+        }
+        count += n;
+        below += u64::from(lt);
+        at_or_below += u64::from(le);
+    })?;
+    Ok((count, below, at_or_below))
+}
+
+/// Rows of the region the median's candidate is taken from: every 16th (30 rows of a
+/// 480-row frame: ~22 000 differences, whose median is the whole region's in all but
+/// contrived frames; the check below makes the answer exact either way).
+const OFFSET_SUBSAMPLE_ROWS: usize = 16;
+
+/// The median of `I − B` over every `step`-th row of `region` (the lower median), from a
+/// histogram; `None` if no pixel.
+fn offset_histogram(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+    step: usize,
+) -> Result<Option<i32>, VisionError> {
+    // Four interleaved histograms, so that consecutive pixels with the same difference
+    // (most of them: the noise's few DN) do not wait on each other's increment. Bin
+    // `p + 255 − q` lies in 0..=510; `& 511` keeps the index in range without a check.
+    let mut hists = [[0u32; 512]; 4];
+    let step = step.max(1);
+    for_rows(frame, background, region, |a, b, r| {
+        if r % step != 0 {
+            return;
+        }
+        let bin = |p: u8, q: u8| (usize::from(p) + 255 - usize::from(q)) & 511;
+        let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+        let (ra, rb) = (ca.remainder(), cb.remainder());
+        for (x, y) in ca.zip(cb) {
+            for (h, (&p, &q)) in hists.iter_mut().zip(x.iter().zip(y)) {
+                h[bin(p, q)] += 1;
+            }
+        }
+        for (&p, &q) in ra.iter().zip(rb) {
+            hists[0][bin(p, q)] += 1;
+        }
+    })?;
+    let count = |k: usize| -> u64 { hists.iter().map(|h| u64::from(h[k & 511])).sum() };
+    let n: u64 = (0..511).map(count).sum();
+    if n == 0 {
+        return Ok(None);
+    }
+    let half = n.div_ceil(2);
+    let mut acc = 0u64;
+    for bin in 0..511 {
+        acc += count(bin);
+        if acc >= half {
+            return Ok(Some(bin as i32 - 255));
+        }
+    }
+    Ok(None)
 }
 
 /// Step 1, background subtraction: `diff = |I − B − offset|` and
@@ -208,6 +411,86 @@ pub fn motion(
     Ok(count)
 }
 
+/// Step 1's motion mask alone: `mask = b(|I − B − offset|) = |I − B − offset| ≥
+/// threshold` over `region` (frame-local), `region.width × region.height`: exactly the
+/// mask [`motion`] writes, without the difference image (see [`abs_diff`]). Returns the
+/// number of motion pixels.
+pub fn motion_mask(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+    offset_dn: i32,
+    threshold_dn: f32,
+    mask: &mut [u8],
+) -> Result<u32, VisionError> {
+    let (w, h) = (region.width as usize, region.height as usize);
+    check_len("mask", mask.len(), w, h)?;
+    // The difference is a whole number of DN, so `v ≥ threshold` ⇔ `v ≥ ⌈threshold⌉`.
+    // In 16 bits when everything fits (any tracker input does), else in 32.
+    let t = if threshold_dn.is_nan() {
+        i32::MAX
+    } else {
+        threshold_dn.ceil().clamp(-1.0, 1.0e6) as i32
+    };
+    let narrow = (-255..=255).contains(&offset_dn) && (0..=511).contains(&t);
+    let mut count = 0u32;
+    for_rows(frame, background, region, |a, b, r| {
+        let row = r * w;
+        let Some(m) = mask.get_mut(row..row + w) else {
+            return;
+        };
+        if narrow {
+            count += mask_row(a, b, offset_dn as i16, t as u16, m);
+        } else {
+            for ((&p, &q), m) in a.iter().zip(b).zip(m.iter_mut()) {
+                let v = i64::from(i32::from(p) - i32::from(q)) - i64::from(offset_dn);
+                *m = u8::from(v.abs() >= i64::from(t));
+                count += u32::from(*m);
+            }
+        }
+    })?;
+    Ok(count)
+}
+
+/// Step 1's difference image on part of the region: `diff = |I − B − offset|` at the
+/// pixels of `part` (in `region`'s coordinates, clipped to it), written into the
+/// `region.width × region.height` buffer `diff`; the other pixels are left as they are.
+/// The same values as [`motion`]'s.
+pub fn abs_diff(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+    part: Rect,
+    offset_dn: i32,
+    diff: &mut [f32],
+) -> Result<(), VisionError> {
+    let (w, h) = (region.width as usize, region.height as usize);
+    check_len("diff", diff.len(), w, h)?;
+    let x0 = part.x0.min(region.width);
+    let y0 = part.y0.min(region.height);
+    let x1 = part.x0.saturating_add(part.width).min(region.width);
+    let y1 = part.y0.saturating_add(part.height).min(region.height);
+    if x1 <= x0 || y1 <= y0 {
+        return Ok(());
+    }
+    let sub = Rect {
+        x0: region.x0 + x0,
+        y0: region.y0 + y0,
+        width: x1 - x0,
+        height: y1 - y0,
+    };
+    let sw = sub.width as usize;
+    for_rows(frame, background, sub, |a, b, r| {
+        let start = (y0 as usize + r) * w + x0 as usize;
+        let Some(d) = diff.get_mut(start..start + sw) else {
+            return;
+        };
+        for ((&p, &q), d) in a.iter().zip(b).zip(d) {
+            *d = (i32::from(p) - i32::from(q) - offset_dn).unsigned_abs() as f32;
+        }
+    })
+}
+
 /// The bounding box of the motion mask (`w × h`), counting only motion pixels with at
 /// least two motion neighbours, so isolated noise pixels do not stretch it. Also returns
 /// the number of such supported pixels. `None` if there is none.
@@ -226,6 +509,10 @@ pub fn motion_bbox(mask: &[u8], w: usize, h: usize) -> Result<Option<(Rect, u32)
         let Some(row) = mask.get(y * w..(y + 1) * w) else {
             break;
         };
+        // Most rows hold no motion pixel: an OR over the row (vectorised) skips them.
+        if row.iter().fold(0u8, |acc, &m| acc | m) == 0 {
+            continue;
+        }
         for (x, &m) in row.iter().enumerate() {
             if m == 0 {
                 continue;

@@ -249,20 +249,35 @@ impl Tracker {
         let (rw, rh) = (region.width as usize, region.height as usize);
 
         // Step 1: motion.
-        let offset = if p.compensate_background_offset {
-            steps::background_offset_dn(frame, background, region)?
+        let thr = p.motion_threshold_dn as f32;
+        let mut offset = 0;
+        // The mask over the whole region, the difference image only where the later
+        // steps read it: the work rectangle grown by the LoG kernel's reach (the LoG)
+        // and by one pixel (the Sobel at edge points, which lie inside it). The same
+        // values as `steps::motion` writes, without a full-frame f32 pass.
+        // With the brightness offset: its candidate from a subsample, checked to be the
+        // region's exact median in the mask's own pass (else the exact median and the
+        // mask again), so the frame is read once instead of twice.
+        let candidate = if p.compensate_background_offset {
+            steps::background_offset_candidate(frame, background, region)?
         } else {
-            0
+            None
         };
-        steps::motion(
-            frame,
-            background,
-            region,
-            offset,
-            p.motion_threshold_dn as f32,
-            &mut self.diff,
-            &mut self.mask,
-        )?;
+        match candidate {
+            Some(m) => {
+                let (_, below, at_or_below) =
+                    steps::motion_mask_counting(frame, background, region, m, thr, &mut self.mask)?;
+                let half = (region.len() as u64).div_ceil(2);
+                offset = m;
+                if !(below < half && at_or_below >= half) {
+                    offset = steps::background_offset_dn(frame, background, region)?;
+                    steps::motion_mask(frame, background, region, offset, thr, &mut self.mask)?;
+                }
+            }
+            None => {
+                steps::motion_mask(frame, background, region, offset, thr, &mut self.mask)?;
+            }
+        }
         let Some((bbox, supported)) = steps::motion_bbox(&self.mask, rw, rh)? else {
             return Ok(None);
         };
@@ -271,6 +286,8 @@ impl Tracker {
         }
         let margin = (kernel.radius() + EDGE_MASK_BOUNDARY_RADIUS_PX + 2) as u32;
         let work = bbox.grown_within(margin, region.width, region.height);
+        let reach = work.grown_within(kernel.radius().max(1) as u32, region.width, region.height);
+        steps::abs_diff(frame, background, region, reach, offset, &mut self.diff)?;
 
         // Step 2: LoG and its zero crossings.
         let tw = steps::log_tmp_width(work, rw, &kernel);
