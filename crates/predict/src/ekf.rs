@@ -1,15 +1,20 @@
 //! An extended Kalman filter (`"ekf"`): updates at every frame, gives a covariance.
 //!
-//! - State: position, velocity and a vertical acceleration bias (the Magnus lift of a
-//!   ball with topspin, which the drag model lacks), `x = (p, v, b)` in m, m/s, m/s^2.
+//! - State: position, velocity, a vertical acceleration bias (the Magnus lift of a
+//!   ball with topspin, which the drag model lacks) and the turbulent side acceleration
+//!   across the flight, `x = (p, v, b, a_y, a_z)` in m, m/s, m/s^2.
 //! - Prior at the launch time: the known launch point W (SD `launch_point_sigma_m`), v_x
 //!   from the barrier speed carried back to the launch (the barriers read the mean v_x
 //!   between the beams: eq. 2 under 1-D drag), v_y = v_z = 0 with SD
 //!   `velocity_prior_sigma_m_s`, and the bias at 0 with SD `bias_sigma_m_s2`.
-//! - Process: RK4 of 3-D drag and gravity plus `b e_z` ([`Flight3d`]) between frames,
-//!   with a central-difference transition Jacobian; the turbulence is white acceleration
-//!   noise of spectral density `2 sigma_a^2 tau` on each axis (the OU force's
-//!   low-frequency limit).
+//! - Process: RK4 of 3-D drag and gravity plus `(0, a_y, b + a_z)` ([`Flight3d`])
+//!   between frames, with a central-difference transition Jacobian. The turbulence is
+//!   the world's kind of force, an Ornstein–Uhlenbeck (Singer) acceleration: `a_y`, `a_z`
+//!   decay as `exp(-t / tau)` and are driven with variance `sigma_a^2 (1 - exp(-2 dt /
+//!   tau))` per step, so the filter carries the side push it has seen on past the
+//!   deadline, decaying (`turbulence_states`; off, the turbulence is white acceleration
+//!   noise of density `2 sigma_a^2 tau` on y and z, the OU force's low-frequency limit).
+//!   Along x it is always the white noise: the side force is across the flight.
 //! - Measurement: the detection pixel through the calibrated camera (`Camera::project`,
 //!   central-difference Jacobian), iterated (Gauss-Newton) `update_iterations` times.
 //! - At the last detection the state and covariance are propagated to the gripper plane;
@@ -75,8 +80,14 @@ pub struct EkfParams {
     pub turbulence_accel_sd_m_s2: f64,
     /// Turbulence correlation time, s.
     pub turbulence_correlation_s: f64,
+    /// Carry the turbulent side acceleration (y, z) as filter states (Singer model);
+    /// false: white acceleration noise.
+    pub turbulence_states: bool,
     /// The barrier speed is the mean v_x between the beams (true) or v_x(0) (false).
     pub v0_is_barrier_mean: bool,
+    /// Anchor the launch time on the first barrier's reading, when there is one
+    /// ([`Measurements::anchored_on_barrier`]); false: the known launch time.
+    pub anchor_on_barrier: bool,
     /// Distance along X from the launch point to the first barrier, m.
     pub barrier_first_m: f64,
     /// Spacing of the barriers, m.
@@ -102,6 +113,8 @@ impl Default for EkfParams {
             bias_sigma_m_s2: DEFAULT_LIFT_SIGMA_M_S2,
             turbulence_accel_sd_m_s2: DEFAULT_TURBULENCE_ACCEL_SD_M_S2,
             turbulence_correlation_s: DEFAULT_TURBULENCE_CORRELATION_S,
+            turbulence_states: true,
+            anchor_on_barrier: true,
             v0_is_barrier_mean: true,
             barrier_first_m: DEFAULT_BARRIER_FIRST_M,
             barrier_spacing_m: DEFAULT_BARRIER_SPACING_M,
@@ -149,10 +162,14 @@ impl EkfParams {
     }
 }
 
-/// Filter state `(p, v, b)`.
-type X = SVector<f64, 7>;
+/// Filter state `(p, v, b, a_y, a_z)`.
+type X = SVector<f64, N>;
 /// Its covariance.
-type P = SMatrix<f64, 7, 7>;
+type P = SMatrix<f64, N, N>;
+/// The state's dimension.
+const N: usize = 9;
+/// Longest sub-step over which the decaying side acceleration is held constant, s.
+const TURBULENCE_SUBSTEP_S: f64 = 0.005;
 
 /// The extended Kalman filter (`"ekf"`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -167,11 +184,11 @@ impl EkfEstimator {
         Self { params }
     }
 
-    fn flight(&self, bias: f64) -> Flight3d {
+    fn flight(&self, extra: [f64; 3]) -> Flight3d {
         Flight3d {
             k_over_m: self.params.model.k_over_m(),
             gravity_m_s2: self.params.model.gravity_m_s2,
-            extra_accel_m_s2: [0.0, 0.0, bias],
+            extra_accel_m_s2: extra,
             rk4_step_s: self.params.rk4_step_s,
         }
     }
@@ -183,19 +200,54 @@ impl EkfEstimator {
         )
     }
 
-    fn join((p, v): &State, b: f64) -> X {
-        X::from_column_slice(&[p.x, p.y, p.z, v.x, v.y, v.z, b])
+    fn join((p, v): &State, rest: &[f64; 3]) -> X {
+        X::from_column_slice(&[p.x, p.y, p.z, v.x, v.y, v.z, rest[0], rest[1], rest[2]])
     }
 
-    /// The state `dt` later.
+    /// The state `dt` later: the side acceleration decays with the correlation time,
+    /// held at its mid-value over sub-steps of at most [`TURBULENCE_SUBSTEP_S`].
     fn propagate(&self, x: &X, dt: f64) -> X {
-        Self::join(&self.flight(x[6]).propagate(&Self::split(x), dt), x[6])
+        let tau = self.params.turbulence_correlation_s;
+        let (b, mut ay, mut az) = (x[6], x[7], x[8]);
+        if dt <= 0.0 {
+            return *x;
+        }
+        let mut s = Self::split(x);
+        let n = (dt / TURBULENCE_SUBSTEP_S).ceil().max(1.0);
+        let h = dt / n;
+        let (mid, end) = ((-0.5 * h / tau).exp(), (-h / tau).exp());
+        for _ in 0..n as u64 {
+            s = self.flight([0.0, ay * mid, b + az * mid]).propagate(&s, h);
+            ay *= end;
+            az *= end;
+        }
+        Self::join(&s, &[b, ay, az])
+    }
+
+    /// The time from `x` until the centre reaches the plane x = `x_plane`, s.
+    fn time_to_plane(&self, x: &X, x_plane: f64) -> Option<f64> {
+        // A first guess with the side acceleration held, then Newton on the decaying one.
+        let (_, mut dt) = self
+            .flight([0.0, x[7], x[6] + x[8]])
+            .crossing_state(&Self::split(x), x_plane)?;
+        for _ in 0..4 {
+            let xc = self.propagate(x, dt);
+            if !(xc[3].is_finite() && xc[3] > 0.0) {
+                return None;
+            }
+            let err = xc[0] - x_plane;
+            dt -= err / xc[3];
+            if err.abs() < 1e-9 {
+                break;
+            }
+        }
+        (dt.is_finite() && dt >= 0.0).then_some(dt)
     }
 
     /// Central-difference transition Jacobian over `dt`.
-    fn transition(&self, x: &X, dt: f64) -> SMatrix<f64, 7, 7> {
-        let mut f = SMatrix::<f64, 7, 7>::zeros();
-        for i in 0..7 {
+    fn transition(&self, x: &X, dt: f64) -> P {
+        let mut f = P::zeros();
+        for i in 0..N {
             let h = JACOBIAN_STEP * x[i].abs().max(1.0);
             let mut xp = *x;
             xp[i] += h;
@@ -207,16 +259,25 @@ impl EkfEstimator {
         f
     }
 
-    /// Process noise over `dt`: white acceleration of density `2 sigma_a^2 tau` per axis.
+    /// Process noise over `dt`: white acceleration of density `2 sigma_a^2 tau` along x
+    /// (and along y and z without `turbulence_states`); with them, the OU drive of
+    /// `a_y`, `a_z`, `sigma_a^2 (1 - exp(-2 dt / tau))`.
     fn process_noise(&self, dt: f64) -> P {
         let sa = self.params.turbulence_accel_sd_m_s2;
-        let q = 2.0 * sa * sa * self.params.turbulence_correlation_s;
+        let tau = self.params.turbulence_correlation_s;
+        let q = 2.0 * sa * sa * tau;
         let mut m = P::zeros();
-        for a in 0..3 {
+        let white_axes = if self.params.turbulence_states { 1 } else { 3 };
+        for a in 0..white_axes {
             m[(a, a)] = q * dt.powi(3) / 3.0;
             m[(a, a + 3)] = q * dt * dt / 2.0;
             m[(a + 3, a)] = q * dt * dt / 2.0;
             m[(a + 3, a + 3)] = q * dt;
+        }
+        if self.params.turbulence_states {
+            let drive = sa * sa * (1.0 - (-2.0 * dt / tau).exp());
+            m[(7, 7)] = drive;
+            m[(8, 8)] = drive;
         }
         m
     }
@@ -242,8 +303,8 @@ impl EkfEstimator {
         let r = SMatrix::<f64, 2, 2>::identity() * s2;
         let z = SVector::<f64, 2>::new(uv[0], uv[1]);
         let mut xi = *x;
-        let mut gain = SMatrix::<f64, 7, 2>::zeros();
-        let mut hm = SMatrix::<f64, 2, 7>::zeros();
+        let mut gain = SMatrix::<f64, N, 2>::zeros();
+        let mut hm = SMatrix::<f64, 2, N>::zeros();
         for _ in 0..self.params.update_iterations {
             let h0 = Self::project(camera, &xi)?;
             for i in 0..3 {
@@ -270,11 +331,10 @@ impl EkfEstimator {
         Ok((xi, 0.5 * (pn + pn.transpose())))
     }
 
-    /// The prior at the launch.
-    fn prior(&self, v0: f64) -> (X, P) {
+    /// The launch v_x from the barrier speed, and its SD.
+    fn launch_vx(&self, v0: f64) -> (f64, f64) {
         let pr = &self.params;
-        let [wx, wy, wz] = pr.launch_point_m;
-        let (vx, svx) = if pr.v0_is_barrier_mean {
+        if pr.v0_is_barrier_mean {
             let s1 = pr.barrier_first_m - pr.object_radius_m;
             let s2 = s1 + pr.barrier_spacing_m;
             let c = pr.model.k_over_m();
@@ -282,8 +342,15 @@ impl EkfEstimator {
             (vx, pr.v0_sigma_m_s * vx / v0)
         } else {
             (v0, pr.v0_sigma_m_s)
-        };
-        let x = X::from_column_slice(&[wx, wy, wz, vx, 0.0, 0.0, 0.0]);
+        }
+    }
+
+    /// The prior at the launch.
+    fn prior(&self, v0: f64) -> (X, P) {
+        let pr = &self.params;
+        let [wx, wy, wz] = pr.launch_point_m;
+        let (vx, svx) = self.launch_vx(v0);
+        let x = X::from_column_slice(&[wx, wy, wz, vx, 0.0, 0.0, 0.0, 0.0, 0.0]);
         let sp = pr.launch_point_sigma_m.powi(2);
         let sv = pr.velocity_prior_sigma_m_s.powi(2);
         let sb = if pr.estimate_bias {
@@ -291,7 +358,23 @@ impl EkfEstimator {
         } else {
             0.0
         };
-        let p = P::from_diagonal(&X::from_column_slice(&[sp, sp, sp, svx * svx, sv, sv, sb]));
+        // The side acceleration starts from its stationary spread.
+        let sa = if pr.turbulence_states {
+            pr.turbulence_accel_sd_m_s2.powi(2)
+        } else {
+            0.0
+        };
+        let p = P::from_diagonal(&X::from_column_slice(&[
+            sp,
+            sp,
+            sp,
+            svx * svx,
+            sv,
+            sv,
+            sb,
+            sa,
+            sa,
+        ]));
         (x, p)
     }
 }
@@ -311,6 +394,12 @@ impl Estimator for EkfEstimator {
                 actual: m.detections.len(),
             });
         }
+        let m = &if self.params.anchor_on_barrier {
+            let dx1 = self.params.barrier_first_m - self.params.object_radius_m;
+            m.anchored_on_barrier(self.params.model.k_over_m(), self.launch_vx(v0).0, dx1)
+        } else {
+            *m
+        };
         let (mut x, mut p) = self.prior(v0);
         let mut t = m.t_launch_s;
         let mut positions = Vec::with_capacity(m.detections.len());
@@ -333,17 +422,14 @@ impl Estimator for EkfEstimator {
             distance_m: x_g - self.params.launch_point_m[0],
             max_flight_s: MAX_FLIGHT_S,
         };
-        let (_, dt_c) = self
-            .flight(x[6])
-            .crossing_state(&Self::split(&x), x_g)
-            .ok_or(never)?;
+        let dt_c = self.time_to_plane(&x, x_g).ok_or(never)?;
         let (xc, pc) = self.predict_step(&x, &p, dt_c);
         if !(xc[3].is_finite() && xc[3] > 0.0) {
             return Err(PredictError::NonFinite {
                 what: "crossing velocity",
             });
         }
-        let mut hp = SMatrix::<f64, 2, 7>::zeros();
+        let mut hp = SMatrix::<f64, 2, N>::zeros();
         hp[(0, 0)] = -xc[4] / xc[3];
         hp[(0, 1)] = 1.0;
         hp[(1, 0)] = -xc[5] / xc[3];

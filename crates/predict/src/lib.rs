@@ -56,6 +56,41 @@ pub struct Measurements<'a> {
     pub v0_m_s: Option<f64>,
     /// Detections in increasing time order.
     pub detections: &'a [PixelObservation],
+    /// The light barriers' readings (first, second), s, when both fired. `lsq` and
+    /// `ekf` anchor the launch on the first one ([`Measurements::anchored_on_barrier`]);
+    /// `paper` uses the known launch time, as printed.
+    pub barrier_times_s: Option<[f64; 2]>,
+}
+
+impl Measurements<'_> {
+    /// These measurements with the launch time moved to where the first barrier's
+    /// reading puts it: `t1` minus the time the nominal 1-D drag flight (eq. 3,
+    /// `k_over_m`) takes from the launch point to the first break, `dx1_m` along X at
+    /// the launch speed `vx_launch_m_s`: `(exp(c dx1) - 1) / (c vx)`. A device releases
+    /// with a timing scatter (device A: ~1 ms from the spring-energy scatter) that a
+    /// known nominal launch time does not have; the barrier sees the actual one.
+    /// Unchanged without readings, or when the anchor would not precede every detection.
+    pub fn anchored_on_barrier(&self, k_over_m: f64, vx_launch_m_s: f64, dx1_m: f64) -> Self {
+        let Some([t1, _]) = self.barrier_times_s else {
+            return *self;
+        };
+        let c = k_over_m;
+        let tau = if c > 0.0 {
+            (c * dx1_m).exp_m1() / (c * vx_launch_m_s)
+        } else {
+            dx1_m / vx_launch_m_s
+        };
+        let t = t1 - tau;
+        let first = self.detections.first().map_or(f64::INFINITY, |d| d.t_s);
+        if t.is_finite() && tau >= 0.0 && t <= first {
+            Measurements {
+                t_launch_s: t,
+                ..*self
+            }
+        } else {
+            *self
+        }
+    }
 }
 
 /// A spatial position estimate of the ball at a detection time.

@@ -103,6 +103,9 @@ pub struct LsqParams {
     /// Radius of the object, m: a beam breaks when the leading surface reaches it, with
     /// the centre `object_radius_m` short of the beam.
     pub object_radius_m: f64,
+    /// Anchor the launch time on the first barrier's reading, when there is one
+    /// ([`Measurements::anchored_on_barrier`]); false: the known launch time.
+    pub anchor_on_barrier: bool,
 }
 
 impl Default for LsqParams {
@@ -125,6 +128,7 @@ impl Default for LsqParams {
             barrier_first_m: DEFAULT_BARRIER_FIRST_M,
             barrier_spacing_m: DEFAULT_BARRIER_SPACING_M,
             object_radius_m: TENNIS_BALL_RADIUS_M,
+            anchor_on_barrier: true,
         }
     }
 }
@@ -495,12 +499,35 @@ impl LsqEstimator {
     }
 }
 
+impl LsqEstimator {
+    /// `m` with the launch time anchored on the first barrier (`anchor_on_barrier`).
+    fn anchored<'a>(&self, m: &Measurements<'a>) -> Measurements<'a> {
+        let p = &self.params;
+        let Some(v0) = m.v0_m_s.filter(|v| v.is_finite() && *v > 0.0) else {
+            return *m;
+        };
+        if !p.anchor_on_barrier {
+            return *m;
+        }
+        let (x1, x2) = p.barrier_x();
+        let wx = p.launch_point_m[0];
+        let c = p.model.k_over_m();
+        let vx = if p.v0_is_barrier_mean {
+            speed_at_launch(v0, c, x1 - wx, x2 - wx)
+        } else {
+            v0
+        };
+        m.anchored_on_barrier(c, vx, x1 - wx)
+    }
+}
+
 impl Estimator for LsqEstimator {
     fn name(&self) -> &'static str {
         "lsq"
     }
 
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
+        let m = &self.anchored(m);
         let (fit, theta) = self.solve(camera, m)?;
         let lay = self.params.layout();
         let w = self.params.launch_point_m;

@@ -105,6 +105,7 @@ fn measurements<'a>(obs: &'a [PixelObservation], v0: f64) -> Measurements<'a> {
         t_launch_s: T_LAUNCH,
         v0_m_s: Some(v0),
         detections: obs,
+        barrier_times_s: None,
     }
 }
 
@@ -185,17 +186,23 @@ impl Tally {
 }
 
 /// Runs `trials` throws of `world` (c_w scattered 0.55 +- 0.024 per throw as in the
-/// world), 0.2 px pixel noise and the barrier noise; returns paper, lsq, ekf tallies.
-fn monte_carlo(turbulence: bool, trials: usize, seed: u64) -> [Tally; 3] {
+/// world), 0.2 px pixel noise and the barrier noise; returns paper, lsq, ekf (the side
+/// acceleration as states) and ekf (white turbulence) tallies.
+fn monte_carlo(turbulence: bool, trials: usize, seed: u64) -> [Tally; 4] {
     const SIGMA_PX: f64 = 0.2;
     let cam = camera();
     let model = predictor_model(false);
-    let ests: [Box<dyn Estimator>; 3] = [
+    let white = EkfEstimator::new(EkfParams {
+        turbulence_states: false,
+        ..ekf(model).params
+    });
+    let ests: [Box<dyn Estimator>; 4] = [
         Box::new(paper(model)),
         Box::new(lsq(model)),
         Box::new(ekf(model)),
+        Box::new(white),
     ];
-    let mut tallies: [Tally; 3] = Default::default();
+    let mut tallies: [Tally; 4] = Default::default();
     let mut noise = Noise::new(seed);
     for _ in 0..trials {
         let mut world = World::ideal(SPIN_RAD_S, direction());
@@ -212,7 +219,7 @@ fn monte_carlo(turbulence: bool, trials: usize, seed: u64) -> [Tally; 3] {
             }
         }
     }
-    let names = ["paper", "lsq", "ekf"];
+    let names = ["paper", "lsq", "ekf", "ekf-w"];
     eprintln!(
         "{trials} throws, 0.2 px, turbulence {turbulence}: estimator | rms y mm | rms z mm | mean y mm | mean z mm | mean sigma y, z mm | within 12.5 mm both"
     );
@@ -234,7 +241,7 @@ fn monte_carlo(turbulence: bool, trials: usize, seed: u64) -> [Tally; 3] {
 
 #[test]
 fn pixel_noise_monte_carlo() {
-    let [paper, lsq, ekf] = monte_carlo(false, 200, 2025);
+    let [paper, lsq, ekf, _] = monte_carlo(false, 200, 2025);
     assert!(lsq.share() >= 0.95, "lsq within 12.5 mm: {}", lsq.share());
     assert!(
         rms(&lsq.dz) < rms(&paper.dz),
@@ -251,10 +258,97 @@ fn pixel_noise_monte_carlo() {
 }
 
 #[test]
-fn turbulence_monte_carlo_is_reported() {
-    // Turbulence is model error none of the estimators can remove; reported, not bound.
-    let [_, lsq, _] = monte_carlo(true, 200, 7);
+fn turbulence_as_filter_states_gives_honest_sigmas() {
+    // The world's side force is an OU process (tau 0.1 s). Carried as filter states
+    // (Singer), the EKF's reported sigmas must describe its actual spread under
+    // turbulence (200 throws: ~5 % sampling error; bound 20 %), where white acceleration
+    // noise of the same power overstates it by half (measured 1.49 and 1.66), and it
+    // must predict no worse (measured rms y 5.54 vs 5.72 mm, z 7.90 vs 7.89 mm). The
+    // turbulence after the deadline is error no estimator can remove.
+    let [_, lsq, singer, white] = monte_carlo(true, 200, 7);
     assert!(lsq.dy.iter().chain(&lsq.dz).all(|x| x.is_finite()));
+    let n = singer.dy.len() as f64;
+    let ratio = |t: &Tally| (t.sigma_y / n / rms(&t.dy), t.sigma_z / n / rms(&t.dz));
+    let (sy, sz) = ratio(&singer);
+    let (wy, wz) = ratio(&white);
+    assert!(
+        (sy - 1.0).abs() < 0.2 && (sz - 1.0).abs() < 0.2,
+        "singer sigma / rms: {sy}, {sz}"
+    );
+    assert!(wy > 1.3 && wz > 1.3, "white sigma / rms: {wy}, {wz}");
+    let (rs, rw) = (
+        rms(&singer.dy).hypot(rms(&singer.dz)),
+        rms(&white.dy).hypot(rms(&white.dz)),
+    );
+    assert!(rs <= 1.02 * rw, "singer {rs} m vs white {rw} m");
+}
+
+/// A device releases with a timing scatter (device A: ~1 ms from its spring-energy
+/// scatter) that the known nominal launch time does not carry; the first light barrier
+/// sees the actual release. Noise-free, with the world's air: a release 1.5 ms late
+/// costs the fits with the nominal time several millimetres (the ball is ~15 mm behind
+/// where they think, so it crosses later and lower); anchored on the barrier reading,
+/// `lsq` and `ekf` stay within their exact-recovery bounds.
+#[test]
+fn a_late_release_is_found_by_the_first_barrier() {
+    const LATE_S: f64 = 1.5e-3;
+    let cam = camera();
+    let mut noise = Noise::new(3);
+    let world = World::ideal(SPIN_RAD_S, direction());
+    let flight = Flight::simulate(&world, W, drag3d_velocity(), &mut noise);
+    let t_true = T_LAUNCH + LATE_S;
+    let ts = frame_times();
+    let ps: Vec<[f64; 3]> = ts.iter().map(|t| flight.position(t - t_true)).collect();
+    let obs = observe(&cam, &ts, &ps);
+    let x1 = W[0] + BARRIER_FIRST_M - RADIUS;
+    let v0 = flight.barrier_speed(x1, BARRIER_SPACING_M);
+    let (y, z, _) = flight.crossing(X_G);
+    let barriers = [
+        t_true + flight.time_at_x(x1),
+        t_true + flight.time_at_x(x1 + BARRIER_SPACING_M),
+    ];
+    let nominal = measurements(&obs, v0);
+    let anchored = Measurements {
+        barrier_times_s: Some(barriers),
+        ..nominal
+    };
+    // The anchor itself: the 1-D drag flight back from the first break (the 3-D
+    // flight's v_x differs a little from it), within 20 us of the true release.
+    let model = predictor_model(true);
+    let vx = flight.barrier_speed(W[0] + 1e-4, 1e-4);
+    let t_a = anchored
+        .anchored_on_barrier(model.k_over_m(), vx, BARRIER_FIRST_M - RADIUS)
+        .t_launch_s;
+    assert!((t_a - t_true).abs() < 2e-5, "anchor {t_a} vs {t_true}");
+    let err = |p: &catchbench_predict::Prediction| (p.y_m - y).abs().max((p.z_m - z).abs());
+    let l = lsq(model);
+    let e = ekf(model);
+    let (l_nominal, l_anchor) = (
+        err(&l.predict(&cam, &nominal).unwrap()),
+        err(&l.predict(&cam, &anchored).unwrap()),
+    );
+    let (e_nominal, e_anchor) = (
+        err(&e.predict(&cam, &nominal).unwrap()),
+        err(&e.predict(&cam, &anchored).unwrap()),
+    );
+    eprintln!(
+        "late by {} ms: lsq {:.2} -> {:.2} mm, ekf {:.2} -> {:.2} mm",
+        LATE_S * 1e3,
+        l_nominal * 1e3,
+        l_anchor * 1e3,
+        e_nominal * 1e3,
+        e_anchor * 1e3
+    );
+    assert!(l_anchor < LSQ_EXACT_M && e_anchor < EKF_EXACT_M);
+    assert!(l_nominal > 3.0 * l_anchor.max(LSQ_EXACT_M));
+    assert!(e_nominal > 2.0 * e_anchor.max(EKF_EXACT_M / 2.0));
+    // Without barrier readings the anchor is the known launch time.
+    assert_eq!(
+        nominal
+            .anchored_on_barrier(model.k_over_m(), vx, BARRIER_FIRST_M - RADIUS)
+            .t_launch_s,
+        T_LAUNCH
+    );
 }
 
 #[test]

@@ -37,6 +37,7 @@ fn measurements(obs: &[PixelObservation]) -> Measurements<'_> {
         t_launch_s: T_LAUNCH,
         v0_m_s: Some(V0),
         detections: obs,
+        barrier_times_s: None,
     }
 }
 

@@ -10,6 +10,8 @@
 //! - `study.json` ([`StudyManifest`]): seed, throws, shard, sweeps, estimators, scene
 //!   digest, code version;
 //! - `throws.csv`: one row per throw × sweep point × estimator ([`ThrowRow`]);
+//! - `throws.parquet` (cargo feature `parquet`): the same rows, typed, written from
+//!   throws.csv when the study, merge or report finishes;
 //! - `summary.json` ([`Summary`]), computed from throws.csv;
 //! - `report/`: `index.html` and the figures.
 
@@ -18,6 +20,8 @@ pub mod engine;
 mod error;
 mod manifest;
 mod merge;
+#[cfg(feature = "parquet")]
+mod parquet_out;
 pub mod report;
 mod row;
 mod seed;
@@ -31,6 +35,11 @@ pub use engine::{
 pub use error::StudyError;
 pub use manifest::{FORMAT_VERSION, StudyManifest, StudySpec};
 pub use merge::merge;
+/// The parquet crate, for readers of `throws.parquet` (tests, tools).
+#[cfg(feature = "parquet")]
+pub use parquet;
+#[cfg(feature = "parquet")]
+pub use parquet_out::{PARQUET_FILE, write_throws_parquet};
 pub use report::{report, summarize_dir, write_passage_scatter};
 pub use row::{CSV_COLUMNS, ThrowRow, csv_header};
 pub use seed::throw_seed;

@@ -10,7 +10,7 @@ use crate::error::io_err;
 use crate::{Shard, StudyError, Sweep};
 
 /// The version of the study folder layout (throws.csv columns, study.json fields).
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// What defines a study: two runs with equal specs give byte-identical throws.csv.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]

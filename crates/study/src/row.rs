@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// The fixed columns of `throws.csv`; one column per swept key follows them.
-pub const CSV_COLUMNS: [&str; 18] = [
+pub const CSV_COLUMNS: [&str; 22] = [
     "throw",
     "seed",
     "sweep_point",
@@ -22,6 +22,10 @@ pub const CSV_COLUMNS: [&str; 18] = [
     "gripper_err_y_m",
     "gripper_err_z_m",
     "in_reach",
+    "pass_meas_y_m",
+    "pass_meas_z_m",
+    "err_meas_y_m",
+    "err_meas_z_m",
 ];
 
 /// One row of throws.csv: one throw × sweep point × estimator.
@@ -66,6 +70,15 @@ pub struct ThrowRow {
     pub gripper_err_z_m: Option<f64>,
     /// Whether the true passage was within the gantry's reach.
     pub in_reach: bool,
+    /// The passage as measured the paper's way (camera B triggers camera A, whose ray
+    /// meets the gate plane), horizontal (m); empty without camera B.
+    pub pass_meas_y_m: Option<f64>,
+    /// The measured passage, vertical (m).
+    pub pass_meas_z_m: Option<f64>,
+    /// Predicted minus measured passage, horizontal (m): the error as the paper scored it.
+    pub err_meas_y_m: Option<f64>,
+    /// Predicted minus measured passage, vertical (m).
+    pub err_meas_z_m: Option<f64>,
     /// The swept values of this sweep point, written as extra CSV columns.
     pub swept: Vec<(String, String)>,
 }
@@ -112,6 +125,10 @@ impl ThrowRow {
             opt_f(self.gripper_err_y_m),
             opt_f(self.gripper_err_z_m),
             self.in_reach.to_string(),
+            opt_f(self.pass_meas_y_m),
+            opt_f(self.pass_meas_z_m),
+            opt_f(self.err_meas_y_m),
+            opt_f(self.err_meas_z_m),
         ];
         f.extend(self.swept.iter().map(|(_, v)| quote(v)));
         f.join(",") + "\n"
@@ -172,6 +189,10 @@ impl ThrowRow {
             gripper_err_y_m: opt(15)?,
             gripper_err_z_m: opt(16)?,
             in_reach: boolean(17)?,
+            pass_meas_y_m: opt(18)?,
+            pass_meas_z_m: opt(19)?,
+            err_meas_y_m: opt(20)?,
+            err_meas_z_m: opt(21)?,
             swept: swept_keys
                 .iter()
                 .cloned()
@@ -239,6 +260,10 @@ mod tests {
             gripper_err_y_m: None,
             gripper_err_z_m: Some(0.002),
             in_reach: true,
+            pass_meas_y_m: Some(-0.125),
+            pass_meas_z_m: None,
+            err_meas_y_m: Some(1e-300),
+            err_meas_z_m: Some(-0.0179),
             swept: vec![("a.b".into(), "\"x,y\"".into()), ("c".into(), "0.5".into())],
         };
         let keys = vec!["a.b".to_owned(), "c".to_owned()];

@@ -31,7 +31,9 @@ fn threads_1_2_4_give_identical_bytes() {
     let text = String::from_utf8(outputs[0].0.clone()).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 1 + 40 * 4 * 2);
-    assert!(lines[0].ends_with(",in_reach,noise.scale,camera_a.fps"));
+    assert!(lines[0].ends_with(
+        ",in_reach,pass_meas_y_m,pass_meas_z_m,err_meas_y_m,err_meas_z_m,noise.scale,camera_a.fps"
+    ));
     // Order: throw, then sweep point, then estimator; seeds from throw_seed.
     let second: Vec<&str> = lines[2].split(',').collect();
     assert_eq!(second[0], "0");

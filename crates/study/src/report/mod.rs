@@ -98,6 +98,8 @@ pub fn summarize_dir(dir: &Path) -> Result<Summary, StudyError> {
 
 /// Writes summary.json and, if `report`, the report; returns the summary.
 pub(crate) fn finish_dir(dir: &Path, report: bool) -> Result<Summary, StudyError> {
+    #[cfg(feature = "parquet")]
+    crate::parquet_out::write_throws_parquet(dir)?;
     if report {
         write_report(dir).map(|(s, _)| s)
     } else {

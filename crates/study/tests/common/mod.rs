@@ -58,6 +58,11 @@ pub fn fake_throw(seed: u64, point: &SweepPoint, estimators: &[String]) -> Vec<T
             row.err_z_m = Some(ez);
             row.pass_y_m = Some(pass_y);
             row.pass_z_m = Some(pass_z);
+            // The paper-style measured passage: the truth plus a measurement error.
+            row.pass_meas_y_m = Some(pass_y + 0.5 * sd * lag[0]);
+            row.pass_meas_z_m = Some(pass_z - 0.018);
+            row.err_meas_y_m = Some(ey - 0.5 * sd * lag[0]);
+            row.err_meas_z_m = Some(ez + 0.018);
             row.pred_y_m = Some(pass_y + ey);
             row.pred_z_m = Some(pass_z + ez);
             row.v0_measured_m_s = Some(v0 + 0.01);
