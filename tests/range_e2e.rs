@@ -104,3 +104,39 @@ fn the_small_sphere_scatters_least() {
         );
     }
 }
+
+/// `range --observe` measures each passage the paper's way (camera B triggers camera A)
+/// and writes the measurement next to the truth: the extra columns, and in range.json
+/// the measurement's error, whose size the library's test bounds by the ray geometry
+/// (crates/bench/tests/camera_b.rs); here: every passage triggered and measured, the
+/// error columns equal to measured minus true, and the same bytes on a second run.
+#[test]
+fn observed_range_writes_the_measurement_next_to_the_truth() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("range_e2e_observe");
+    let run = |out: &Path| {
+        let _ = std::fs::remove_dir_all(out);
+        let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+            .arg("range")
+            .arg(scenes().join("paper-device-a.toml"))
+            .args(["--throws", "3", "--seed", "4", "--observe", "--out"])
+            .arg(out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(out.join("passages.csv")).unwrap()
+    };
+    let csv = run(&dir.join("a"));
+    assert!(csv.starts_with(
+        "throw,t_pass_s,y_m,z_m,v0_true_m_s,t_trigger_s,t_shot_a_s,t_pass_meas_s,y_meas_m,z_meas_m,err_y_meas_m,err_z_meas_m\n"
+    ));
+    for line in csv.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(v.len(), 12, "{line}");
+        assert!((v[10] - (v[8] - v[2])).abs() < 1e-12 && (v[11] - (v[9] - v[3])).abs() < 1e-12);
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("a/range.json")).unwrap()).unwrap();
+    assert_eq!(j["measurement"]["triggered"], 3, "{j}");
+    assert_eq!(j["measurement"]["measured"], 3, "{j}");
+    assert_eq!(csv, run(&dir.join("b")), "same seed, same bytes");
+}

@@ -73,3 +73,111 @@ fn rendered_ball_sits_at_the_sidecars_pixel() {
         "rendered ball {err} px from the sidecar's centre"
     );
 }
+
+fn run(args: &[&str]) -> std::process::Output {
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+/// `catchbench render --camera b` writes camera B's strip (its ROI, 752 x 128) and a
+/// sidecar with both cameras; at the ideal throw's crossing time the ball's centre is
+/// on the gate plane's row, and camera B's own detector (chords of the strip minus a
+/// strip without the ball: edge points at half the local contrast, a circle through
+/// them) finds it where the sidecar says: within 1 px (B's ball is ~50 px in radius,
+/// its far side in the key light's shadow, smeared by 8 px of motion blur across the
+/// rows, and its silhouette at 0.37 m is not quite a circle), its radius within 1.5 px.
+#[test]
+fn camera_b_strip_shows_the_ball_at_the_sidecars_pixel() {
+    let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("render_e2e_b");
+    let _ = std::fs::remove_dir_all(&dir);
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
+    let scene = scene.to_str().unwrap();
+    // The ideal throw is the same for every seed: its crossing time from `range`.
+    let range_dir = dir.join("range");
+    run(&[
+        "range",
+        scene,
+        "--ideal",
+        "--throws",
+        "1",
+        "--out",
+        range_dir.to_str().unwrap(),
+    ]);
+    let csv = std::fs::read_to_string(range_dir.join("passages.csv")).unwrap();
+    let t_pass: f64 = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let render_b = |t: f64, name: &str| -> serde_json::Value {
+        let out = dir.join(name);
+        run(&[
+            "render",
+            scene,
+            "--ideal",
+            "--camera",
+            "b",
+            "--time",
+            &t.to_string(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap()).unwrap()
+    };
+    let at = render_b(t_pass, "b.png");
+    let later = render_b(t_pass + 0.03, "b-later.png");
+    assert_eq!(at["camera"], "b");
+    assert_eq!(at["in_roi"], true, "{at}");
+    assert_eq!(later["in_roi"], false, "{later}");
+    for k in ["camera_a_true", "camera_b_true", "camera_true", "roi"] {
+        assert!(!at[k].is_null(), "sidecar lacks {k}: {at}");
+    }
+    assert_eq!(at["camera_true"], at["camera_b_true"]);
+    let roi = &at["roi"];
+    let (x0, y0) = (
+        roi["x_px"].as_u64().unwrap() as u32,
+        roi["y_px"].as_u64().unwrap() as u32,
+    );
+    let (pa, w, h) = catchbench_render::read_png_grey(dir.join("b.png")).unwrap();
+    let (pb, _, _) = catchbench_render::read_png_grey(dir.join("b-later.png")).unwrap();
+    assert_eq!(
+        (w, h),
+        (
+            roi["width_px"].as_u64().unwrap() as u32,
+            roi["height_px"].as_u64().unwrap() as u32
+        )
+    );
+    let r = catchbench_bench::Roi {
+        x0,
+        y0,
+        width: w,
+        height: h,
+    };
+    let frame = catchbench_bench::Frame::new("b", t_pass, r, pa).unwrap();
+    let background = catchbench_bench::Frame::new("b", t_pass, r, pb).unwrap();
+    let d = catchbench_bench::detect_in_strip(&frame, &background, 8.0).expect("B sees the ball");
+    let c = [
+        at["center_px"][0].as_f64().unwrap(),
+        at["center_px"][1].as_f64().unwrap(),
+    ];
+    let radius = at["radius_px"].as_f64().unwrap();
+    let err = (d.u_px - c[0]).hypot(d.v_px - c[1]);
+    eprintln!(
+        "camera B: sidecar {c:?} r {radius:.2} px; detector ({:.2}, {:.2}) r {:.2} px from {} edge points; error {err:.2} px",
+        d.u_px, d.v_px, d.radius_px, d.points
+    );
+    assert!(err < 1.0, "B's ball {err} px from the sidecar's centre");
+    assert!(
+        (d.radius_px - radius).abs() < 1.5,
+        "radius {} vs {radius}",
+        d.radius_px
+    );
+}

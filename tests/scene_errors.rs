@@ -324,3 +324,137 @@ fn unknown_cli_flag_names_the_flag() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("--bogus"), "{stderr}");
 }
+
+// Camera B (issue 4): the same strictness as camera A, plus its ROI and its geometry.
+
+#[test]
+fn camera_b_zero_fps() {
+    assert_error(
+        "b_zero_fps",
+        "[cameras.b]",
+        "fps",
+        "fps = 0.0",
+        "cameras.b.fps",
+    );
+}
+
+#[test]
+fn camera_b_unknown_key() {
+    assert_error(
+        "b_unknown_key",
+        "[cameras.b]",
+        "fps",
+        "fps_hz = 215.0",
+        "cameras.b.fps_hz",
+    );
+}
+
+#[test]
+fn camera_b_wrong_type() {
+    assert_error(
+        "b_wrong_type",
+        "[cameras.b]",
+        "observe_passage",
+        "observe_passage = \"yes\"",
+        "cameras.b.observe_passage",
+    );
+}
+
+#[test]
+fn camera_b_roi_leaves_the_sensor() {
+    assert_error(
+        "b_roi_rows",
+        "[cameras.b]",
+        "roi",
+        "roi = { x_px = 0, y_px = 400, width_px = 752, height_px = 128 }",
+        "cameras.b.roi.height_px",
+    );
+    assert_error(
+        "b_roi_columns",
+        "[cameras.b]",
+        "roi",
+        "roi = { x_px = 10, y_px = 176, width_px = 752, height_px = 128 }",
+        "cameras.b.roi.width_px",
+    );
+}
+
+#[test]
+fn camera_b_roi_misses_the_plane() {
+    assert_error(
+        "b_roi_misses",
+        "[cameras.b]",
+        "roi",
+        "roi = { x_px = 0, y_px = 0, width_px = 752, height_px = 64 }",
+        "cameras.b.roi",
+    );
+}
+
+#[test]
+fn camera_b_empty_roi() {
+    assert_error(
+        "b_roi_empty",
+        "[cameras.b]",
+        "roi",
+        "roi = { x_px = 0, y_px = 176, width_px = 752, height_px = 0 }",
+        "cameras.b.roi.height_px",
+    );
+}
+
+#[test]
+fn camera_b_off_the_gate_plane() {
+    assert_error(
+        "b_off_plane",
+        "[cameras.b.pose]",
+        "position_m",
+        "position_m = [3.2, -0.37, 1.0]",
+        "cameras.b.pose.position_m",
+    );
+}
+
+#[test]
+fn camera_b_facing_away() {
+    assert_error(
+        "b_facing_away",
+        "[cameras.b.pose]",
+        "yaw_rad",
+        "yaw_rad = -1.5707963267948966",
+        "cameras.b.pose.yaw_rad",
+    );
+}
+
+#[test]
+fn camera_b_exposure_longer_than_its_frame() {
+    // 5 ms is shorter than camera A's 11.5 ms frame, longer than B's 4.65 ms.
+    assert_error(
+        "b_exposure",
+        "[cameras.b.sensor]",
+        "exposure_s",
+        "exposure_s = 0.005",
+        "cameras.b.sensor.exposure_s",
+    );
+}
+
+/// Scene files written before camera B existed still load: `[cameras.b]` is optional.
+#[test]
+fn a_scene_without_camera_b_loads() {
+    let text = paper_scene();
+    let start = text
+        .find("\n# Camera B (P II-A)")
+        .expect("the paper scene has camera B");
+    let end = text.find("\n[tracker]").unwrap();
+    let path = temp_scene(
+        "no_camera_b",
+        &format!("{}{}", &text[..start], &text[end..]),
+    );
+    let out = check(&path, &[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        !String::from_utf8(out.stdout)
+            .unwrap()
+            .contains("[cameras.b]")
+    );
+}

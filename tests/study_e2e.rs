@@ -200,3 +200,57 @@ fn budget_pairs_every_source() {
         read(&out.join("all-on"), "throws.csv")
     );
 }
+
+/// The progress bar (throws done, throws/s, ETA) is drawn on stderr when it is a
+/// terminal, and stderr stays quiet of it otherwise. The terminal is a pseudo-terminal
+/// from util-linux's `script` (Debian's essential bsdutils).
+#[test]
+fn progress_bar_only_on_a_terminal() {
+    let quote = |p: &Path| format!("'{}'", p.display().to_string().replace('\'', r"'\''"));
+    let tty = dir("progress_tty");
+    let cmd = format!(
+        // The calibration is not what this test is about: skip its 21 rendered views.
+        "{} study {} --throws 2 --seed 5 --estimators paper \
+         --set cameras.a.calibration=ground_truth --out {}",
+        quote(Path::new(env!("CARGO_BIN_EXE_catchbench"))),
+        quote(&scene()),
+        quote(&tty)
+    );
+    let o = Command::new("script")
+        .args(["-q", "-e", "-c", &cmd, "/dev/null"])
+        .output()
+        .expect("util-linux `script` runs the study in a pseudo-terminal");
+    let shown = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{shown}");
+    assert!(
+        shown.contains("2/2 throws") && shown.contains("throws/s") && shown.contains("ETA"),
+        "no progress bar on a terminal:\n{shown}"
+    );
+
+    let piped = dir("progress_piped");
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .arg("study")
+        .arg(scene())
+        .args([
+            "--throws",
+            "2",
+            "--seed",
+            "5",
+            "--estimators",
+            "paper",
+            "--set",
+            "cameras.a.calibration=ground_truth",
+            "--out",
+        ])
+        .arg(&piped)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !stderr.contains("ETA") && !stderr.contains("throws/s"),
+        "a progress bar on a pipe:\n{stderr}"
+    );
+    // The bar changes nothing else.
+    assert_eq!(read(&tty, "throws.csv"), read(&piped, "throws.csv"));
+}

@@ -6,16 +6,24 @@
 //! in front of camera A, and held at 5 known world poses (hanging in the gate plane at
 //! x = gate, centred on the gantry, and four 0.1 m in front of the portal, as the gantry
 //! would hold it), which give the pose in the world frame of the set-up.
+//!
+//! The same solver also runs on a user's images of a board ([`calibrate_from_images`]):
+//! both paths find the corners with [`detect_view`] and calibrate with [`solve`]. With
+//! images, the world pose is anchored by the views listed in a world-views CSV (the board
+//! at a measured world pose, like the rendered procedure's five); without any, only the
+//! intrinsics and distortion are known, and the written `CAMERA.toml` says so.
 
 use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
-use catchbench_camera::{Camera, Roi};
+use catchbench_camera::{Camera, Intrinsics, Pose, Roi};
 use catchbench_render::{Checkerboard, FrameRequest, GpuContext, Renderer};
 use catchbench_scene::Scene;
 use catchbench_vision::calib::{
-    self, Board, BoardPose, Calibration, CornerParams, Extrinsics, RefineOptions, SensorGeometry,
-    View, WorldBoard,
+    self, Board, BoardPose, CalibError, Calibration, CornerParams, Extrinsics, RefineOptions,
+    SensorGeometry, View, WorldBoard,
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -126,10 +134,127 @@ fn angle_diff_deg(a: f64, b: f64) -> f64 {
     d.min(std::f64::consts::TAU - d).to_degrees()
 }
 
+/// How far a calibrated camera lies from a reference camera (the ground truth for rendered
+/// views, the scene's nominal camera A otherwise).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CameraDifference {
+    /// Focal length, calibrated − reference, px.
+    pub focal_error_px: f64,
+    /// Principal point, calibrated − reference, px.
+    pub principal_point_error_px: [f64; 2],
+    /// Distance between the camera positions, m (none: the calibrated pose is unknown).
+    pub position_error_m: Option<f64>,
+    /// Yaw, pitch, roll differences, degrees (none: the calibrated pose is unknown).
+    pub angle_errors_deg: Option<[f64; 3]>,
+}
+
+impl CameraDifference {
+    /// `est` (with its pose, if known) against `reference`.
+    pub fn between(est: &Intrinsics, pose: Option<&Pose>, reference: &Camera) -> Self {
+        let k = &reference.intrinsics;
+        let (pp, pp_t) = (est.principal_point(), k.principal_point());
+        let r = &reference.pose;
+        Self {
+            focal_error_px: est.focal_px() - k.focal_px(),
+            principal_point_error_px: [pp[0] - pp_t[0], pp[1] - pp_t[1]],
+            position_error_m: pose
+                .map(|p| (Vector3::from(p.position_m) - Vector3::from(r.position_m)).norm()),
+            angle_errors_deg: pose.map(|p| {
+                [
+                    angle_diff_deg(p.yaw_rad, r.yaw_rad),
+                    angle_diff_deg(p.pitch_rad, r.pitch_rad),
+                    angle_diff_deg(p.roll_rad, r.roll_rad),
+                ]
+            }),
+        }
+    }
+}
+
+/// The inner corners of a view, to sub-pixel accuracy: the one corner finder of both the
+/// rendered and the images path.
+pub fn detect_view(
+    pixels: &[u8],
+    width: u32,
+    height: u32,
+    board: &Board,
+) -> Result<View, CalibError> {
+    View::detect(
+        pixels,
+        width as usize,
+        height as usize,
+        board,
+        &CornerParams::default(),
+    )
+}
+
+/// Zhang's method and the joint Levenberg–Marquardt refinement over `views` (the world
+/// pose too, from the `world` boards): the one solver call of both paths.
+pub fn solve(
+    views: &[View],
+    board: &Board,
+    sensor: &SensorGeometry,
+    world: &[WorldBoard],
+) -> Result<Calibration, BenchError> {
+    calib::calibrate(views, board, sensor, world, &RefineOptions::default())
+        .map_err(|e| BenchError::Calibration(e.to_string()))
+}
+
+/// Header of a world-views CSV: a view's file, then the [`BoardPose`] of its board in
+/// the world (origin = the outer corner of the black square (0, 0), m; the board's x and
+/// y axes as unit vectors).
+pub const WORLD_VIEWS_HEADER: &str =
+    "file,origin_x_m,origin_y_m,origin_z_m,x_axis_x,x_axis_y,x_axis_z,y_axis_x,y_axis_y,y_axis_z";
+
+/// File written next to the saved views by `--save-views`.
+pub const WORLD_VIEWS_FILE: &str = "world_views.csv";
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> BenchError + '_ {
+    move |source| BenchError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// Writes the rendered views as `view_NN.png` and the world poses of the views at known
+/// world poses as `world_views.csv`.
+fn save_views(
+    dir: &Path,
+    frames: &[(BoardPose, catchbench_camera::Frame)],
+    n_waved: usize,
+) -> Result<(), BenchError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let mut csv = format!("{WORLD_VIEWS_HEADER}\n");
+    for (i, (pose, frame)) in frames.iter().enumerate() {
+        let name = format!("view_{i:02}.png");
+        catchbench_render::write_png_grey(frame, dir.join(&name))?;
+        if i >= n_waved {
+            let [o, x, y] = [pose.origin_m, pose.x_axis, pose.y_axis];
+            let _ = writeln!(
+                csv,
+                "{name},{},{},{},{},{},{},{},{},{}",
+                o[0], o[1], o[2], x[0], x[1], x[2], y[0], y[1], y[2]
+            );
+        }
+    }
+    let p = dir.join(WORLD_VIEWS_FILE);
+    std::fs::write(&p, csv).map_err(io_err(&p))
+}
+
 /// Calibrates camera A of `scene` from rendered checkerboard views.
 pub fn calibrate_camera_a(
     scene: &Scene,
     ctx: &GpuContext,
+) -> Result<(Calibration, CalibrationReport), BenchError> {
+    calibrate_camera_a_with(scene, ctx, None)
+}
+
+/// [`calibrate_camera_a`], also writing the rendered views to `save_views` (as
+/// `view_NN.png`, with `world_views.csv` for the views at known world poses), which
+/// [`calibrate_from_images`] calibrates to the same camera.
+pub fn calibrate_camera_a_with(
+    scene: &Scene,
+    ctx: &GpuContext,
+    save_views_to: Option<&Path>,
 ) -> Result<(Calibration, CalibrationReport), BenchError> {
     let cam = scene.cameras.a.camera();
     let sensor = sensor_model(&scene.cameras.a.sensor);
@@ -150,10 +275,7 @@ pub fn calibrate_camera_a(
     let n_waved = poses.len();
     poses.extend(world_centres.iter().map(|&c| world_board(&b, c)));
     let k = cam.intrinsics;
-    let (w, h) = (k.width_px as usize, k.height_px as usize);
-    let params = CornerParams::default();
-    let mut views = Vec::with_capacity(poses.len());
-    let (mut se, mut n_pts) = (0.0, 0usize);
+    let mut frames = Vec::with_capacity(poses.len());
     for (i, bp) in poses.iter().enumerate() {
         let mut geometry = render_geometry(scene);
         geometry.checkerboard = Some(Checkerboard {
@@ -178,17 +300,23 @@ pub fn calibrate_camera_a(
             }])?
             .pop()
             .ok_or_else(|| BenchError::Calibration("the renderer returned no frame".to_owned()))?;
-        let pts = calib::find_corners(&frame.pixels, w, h, &b, &params)
+        frames.push((*bp, frame));
+    }
+    if let Some(dir) = save_views_to {
+        save_views(dir, &frames, n_waved)?;
+    }
+    let mut views = Vec::with_capacity(frames.len());
+    let (mut se, mut n_pts) = (0.0, 0usize);
+    for (i, (bp, frame)) in frames.iter().enumerate() {
+        let view = detect_view(&frame.pixels, k.width_px, k.height_px, &b)
             .map_err(|e| BenchError::Calibration(format!("view {i}: {e}")))?;
-        for (o, p) in b.object_points().iter().zip(&pts) {
+        for (o, p) in b.object_points().iter().zip(&view.image_points_px) {
             if let Ok(truth) = cam.project(&bp.to_world(*o)) {
                 se += (p[0] - truth[0]).powi(2) + (p[1] - truth[1]).powi(2);
                 n_pts += 1;
             }
         }
-        views.push(View {
-            image_points_px: pts,
-        });
+        views.push(view);
     }
     let world: Vec<WorldBoard> = poses
         .iter()
@@ -196,34 +324,364 @@ pub fn calibrate_camera_a(
         .skip(n_waved)
         .map(|(i, p)| WorldBoard { view: i, pose: *p })
         .collect();
-    let cal = calib::calibrate(
-        &views,
-        &b,
-        &SensorGeometry::of(&k),
-        &world,
-        &RefineOptions::default(),
-    )
-    .map_err(|e| BenchError::Calibration(e.to_string()))?;
+    let cal = solve(&views, &b, &SensorGeometry::of(&k), &world)?;
     let est = cal
         .camera()
         .ok_or_else(|| BenchError::Calibration("no world pose from the calibration".to_owned()))?;
-    let pp = est.intrinsics.principal_point();
-    let pp_t = k.principal_point();
+    let d = CameraDifference::between(&est.intrinsics, Some(&est.pose), &cam);
     let report = CalibrationReport {
         views: views.len(),
         rms_px: cal.rms_px,
         corner_rms_px: (se / n_pts.max(1) as f64).sqrt(),
-        focal_error_px: est.intrinsics.focal_px() - k.focal_px(),
-        principal_point_error_px: [pp[0] - pp_t[0], pp[1] - pp_t[1]],
-        position_error_m: (Vector3::from(est.pose.position_m) - Vector3::from(cam.pose.position_m))
-            .norm(),
-        angle_errors_deg: [
-            angle_diff_deg(est.pose.yaw_rad, cam.pose.yaw_rad),
-            angle_diff_deg(est.pose.pitch_rad, cam.pose.pitch_rad),
-            angle_diff_deg(est.pose.roll_rad, cam.pose.roll_rad),
-        ],
+        focal_error_px: d.focal_error_px,
+        principal_point_error_px: d.principal_point_error_px,
+        position_error_m: d.position_error_m.unwrap_or(f64::NAN),
+        angle_errors_deg: d.angle_errors_deg.unwrap_or([f64::NAN; 3]),
     };
     Ok((cal, report))
+}
+
+/// The board of a user's images: its inner corners and square (by default the rendered
+/// procedure's board: 9 x 6 inner corners, i.e. 10 x 7 squares, of 60 mm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoardSpec {
+    /// Inner corners along the board's x axis (squares − 1; OpenCV's pattern width).
+    pub inner_cols: u32,
+    /// Inner corners along the board's y axis (squares − 1).
+    pub inner_rows: u32,
+    /// Side of a square, m.
+    pub square_m: f64,
+}
+
+impl Default for BoardSpec {
+    fn default() -> Self {
+        Self {
+            inner_cols: BOARD_SQUARES.0 - 1,
+            inner_rows: BOARD_SQUARES.1 - 1,
+            square_m: BOARD_SQUARE_M,
+        }
+    }
+}
+
+impl BoardSpec {
+    /// Parses `COLSxROWS` inner corners (e.g. `9x6`).
+    pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+        let (c, r) = s
+            .split_once(['x', 'X'])
+            .ok_or_else(|| format!("`{s}`: expected COLSxROWS inner corners, e.g. 9x6"))?;
+        let n = |t: &str| {
+            t.trim()
+                .parse::<u32>()
+                .ok()
+                .filter(|n| (2..=1000).contains(n))
+                .ok_or_else(|| format!("`{s}`: `{t}` is not a corner count in 2..=1000"))
+        };
+        Ok((n(c)?, n(r)?))
+    }
+
+    /// The board (`cols + rows` squares even cannot be told from its 180° turn: refused,
+    /// since the world pose would then be ambiguous).
+    pub fn board(&self) -> Result<Board, BenchError> {
+        let b =
+            Board::new(self.inner_cols + 1, self.inner_rows + 1, self.square_m).map_err(|e| {
+                BenchError::Input {
+                    what: "--board/--square-mm".to_owned(),
+                    reason: e.to_string(),
+                }
+            })?;
+        if (b.cols + b.rows) % 2 == 0 {
+            return Err(BenchError::Input {
+                what: "--board".to_owned(),
+                reason: format!(
+                    "{}x{} inner corners: one count must be even and the other odd, or the \
+                     board looks the same turned by 180 degrees",
+                    self.inner_cols, self.inner_rows
+                ),
+            });
+        }
+        Ok(b)
+    }
+}
+
+/// A calibration from a user's images.
+#[derive(Clone, Debug)]
+pub struct ImageCalibration {
+    /// The calibration (`pose` is `None` without views at known world poses).
+    pub calibration: Calibration,
+    /// The images used, in view order (aligned with `calibration.per_view_rms_px`).
+    pub used: Vec<PathBuf>,
+    /// The images left out, and why.
+    pub skipped: Vec<(PathBuf, String)>,
+    /// The used images whose board lay at a known world pose.
+    pub world_views: Vec<PathBuf>,
+    /// Against the scene's camera A (the ground truth when the images were rendered from
+    /// this scene, e.g. by `catchbench calibrate --save-views`).
+    pub vs_scene: CameraDifference,
+}
+
+fn is_image(p: &Path) -> bool {
+    p.extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .is_some_and(|e| e == "png" || e == "pgm")
+}
+
+/// The images named by `inputs`: files as given; a directory stands for its `.png` and
+/// `.pgm` files, sorted by name.
+pub fn image_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, BenchError> {
+    let mut out = Vec::new();
+    for p in inputs {
+        if p.is_dir() {
+            let rd = std::fs::read_dir(p).map_err(|e| BenchError::Input {
+                what: p.display().to_string(),
+                reason: e.to_string(),
+            })?;
+            let mut files: Vec<PathBuf> = rd
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.is_file() && is_image(f))
+                .collect();
+            files.sort();
+            if files.is_empty() {
+                return Err(BenchError::Input {
+                    what: p.display().to_string(),
+                    reason: "the directory holds no .png or .pgm image".to_owned(),
+                });
+            }
+            out.extend(files);
+        } else {
+            out.push(p.clone());
+        }
+    }
+    Ok(out)
+}
+
+/// Parses a world-views CSV ([`WORLD_VIEWS_HEADER`]): file name → board pose. Errors give
+/// the line.
+pub fn parse_world_views(text: &str) -> Result<Vec<(String, BoardPose)>, String> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    match lines.next() {
+        Some((_, h)) if h.replace(' ', "") == WORLD_VIEWS_HEADER => {}
+        Some((n, h)) => {
+            return Err(format!(
+                "line {n}: header is `{h}`, expected `{WORLD_VIEWS_HEADER}`"
+            ));
+        }
+        None => return Err(format!("empty: expected a header `{WORLD_VIEWS_HEADER}`")),
+    }
+    let mut out: Vec<(String, BoardPose)> = Vec::new();
+    for (n, l) in lines {
+        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
+        let [file, rest @ ..] = cells.as_slice() else {
+            continue;
+        };
+        let v: Vec<f64> = rest
+            .iter()
+            .map(|c| c.parse::<f64>().ok().filter(|x| x.is_finite()))
+            .collect::<Option<_>>()
+            .filter(|v: &Vec<f64>| v.len() == 9)
+            .ok_or_else(|| format!("line {n}: expected a file and 9 numbers, got `{l}`"))?;
+        let pose = BoardPose {
+            origin_m: [v[0], v[1], v[2]],
+            x_axis: [v[3], v[4], v[5]],
+            y_axis: [v[6], v[7], v[8]],
+        };
+        pose.world_from_board()
+            .map_err(|e| format!("line {n}: `{file}`: {e}"))?;
+        if out.iter().any(|(f, _)| f == file) {
+            return Err(format!("line {n}: `{file}` is listed twice"));
+        }
+        out.push(((*file).to_owned(), pose));
+    }
+    Ok(out)
+}
+
+/// Calibrates camera A from a user's images of `board` (PNG or PGM, 8-bit grey, the size
+/// of the scene's camera A, whose pixel pitch the images cannot tell). An image without
+/// the whole board, unreadable or of another size is left out and listed in
+/// [`ImageCalibration::skipped`]. The views named in the `world_views` CSV anchor the
+/// world pose; without them the pose stays unknown.
+pub fn calibrate_from_images(
+    scene: &Scene,
+    inputs: &[PathBuf],
+    board: &BoardSpec,
+    world_views: Option<&Path>,
+) -> Result<ImageCalibration, BenchError> {
+    let b = board.board()?;
+    let files = image_files(inputs)?;
+    let world_list = match world_views {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| BenchError::Input {
+                what: p.display().to_string(),
+                reason: e.to_string(),
+            })?;
+            let list = parse_world_views(&text).map_err(|reason| BenchError::Input {
+                what: p.display().to_string(),
+                reason,
+            })?;
+            let names = |f: &PathBuf| {
+                [
+                    f.display().to_string(),
+                    f.file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default(),
+                ]
+            };
+            if let Some((missing, _)) = list
+                .iter()
+                .find(|(n, _)| !files.iter().any(|f| names(f).contains(n)))
+            {
+                return Err(BenchError::Input {
+                    what: p.display().to_string(),
+                    reason: format!("`{missing}` is not among the images"),
+                });
+            }
+            Some((p, list))
+        }
+        None => None,
+    };
+    let k = scene.cameras.a.intrinsics;
+    let mut views = Vec::new();
+    let mut used = Vec::new();
+    let mut skipped = Vec::new();
+    let mut world = Vec::new();
+    let mut world_files = Vec::new();
+    for f in &files {
+        let (pixels, w, h) = match crate::track::read_grey(f) {
+            Ok(x) => x,
+            Err(e) => {
+                skipped.push((f.clone(), e));
+                continue;
+            }
+        };
+        if (w, h) != (k.width_px, k.height_px) {
+            skipped.push((
+                f.clone(),
+                format!(
+                    "{}: {w}x{h} px, but camera A of the scene is {}x{} px",
+                    f.display(),
+                    k.width_px,
+                    k.height_px
+                ),
+            ));
+            continue;
+        }
+        let view = match detect_view(&pixels, w, h, &b) {
+            Ok(v) => v,
+            Err(e) => {
+                skipped.push((
+                    f.clone(),
+                    format!(
+                        "{}: no {}x{}-corner board found: {e}",
+                        f.display(),
+                        board.inner_cols,
+                        board.inner_rows
+                    ),
+                ));
+                continue;
+            }
+        };
+        let name = f
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if let Some((_, list)) = &world_list
+            && let Some((_, pose)) = list
+                .iter()
+                .find(|(n, _)| *n == name || *n == f.display().to_string())
+        {
+            world.push(WorldBoard {
+                view: views.len(),
+                pose: *pose,
+            });
+            world_files.push(f.clone());
+        }
+        views.push(view);
+        used.push(f.clone());
+    }
+    if views.len() < calib::MIN_VIEWS {
+        return Err(BenchError::Input {
+            what: "--images".to_owned(),
+            reason: format!(
+                "{} of {} images show the board; the calibration needs at least {}",
+                views.len(),
+                files.len(),
+                calib::MIN_VIEWS
+            ),
+        });
+    }
+    if let Some((p, list)) = &world_list
+        && !list.is_empty()
+        && world.is_empty()
+    {
+        return Err(BenchError::Input {
+            what: p.display().to_string(),
+            reason: "none of its views could be used (see the skipped images)".to_owned(),
+        });
+    }
+    let cal = solve(&views, &b, &SensorGeometry::of(&k), &world)?;
+    let vs_scene = CameraDifference::between(
+        &cal.intrinsics,
+        cal.pose.as_ref(),
+        &scene.cameras.a.camera(),
+    );
+    Ok(ImageCalibration {
+        calibration: cal,
+        used,
+        skipped,
+        world_views: world_files,
+        vs_scene,
+    })
+}
+
+/// Marks a `CAMERA.toml` that holds intrinsics only.
+const NO_POSE_NOTE: &str = "# pose: unknown (no view of the board at a known world pose)";
+
+/// The text of a `CAMERA.toml`: `header` as comment lines, then the camera; without a
+/// world pose, the intrinsics only, marked as such ([`read_camera_toml`] refuses it).
+pub fn camera_toml(cal: &Calibration, header: &str) -> Result<String, BenchError> {
+    let mut text: String = header.lines().map(|l| format!("# {l}\n")).collect();
+    let ser = |e: toml::ser::Error| BenchError::Calibration(format!("cannot write TOML: {e}"));
+    match cal.camera() {
+        Some(cam) => text += &toml::to_string_pretty(&cam).map_err(ser)?,
+        None => {
+            #[derive(Serialize)]
+            struct IntrinsicsOnly<'a> {
+                intrinsics: &'a Intrinsics,
+            }
+            text += NO_POSE_NOTE;
+            text += "\n";
+            text += &toml::to_string_pretty(&IntrinsicsOnly {
+                intrinsics: &cal.intrinsics,
+            })
+            .map_err(ser)?;
+        }
+    }
+    Ok(text)
+}
+
+/// Reads a `CAMERA.toml` (intrinsics and world pose). One written without a world pose
+/// is refused with an error saying so: the loop and `track` need the pose.
+pub fn read_camera_toml(path: &Path) -> Result<Camera, BenchError> {
+    let bad = |reason: String| BenchError::Input {
+        what: path.display().to_string(),
+        reason,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+    if let Ok(t) = text.parse::<toml::Table>()
+        && t.contains_key("intrinsics")
+        && !t.contains_key("pose")
+    {
+        return Err(bad(
+            "the camera's world pose is unknown (calibrated without a view of the board at a \
+             known world pose): recalibrate with `catchbench calibrate SCENE --images ... \
+             --world-views CSV`"
+                .to_owned(),
+        ));
+    }
+    toml::from_str::<Camera>(&text).map_err(|e| bad(e.to_string()))
 }
 
 /// The camera the tracker and predictor use, per the scene's `cameras.a.calibration`:
@@ -260,13 +718,100 @@ pub fn camera_a_for_loop(scene: &Scene, ctx: &GpuContext) -> Result<Camera, Benc
             }
             Ok(cam)
         }
-        path => {
-            let text = std::fs::read_to_string(path).map_err(|source| BenchError::Io {
-                path: path.into(),
-                source,
-            })?;
-            toml::from_str::<Camera>(&text)
-                .map_err(|e| BenchError::Calibration(format!("{path}: {e}")))
+        path => read_camera_toml(Path::new(path)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The images path's small parsers and the CAMERA.toml round trip, without a GPU.
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    #[test]
+    fn board_sizes() {
+        assert_eq!(BoardSpec::parse_size("9x6"), Ok((9, 6)));
+        assert_eq!(BoardSpec::parse_size("7X4"), Ok((7, 4)));
+        assert!(BoardSpec::parse_size("9").is_err());
+        assert!(BoardSpec::parse_size("9x1").is_err());
+        assert!(BoardSpec::parse_size("ax6").is_err());
+        let b = BoardSpec::default().board().unwrap();
+        assert_eq!((b.cols, b.rows, b.square_m), (10, 7, 0.06));
+        // 8 x 6 inner corners = 9 x 7 squares: a 180 degree turn looks the same.
+        let sym = BoardSpec {
+            inner_cols: 8,
+            inner_rows: 6,
+            square_m: 0.03,
+        };
+        assert!(sym.board().unwrap_err().to_string().contains("180"));
+    }
+
+    #[test]
+    fn world_views_csv() {
+        let text = format!(
+            "{WORLD_VIEWS_HEADER}\nview_16.png,3,-0.3,1.2,0,1,0,0,0,-1\n# note\n\nb.pgm,1,2,3,0,1,0,0,0,-1\n"
+        );
+        let v = parse_world_views(&text).unwrap();
+        assert_eq!(v.len(), 2);
+        assert_eq!(v[0].0, "view_16.png");
+        assert_eq!(v[0].1.origin_m, [3.0, -0.3, 1.2]);
+        assert_eq!(v[0].1.y_axis, [0.0, 0.0, -1.0]);
+        assert!(
+            parse_world_views("file,x\n")
+                .unwrap_err()
+                .contains("line 1")
+        );
+        let short = format!("{WORLD_VIEWS_HEADER}\na.png,1,2,3\n");
+        assert!(parse_world_views(&short).unwrap_err().contains("line 2"));
+        // Axes that are not orthonormal are refused.
+        let skew = format!("{WORLD_VIEWS_HEADER}\na.png,1,2,3,0,1,0,0,1,0\n");
+        assert!(parse_world_views(&skew).unwrap_err().contains("line 2"));
+    }
+
+    fn calibration(pose: Option<Pose>) -> Calibration {
+        Calibration {
+            intrinsics: Intrinsics::ueye(0.008),
+            pose,
+            rms_px: 0.1,
+            per_view_rms_px: vec![0.1],
+            extrinsics: Vec::new(),
+            iterations: 3,
         }
+    }
+
+    #[test]
+    fn camera_toml_round_trip_and_refusal_without_a_pose() {
+        let dir = std::env::temp_dir().join(format!("catchbench-camtoml-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let pose = Pose {
+            position_m: [3.5, 0.1, 1.3],
+            yaw_rad: 3.1,
+            pitch_rad: 0.05,
+            roll_rad: -0.01,
+        };
+        let with = dir.join("with.toml");
+        std::fs::write(
+            &with,
+            camera_toml(&calibration(Some(pose)), "a\nb").unwrap(),
+        )
+        .unwrap();
+        let cam = read_camera_toml(&with).unwrap();
+        assert_eq!(cam.pose, pose);
+        assert_eq!(cam.intrinsics, Intrinsics::ueye(0.008));
+
+        let without = dir.join("without.toml");
+        let text = camera_toml(&calibration(None), "c").unwrap();
+        assert!(
+            text.starts_with("# c\n") && text.contains(NO_POSE_NOTE),
+            "{text}"
+        );
+        std::fs::write(&without, text).unwrap();
+        let e = read_camera_toml(&without).unwrap_err().to_string();
+        assert!(
+            e.contains("without.toml") && e.contains("world pose is unknown"),
+            "{e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

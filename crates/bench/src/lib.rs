@@ -9,6 +9,7 @@
 mod annotate;
 mod budget;
 mod calibration;
+mod camera_b;
 mod output;
 mod perf;
 mod range;
@@ -17,20 +18,40 @@ mod setup;
 mod snapshot;
 mod study;
 mod throw;
+mod track;
 
 pub use annotate::write_annotated_png;
 pub use budget::{Budget, BudgetRow, Paired, Source, run_budget, sources};
-pub use calibration::{CalibrationReport, calibrate_camera_a, camera_a_for_loop};
+pub use calibration::{
+    BoardSpec, CalibrationReport, CameraDifference, ImageCalibration, calibrate_camera_a,
+    calibrate_camera_a_with, calibrate_from_images, camera_a_for_loop, camera_toml,
+    read_camera_toml,
+};
+pub use camera_b::{
+    BFrame, PlaneLine, StripDetection, Trigger, detect_in_strip, expected_passage_s, find_trigger,
+};
+/// The frame types camera B's detector takes, for callers without the camera crate.
+pub use catchbench_camera::{Frame, Roi};
 pub use output::write_outputs;
 pub use perf::{PerfReport, run_perf};
-pub use range::{Passage, RangeSummary, range_experiment, write_range};
+pub use range::{
+    MeanSd, MeasurementSummary, ObservedPassage, Passage, RangeSummary, range_experiment,
+    write_range,
+};
 pub use rng::{Stream, stream, throw_seed};
 pub use setup::{render_geometry, sensor_model, tracker_params};
-pub use snapshot::{FrameTruth, render_snapshot};
+pub use snapshot::{CameraId, FrameTruth, render_snapshot};
 pub use study::{BenchRunner, estimator_kind, report_index, row, scene_digest};
 pub use throw::{
     GantryRow, MissReason, ObservationRow, PhysicsThrow, ThrowOptions, ThrowOutcome, ThrowRecord,
-    physics_throw, run_throw, run_throw_estimators,
+    ball_samples, ekf_params, estimator_of, frame_times, physics_throw, run_throw,
+    run_throw_estimators,
+};
+
+pub use track::{
+    FrameFile, RadiusHint, Skipped, TrackOptions, TrackOutcome, TrackRow, detections_csv,
+    frame_files, parse_times_csv, read_grey, read_times_csv, time_from_name, track_frames,
+    write_detections,
 };
 
 /// Errors of the closed loop.
@@ -71,6 +92,14 @@ pub enum BenchError {
     /// Camera calibration failed.
     #[error("camera calibration: {0}")]
     Calibration(String),
+    /// A user's input file or flag is unusable (the CLI's exit status 2).
+    #[error("{what}: {reason}")]
+    Input {
+        /// The file or flag.
+        what: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// Serialising a record failed.
     #[error("cannot serialise {what}: {source}")]
     Json {

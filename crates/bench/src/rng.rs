@@ -19,6 +19,8 @@ pub enum Stream {
     Sensor = 4,
     /// The tracker's random 20 % of edge points.
     Tracker = 5,
+    /// Camera B's sensor noise seeds, and those of camera A's triggered shot.
+    SensorB = 6,
 }
 
 /// The generator of one stream of one throw.

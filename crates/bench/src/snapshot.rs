@@ -1,18 +1,39 @@
-//! `catchbench render`: one camera A frame of throw `seed` at sim time `t`, and its
-//! ground truth as a sidecar (`F.json`): the object's world position, the true camera's
-//! intrinsics and pose, the true pixel centre and the apparent radius.
+//! `catchbench render`: one frame of camera A or B of throw `seed` at sim time `t`, and
+//! its ground truth as a sidecar (`F.json`): the object's world position, both cameras'
+//! true intrinsics and pose, the true pixel centre and the apparent radius in the
+//! rendered camera.
 
 use std::path::Path;
 
 use catchbench_camera::{Camera, Point3, Roi};
 use catchbench_render::{FrameRequest, Renderer};
-use catchbench_scene::Scene;
+use catchbench_scene::{RoiSpec, Scene};
 use serde::Serialize;
 
 use crate::BenchError;
 use crate::rng::{Stream, stream};
 use crate::setup::sensor_model;
 use crate::throw::{ball_samples, physics_throw};
+
+/// Which camera of the set-up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CameraId {
+    /// Camera A: frontal, full frame.
+    A,
+    /// Camera B: lateral, its ROI of a few rows.
+    B,
+}
+
+impl CameraId {
+    /// The camera's name in frames and records ("a", "b").
+    pub fn name(self) -> &'static str {
+        match self {
+            CameraId::A => "a",
+            CameraId::B => "b",
+        }
+    }
+}
 
 /// The sidecar of a rendered frame: the ground truth behind it.
 #[derive(Clone, Debug, Serialize)]
@@ -21,7 +42,7 @@ pub struct FrameTruth {
     pub scene: String,
     /// Throw seed.
     pub seed: u64,
-    /// Camera name.
+    /// Camera name ("a" or "b").
     pub camera: String,
     /// Exposure mid-time, s.
     pub t_mid_s: f64,
@@ -29,45 +50,72 @@ pub struct FrameTruth {
     pub object_position_m: [f64; 3],
     /// The object's radius, m.
     pub object_radius_m: f64,
-    /// The true camera (intrinsics with distortion, and pose).
+    /// The rendered camera, true (intrinsics with distortion, and pose).
     pub camera_true: Camera,
-    /// Projection of the centre through the true camera, px (none: behind it).
+    /// Camera A, true.
+    pub camera_a_true: Camera,
+    /// Camera B, true (none: the scene has no `[cameras.b]`).
+    pub camera_b_true: Option<Camera>,
+    /// The sensor region the PNG covers (B: its ROI; A: the full sensor). Pixel
+    /// coordinates below are full-sensor; the PNG's pixel (i, j) is sensor pixel
+    /// (x_px + i, y_px + j).
+    pub roi: RoiSpec,
+    /// Projection of the centre through the rendered camera, full-sensor px (none:
+    /// behind it).
     pub center_px: Option<[f64; 2]>,
     /// Apparent radius (minor semi-axis of the silhouette), px.
     pub radius_px: Option<f64>,
     /// Whether the centre projects onto the sensor.
     pub in_view: bool,
+    /// Whether the centre projects into `roi`.
+    pub in_roi: bool,
 }
 
-/// Renders camera A at `t_s` of throw `seed` (full frame, the scene's sensor model),
-/// writes `out` (8-bit grey PNG) and the sidecar next to it (`out` with `.json`).
+/// Renders `camera` at `t_s` of throw `seed` (camera A: the full frame; camera B: its
+/// ROI; the scene's sensor model), writes `out` (8-bit grey PNG) and the sidecar next
+/// to it (`out` with `.json`).
 pub fn render_snapshot(
     scene: &Scene,
     seed: u64,
+    camera: CameraId,
     t_s: f64,
     renderer: &mut Renderer,
     out: &Path,
 ) -> Result<FrameTruth, BenchError> {
+    let (cam, spec_sensor, roi) = match camera {
+        CameraId::A => {
+            let c = scene.cameras.a.camera();
+            let roi = Roi::full(c.intrinsics.width_px, c.intrinsics.height_px);
+            (c, &scene.cameras.a.sensor, roi)
+        }
+        CameraId::B => {
+            let b = scene.cameras.b.as_ref().ok_or_else(|| BenchError::Scene {
+                scene: scene.name.clone(),
+                reason: "the scene has no [cameras.b]".to_owned(),
+            })?;
+            (b.camera(), &b.sensor, b.roi.roi())
+        }
+    };
     let flight = physics_throw(scene, seed)?.flight;
-    let cam = scene.cameras.a.camera();
-    let sensor = sensor_model(&scene.cameras.a.sensor);
-    let ball_samples = ball_samples(
-        &flight,
-        t_s,
-        sensor.exposure_s,
-        scene.cameras.a.sensor.blur_samples,
-    );
-    // A noise seed of its own, from the throw's sensor stream keyed by the time, so
-    // that a render of one throw at one time is reproducible.
-    let noise_seed: u64 = rand::RngExt::random(&mut stream(seed ^ t_s.to_bits(), Stream::Sensor));
+    let sensor = sensor_model(spec_sensor);
+    let ball_samples = ball_samples(&flight, t_s, sensor.exposure_s, spec_sensor.blur_samples);
+    // A noise seed of its own, from the throw's sensor stream keyed by the time (and
+    // the camera), so that a render of one throw at one time is reproducible.
+    let key = match camera {
+        CameraId::A => t_s.to_bits(),
+        CameraId::B => t_s.to_bits().rotate_left(1) ^ 0xB,
+    };
+    let noise_seed: u64 = rand::RngExt::random(&mut stream(seed ^ key, Stream::Sensor));
     let frame = renderer
         .render(&[FrameRequest {
-            camera_name: "a".to_owned(),
+            camera_name: camera.name().to_owned(),
             camera: cam,
-            roi: Roi::full(cam.intrinsics.width_px, cam.intrinsics.height_px),
+            roi,
             t_mid_s: t_s,
             ball_samples,
-            gripper_center_m: Some([
+            // Camera A's frames show the gripper at home; camera B's the gate without
+            // it, as in the loop and the range experiment.
+            gripper_center_m: (camera == CameraId::A).then_some([
                 scene.gate.x_m,
                 scene.gantry.center_m[0],
                 scene.gantry.center_m[1],
@@ -90,17 +138,32 @@ pub fn render_snapshot(
     let p = flight.state_at(t_s).position_m;
     let c = Point3::new(p[0], p[1], p[2]);
     let center_px = cam.project(&c).ok();
+    let in_roi = center_px.is_some_and(|[u, v]| {
+        u >= f64::from(roi.x0) - 0.5
+            && u <= f64::from(roi.x0) + f64::from(roi.width) - 0.5
+            && v >= f64::from(roi.y0) - 0.5
+            && v <= f64::from(roi.y0) + f64::from(roi.height) - 0.5
+    });
     let truth = FrameTruth {
         scene: scene.name.clone(),
         seed,
-        camera: "a".to_owned(),
+        camera: camera.name().to_owned(),
         t_mid_s: t_s,
         object_position_m: p,
         object_radius_m: scene.object.radius_m,
         camera_true: cam,
+        camera_a_true: scene.cameras.a.camera(),
+        camera_b_true: scene.cameras.b.as_ref().map(|b| b.camera()),
+        roi: RoiSpec {
+            x_px: roi.x0,
+            y_px: roi.y0,
+            width_px: roi.width,
+            height_px: roi.height,
+        },
         center_px,
         radius_px: cam.apparent_radius_px(&c, scene.object.radius_m).ok(),
         in_view: center_px.is_some_and(|uv| cam.in_view(uv, 0.0)),
+        in_roi,
     };
     let json = serde_json::to_string_pretty(&truth).map_err(|source| BenchError::Json {
         what: "frame sidecar",

@@ -143,6 +143,10 @@ pub fn row(r: &ThrowRecord) -> ThrowRow {
         gripper_err_y_m: r.gripper_err_m.map(|g| g[0]),
         gripper_err_z_m: r.gripper_err_m.map(|g| g[1]),
         in_reach: r.in_reach,
+        pass_meas_y_m: r.pass_meas_y_m,
+        pass_meas_z_m: r.pass_meas_z_m,
+        err_meas_y_m: r.err_meas_y_m,
+        err_meas_z_m: r.err_meas_z_m,
         ..ThrowRow::default()
     }
 }

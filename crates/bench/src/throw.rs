@@ -21,6 +21,10 @@ use serde::Serialize;
 
 use crate::BenchError;
 use crate::calibration::camera_a_for_loop;
+use crate::camera_b::{
+    BSeeds, PlaneLine, b_frame_times, b_requests, detect_b, expected_passage_s, find_trigger,
+    widen_until_trigger,
+};
 use crate::rng::{Stream, stream};
 use crate::setup::{sensor_model, tracker_params};
 
@@ -129,6 +133,28 @@ pub struct ThrowRecord {
     pub detections_used: usize,
     /// This throw's drag coefficient.
     pub drag_coefficient_true: f64,
+    /// Frames of camera B rendered (its window around the expected passage; 0 when
+    /// the scene has no camera B or `cameras.b.observe_passage` is off).
+    pub frames_b_rendered: usize,
+    /// Frames of camera B in which its detector found the ball.
+    pub frames_b_detected: usize,
+    /// Exposure mid-time of the camera B frame that fired the trigger: the first whose
+    /// detection has the ball's centre at or past the plane, s.
+    pub t_trigger_s: Option<f64>,
+    /// Exposure mid-time of camera A's triggered shot (`t_trigger_s` plus B's latency), s.
+    pub t_shot_a_s: Option<f64>,
+    /// The crossing time from camera B's frames (their centre rows interpolated to the
+    /// plane's row), s.
+    pub t_pass_meas_s: Option<f64>,
+    /// The measured passage, horizontal: camera A's calibrated ray through the ball in
+    /// the triggered shot met with the plane x = gate (the paper's measurement), m.
+    pub pass_meas_y_m: Option<f64>,
+    /// The measured passage, vertical, m.
+    pub pass_meas_z_m: Option<f64>,
+    /// Predicted minus measured crossing, horizontal (how the paper scored), m.
+    pub err_meas_y_m: Option<f64>,
+    /// Predicted minus measured crossing, vertical, m.
+    pub err_meas_z_m: Option<f64>,
 }
 
 /// One row of `observations.csv`.
@@ -472,8 +498,8 @@ pub(crate) fn paper_estimator(scene: &Scene) -> PaperEstimator {
     }
 }
 
-/// An estimator, configured with the scene's predictor model.
-pub(crate) fn estimator_of(scene: &Scene, kind: EstimatorKind) -> Box<dyn Estimator> {
+/// The estimator `kind` for `scene`, with the predictor's nominal model.
+pub fn estimator_of(scene: &Scene, kind: EstimatorKind) -> Box<dyn Estimator> {
     let paper = paper_estimator(scene);
     match kind {
         EstimatorKind::Paper => Box::new(paper),
@@ -490,17 +516,23 @@ pub(crate) fn estimator_of(scene: &Scene, kind: EstimatorKind) -> Box<dyn Estima
             },
         }),
         EstimatorKind::Ekf => Box::new(EkfEstimator {
-            params: EkfParams {
-                model: paper.params.model,
-                rk4_step_s: paper.params.rk4_step_s,
-                launch_point_m: paper.params.launch_point_m,
-                gripper_plane_x_m: paper.params.gripper_plane_x_m,
-                barrier_first_m: scene.barriers.first_after_release_m,
-                barrier_spacing_m: scene.barriers.spacing_m,
-                object_radius_m: scene.object.radius_m,
-                ..EkfParams::default()
-            },
+            params: ekf_params(scene),
         }),
+    }
+}
+
+/// The `ekf` estimator's parameters for `scene` (the predictor's nominal model).
+pub fn ekf_params(scene: &Scene) -> EkfParams {
+    let paper = paper_estimator(scene);
+    EkfParams {
+        model: paper.params.model,
+        rk4_step_s: paper.params.rk4_step_s,
+        launch_point_m: paper.params.launch_point_m,
+        gripper_plane_x_m: paper.params.gripper_plane_x_m,
+        barrier_first_m: scene.barriers.first_after_release_m,
+        barrier_spacing_m: scene.barriers.spacing_m,
+        object_radius_m: scene.object.radius_m,
+        ..EkfParams::default()
     }
 }
 
@@ -510,7 +542,7 @@ fn nominal_direction(scene: &Scene) -> [f64; 3] {
 }
 
 /// Frame exposure mid-times of camera A, from release until `t_end_s`.
-fn frame_times(scene: &Scene, t_end_s: f64) -> Vec<f64> {
+pub fn frame_times(scene: &Scene, t_end_s: f64) -> Vec<f64> {
     let cam = &scene.cameras.a;
     let t0 = scene.launcher.release_time_s + cam.first_frame_after_release_s;
     let period = 1.0 / cam.fps;
@@ -522,12 +554,7 @@ fn frame_times(scene: &Scene, t_end_s: f64) -> Vec<f64> {
 }
 
 /// The ball's poses at the midpoints of `n` equal sub-intervals of the exposure.
-pub(crate) fn ball_samples(
-    flight: &Flight,
-    t_mid_s: f64,
-    exposure_s: f64,
-    n: u32,
-) -> Vec<BallSample> {
+pub fn ball_samples(flight: &Flight, t_mid_s: f64, exposure_s: f64, n: u32) -> Vec<BallSample> {
     let n = n.max(1);
     (0..n)
         .map(|j| {
@@ -554,6 +581,41 @@ pub struct PhysicsThrow {
     pub flight: Flight,
     /// The light barriers' readings.
     pub barriers: BarrierReading,
+}
+
+impl PhysicsThrow {
+    /// The error floor of any estimator: an oracle that knows this throw's true state
+    /// (position, velocity, spin, attitude) at `t_s`, its true c_w and the air, and
+    /// only not the turbulence still to come, flies it on without turbulence to the
+    /// gate. Returns the oracle's passage minus the true one, (y, z) in metres, or
+    /// `None` when either flight misses the gate.
+    pub fn oracle_gate_error(
+        &self,
+        scene: &Scene,
+        t_s: f64,
+    ) -> Result<Option<[f64; 2]>, BenchError> {
+        let Some(truth) = self.flight.gate() else {
+            return Ok(None);
+        };
+        let s = self.flight.state_at(t_s);
+        let mut p = flight_params(scene, &self.launch);
+        p.effects.turbulence = None;
+        p.release = Release {
+            t_s: s.t_s,
+            position_m: s.position_m,
+            velocity_m_s: s.velocity_m_s,
+            spin_rad_s: s.angvel_rad_s,
+            rotation_xyzw: s.rotation_xyzw,
+        };
+        // Nothing random is left; the stream is only the function's argument.
+        let flown = simulate_object_flight(&p, &mut stream(0, Stream::Turbulence))?;
+        Ok(flown.gate().map(|g| {
+            [
+                g.position_m[1] - truth.position_m[1],
+                g.position_m[2] - truth.position_m[2],
+            ]
+        }))
+    }
 }
 
 /// Runs only the physics of throw `seed`: launch, flight and light barriers.
@@ -687,8 +749,21 @@ pub fn run_throw_estimators(
     let frame_seeds: Vec<u64> = times.iter().map(|_| sensor_rng.random()).collect();
     let full = Roi::full(width, height);
     let window = scene.tracker.roi_half_size_px.filter(|_| opts.render_roi);
-    // Full frames: one batch (background first). ROI mode renders frame by frame below.
-    let (background, mut full_frames) = if window.is_none() {
+    // Camera B: its strip's background and its frames within its window around the
+    // passage expected from the barrier speed (never the truth), on its own seeds.
+    let cam_b = scene.cameras.b.as_ref().filter(|b| b.observe_passage);
+    let b_seeds = BSeeds::new(seed);
+    let t_expected = expected_passage_s(scene, v0_measured);
+    let b_reqs = match (cam_b, t_expected) {
+        (Some(b), Some(t)) => {
+            b_requests(b, &flight, &b_frame_times(scene, b, t), &b_seeds, t_nominal)
+        }
+        _ => Vec::new(),
+    };
+    let n_b = b_reqs.len();
+    // Full frames: one batch (background first, camera B's strips last). ROI mode
+    // renders A frame by frame below, and B's strips in one batch here.
+    let (background, mut full_frames, b_frames) = if window.is_none() {
         let mut requests = vec![request(t_nominal, false, background_seed, full)];
         requests.extend(
             times
@@ -696,14 +771,32 @@ pub fn run_throw_estimators(
                 .zip(&frame_seeds)
                 .map(|(&t, &s)| request(t, true, s, full)),
         );
-        let mut frames = renderer.render(&requests)?.into_iter();
+        requests.extend(b_reqs);
+        let mut frames = renderer.render(&requests)?;
+        if frames.len() != requests.len() {
+            return Err(BenchError::Scene {
+                scene: scene.name.clone(),
+                reason: format!(
+                    "the renderer returned {} frames for {} requests",
+                    frames.len(),
+                    requests.len()
+                ),
+            });
+        }
+        let b_frames = frames.split_off(frames.len() - n_b);
+        let mut frames = frames.into_iter();
         let bg = frames.next().ok_or_else(|| BenchError::Scene {
             scene: scene.name.clone(),
             reason: "the renderer returned no background frame".to_owned(),
         })?;
-        (Some(bg), frames.map(Some).collect::<Vec<_>>())
+        (Some(bg), frames.map(Some).collect::<Vec<_>>(), b_frames)
     } else {
-        (None, Vec::new())
+        let b_frames = if b_reqs.is_empty() {
+            Vec::new()
+        } else {
+            renderer.render(&b_reqs)?
+        };
+        (None, Vec::new(), b_frames)
     };
 
     // 3. Tracking and spatial positions, frame by frame, with only pixels and times.
@@ -720,13 +813,8 @@ pub fn run_throw_estimators(
     let mut tracker = Tracker::new(width, height, tracker_params(scene));
     let mut tracker_rng = stream(seed, Stream::Tracker);
     let nominal_dir = nominal_direction(scene);
-    let mut detections: Vec<PixelObservation> = Vec::new();
-    let mut observations = Vec::with_capacity(times.len());
-    let mut kept_frames = Vec::new();
-    let mut frames_rendered = 0;
-    for (k, (&t, &frame_seed)) in times.iter().zip(&frame_seeds).enumerate() {
-        let tracker_seed: u64 = tracker_rng.random();
-        // The predictor's hint uses only detections that had arrived by this frame.
+    // The tracker's hint at time t from the detections that had arrived by then.
+    let hint_at = |t: f64, detections: &[PixelObservation]| -> Option<Hint> {
         let known: Vec<PixelObservation> = detections
             .iter()
             .copied()
@@ -736,8 +824,9 @@ pub fn run_throw_estimators(
             t_launch_s: t_nominal,
             v0_m_s: hint_v0,
             detections: &known,
+            barrier_times_s: None,
         };
-        let hint = hinter
+        hinter
             .expected_position(&cal_cam, &m, t, nominal_dir)
             .ok()
             .and_then(|p| {
@@ -748,7 +837,16 @@ pub fn run_throw_estimators(
                     radius_px: r,
                     center_px: Some(uv),
                 })
-            });
+            })
+    };
+    let mut detections: Vec<PixelObservation> = Vec::new();
+    let mut observations = Vec::with_capacity(times.len());
+    let mut kept_frames = Vec::new();
+    let mut frames_rendered = 0;
+    for (k, (&t, &frame_seed)) in times.iter().zip(&frame_seeds).enumerate() {
+        let tracker_seed: u64 = tracker_rng.random();
+        // The predictor's hint uses only detections that had arrived by this frame.
+        let hint = hint_at(t, &detections);
         // The frame, and the background crop when only the window is rendered.
         let pair: Option<(Frame, Option<Frame>)> = match (&background, window) {
             (Some(_), _) => full_frames
@@ -828,7 +926,91 @@ pub fn run_throw_estimators(
     }
     let frames_detected = detections.len();
 
-    // 4. At the deadline: the detections that arrived in time, each estimator, the
+    // 4. Camera B: its detections, the trigger, and camera A's triggered shot, whose
+    // ray met with the gate plane is the measured passage (Section II-A, V).
+    let b_frames = match (cam_b, t_expected) {
+        (Some(b), Some(t)) if !b_frames.is_empty() => {
+            widen_until_trigger(renderer, scene, b, &flight, &b_seeds, t, b_frames)?
+        }
+        _ => b_frames,
+    };
+    let mut passage = MeasuredPassage {
+        frames_b_rendered: b_frames.len().saturating_sub(1),
+        ..MeasuredPassage::default()
+    };
+    if let Some(b) = cam_b {
+        let b_obs = detect_b(b, &b_frames);
+        passage.frames_b_detected = b_obs.iter().filter(|o| o.detection.is_some()).count();
+        let b_true = b.camera();
+        for (f, o) in b_frames.iter().skip(1).zip(&b_obs) {
+            let truth = flight.state_at(o.t_s);
+            observations.push(ObservationRow {
+                t_s: o.t_s,
+                camera: "b",
+                detected: o.detection.is_some(),
+                uv_px: o.detection.map(|d| [d.u_px, d.v_px]),
+                confidence: None,
+                radius_px: o.detection.map(|d| d.radius_px),
+                uv_true_px: b_true.project(&point(truth.position_m)).ok(),
+                est_m: None,
+                true_m: truth.position_m,
+            });
+            if opts.keep_frames {
+                kept_frames.push(f.clone());
+            }
+        }
+        let trigger = PlaneLine::of(&b_true, scene).and_then(|l| find_trigger(&b_obs, &l));
+        if let Some(tr) = trigger {
+            let t_shot = tr.t_frame_s + b.trigger_latency_s;
+            passage.t_trigger_s = Some(tr.t_frame_s);
+            passage.t_pass_meas_s = tr.t_cross_s;
+            passage.t_shot_a_s = Some(t_shot);
+            let hint = hint_at(t_shot, &detections);
+            // The shot, and the background it is compared with (a crop in ROI mode).
+            let roi = match (window, hint.as_ref().and_then(|h| h.center_px)) {
+                (Some(half), Some(c)) => tracker_window(c, half, width, height).unwrap_or(full),
+                _ => full,
+            };
+            // Without the gripper, as B's frames (and its own background likewise).
+            let no_gripper = |r: FrameRequest| FrameRequest {
+                gripper_center_m: None,
+                ..r
+            };
+            let mut shot = renderer
+                .render(&[
+                    no_gripper(request(t_shot, true, b_seeds.shot(), roi)),
+                    no_gripper(request(t_nominal, false, background_seed, roi)),
+                ])?
+                .into_iter();
+            if let (Some(frame), Some(bg), Some(h)) = (shot.next(), shot.next(), hint.as_ref()) {
+                let d = tracker.detect(&frame, &bg, h, b_seeds.shot_tracker())?;
+                let measured = d.and_then(|d| {
+                    spatial::spatial_position(&cal_cam, d.u_px, d.v_px, scene.gate.x_m).ok()
+                });
+                passage.pass_meas_m = measured.map(|p| [p[1], p[2]]);
+                let truth = flight.state_at(t_shot);
+                observations.push(ObservationRow {
+                    t_s: t_shot,
+                    camera: "a_shot",
+                    detected: d.is_some(),
+                    uv_px: d.map(|d| [d.u_px, d.v_px]),
+                    confidence: d.map(|d| d.confidence),
+                    radius_px: d.map(|d| d.radius_px),
+                    uv_true_px: true_cam.project(&point(truth.position_m)).ok(),
+                    est_m: measured,
+                    true_m: truth.position_m,
+                });
+                if opts.keep_frames {
+                    kept_frames.push(Frame {
+                        camera: "a_shot".to_owned(),
+                        ..frame
+                    });
+                }
+            }
+        }
+    }
+
+    // 5. At the deadline: the detections that arrived in time, each estimator, the
     // gantry's move, and the verdict when the ball crosses the plane.
     let usable: Vec<PixelObservation> = detections
         .iter()
@@ -839,6 +1021,10 @@ pub fn run_throw_estimators(
         t_launch_s: t_nominal,
         v0_m_s: v0_measured,
         detections: &usable,
+        barrier_times_s: match barriers.measured_times_s {
+            [Some(t1), Some(t2)] => Some([t1, t2]),
+            _ => None,
+        },
     };
     let limits = gantry_limits(scene);
     let home = GantryState::at_rest(scene.gantry.center_m[0], scene.gantry.center_m[1]);
@@ -903,7 +1089,20 @@ pub fn run_throw_estimators(
             frames_detected,
             detections_used: usable.len(),
             drag_coefficient_true: launch.drag_coefficient,
+            frames_b_rendered: passage.frames_b_rendered,
+            frames_b_detected: passage.frames_b_detected,
+            t_trigger_s: passage.t_trigger_s,
+            t_shot_a_s: passage.t_shot_a_s,
+            t_pass_meas_s: passage.t_pass_meas_s,
+            pass_meas_y_m: passage.pass_meas_m.map(|p| p[0]),
+            pass_meas_z_m: passage.pass_meas_m.map(|p| p[1]),
+            err_meas_y_m: None,
+            err_meas_z_m: None,
         };
+        if let (Ok(p), Some([y, z])) = (&prediction, passage.pass_meas_m) {
+            record.err_meas_y_m = Some(p.y_m - y);
+            record.err_meas_z_m = Some(p.z_m - z);
+        }
         verdict(
             &mut record,
             &prediction,
@@ -926,6 +1125,18 @@ pub fn run_throw_estimators(
         gantry,
         frames: kept_frames,
     })
+}
+
+/// What camera B and camera A's triggered shot measured of one passage.
+#[derive(Clone, Copy, Debug, Default)]
+struct MeasuredPassage {
+    frames_b_rendered: usize,
+    frames_b_detected: usize,
+    t_trigger_s: Option<f64>,
+    t_shot_a_s: Option<f64>,
+    t_pass_meas_s: Option<f64>,
+    /// [y, z], m.
+    pass_meas_m: Option<[f64; 2]>,
 }
 
 /// Caught when the gripper has arrived and is within +-tolerance/2 on both axes when

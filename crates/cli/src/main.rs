@@ -96,7 +96,7 @@ enum Command {
     Render {
         #[command(flatten)]
         scene: SceneArgs,
-        /// Camera (only `a` so far).
+        /// Camera: `a` (frontal, full frame) or `b` (lateral, its ROI).
         #[arg(long, default_value = "a")]
         camera: String,
         /// Exposure mid-time on the sim clock, s.
@@ -112,16 +112,87 @@ enum Command {
         #[arg(long)]
         backend: Option<String>,
     },
-    /// Calibrate camera A from rendered checkerboard views (Section IV-A) and write CAMERA.toml.
+    /// Calibrate camera A from rendered checkerboard views (Section IV-A), or from your
+    /// images of a board (--images), and write CAMERA.toml.
     Calibrate {
         #[command(flatten)]
         scene: SceneArgs,
         /// Where to write the calibrated camera (TOML); point `cameras.a.calibration` at it.
         #[arg(long)]
         out: PathBuf,
+        /// Calibrate from these images (PNG or PGM, 8-bit grey, camera A's size) instead of
+        /// rendered views; a directory stands for its .png/.pgm files, sorted by name. An
+        /// image without the whole board is reported and skipped.
+        #[arg(long, num_args = 1.., value_name = "DIR|FILES")]
+        images: Vec<PathBuf>,
+        /// With --images: the board's inner corners, COLSxROWS (default 9x6, the rendered
+        /// procedure's 10 x 7-square board).
+        #[arg(long, value_name = "COLSxROWS", requires = "images")]
+        board: Option<String>,
+        /// With --images: the side of a square, mm (default 60).
+        #[arg(long, requires = "images")]
+        square_mm: Option<f64>,
+        /// With --images: CSV of the views whose board lay at a measured world pose
+        /// (`file,origin_x_m,origin_y_m,origin_z_m,x_axis_x,...,y_axis_z`: the outer corner
+        /// of black square (0, 0) and the board's x and y axes in the world frame); they
+        /// anchor the camera's world pose. Without it only the intrinsics are written.
+        #[arg(long, value_name = "CSV", requires = "images")]
+        world_views: Option<PathBuf>,
+        /// Also write the rendered views to DIR (view_NN.png, and world_views.csv for the
+        /// views at known world poses), for `--images DIR --world-views DIR/world_views.csv`.
+        #[arg(long, value_name = "DIR", conflicts_with = "images")]
+        save_views: Option<PathBuf>,
         /// wgpu backend: auto, vulkan or gl.
         #[arg(long)]
         backend: Option<String>,
+    },
+    /// Track the ball in recorded frames (PNG or PGM, 8-bit grey) against a background
+    /// frame, and write DIR/detections.csv (frame,t_s,detected,u_px,v_px,confidence).
+    ///
+    /// A frame that is unreadable, truncated or not the background's size is reported on
+    /// stderr by name and skipped; the exit status is 0 as long as one frame was tracked,
+    /// 2 when none could be (or the background, the camera or a time is unusable).
+    Track {
+        /// Frames, tracked in the order given. Each frame's time comes from --times, else
+        /// from its file name, which must end, before the extension, in a decimal number
+        /// and a unit (s, ms or us), standing alone or after a `t`:
+        /// `frame_0012_t0.1379s.png`, `a_0012_123.4ms.pgm`, `shot-t=87us.png`.
+        #[arg(required = true, value_name = "FRAMES")]
+        frames: Vec<PathBuf>,
+        /// The background: a frame of the same camera without the ball (PNG or PGM).
+        #[arg(long, value_name = "BG")]
+        background: PathBuf,
+        /// The ball's radius in the frames, px (a fixed hint for every frame).
+        #[arg(long, required_unless_present = "camera", conflicts_with = "camera")]
+        radius_px: Option<f64>,
+        /// The calibrated camera (a CAMERA.toml with its world pose): with --scene, each
+        /// frame's radius hint is the ball's apparent radius at its position on the scene's
+        /// nominal flight at the frame's time.
+        #[arg(long, value_name = "CAMERA.toml", requires = "scene")]
+        camera: Option<PathBuf>,
+        /// The scene of the recording (launch point and release time, nominal launch, ball
+        /// radius, the predictor's drag model, the tracker's settings). Frame times are on
+        /// its clock: the release is at launcher.release_time_s.
+        #[arg(long, requires = "camera")]
+        scene: Option<PathBuf>,
+        /// Override a field of --scene: --set dotted.path=value (repeatable).
+        #[arg(long = "set", value_name = "K=V", requires = "scene")]
+        set: Vec<String>,
+        /// CSV of the frames' times: a header `file,t_s`, then one line per frame (the
+        /// file as given, or its name; seconds). Wins over the times in the file names.
+        #[arg(long, value_name = "TIMES.csv")]
+        times: Option<PathBuf>,
+        /// Directory for detections.csv.
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+        /// Search window: after a frame with a detection, look only within N px (half-size
+        /// of a square) of the position extrapolated from the last detections; after one
+        /// without, the whole frame. Default: always the whole frame.
+        #[arg(long, value_name = "N")]
+        roi_px: Option<u32>,
+        /// Seed of the tracker's random 20 % of edge points (same seed, same bytes).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
     },
     /// The range experiment (Section II): N throws through the gate, no catching.
     Range {
@@ -136,6 +207,14 @@ enum Command {
         /// Directory for passages.csv, range.json and range.png/svg.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Also measure each passage the paper's way: camera B triggers camera A, whose
+        /// calibrated ray meets the gate plane (extra columns in passages.csv, the
+        /// measurement's error in range.json).
+        #[arg(long)]
+        observe: bool,
+        /// wgpu backend (with --observe): auto, vulkan or gl.
+        #[arg(long)]
+        backend: Option<String>,
     },
     /// Measure the throughput of each stage against a baseline in the same run.
     Bench {
@@ -205,7 +284,7 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
         let status = if error.downcast_ref::<SceneError>().is_some()
             || matches!(
                 error.downcast_ref::<BenchError>(),
-                Some(BenchError::SceneFile(_))
+                Some(BenchError::SceneFile(_) | BenchError::Input { .. })
             )
             || matches!(
                 error.downcast_ref::<catchbench_study::StudyError>(),
@@ -276,21 +355,32 @@ fn run(cli: Cli) -> Result<(), Failure> {
             out,
             backend: backend_flag,
         } => {
-            if camera != "a" {
-                return Err(bad_flag(
-                    "--camera",
-                    format!("`{camera}`: only camera `a` is modelled so far"),
-                ));
-            }
+            let camera_id = match camera.as_str() {
+                "a" => catchbench_bench::CameraId::A,
+                "b" => catchbench_bench::CameraId::B,
+                _ => {
+                    return Err(bad_flag(
+                        "--camera",
+                        format!("`{camera}`: expected `a` or `b`"),
+                    ));
+                }
+            };
             if !time.is_finite() || time < 0.0 {
                 return Err(bad_flag("--time", format!("{time}: must be a time >= 0 s")));
             }
             let s = load(&scene)?;
+            if camera_id == catchbench_bench::CameraId::B && s.cameras.b.is_none() {
+                return Err(bad_flag(
+                    "--camera",
+                    format!("`b`: {} has no [cameras.b]", scene.scene.display()),
+                ));
+            }
             let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
             let mut renderer = Renderer::new(&ctx, &catchbench_bench::render_geometry(&s))?;
-            let t = catchbench_bench::render_snapshot(&s, seed, time, &mut renderer, &out)?;
+            let t =
+                catchbench_bench::render_snapshot(&s, seed, camera_id, time, &mut renderer, &out)?;
             println!(
-                "{}: camera a at t = {} s: object at ({:.4}, {:.4}, {:.4}) m, pixel {:?}, radius {:?} px",
+                "{}: camera {camera} at t = {} s: object at ({:.4}, {:.4}, {:.4}) m, pixel {:?}, radius {:?} px",
                 out.display(),
                 t.t_mid_s,
                 t.object_position_m[0],
@@ -303,52 +393,89 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Calibrate {
             scene,
             out,
+            images,
+            board,
+            square_mm,
+            world_views,
+            save_views,
             backend: backend_flag,
         } => {
             let s = load(&scene)?;
-            let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
-            let (cal, r) = catchbench_bench::calibrate_camera_a(&s, &ctx)?;
-            let cam = cal
-                .camera()
-                .ok_or_else(|| anyhow::anyhow!("the calibration gave no world pose"))?;
-            let text = format!(
-                "# Camera A of {}, calibrated by `catchbench calibrate` from {} rendered checkerboard views.\n\
-                 # RMS reprojection {:.4} px.\n{}",
-                s.name,
-                r.views,
-                r.rms_px,
-                toml::to_string_pretty(&cam)?
-            );
-            std::fs::write(&out, text).with_context(|| format!("writing {}", out.display()))?;
-            println!(
-                "{} views: RMS reprojection {:.3} px; against the ground truth: corners {:.3} px RMS, \
-                 focal length {:+.3} px, principal point ({:+.3}, {:+.3}) px, position {:.3} mm, \
-                 yaw/pitch/roll {:.4}/{:.4}/{:.4} deg",
-                r.views,
-                r.rms_px,
-                r.corner_rms_px,
-                r.focal_error_px,
-                r.principal_point_error_px[0],
-                r.principal_point_error_px[1],
-                1e3 * r.position_error_m,
-                r.angle_errors_deg[0],
-                r.angle_errors_deg[1],
-                r.angle_errors_deg[2]
-            );
-            eprintln!("wrote {}", out.display());
+            if images.is_empty() {
+                calibrate_rendered(&s, &out, save_views.as_deref(), backend_flag.as_deref())?;
+            } else {
+                let mut spec = catchbench_bench::BoardSpec::default();
+                if let Some(b) = &board {
+                    (spec.inner_cols, spec.inner_rows) = catchbench_bench::BoardSpec::parse_size(b)
+                        .map_err(|e| bad_flag("--board", e))?;
+                }
+                if let Some(mm) = square_mm {
+                    if !(mm.is_finite() && mm > 0.0) {
+                        return Err(bad_flag("--square-mm", format!("{mm}: must be > 0 mm")));
+                    }
+                    spec.square_m = mm * 1e-3;
+                }
+                calibrate_images(&s, &images, &spec, world_views.as_deref(), &out)?;
+            }
         }
+        Command::Track {
+            frames,
+            background,
+            radius_px,
+            camera,
+            scene,
+            set,
+            times,
+            out,
+            roi_px,
+            seed,
+        } => track(
+            &frames,
+            &background,
+            radius_px,
+            camera.zip(scene),
+            &set,
+            times.as_deref(),
+            &out,
+            roi_px,
+            seed,
+        )?,
         Command::Range {
             scene,
             throws,
             seed,
             out,
+            observe,
+            backend: backend_flag,
         } => {
             if throws == 0 {
                 return Err(bad_flag("--throws", "must be at least 1"));
             }
             let s = load(&scene)?;
+            if observe && s.cameras.b.is_none() {
+                return Err(bad_flag(
+                    "--observe",
+                    format!("{} has no [cameras.b]", scene.scene.display()),
+                ));
+            }
+            if observe && !s.object.kind.is_sphere() {
+                return Err(bad_flag(
+                    "--observe",
+                    format!(
+                        "the renderer and the tracker handle spheres only, not a {:?}",
+                        s.object.kind
+                    ),
+                ));
+            }
+            let mut renderer = if observe {
+                let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
+                Some(Renderer::new(&ctx, &catchbench_bench::render_geometry(&s))?)
+            } else {
+                None
+            };
             let started = std::time::Instant::now();
-            let (passages, summary) = catchbench_bench::range_experiment(&s, throws, seed)?;
+            let (passages, summary) =
+                catchbench_bench::range_experiment(&s, throws, seed, renderer.as_mut())?;
             let secs = started.elapsed().as_secs_f64();
             println!(
                 "{}: {} passages ({} lost); mean (y, z) = ({:.1}, {:.1}) mm; range_y {:.1} mm, range_z {:.1} mm (eq. 1); {:.0} throws/s",
@@ -361,6 +488,22 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 1e3 * summary.range_z_m,
                 throws as f64 / secs.max(1e-9)
             );
+            if let Some(m) = &summary.measurement {
+                println!(
+                    "measured (B's trigger, A's shot): {} of {} triggered, {} measured; error y {:+.1} +- {:.1} mm, z {:+.1} +- {:.1} mm; trigger {:+.2} +- {:.2} ms after the crossing; B's crossing time {:+.3} +- {:.3} ms",
+                    m.triggered,
+                    summary.throws,
+                    m.measured,
+                    1e3 * m.err_y_m.mean,
+                    1e3 * m.err_y_m.sd,
+                    1e3 * m.err_z_m.mean,
+                    1e3 * m.err_z_m.sd,
+                    1e3 * m.trigger_delay_s.mean,
+                    1e3 * m.trigger_delay_s.sd,
+                    1e3 * m.err_t_pass_s.mean,
+                    1e3 * m.err_t_pass_s.sd
+                );
+            }
             if let Some(dir) = out {
                 catchbench_bench::write_range(&dir, &s, &passages, &summary)?;
                 eprintln!("wrote {}", dir.display());
@@ -539,6 +682,192 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
         }
     }
+    Ok(())
+}
+
+/// `calibrate` from rendered views: writes CAMERA.toml and prints the errors against the
+/// ground truth.
+fn calibrate_rendered(
+    s: &Scene,
+    out: &std::path::Path,
+    save_views: Option<&std::path::Path>,
+    backend_flag: Option<&str>,
+) -> Result<(), Failure> {
+    let ctx = GpuContext::new_blocking(backend(backend_flag)?)?;
+    let (cal, r) = catchbench_bench::calibrate_camera_a_with(s, &ctx, save_views)?;
+    if cal.camera().is_none() {
+        return Err(anyhow::anyhow!("the calibration gave no world pose").into());
+    }
+    let text = catchbench_bench::camera_toml(
+        &cal,
+        &format!(
+            "Camera A of {}, calibrated by `catchbench calibrate` from {} rendered checkerboard views.\n\
+             RMS reprojection {:.4} px.",
+            s.name, r.views, r.rms_px
+        ),
+    )?;
+    std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
+    println!(
+        "{} views: RMS reprojection {:.3} px; against the ground truth: corners {:.3} px RMS, \
+         focal length {:+.3} px, principal point ({:+.3}, {:+.3}) px, position {:.3} mm, \
+         yaw/pitch/roll {:.4}/{:.4}/{:.4} deg",
+        r.views,
+        r.rms_px,
+        r.corner_rms_px,
+        r.focal_error_px,
+        r.principal_point_error_px[0],
+        r.principal_point_error_px[1],
+        1e3 * r.position_error_m,
+        r.angle_errors_deg[0],
+        r.angle_errors_deg[1],
+        r.angle_errors_deg[2]
+    );
+    if let Some(d) = save_views {
+        eprintln!("wrote the views to {}", d.display());
+    }
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+/// `calibrate --images`: writes CAMERA.toml (intrinsics only without world views) and
+/// prints the fit and the differences from the scene's camera A.
+fn calibrate_images(
+    s: &Scene,
+    images: &[PathBuf],
+    spec: &catchbench_bench::BoardSpec,
+    world_views: Option<&std::path::Path>,
+    out: &std::path::Path,
+) -> Result<(), Failure> {
+    let r = catchbench_bench::calibrate_from_images(s, images, spec, world_views)?;
+    for (_, why) in &r.skipped {
+        eprintln!("warning: skipped: {why}");
+    }
+    let cal = &r.calibration;
+    let text = catchbench_bench::camera_toml(
+        cal,
+        &format!(
+            "Camera A of {}, calibrated by `catchbench calibrate --images` from {} images \
+             ({} at known world poses).\nRMS reprojection {:.4} px.",
+            s.name,
+            r.used.len(),
+            r.world_views.len(),
+            cal.rms_px
+        ),
+    )?;
+    std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
+    let d = &r.vs_scene;
+    let pose = match (&cal.pose, d.position_error_m, d.angle_errors_deg) {
+        (Some(p), Some(dp), Some(a)) => format!(
+            "position ({:.4}, {:.4}, {:.4}) m, yaw/pitch/roll {:.4}/{:.4}/{:.4} deg; against \
+             the scene's camera A: position {:.3} mm, angles {:.4}/{:.4}/{:.4} deg",
+            p.position_m[0],
+            p.position_m[1],
+            p.position_m[2],
+            p.yaw_rad.to_degrees(),
+            p.pitch_rad.to_degrees(),
+            p.roll_rad.to_degrees(),
+            1e3 * dp,
+            a[0],
+            a[1],
+            a[2]
+        ),
+        _ => "world pose unknown (no --world-views view): intrinsics only".to_owned(),
+    };
+    println!(
+        "{} of {} images ({} skipped, {} at known world poses): RMS reprojection {:.3} px; \
+         focal length {:.3} px ({:+.3} px against the scene's camera A), principal point \
+         ({:+.3}, {:+.3}) px off; {pose}",
+        r.used.len(),
+        r.used.len() + r.skipped.len(),
+        r.skipped.len(),
+        r.world_views.len(),
+        cal.rms_px,
+        cal.intrinsics.focal_px(),
+        d.focal_error_px,
+        d.principal_point_error_px[0],
+        d.principal_point_error_px[1],
+    );
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+/// `track`: the tracker on recorded frames; writes DIR/detections.csv.
+#[allow(clippy::too_many_arguments)]
+fn track(
+    frames: &[PathBuf],
+    background: &std::path::Path,
+    radius_px: Option<f64>,
+    camera_scene: Option<(PathBuf, PathBuf)>,
+    set: &[String],
+    times: Option<&std::path::Path>,
+    out: &std::path::Path,
+    roi_px: Option<u32>,
+    seed: u64,
+) -> Result<(), Failure> {
+    use catchbench_bench::{RadiusHint, TrackOptions};
+    if roi_px == Some(0) {
+        return Err(bad_flag("--roi-px", "must be at least 1 px"));
+    }
+    let radius = match (radius_px, camera_scene) {
+        (Some(r), _) => {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(bad_flag("--radius-px", format!("{r}: must be > 0 px")));
+            }
+            RadiusHint::Fixed(r)
+        }
+        (None, Some((camera, scene))) => {
+            let s = load(&SceneArgs {
+                scene,
+                ideal: false,
+                set: set.to_vec(),
+            })?;
+            let cam = catchbench_bench::read_camera_toml(&camera)?;
+            RadiusHint::Nominal {
+                scene: Box::new(s),
+                camera: cam,
+            }
+        }
+        (None, None) => {
+            return Err(bad_flag(
+                "--radius-px",
+                "give --radius-px R, or --camera CAMERA.toml with --scene SCENE",
+            ));
+        }
+    };
+    let times = times.map(catchbench_bench::read_times_csv).transpose()?;
+    let files = catchbench_bench::frame_files(frames, times.as_ref())?;
+    let opts = TrackOptions {
+        radius,
+        tracker: None,
+        roi_half_px: roi_px,
+        seed,
+    };
+    let outcome = catchbench_bench::track_frames(&files, background, &opts)?;
+    for s in &outcome.skipped {
+        eprintln!("warning: skipped: {}", s.reason);
+    }
+    if outcome.rows.is_empty() {
+        return Err(Failure {
+            status: 2,
+            error: anyhow::anyhow!(
+                "no frame could be tracked: all {} frames were skipped",
+                files.len()
+            ),
+        });
+    }
+    let path = catchbench_bench::write_detections(out, &outcome.rows)?;
+    let detected = outcome
+        .rows
+        .iter()
+        .filter(|r| r.detection.is_some())
+        .count();
+    eprintln!(
+        "{} frames tracked ({detected} with the ball), {} skipped; tracker {:.3} ms per frame",
+        outcome.rows.len(),
+        outcome.skipped.len(),
+        1e3 * outcome.detect_s / outcome.rows.len() as f64
+    );
+    println!("{}", path.display());
     Ok(())
 }
 

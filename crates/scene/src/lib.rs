@@ -38,6 +38,9 @@ impl Scene {
         self.barriers.timer_jitter_sd_s = 0.0;
         self.barriers.fault_probability = 0.0;
         self.cameras.a.sensor.noise = false;
+        if let Some(b) = self.cameras.b.as_mut() {
+            b.sensor.noise = false;
+        }
     }
 
     /// The resolved scene as TOML, for `catchbench check`.

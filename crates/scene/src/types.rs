@@ -349,6 +349,81 @@ pub struct StageSpec {
 pub struct CamerasSpec {
     /// Camera A: frontal, full frame, tracks the flight.
     pub a: CameraSpec,
+    /// Camera B: lateral, a few rows at 215 fps, watches the measurement plane and
+    /// triggers camera A at the passage (Section II-A). Optional, so that scene files
+    /// written before camera B existed still load; the shipped scenes all have it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b: Option<CameraBSpec>,
+}
+
+/// A sensor region of interest, px (OpenCV: pixel (x, y) is column x, row y).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoiSpec {
+    /// Left column.
+    pub x_px: u32,
+    /// Top row.
+    pub y_px: u32,
+    /// Width, px.
+    pub width_px: u32,
+    /// Height (rows read out), px.
+    pub height_px: u32,
+}
+
+impl RoiSpec {
+    /// The camera crate's ROI.
+    pub fn roi(&self) -> catchbench_camera::Roi {
+        catchbench_camera::Roi {
+            x0: self.x_px,
+            y0: self.y_px,
+            width: self.width_px,
+            height: self.height_px,
+        }
+    }
+}
+
+/// Camera B: lateral to the gate, reading out only `roi`, free-running at `fps`.
+///
+/// B's frame clock runs from `first_frame_after_release_s`; the bench renders only
+/// its frames within `window_s` of the passage expected from the barrier speed (B sees
+/// nothing but the static strip outside it). The first frame whose detection has the
+/// ball's centre at or past the measurement plane fires the trigger; camera A shoots
+/// `trigger_latency_s` after that frame's exposure mid-time.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraBSpec {
+    /// Render B's frames in the loop and the range experiment, trigger camera A and
+    /// measure the passage (false: B is described but not used).
+    pub observe_passage: bool,
+    /// Frame rate, frames per second.
+    pub fps: f64,
+    /// Exposure mid-time of B's first frame after release, s (the phase of its clock).
+    pub first_frame_after_release_s: f64,
+    /// Half-width of the window of B frames rendered around the expected passage, s.
+    pub window_s: f64,
+    /// From the mid-time of the triggering B frame to camera A's exposure mid-time, s
+    /// (B's processing, the trigger line and A's exposure start).
+    pub trigger_latency_s: f64,
+    /// The rows read out.
+    pub roi: RoiSpec,
+    /// Intrinsic parameters.
+    pub intrinsics: Intrinsics,
+    /// Pose (the paper's alpha, beta, gamma and l).
+    pub pose: Pose,
+    /// Sensor response and noise.
+    pub sensor: SensorSpec,
+    /// Threshold of B's detector on |frame - background|, DN.
+    pub motion_threshold_dn: f64,
+}
+
+impl CameraBSpec {
+    /// The ground-truth camera model.
+    pub fn camera(&self) -> Camera {
+        Camera {
+            intrinsics: self.intrinsics,
+            pose: self.pose,
+        }
+    }
 }
 
 /// One camera: optics, pose, timing and sensor.

@@ -264,6 +264,10 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
     );
     // Camera A.
     camera(&mut c, "cameras.a", &s.cameras.a, s);
+    // Camera B.
+    if let Some(b) = &s.cameras.b {
+        camera_b(&mut c, b, s);
+    }
     // Tracker.
     c.range(
         "tracker.motion_threshold_dn",
@@ -431,7 +435,173 @@ fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
         1.0,
         "s",
     );
+    if !optics(c, at, &cam.intrinsics, &cam.pose, &cam.sensor, cam.fps) {
+        return;
+    }
     let i = &cam.intrinsics;
+    let p = &cam.pose;
+    // Geometry: camera A stands beyond the gate, faces the ball, and sees the release point.
+    if p.position_m[0] <= s.gate.x_m {
+        c.fail(
+            &f("pose.position_m"),
+            format!(
+                "the camera stands at x = {} m, behind the gate at x = {} m; camera A must look at the oncoming ball from beyond the gate",
+                p.position_m[0], s.gate.x_m
+            ),
+        );
+        return;
+    }
+    let camera = cam.camera();
+    let release = s.launcher.release_point_m;
+    let p_c = camera.world_to_camera(&nalgebra_point(release));
+    if p_c.z <= 0.0 {
+        c.fail(
+            &f("pose.yaw_rad"),
+            format!(
+                "the camera faces away from the release point (depth {:.3} m along its axis)",
+                p_c.z
+            ),
+        );
+        return;
+    }
+    match camera.project(&nalgebra_point(release)) {
+        Ok(uv) if camera.in_view(uv, 0.0) => {}
+        Ok(uv) => c.fail(
+            &f("pose"),
+            format!(
+                "the release point projects to pixel ({:.1}, {:.1}), outside the {}x{} image",
+                uv[0], uv[1], i.width_px, i.height_px
+            ),
+        ),
+        Err(e) => c.fail(&f("pose"), e.to_string()),
+    }
+}
+
+/// Camera B: its optics and sensor as camera A's, its ROI on the sensor, and the
+/// geometry that makes it work: it stands in the gate plane (so the plane is one line
+/// of its image), and the nominal passage lies in front of it and inside its ROI.
+fn camera_b(c: &mut Checker, b: &crate::CameraBSpec, s: &Scene) {
+    let at = "cameras.b";
+    let f = |name: &str| format!("{at}.{name}");
+    c.range(&f("fps"), b.fps, 0.1, 10_000.0, "frames/s");
+    c.range(
+        &f("first_frame_after_release_s"),
+        b.first_frame_after_release_s,
+        0.0,
+        1.0,
+        "s",
+    );
+    c.range(&f("window_s"), b.window_s, 0.0, 1.0, "s");
+    c.range(&f("trigger_latency_s"), b.trigger_latency_s, 0.0, 0.1, "s");
+    c.range(
+        &f("motion_threshold_dn"),
+        b.motion_threshold_dn,
+        1.0,
+        254.0,
+        "DN",
+    );
+    if !optics(c, at, &b.intrinsics, &b.pose, &b.sensor, b.fps) {
+        return;
+    }
+    let i = &b.intrinsics;
+    let r = &b.roi;
+    let mut roi_ok = true;
+    for (name, v) in [("width_px", r.width_px), ("height_px", r.height_px)] {
+        if v == 0 {
+            c.fail(&f(&format!("roi.{name}")), "must be > 0".to_owned());
+            roi_ok = false;
+        }
+    }
+    if u64::from(r.x_px) + u64::from(r.width_px) > u64::from(i.width_px) {
+        c.fail(
+            &f("roi.width_px"),
+            format!(
+                "the ROI's columns {}..{} leave the {} px wide sensor",
+                r.x_px,
+                u64::from(r.x_px) + u64::from(r.width_px),
+                i.width_px
+            ),
+        );
+        roi_ok = false;
+    }
+    if u64::from(r.y_px) + u64::from(r.height_px) > u64::from(i.height_px) {
+        c.fail(
+            &f("roi.height_px"),
+            format!(
+                "the ROI's rows {}..{} leave the {} px high sensor",
+                r.y_px,
+                u64::from(r.y_px) + u64::from(r.height_px),
+                i.height_px
+            ),
+        );
+        roi_ok = false;
+    }
+    // In the gate plane: a camera off it sees the plane as a region, not a line, and
+    // its trigger would depend on the ball's depth.
+    let off = b.pose.position_m[0] - s.gate.x_m;
+    if off.abs() > B_OFF_PLANE_MAX_M {
+        c.fail(
+            &f("pose.position_m"),
+            format!(
+                "camera B stands {off:.3} m off the gate plane x = {} m; it must stand in it (within {B_OFF_PLANE_MAX_M} m) to see the plane as one line",
+                s.gate.x_m
+            ),
+        );
+        return;
+    }
+    if !roi_ok {
+        return;
+    }
+    let camera = b.camera();
+    let pass =
+        catchbench_camera::Point3::new(s.gate.x_m, s.gantry.center_m[0], s.gantry.center_m[1]);
+    let depth = camera.world_to_camera(&pass).z;
+    if depth <= s.object.radius_m {
+        c.fail(
+            &f("pose.yaw_rad"),
+            format!(
+                "camera B does not face the gantry centre in the gate plane (depth {depth:.3} m along its axis)"
+            ),
+        );
+        return;
+    }
+    match camera.project(&pass) {
+        Ok([u, v])
+            if u >= f64::from(r.x_px) - 0.5
+                && u <= f64::from(r.x_px) + f64::from(r.width_px) - 0.5
+                && v >= f64::from(r.y_px) - 0.5
+                && v <= f64::from(r.y_px) + f64::from(r.height_px) - 0.5 => {}
+        Ok([u, v]) => c.fail(
+            &f("roi"),
+            format!(
+                "the nominal passage (x = {}, y = {}, z = {}) m projects to pixel ({u:.1}, {v:.1}), outside camera B's ROI (columns {}..{}, rows {}..{})",
+                s.gate.x_m,
+                s.gantry.center_m[0],
+                s.gantry.center_m[1],
+                r.x_px,
+                r.x_px + r.width_px,
+                r.y_px,
+                r.y_px + r.height_px
+            ),
+        ),
+        Err(e) => c.fail(&f("pose"), e.to_string()),
+    }
+}
+
+/// How far camera B's focal point may stand off the gate plane, m: 1 mm shifts its
+/// trigger line by 1 mm at the ball (the paper's 5 ms frames move it 50 mm).
+const B_OFF_PLANE_MAX_M: f64 = 1e-3;
+
+/// Intrinsics, pose angles and sensor of a camera; false if the pose is unusable.
+fn optics(
+    c: &mut Checker,
+    at: &str,
+    i: &catchbench_camera::Intrinsics,
+    p: &catchbench_camera::Pose,
+    sensor: &crate::SensorSpec,
+    fps: f64,
+) -> bool {
+    let f = |name: &str| format!("{at}.{name}");
     if i.width_px == 0 || i.width_px > 16_384 {
         c.fail(
             &f("intrinsics.width_px"),
@@ -473,9 +643,9 @@ fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
             "",
         );
     }
-    let p = &cam.pose;
+
     if !c.finite3(&f("pose.position_m"), p.position_m) {
-        return;
+        return false;
     }
     for (name, v) in [
         ("yaw_rad", p.yaw_rad),
@@ -484,12 +654,12 @@ fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
     ] {
         c.range(&f(&format!("pose.{name}")), v, -7.0, 7.0, "rad");
     }
-    let sn = &cam.sensor;
+    let sn = sensor;
     c.range(
         &f("sensor.exposure_s"),
         sn.exposure_s,
         1e-6,
-        0.9 / cam.fps.max(1e-3),
+        0.9 / fps.max(1e-3),
         "s (shorter than a frame)",
     );
     c.positive(&f("sensor.full_well_e"), sn.full_well_e);
@@ -513,41 +683,7 @@ fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
             format!("must lie in [1, 64] (got {})", sn.blur_samples),
         );
     }
-    // Geometry: camera A stands beyond the gate, faces the ball, and sees the release point.
-    if p.position_m[0] <= s.gate.x_m {
-        c.fail(
-            &f("pose.position_m"),
-            format!(
-                "the camera stands at x = {} m, behind the gate at x = {} m; camera A must look at the oncoming ball from beyond the gate",
-                p.position_m[0], s.gate.x_m
-            ),
-        );
-        return;
-    }
-    let camera = cam.camera();
-    let release = s.launcher.release_point_m;
-    let p_c = camera.world_to_camera(&nalgebra_point(release));
-    if p_c.z <= 0.0 {
-        c.fail(
-            &f("pose.yaw_rad"),
-            format!(
-                "the camera faces away from the release point (depth {:.3} m along its axis)",
-                p_c.z
-            ),
-        );
-        return;
-    }
-    match camera.project(&nalgebra_point(release)) {
-        Ok(uv) if camera.in_view(uv, 0.0) => {}
-        Ok(uv) => c.fail(
-            &f("pose"),
-            format!(
-                "the release point projects to pixel ({:.1}, {:.1}), outside the {}x{} image",
-                uv[0], uv[1], i.width_px, i.height_px
-            ),
-        ),
-        Err(e) => c.fail(&f("pose"), e.to_string()),
-    }
+    true
 }
 
 fn nalgebra_point(p: [f64; 3]) -> catchbench_camera::Point3<f64> {

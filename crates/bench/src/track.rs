@@ -1,0 +1,581 @@
+//! `catchbench track`: the tracker (Section IV-B) on a recorded sequence of grey frames,
+//! PNG or PGM, against one background frame, with the radius hint fixed or predicted from
+//! the scene's nominal flight through a calibrated camera.
+//!
+//! Timestamps come from a `--times` CSV (`file,t_s`) or from the file names
+//! ([`time_from_name`]). A frame that cannot be read, or whose size differs from the
+//! background's, is reported by name and skipped; the rest of the sequence still runs.
+//! The tracker sees only the pixels, the timestamps and the hint: never ground truth.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use catchbench_camera::{Camera, Frame, Point3, Roi};
+use catchbench_predict::Measurements;
+use catchbench_scene::Scene;
+use catchbench_vision::{Detection, Hint, Tracker, TrackerParams};
+use rand::RngExt;
+
+use crate::BenchError;
+use crate::rng::{Stream, stream};
+use crate::throw::paper_estimator;
+
+/// Where the tracker's radius hint comes from.
+#[derive(Clone, Debug)]
+pub enum RadiusHint {
+    /// The same radius for every frame, px.
+    Fixed(f64),
+    /// The apparent radius of the ball on the scene's nominal flight (launch point,
+    /// nominal speed and direction, the predictor's drag model; eq. 3 by RK4) at each
+    /// frame's time, seen through `camera` (calibrated).
+    Nominal {
+        /// The scene: launch point and time, nominal launch, object radius, predictor model.
+        scene: Box<Scene>,
+        /// The calibrated camera that took the frames.
+        camera: Camera,
+    },
+}
+
+/// How `catchbench track` runs.
+#[derive(Clone, Debug)]
+pub struct TrackOptions {
+    /// The radius hint.
+    pub radius: RadiusHint,
+    /// The tracker's parameters (`roi_half_size_px` is overridden by `roi_half_px`);
+    /// `None`: the scene's with [`RadiusHint::Nominal`], else the defaults.
+    pub tracker: Option<TrackerParams>,
+    /// With `Some(n)`: after a frame with a detection, the next frame is searched only in
+    /// the square of half-size `n` px around the position extrapolated from the last
+    /// detections; after a frame without one, the whole frame again. `None`: always the
+    /// whole frame.
+    pub roi_half_px: Option<u32>,
+    /// Seed of the tracker's random 20 % of edge points (one draw per frame, in order).
+    pub seed: u64,
+}
+
+/// One input frame: its file and its exposure time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameFile {
+    /// The file, as given.
+    pub path: PathBuf,
+    /// Exposure (mid-)time, s.
+    pub t_s: f64,
+}
+
+/// One tracked frame: a row of `detections.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackRow {
+    /// The frame's file name.
+    pub frame: String,
+    /// Its time, s.
+    pub t_s: f64,
+    /// The radius hint the tracker got, px.
+    pub radius_hint_px: f64,
+    /// The detection, or none ("no ball").
+    pub detection: Option<Detection>,
+}
+
+/// A frame that was not tracked, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Skipped {
+    /// The file, as given.
+    pub path: PathBuf,
+    /// Why (unreadable, truncated, wrong size, no radius prediction).
+    pub reason: String,
+}
+
+/// What `track_frames` returns.
+#[derive(Clone, Debug, Default)]
+pub struct TrackOutcome {
+    /// One row per tracked frame, in input order.
+    pub rows: Vec<TrackRow>,
+    /// The frames left out.
+    pub skipped: Vec<Skipped>,
+    /// Wall-clock time spent in `Tracker::detect` over all rows, s (for display only).
+    pub detect_s: f64,
+}
+
+/// Time units accepted at the end of a file name's stem, longest first.
+const UNITS: [(&str, f64); 3] = [("ms", 1e-3), ("us", 1e-6), ("s", 1.0)];
+
+/// The exposure time in a frame's file name, s: the file stem (the name without its last
+/// extension) must end in a decimal number and a unit, `s`, `ms` or `us`, the number
+/// standing at the start of the stem, after a character that is not a letter or digit
+/// (`_`, `-`, `=`, ...), or after such a character and a `t`. For example
+/// `frame_0012_t0.1379s.png` (0.1379 s), `a_0012_123.4ms.pgm` (0.1234 s),
+/// `cam-t=87us.png` (87 µs). `None` if the name does not end that way.
+pub fn time_from_name(name: &str) -> Option<f64> {
+    let file = Path::new(name).file_name()?.to_str()?;
+    let stem = match file.rfind('.') {
+        Some(i) if i > 0 => file.get(..i)?,
+        _ => file,
+    };
+    let (rest, scale) = UNITS
+        .iter()
+        .find_map(|(u, scale)| stem.strip_suffix(u).map(|r| (r, *scale)))?;
+    let start = rest
+        .char_indices()
+        .rev()
+        .take_while(|(_, c)| c.is_ascii_digit() || *c == '.')
+        .last()
+        .map(|(i, _)| i)?;
+    let number = rest.get(start..)?;
+    let before = rest.get(..start)?;
+    let standalone = |s: &str| s.chars().last().is_none_or(|c| !c.is_alphanumeric());
+    let ok_prefix = standalone(before)
+        || before
+            .strip_suffix('t')
+            .or_else(|| before.strip_suffix('T'))
+            .is_some_and(standalone);
+    let digits_ok = number.split('.').count() <= 2
+        && number
+            .split('.')
+            .all(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()));
+    if !(ok_prefix && digits_ok) {
+        return None;
+    }
+    let t = number.parse::<f64>().ok()? * scale;
+    t.is_finite().then_some(t)
+}
+
+fn input(what: &Path, reason: impl Into<String>) -> BenchError {
+    BenchError::Input {
+        what: what.display().to_string(),
+        reason: reason.into(),
+    }
+}
+
+/// Reads a `--times` CSV: a header `file,t_s`, then one frame per line (the file as
+/// given on the command line, or its file name; a time in seconds). Blank lines and lines
+/// starting with `#` are skipped.
+pub fn read_times_csv(path: &Path) -> Result<HashMap<String, f64>, BenchError> {
+    let text = std::fs::read_to_string(path).map_err(|e| input(path, e.to_string()))?;
+    parse_times_csv(&text).map_err(|reason| input(path, reason))
+}
+
+/// Parses the text of a `--times` CSV ([`read_times_csv`]); errors give the line.
+pub fn parse_times_csv(text: &str) -> Result<HashMap<String, f64>, String> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    match lines.next() {
+        Some((_, h)) if h.replace(' ', "") == "file,t_s" => {}
+        Some((n, h)) => return Err(format!("line {n}: header is `{h}`, expected `file,t_s`")),
+        None => return Err("empty: expected a header `file,t_s`".to_owned()),
+    }
+    let mut out = HashMap::new();
+    for (n, l) in lines {
+        let Some((file, t)) = l.rsplit_once(',') else {
+            return Err(format!("line {n}: `{l}` is not `file,t_s`"));
+        };
+        let file = file.trim().trim_matches('"');
+        let t: f64 = t
+            .trim()
+            .parse()
+            .ok()
+            .filter(|t: &f64| t.is_finite())
+            .ok_or_else(|| format!("line {n}: time `{}` is not a number of seconds", t.trim()))?;
+        if file.is_empty() {
+            return Err(format!("line {n}: no file name"));
+        }
+        if out.insert(file.to_owned(), t).is_some() {
+            return Err(format!("line {n}: `{file}` is listed twice"));
+        }
+    }
+    Ok(out)
+}
+
+/// The frame's file name (what `detections.csv` and the `--times` CSV call it).
+fn file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Each frame with its time: from `times` (keyed by the path as given, or by the file
+/// name), else from the file name. A frame with neither is an error naming it.
+pub fn frame_files(
+    paths: &[PathBuf],
+    times: Option<&HashMap<String, f64>>,
+) -> Result<Vec<FrameFile>, BenchError> {
+    paths
+        .iter()
+        .map(|p| {
+            let listed = times.and_then(|m| {
+                m.get(&p.display().to_string())
+                    .or_else(|| m.get(&file_name(p)))
+                    .copied()
+            });
+            let t = listed
+                .or_else(|| time_from_name(&file_name(p)))
+                .ok_or_else(|| {
+                    input(
+                        p,
+                        if times.is_some() {
+                            "no time: not in --times, and the file name carries none \
+                             (e.g. `frame_0012_t0.1379s.png`, `a_0012_123.4ms.pgm`)"
+                        } else {
+                            "no time in the file name (expected it to end in a number and a \
+                             unit, e.g. `frame_0012_t0.1379s.png`, `a_0012_123.4ms.pgm`), \
+                             and no --times CSV"
+                        },
+                    )
+                })?;
+            Ok(FrameFile {
+                path: p.clone(),
+                t_s: t,
+            })
+        })
+        .collect()
+}
+
+/// An error and its causes, as one line.
+fn chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let c_s = c.to_string();
+        if !s.contains(&c_s) {
+            s = format!("{s}: {c_s}");
+        }
+        cause = c.source();
+    }
+    s
+}
+
+/// Reads an 8-bit grey frame, PNG or binary PGM (chosen by the extension; colour PNGs are
+/// converted to luma): `(pixels, width, height)`. The error names the file and says what
+/// is wrong.
+pub fn read_grey(path: &Path) -> Result<(Vec<u8>, u32, u32), String> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("pgm") => catchbench_vision::load_grey(path).map_err(|e| chain(&e)),
+        Some("png") => catchbench_render::read_png_grey(path).map_err(|e| chain(&e)),
+        _ => Err(format!("{}: not a .png or .pgm file", path.display())),
+    }
+}
+
+/// The nominal radius hint at `t_s`: the ball's apparent radius through `camera` at its
+/// position on the scene's nominal flight (the paper estimator's, without detections).
+fn nominal_radius(scene: &Scene, camera: &Camera, t_s: f64) -> Result<f64, String> {
+    let l = &scene.launcher;
+    let (el, az) = (l.elevation_rad, l.azimuth_rad);
+    let dir = [el.cos() * az.cos(), el.cos() * az.sin(), el.sin()];
+    let m = Measurements {
+        t_launch_s: l.release_time_s,
+        // The nominal speed along X, as the closed loop's hint before the barriers.
+        v0_m_s: Some(l.speed_m_s * dir[0]),
+        detections: &[],
+        barrier_times_s: None,
+    };
+    let p = paper_estimator(scene)
+        .expected_position(camera, &m, t_s, dir)
+        .map_err(|e| format!("no nominal position at t = {t_s} s: {e}"))?;
+    camera
+        .apparent_radius_px(&Point3::new(p[0], p[1], p[2]), scene.object.radius_m)
+        .map_err(|e| format!("no apparent radius at t = {t_s} s: {e}"))
+}
+
+/// The centre hint for the next frame at `t_s`: the last detection, moved on at the pixel
+/// velocity of the last two when the frame before it was also detected.
+fn extrapolate(last: &[(f64, [f64; 2])], t_s: f64) -> Option<[f64; 2]> {
+    match last {
+        [.., (t0, p0), (t1, p1)] if t1 > t0 => {
+            let k = (t_s - t1) / (t1 - t0);
+            Some([p1[0] + k * (p1[0] - p0[0]), p1[1] + k * (p1[1] - p0[1])])
+        }
+        [.., (_, p)] => Some(*p),
+        [] => None,
+    }
+}
+
+/// Tracks `frames` against `background`. The background must be readable (else an error
+/// naming it); a frame that is not is recorded in [`TrackOutcome::skipped`].
+pub fn track_frames(
+    frames: &[FrameFile],
+    background: &Path,
+    opts: &TrackOptions,
+) -> Result<TrackOutcome, BenchError> {
+    let (bg_pixels, width, height) = read_grey(background).map_err(|reason| BenchError::Input {
+        what: "--background".to_owned(),
+        reason,
+    })?;
+    if let RadiusHint::Fixed(r) = opts.radius
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(BenchError::Input {
+            what: "--radius-px".to_owned(),
+            reason: format!("{r}: must be a radius > 0 px"),
+        });
+    }
+    if let RadiusHint::Nominal { camera, .. } = &opts.radius {
+        let k = &camera.intrinsics;
+        if (k.width_px, k.height_px) != (width, height) {
+            return Err(BenchError::Input {
+                what: "--background".to_owned(),
+                reason: format!(
+                    "{}: {width}x{height} px, but the camera is {}x{} px",
+                    background.display(),
+                    k.width_px,
+                    k.height_px
+                ),
+            });
+        }
+    }
+    let bg = Frame {
+        camera: "background".to_owned(),
+        t_mid_s: 0.0,
+        roi: Roi::full(width, height),
+        pixels: bg_pixels,
+    };
+    let mut params = opts.tracker.unwrap_or_else(|| match &opts.radius {
+        RadiusHint::Nominal { scene, .. } => crate::setup::tracker_params(scene),
+        RadiusHint::Fixed(_) => TrackerParams::default(),
+    });
+    params.roi_half_size_px = opts.roi_half_px;
+    let mut tracker = Tracker::new(width, height, params);
+    let mut rng = stream(opts.seed, Stream::Tracker);
+    let mut out = TrackOutcome::default();
+    // Detections of the frames just before, while unbroken (for the ROI hint).
+    let mut recent: Vec<(f64, [f64; 2])> = Vec::new();
+    for f in frames {
+        // Drawn for every frame, tracked or not, so a skipped frame changes no other.
+        let seed: u64 = rng.random();
+        let skip = |reason: String| Skipped {
+            path: f.path.clone(),
+            reason,
+        };
+        let (pixels, w, h) = match read_grey(&f.path) {
+            Ok(x) => x,
+            Err(e) => {
+                out.skipped.push(skip(e));
+                continue;
+            }
+        };
+        if (w, h) != (width, height) {
+            out.skipped.push(skip(format!(
+                "{}: {w}x{h} px, but the background {} is {width}x{height} px",
+                f.path.display(),
+                background.display()
+            )));
+            continue;
+        }
+        let radius_px = match &opts.radius {
+            RadiusHint::Fixed(r) => *r,
+            RadiusHint::Nominal { scene, camera } => match nominal_radius(scene, camera, f.t_s) {
+                Ok(r) => r,
+                Err(e) => {
+                    out.skipped.push(skip(format!("{}: {e}", f.path.display())));
+                    continue;
+                }
+            },
+        };
+        let hint = Hint {
+            radius_px,
+            center_px: opts.roi_half_px.and_then(|_| extrapolate(&recent, f.t_s)),
+        };
+        let frame = Frame {
+            camera: file_name(&f.path),
+            t_mid_s: f.t_s,
+            roi: Roi::full(width, height),
+            pixels,
+        };
+        let started = Instant::now();
+        let detection = tracker.detect(&frame, &bg, &hint, seed);
+        out.detect_s += started.elapsed().as_secs_f64();
+        let detection = match detection {
+            Ok(d) => d,
+            Err(e) => {
+                out.skipped.push(skip(format!(
+                    "{}: the tracker refused it: {e}",
+                    f.path.display()
+                )));
+                continue;
+            }
+        };
+        match &detection {
+            Some(d) => {
+                recent.push((f.t_s, [d.u_px, d.v_px]));
+                if recent.len() > 2 {
+                    recent.remove(0);
+                }
+            }
+            None => recent.clear(),
+        }
+        out.rows.push(TrackRow {
+            frame: file_name(&f.path),
+            t_s: f.t_s,
+            radius_hint_px: radius_px,
+            detection,
+        });
+    }
+    Ok(out)
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_owned()
+    }
+}
+
+/// The text of `detections.csv`: `frame,t_s,detected,u_px,v_px,confidence`, one row per
+/// tracked frame; `detected` is 1 or 0, and the last three are empty without a detection.
+/// Numbers in Rust's shortest round-trip form.
+pub fn detections_csv(rows: &[TrackRow]) -> String {
+    let mut csv = String::from("frame,t_s,detected,u_px,v_px,confidence\n");
+    for r in rows {
+        let _ = match &r.detection {
+            Some(d) => writeln!(
+                csv,
+                "{},{},1,{},{},{}",
+                csv_field(&r.frame),
+                r.t_s,
+                d.u_px,
+                d.v_px,
+                d.confidence
+            ),
+            None => writeln!(csv, "{},{},0,,,", csv_field(&r.frame), r.t_s),
+        };
+    }
+    csv
+}
+
+/// Writes `dir/detections.csv` (creating `dir`); returns its path.
+pub fn write_detections(dir: &Path, rows: &[TrackRow]) -> Result<PathBuf, BenchError> {
+    std::fs::create_dir_all(dir).map_err(|source| BenchError::Io {
+        path: dir.to_owned(),
+        source,
+    })?;
+    let p = dir.join("detections.csv");
+    std::fs::write(&p, detections_csv(rows)).map_err(|source| BenchError::Io {
+        path: p.clone(),
+        source,
+    })?;
+    Ok(p)
+}
+
+#[cfg(test)]
+mod tests {
+    //! The file-name time parser and the CSVs, against hand-worked cases.
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    #[test]
+    fn times_in_file_names() {
+        let cases = [
+            ("frame_0012_t0.1379s.png", Some(0.1379)),
+            ("a_0012_123.4ms.pgm", Some(0.1234)),
+            ("dir/sub/a_0012_123.4ms.pgm", Some(0.1234)),
+            ("cam-t=87us.png", Some(87e-6)),
+            ("0.25s.png", Some(0.25)),
+            ("shot_T2s.pgm", Some(2.0)),
+            ("frame_12ms", Some(0.012)),
+            // No unit, no number, or a number glued to a word: no time.
+            ("frame_0012.png", None),
+            ("frames.png", None),
+            ("frame12s.png", None),
+            ("cut0.1s.png", None),
+            ("a_1.2.3s.png", None),
+            ("a_.5s.png", None),
+            ("a_5.s.png", None),
+            ("a_0.1379s.png.bak", None),
+        ];
+        for (name, want) in cases {
+            let got = time_from_name(name);
+            match (got, want) {
+                (Some(g), Some(w)) => assert!((g - w).abs() <= 1e-15 * w, "{name}: {g} vs {w}"),
+                (None, None) => {}
+                _ => panic!("{name}: got {got:?}, want {want:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn times_csv_is_parsed_and_checked() {
+        let m = parse_times_csv("# rec 3\nfile,t_s\na.png,0.125\n\n\"b,1.png\",0.25\n").unwrap();
+        assert_eq!(m.get("a.png"), Some(&0.125));
+        assert_eq!(m.get("b,1.png"), Some(&0.25));
+        assert_eq!(m.len(), 2);
+        assert!(
+            parse_times_csv("name,time\na,1\n")
+                .unwrap_err()
+                .contains("line 1")
+        );
+        assert!(
+            parse_times_csv("file,t_s\na,x\n")
+                .unwrap_err()
+                .contains("line 2")
+        );
+        assert!(
+            parse_times_csv("file,t_s\na,1\na,2\n")
+                .unwrap_err()
+                .contains("twice")
+        );
+        assert!(parse_times_csv("").is_err());
+    }
+
+    #[test]
+    fn csv_times_win_over_names_and_a_missing_time_names_the_file() {
+        let mut m = HashMap::new();
+        m.insert("f_0.5s.png".to_owned(), 0.75);
+        let paths = vec![PathBuf::from("x/f_0.5s.png"), PathBuf::from("x/g_20ms.png")];
+        let f = frame_files(&paths, Some(&m)).unwrap();
+        assert_eq!(f[0].t_s, 0.75);
+        assert!((f[1].t_s - 0.02).abs() < 1e-15);
+        let e = frame_files(&[PathBuf::from("x/a_0000.png")], None).unwrap_err();
+        assert!(e.to_string().contains("x/a_0000.png"), "{e}");
+    }
+
+    #[test]
+    fn detections_csv_rows() {
+        let d = Detection {
+            u_px: 100.25,
+            v_px: 7.5,
+            radius_px: 9.0,
+            confidence: 0.875,
+            votes: 10,
+            edge_points: 50,
+        };
+        let rows = [
+            TrackRow {
+                frame: "a_0.1s.png".to_owned(),
+                t_s: 0.1,
+                radius_hint_px: 9.0,
+                detection: Some(d),
+            },
+            TrackRow {
+                frame: "b,c.png".to_owned(),
+                t_s: 0.2,
+                radius_hint_px: 9.0,
+                detection: None,
+            },
+        ];
+        assert_eq!(
+            detections_csv(&rows),
+            "frame,t_s,detected,u_px,v_px,confidence\n\
+             a_0.1s.png,0.1,1,100.25,7.5,0.875\n\
+             \"b,c.png\",0.2,0,,,\n"
+        );
+    }
+
+    #[test]
+    fn centre_hint_extrapolates_the_last_two_detections() {
+        assert_eq!(extrapolate(&[], 1.0), None);
+        assert_eq!(extrapolate(&[(0.0, [10.0, 20.0])], 1.0), Some([10.0, 20.0]));
+        assert_eq!(
+            extrapolate(&[(0.0, [10.0, 20.0]), (0.5, [12.0, 19.0])], 1.0),
+            Some([14.0, 18.0])
+        );
+    }
+}
