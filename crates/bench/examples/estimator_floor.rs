@@ -46,6 +46,20 @@ fn main() {
             },
         ),
         (
+            "ekf lift 0.5",
+            EkfParams {
+                bias_sigma_m_s2: 0.5,
+                ..base
+            },
+        ),
+        (
+            "ekf lift 1.0",
+            EkfParams {
+                bias_sigma_m_s2: 1.0,
+                ..base
+            },
+        ),
+        (
             "ekf t_known",
             EkfParams {
                 anchor_on_barrier: false,

@@ -42,9 +42,13 @@ pub const LSQ_MIN_DETECTIONS: usize = 2;
 pub const DEFAULT_BARRIER_FIRST_M: f64 = 0.2;
 /// Default spacing of the two light barriers, m (eq. 2: 100 mm).
 pub const DEFAULT_BARRIER_SPACING_M: f64 = 0.1;
-/// Default prior SD of the lift acceleration, m/s^2: weak (the Magnus drop of a tennis
-/// ball at 10 m/s with 33 rad/s topspin is ~0.3 m/s^2).
-pub const DEFAULT_LIFT_SIGMA_M_S2: f64 = 2.0;
+/// Default prior SD of the lift acceleration, m/s^2: the Magnus lift of a tennis ball
+/// at 10 m/s is 1/2 rho C_L A v^2 / m with C_L = S / (2.022 S + 0.981), S = r omega / v:
+/// 0.33 m/s^2 for device A's ~33 rad/s topspin, 0.5 m/s^2 for 50 rad/s, the most a
+/// spring device of this kind gives. (2 m/s^2, the first choice, let 13 frames of pixel
+/// noise move the lift freely: the EKF's z scattered 6.1 mm instead of 5.3 mm at 0.1 px,
+/// `crates/bench/examples/estimator_floor.rs`.)
+pub const DEFAULT_LIFT_SIGMA_M_S2: f64 = 0.5;
 /// Default prior SD of the side acceleration, m/s^2 (the world's turbulent side force at
 /// 10 m/s: coefficient RMS 0.13 times q A / m = 0.46 m/s^2).
 pub const DEFAULT_SIDE_SIGMA_M_S2: f64 = 0.5;

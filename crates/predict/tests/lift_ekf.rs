@@ -262,8 +262,8 @@ fn turbulence_as_filter_states_gives_honest_sigmas() {
     // The world's side force is an OU process (tau 0.1 s). Carried as filter states
     // (Singer), the EKF's reported sigmas must describe its actual spread under
     // turbulence (200 throws: ~5 % sampling error; bound 20 %), where white acceleration
-    // noise of the same power overstates it by half (measured 1.49 and 1.66), and it
-    // must predict no worse (measured rms y 5.54 vs 5.72 mm, z 7.90 vs 7.89 mm). The
+    // noise of the same power overstates it by half (measured 1.49 and 1.67), and it
+    // must predict no worse (measured rms y 5.54 vs 5.72 mm, z 6.90 vs 6.72 mm). The
     // turbulence after the deadline is error no estimator can remove.
     let [_, lsq, singer, white] = monte_carlo(true, 200, 7);
     assert!(lsq.dy.iter().chain(&lsq.dz).all(|x| x.is_finite()));
