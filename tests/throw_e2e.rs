@@ -247,3 +247,38 @@ fn no_adapter_is_a_clear_error_not_a_hang() {
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// `throw --frames` writes camera A's background with the frames (what `track
+/// --background` takes): the same size, and the same picture except where the ball is:
+/// away from it the two differ only by their independent sensor noise.
+#[test]
+fn frames_come_with_their_background() {
+    let out = out_dir("frames_background");
+    throw(
+        &[
+            "--seed",
+            "3",
+            "--frames",
+            "--set",
+            "cameras.a.calibration=ground_truth",
+        ],
+        &out,
+    );
+    let (bg, bw, bh) =
+        catchbench_render::read_png_grey(out.join("frames/a_background.png")).unwrap();
+    let (fr, fw, fh) = catchbench_render::read_png_grey(out.join("frames/a_0005.png")).unwrap();
+    assert_eq!((bw, bh), (fw, fh));
+    assert_eq!((bw, bh), (752, 480));
+    let far = bg
+        .iter()
+        .zip(&fr)
+        .filter(|(b, f)| (i16::from(**b) - i16::from(**f)).abs() > 25)
+        .count();
+    // The ball's disc (radius ~20-50 px) is a fraction of a percent of the frame; noise
+    // alone (a few DN) never differs by 25 DN.
+    let share = far as f64 / bg.len() as f64;
+    assert!(
+        share > 1e-4 && share < 0.02,
+        "{far} pixels differ by > 25 DN"
+    );
+}

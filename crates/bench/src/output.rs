@@ -1,5 +1,5 @@
 //! Writing one throw's files: throw.json, trajectory.csv, observations.csv, gantry.csv
-//! and, with `--frames`, frames/a_0000.png...
+//! and, with `--frames`, frames/a_0000.png... and the background frames/a_background.png.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -82,6 +82,10 @@ pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchErro
     if !outcome.frames.is_empty() {
         let fdir = dir.join("frames");
         std::fs::create_dir_all(&fdir).map_err(io(&fdir))?;
+        if let Some(bg) = &outcome.background {
+            let p = fdir.join(format!("{}_background.png", bg.camera));
+            catchbench_render::write_png_grey(bg, &p)?;
+        }
         for (i, f) in outcome.frames.iter().enumerate() {
             let p = fdir.join(format!("{}_{i:04}.png", f.camera));
             catchbench_render::write_png_grey(f, &p)?;

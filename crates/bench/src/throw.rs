@@ -202,6 +202,9 @@ pub struct ThrowOutcome {
     pub gantry: Vec<GantryRow>,
     /// The rendered frames, if kept.
     pub frames: Vec<Frame>,
+    /// Camera A's background frame (the scene before the throw), if frames are kept
+    /// and rendered whole: what `catchbench track --background` takes.
+    pub background: Option<Frame>,
 }
 
 /// What one throw's launch drew: the release state and this throw's c_w.
@@ -1124,6 +1127,7 @@ pub fn run_throw_estimators(
         observations,
         gantry,
         frames: kept_frames,
+        background: background.filter(|_| opts.keep_frames),
     })
 }
 
