@@ -195,6 +195,18 @@ impl LsqParams {
         }
     }
 
+    /// The launch v_x for the barrier speed `v0`: the mean v_x between the beams carried
+    /// back to the launch (`v0_is_barrier_mean`), else `v0` itself.
+    fn launch_vx(&self, v0: f64) -> f64 {
+        if self.v0_is_barrier_mean {
+            let (x1, x2) = self.barrier_x();
+            let wx = self.launch_point_m[0];
+            speed_at_launch(v0, self.model.k_over_m(), x1 - wx, x2 - wx)
+        } else {
+            v0
+        }
+    }
+
     /// X of the centre at the two barrier triggers, m.
     fn barrier_x(&self) -> (f64, f64) {
         let x1 = self.launch_point_m[0] + self.barrier_first_m - self.object_radius_m;
@@ -395,12 +407,7 @@ impl LsqEstimator {
     fn initial_guess(&self, camera: &Camera, m: &Measurements, lay: &Layout, v0: f64) -> Theta {
         let p = &self.params;
         let [wx, wy, wz] = p.launch_point_m;
-        let vx0 = if p.v0_is_barrier_mean {
-            let (x1, x2) = p.barrier_x();
-            speed_at_launch(v0, p.model.k_over_m(), x1 - wx, x2 - wx)
-        } else {
-            v0
-        };
+        let vx0 = p.launch_vx(v0);
         let flight = PaperFlight::new(p.model, p.rk4_step_s);
         let guess = m.detections.last().and_then(|d| {
             let dt = d.t_s - m.t_launch_s;
@@ -513,15 +520,12 @@ impl LsqEstimator {
         if !p.anchor_on_barrier {
             return *m;
         }
-        let (x1, x2) = p.barrier_x();
-        let wx = p.launch_point_m[0];
-        let c = p.model.k_over_m();
-        let vx = if p.v0_is_barrier_mean {
-            speed_at_launch(v0, c, x1 - wx, x2 - wx)
-        } else {
-            v0
-        };
-        m.anchored_on_barrier(c, vx, x1 - wx)
+        let (x1, _) = p.barrier_x();
+        m.anchored_on_barrier(
+            p.model.k_over_m(),
+            p.launch_vx(v0),
+            x1 - p.launch_point_m[0],
+        )
     }
 }
 
