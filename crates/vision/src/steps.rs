@@ -244,6 +244,178 @@ fn mask_row(a: &[u8], b: &[u8], off: i16, t: u16, mask: &mut [u8]) -> u32 {
     count
 }
 
+/// `|p − q − off| ≥ t` in u8 arithmetic, 16 pixels to an SSE2 register: with the
+/// saturating differences `p ⊖ q = max(p − q, 0)` and `q ⊖ p`, it is
+/// `(p ⊖ q ≥ t + off) ∨ (q ⊖ p ≥ t − off)`, exact when both bounds lie in 1..=255 (any
+/// `|off| < t ≤ 255 − |off|`: the tracker's 20 DN threshold with an offset under 20 DN).
+/// The median check's counts `#(p − q < off)` and `#(p − q ≤ off)` are counts of
+/// `s ≥ k` (k ≥ 1) for `s` one of the two differences, or their complements (see
+/// [`U8Pass::new`]).
+#[derive(Clone, Copy, Debug)]
+struct U8Pass {
+    k1: u8,
+    k2: u8,
+    /// The first count is taken on `q ⊖ p` (true) or on `p ⊖ q` (false), ...
+    a_on_qp: bool,
+    /// ... against this bound ...
+    ka: u8,
+    /// ... and is `w − #(s ≥ ka)` (true) or `#(s ≥ ka)` (false); the same for the second.
+    a_complement: bool,
+    b_on_qp: bool,
+    kb: u8,
+    b_complement: bool,
+}
+
+impl U8Pass {
+    /// `None` when a bound falls outside 1..=255 (the wider paths then run).
+    fn new(offset_dn: i32, t: i32) -> Option<Self> {
+        let (k1, k2) = (t.checked_add(offset_dn)?, t.checked_sub(offset_dn)?);
+        let (k1, k2) = (u8::try_from(k1).ok()?, u8::try_from(k2).ok()?);
+        if k1 == 0 || k2 == 0 {
+            return None;
+        }
+        // #(p − q < off) and #(p − q ≤ off), as counts of `s ≥ k` with k ≥ 1:
+        //   off ≥ 1: w − #(p ⊖ q ≥ off),  w − #(p ⊖ q ≥ off + 1);
+        //   off = 0: #(q ⊖ p ≥ 1),        w − #(p ⊖ q ≥ 1);
+        //   off ≤ −1: #(q ⊖ p ≥ 1 − off), #(q ⊖ p ≥ −off).
+        let ((a_on_qp, ka, a_complement), (b_on_qp, kb, b_complement)) = match offset_dn {
+            1.. => ((false, offset_dn, true), (false, offset_dn + 1, true)),
+            0 => ((true, 1, false), (false, 1, true)),
+            _ => ((true, 1 - offset_dn, false), (true, -offset_dn, false)),
+        };
+        Some(Self {
+            k1,
+            k2,
+            a_on_qp,
+            ka: u8::try_from(ka).ok()?,
+            a_complement,
+            b_on_qp,
+            kb: u8::try_from(kb).ok()?,
+            b_complement,
+        })
+    }
+
+    /// `(#(p − q < off), #(p − q ≤ off))` from the counts `#(s ≥ ka)`, `#(s ≥ kb)` over
+    /// `w` pixels.
+    fn median_counts(&self, w: u64, ca: u64, cb: u64) -> (u64, u64) {
+        (
+            if self.a_complement { w - ca } else { ca },
+            if self.b_complement { w - cb } else { cb },
+        )
+    }
+}
+
+/// Pixels per block of the u8 pass: its u8 counts cannot overflow (≤ 255), and a
+/// multiple of 16 and 32 bytes, so the vectorised loops leave no scalar tail within a row.
+const U8_BLOCK_PX: usize = 224;
+
+/// One row of the u8 pass ([`U8Pass`]): writes the mask of the pixel pairs of `a`, `b`
+/// and returns `(motion pixels, #(s ≥ ka), #(s ≥ kb))`, the last two 0 unless `COUNT`.
+fn mask_row_u8<const COUNT: bool>(
+    a: &[u8],
+    b: &[u8],
+    k: U8Pass,
+    mask: &mut [u8],
+) -> (u32, u32, u32) {
+    match (COUNT, k.a_on_qp, k.b_on_qp) {
+        (false, _, _) => mask_row_u8_impl::<false, false, false>(a, b, k, mask),
+        (true, false, false) => mask_row_u8_impl::<true, false, false>(a, b, k, mask),
+        (true, true, false) => mask_row_u8_impl::<true, true, false>(a, b, k, mask),
+        (true, false, true) => mask_row_u8_impl::<true, false, true>(a, b, k, mask),
+        (true, true, true) => mask_row_u8_impl::<true, true, true>(a, b, k, mask),
+    }
+}
+
+/// [`mask_row_u8`] with the counts' differences fixed: `q ⊖ p` if `SA` (`SB`), else
+/// `p ⊖ q`.
+/// A plain loop writes the mask; u8 folds over blocks of `U8_BLOCK_PX`, which cannot
+/// overflow, count (all vectorised).
+fn mask_row_u8_impl<const COUNT: bool, const SA: bool, const SB: bool>(
+    a: &[u8],
+    b: &[u8],
+    k: U8Pass,
+    mask: &mut [u8],
+) -> (u32, u32, u32) {
+    if COUNT {
+        // One loop per block: the mask and the three counts.
+        let (mut n, mut ca, mut cb) = (0u32, 0u32, 0u32);
+        let blocks = mask
+            .chunks_mut(U8_BLOCK_PX)
+            .zip(a.chunks(U8_BLOCK_PX))
+            .zip(b.chunks(U8_BLOCK_PX));
+        for ((bm, ba), bb) in blocks {
+            let (mut ln, mut la, mut lb) = (0u8, 0u8, 0u8);
+            for ((m, &p), &q) in bm.iter_mut().zip(ba).zip(bb) {
+                let (d1, d2) = (p.saturating_sub(q), q.saturating_sub(p));
+                let on = u8::from(d1 >= k.k1) | u8::from(d2 >= k.k2);
+                *m = on;
+                ln = ln.wrapping_add(on);
+                let (sa, sb) = (if SA { d2 } else { d1 }, if SB { d2 } else { d1 });
+                la = la.wrapping_add(u8::from(sa >= k.ka));
+                lb = lb.wrapping_add(u8::from(sb >= k.kb));
+            }
+            n += u32::from(ln);
+            ca += u32::from(la);
+            cb += u32::from(lb);
+        }
+        return (n, ca, cb);
+    }
+    for ((m, &p), &q) in mask.iter_mut().zip(a).zip(b) {
+        let (d1, d2) = (p.saturating_sub(q), q.saturating_sub(p));
+        *m = u8::from(d1 >= k.k1) | u8::from(d2 >= k.k2);
+    }
+    let n = mask
+        .chunks(U8_BLOCK_PX)
+        .map(|c| u32::from(c.iter().fold(0u8, |acc, &m| acc.wrapping_add(m))))
+        .sum::<u32>();
+    (n, 0, 0)
+}
+
+/// A frame's and its background's pixels over the same region.
+type PixelPair<'a> = (&'a [u8], &'a [u8]);
+
+/// The region's pixels of frame and background as two contiguous slices, when it spans
+/// whole rows of both (a full-width frame against a background of the same columns):
+/// the u8 pass then runs over the region in one go, not row by row (one loop tail per
+/// frame instead of one per row). `None` otherwise, or for an empty region.
+fn whole_rows<'a>(
+    frame: &'a Frame,
+    background: &'a Frame,
+    region: Rect,
+) -> Result<Option<PixelPair<'a>>, VisionError> {
+    let (bx, by) = check_pair(frame, background)?;
+    let w = region.width as usize;
+    if w == 0
+        || region.x0 != 0
+        || bx != 0
+        || w != frame.roi.width as usize
+        || w != background.roi.width as usize
+    {
+        return Ok(None);
+    }
+    let n = region.len();
+    let (fs, bs) = (region.y0 as usize * w, (region.y0 as usize + by) * w);
+    Ok(frame
+        .pixels
+        .get(fs..fs + n)
+        .zip(background.pixels.get(bs..bs + n)))
+}
+
+/// Writes each row's number of motion pixels of the `w`-wide mask to `rows` (u8 folds
+/// over blocks, vectorised); returns their sum.
+fn row_counts(mask: &[u8], w: usize, rows: &mut [u32]) -> u32 {
+    let mut total = 0;
+    for (m, c) in mask.chunks(w.max(1)).zip(rows.iter_mut()) {
+        let n = m
+            .chunks(U8_BLOCK_PX)
+            .map(|b| u32::from(b.iter().fold(0u8, |acc, &v| acc.wrapping_add(v))))
+            .sum();
+        *c = n;
+        total += n;
+    }
+    total
+}
+
 /// A candidate for [`background_offset_dn`]: the median of `I − B` over every 16th row
 /// of `region`, clamped to ±255 DN (`None`: no pixel). [`motion_mask_counting`] tells
 /// whether it is the whole region's median.
@@ -271,6 +443,27 @@ pub fn motion_mask_counting(
     threshold_dn: f32,
     mask: &mut [u8],
 ) -> Result<(u32, u64, u64), VisionError> {
+    mask_counting_rows(
+        frame,
+        background,
+        region,
+        offset_dn,
+        threshold_dn,
+        mask,
+        None,
+    )
+}
+
+/// [`motion_mask_counting`], also writing each row's motion pixels to `rows`.
+fn mask_counting_rows(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+    offset_dn: i32,
+    threshold_dn: f32,
+    mask: &mut [u8],
+    mut rows: Option<&mut [u32]>,
+) -> Result<(u32, u64, u64), VisionError> {
     let (w, h) = (region.width as usize, region.height as usize);
     check_len("mask", mask.len(), w, h)?;
     let off = offset_dn.clamp(-255, 255) as i16;
@@ -280,6 +473,33 @@ pub fn motion_mask_counting(
         threshold_dn.ceil().clamp(0.0, 65535.0) as u16
     };
     let (mut count, mut below, mut at_or_below) = (0u32, 0u64, 0u64);
+    if let Some(k) = U8Pass::new(i32::from(off), i32::from(t)) {
+        if let Some((a, b)) = whole_rows(frame, background, region)?
+            && let Some(m) = mask.get_mut(..a.len())
+        {
+            let (n, ca, cb) = mask_row_u8::<true>(a, b, k, m);
+            let (lt, le) = k.median_counts(a.len() as u64, u64::from(ca), u64::from(cb));
+            if let Some(rows) = rows {
+                row_counts(m, w, rows);
+            }
+            return Ok((n, lt, le));
+        }
+        for_rows(frame, background, region, |a, b, r| {
+            let row = r * w;
+            let Some(m) = mask.get_mut(row..row + w) else {
+                return;
+            };
+            let (n, ca, cb) = mask_row_u8::<true>(a, b, k, m);
+            let (lt, le) = k.median_counts(w as u64, u64::from(ca), u64::from(cb));
+            count += n;
+            below += lt;
+            at_or_below += le;
+            if let Some(c) = rows.as_deref_mut().and_then(|v| v.get_mut(r)) {
+                *c = n;
+            }
+        })?;
+        return Ok((count, below, at_or_below));
+    }
     for_rows(frame, background, region, |a, b, r| {
         let row = r * w;
         let Some(m) = mask.get_mut(row..row + w) else {
@@ -322,6 +542,9 @@ pub fn motion_mask_counting(
         count += n;
         below += u64::from(lt);
         at_or_below += u64::from(le);
+        if let Some(c) = rows.as_deref_mut().and_then(|v| v.get_mut(r)) {
+            *c = n;
+        }
     })?;
     Ok((count, below, at_or_below))
 }
@@ -423,6 +646,73 @@ pub fn motion_mask(
     threshold_dn: f32,
     mask: &mut [u8],
 ) -> Result<u32, VisionError> {
+    mask_rows(
+        frame,
+        background,
+        region,
+        offset_dn,
+        threshold_dn,
+        mask,
+        None,
+    )
+}
+
+/// Step 1's mask pass for the tracker: [`motion_mask`] (`median_check` false) or
+/// [`motion_mask_counting`] (true; then `offset_dn` in −255..=255), also writing each
+/// row's number of motion pixels to `row_motion_px` (`region.height` entries), for
+/// [`motion_bbox_in_rows`]. Returns `(motion pixels, below, at_or_below)`, the last two
+/// 0 without `median_check`.
+#[allow(clippy::too_many_arguments)] // the pair, region, offset, threshold, 2 outputs
+pub fn motion_mask_rows(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+    offset_dn: i32,
+    threshold_dn: f32,
+    median_check: bool,
+    mask: &mut [u8],
+    row_motion_px: &mut [u32],
+) -> Result<(u32, u64, u64), VisionError> {
+    check_len(
+        "row_motion_px",
+        row_motion_px.len(),
+        1,
+        region.height as usize,
+    )?;
+    if median_check {
+        mask_counting_rows(
+            frame,
+            background,
+            region,
+            offset_dn,
+            threshold_dn,
+            mask,
+            Some(row_motion_px),
+        )
+    } else {
+        let n = mask_rows(
+            frame,
+            background,
+            region,
+            offset_dn,
+            threshold_dn,
+            mask,
+            Some(row_motion_px),
+        )?;
+        Ok((n, 0, 0))
+    }
+}
+
+/// [`motion_mask`], also writing each row's motion pixels to `rows`.
+fn mask_rows(
+    frame: &Frame,
+    background: &Frame,
+    region: Rect,
+    offset_dn: i32,
+    threshold_dn: f32,
+    mask: &mut [u8],
+    mut rows: Option<&mut [u32]>,
+) -> Result<u32, VisionError> {
     let (w, h) = (region.width as usize, region.height as usize);
     check_len("mask", mask.len(), w, h)?;
     // The difference is a whole number of DN, so `v ≥ threshold` ⇔ `v ≥ ⌈threshold⌉`.
@@ -433,20 +723,41 @@ pub fn motion_mask(
         threshold_dn.ceil().clamp(-1.0, 1.0e6) as i32
     };
     let narrow = (-255..=255).contains(&offset_dn) && (0..=511).contains(&t);
+    let fast = U8Pass::new(offset_dn, t);
+    if let Some(k) = fast
+        && let Some((a, b)) = whole_rows(frame, background, region)?
+        && let Some(m) = mask.get_mut(..a.len())
+    {
+        return Ok(match rows {
+            Some(rows) => {
+                mask_row_u8::<false>(a, b, k, m);
+                row_counts(m, w, rows)
+            }
+            None => mask_row_u8::<false>(a, b, k, m).0,
+        });
+    }
     let mut count = 0u32;
     for_rows(frame, background, region, |a, b, r| {
         let row = r * w;
         let Some(m) = mask.get_mut(row..row + w) else {
             return;
         };
-        if narrow {
-            count += mask_row(a, b, offset_dn as i16, t as u16, m);
+        let n = if let Some(k) = fast {
+            mask_row_u8::<false>(a, b, k, m).0
+        } else if narrow {
+            mask_row(a, b, offset_dn as i16, t as u16, m)
         } else {
+            let mut n = 0;
             for ((&p, &q), m) in a.iter().zip(b).zip(m.iter_mut()) {
                 let v = i64::from(i32::from(p) - i32::from(q)) - i64::from(offset_dn);
                 *m = u8::from(v.abs() >= i64::from(t));
-                count += u32::from(*m);
+                n += u32::from(*m);
             }
+            n
+        };
+        count += n;
+        if let Some(c) = rows.as_deref_mut().and_then(|v| v.get_mut(r)) {
+            *c = n;
         }
     })?;
     Ok(count)
@@ -496,6 +807,37 @@ pub fn abs_diff(
 /// the number of such supported pixels. `None` if there is none.
 pub fn motion_bbox(mask: &[u8], w: usize, h: usize) -> Result<Option<(Rect, u32)>, VisionError> {
     check_len("mask", mask.len(), w, h)?;
+    // Most rows hold no motion pixel: an OR over the row (vectorised) skips them.
+    let busy = (0..h).filter(|&y| {
+        mask.get(y * w..(y + 1) * w)
+            .is_some_and(|row| row.iter().fold(0u8, |acc, &m| acc | m) != 0)
+    });
+    Ok(bbox_over_rows(mask, w, h, busy))
+}
+
+/// [`motion_bbox`] given the number of motion pixels of each row of the mask
+/// (`row_motion_px`, `h` entries, as [`motion_mask_rows`] writes them): only rows with
+/// motion are read, the same answer.
+pub fn motion_bbox_in_rows(
+    mask: &[u8],
+    w: usize,
+    h: usize,
+    row_motion_px: &[u32],
+) -> Result<Option<(Rect, u32)>, VisionError> {
+    check_len("mask", mask.len(), w, h)?;
+    check_len("row_motion_px", row_motion_px.len(), 1, h)?;
+    let busy = (0..h).filter(|&y| row_motion_px.get(y).is_some_and(|&n| n > 0));
+    Ok(bbox_over_rows(mask, w, h, busy))
+}
+
+/// The supported motion pixels' bounding box over the rows `busy` (increasing) of the
+/// `w × h` mask, and their number.
+fn bbox_over_rows(
+    mask: &[u8],
+    w: usize,
+    h: usize,
+    busy: impl Iterator<Item = usize>,
+) -> Option<(Rect, u32)> {
     let at = |x: isize, y: isize| -> u32 {
         if x < 0 || y < 0 || x >= w as isize || y >= h as isize {
             0
@@ -505,40 +847,43 @@ pub fn motion_bbox(mask: &[u8], w: usize, h: usize) -> Result<Option<(Rect, u32)
     };
     let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0usize, 0usize);
     let mut n = 0u32;
-    for y in 0..h {
+    for y in busy {
         let Some(row) = mask.get(y * w..(y + 1) * w) else {
             break;
         };
-        // Most rows hold no motion pixel: an OR over the row (vectorised) skips them.
-        if row.iter().fold(0u8, |acc, &m| acc | m) == 0 {
-            continue;
-        }
-        for (x, &m) in row.iter().enumerate() {
-            if m == 0 {
+        // Skip runs of still pixels 16 at a time (a vectorised test per chunk).
+        for (c, chunk) in row.chunks(LANES).enumerate() {
+            if chunk.iter().fold(0u8, |acc, &m| acc | m) == 0 {
                 continue;
             }
-            let (xi, yi) = (x as isize, y as isize);
-            let mut nb = 0;
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    if dx != 0 || dy != 0 {
-                        nb += at(xi + dx, yi + dy);
+            for (i, &m) in chunk.iter().enumerate() {
+                if m == 0 {
+                    continue;
+                }
+                let x = c * LANES + i;
+                let (xi, yi) = (x as isize, y as isize);
+                let mut nb = 0;
+                for dy in -1..=1 {
+                    for dx in -1..=1 {
+                        if dx != 0 || dy != 0 {
+                            nb += at(xi + dx, yi + dy);
+                        }
                     }
                 }
-            }
-            if nb >= BBOX_MIN_NEIGHBOURS {
-                n += 1;
-                x0 = x0.min(x);
-                y0 = y0.min(y);
-                x1 = x1.max(x);
-                y1 = y1.max(y);
+                if nb >= BBOX_MIN_NEIGHBOURS {
+                    n += 1;
+                    x0 = x0.min(x);
+                    y0 = y0.min(y);
+                    x1 = x1.max(x);
+                    y1 = y1.max(y);
+                }
             }
         }
     }
     if n == 0 {
-        return Ok(None);
+        return None;
     }
-    Ok(Some((
+    Some((
         Rect {
             x0: x0 as u32,
             y0: y0 as u32,
@@ -546,7 +891,7 @@ pub fn motion_bbox(mask: &[u8], w: usize, h: usize) -> Result<Option<(Rect, u32)
             height: (y1 - y0 + 1) as u32,
         },
         n,
-    )))
+    ))
 }
 
 /// Separable Laplacian-of-Gaussian kernels: `LoG = G''(x) G(y) + G(x) G''(y)`.
@@ -615,7 +960,8 @@ impl LogKernel {
         self.radius
     }
 
-    fn taps(&self) -> (&[f32], &[f32]) {
+    /// The `2 · radius + 1` taps of `G` and of `G''`.
+    pub fn taps(&self) -> (&[f32], &[f32]) {
         let n = 2 * self.radius + 1;
         (
             self.smooth.get(..n).unwrap_or(&[]),
@@ -700,22 +1046,38 @@ pub fn laplacian_of_gaussian(
         ) else {
             continue;
         };
+        // Interior columns (the whole kernel inside the extended row): tap by tap over
+        // the row, vectorised; each output still sums its taps in the same order from
+        // 0.0, so the values are those of the per-column sum below, bit for bit.
+        let lo = k.saturating_sub(off).min(rw);
+        let hi = ew.saturating_sub(k).saturating_sub(off).max(lo).min(rw);
+        if let Some(inner) = d.get_mut(lo..hi) {
+            inner.fill(0.0);
+            let n = inner.len();
+            for (i, (&wg, &wg2)) in g.iter().zip(g2).enumerate() {
+                // Never below 0 when `inner` is not empty (lo >= k - off); an empty
+                // interior (a region narrower than the kernel) has nothing to sum.
+                let Some(s0) = (lo + off + i).checked_sub(k) else {
+                    continue;
+                };
+                let (Some(a), Some(b)) = (ta.get(s0..s0 + n), tb.get(s0..s0 + n)) else {
+                    continue;
+                };
+                for ((o, &a), &b) in inner.iter_mut().zip(a).zip(b) {
+                    *o += wg2 * a + wg * b;
+                }
+            }
+        }
         for (c, out) in d.iter_mut().enumerate() {
+            if (lo..hi).contains(&c) {
+                continue;
+            }
             let x = c + off;
             let mut s = 0.0f32;
-            if x >= k && x + k < ew {
-                for (i, (&wg, &wg2)) in g.iter().zip(g2).enumerate() {
-                    let sx = x + i - k;
-                    if let (Some(&a), Some(&b)) = (ta.get(sx), tb.get(sx)) {
-                        s += wg2 * a + wg * b;
-                    }
-                }
-            } else {
-                for (i, (&wg, &wg2)) in g.iter().zip(g2).enumerate() {
-                    let sx = (x + i).saturating_sub(k).min(ew - 1);
-                    if let (Some(&a), Some(&b)) = (ta.get(sx), tb.get(sx)) {
-                        s += wg2 * a + wg * b;
-                    }
+            for (i, (&wg, &wg2)) in g.iter().zip(g2).enumerate() {
+                let sx = (x + i).saturating_sub(k).min(ew - 1);
+                if let (Some(&a), Some(&b)) = (ta.get(sx), tb.get(sx)) {
+                    s += wg2 * a + wg * b;
                 }
             }
             *out = s;
@@ -938,27 +1300,48 @@ pub fn box_filter(
     check_len("src", src.len(), w, h)?;
     check_len("tmp", tmp.len(), w, h)?;
     check_len("dst", dst.len(), w, h)?;
-    for y in 0..h {
-        for x in 0..w {
-            let (x0, x1) = (x.saturating_sub(radius), (x + radius).min(w - 1));
-            let s: u32 = src
-                .get(y * w + x0..=y * w + x1)
-                .map_or(0, |r| r.iter().sum());
-            if let Some(t) = tmp.get_mut(y * w + x) {
-                *t = s;
+    if w == 0 || h == 0 {
+        return Ok(());
+    }
+    // Running sums (exact in integers): along each row, then down the columns, a whole
+    // row at a time (vectorised).
+    for (s, t) in src.chunks_exact(w).zip(tmp.chunks_exact_mut(w)).take(h) {
+        let mut acc: u32 = s.iter().take(radius + 1).sum();
+        for (x, out) in t.iter_mut().enumerate() {
+            *out = acc;
+            if let Some(&v) = s.get(x + radius + 1) {
+                acc += v;
+            }
+            if x >= radius
+                && let Some(&v) = s.get(x - radius)
+            {
+                acc -= v;
             }
         }
     }
-    for y in 0..h {
-        let (y0, y1) = (y.saturating_sub(radius), (y + radius).min(h - 1));
-        for x in 0..w {
-            let s: u32 = (y0..=y1)
-                .map(|yy| tmp.get(yy * w + x).copied().unwrap_or(0))
-                .sum();
-            if let Some(d) = dst.get_mut(y * w + x) {
-                *d = s;
-            }
+    let (first, rest) = dst.split_at_mut(w);
+    first.fill(0);
+    for t in tmp.chunks_exact(w).take((radius + 1).min(h)) {
+        first.iter_mut().zip(t).for_each(|(d, &v)| *d += v);
+    }
+    let mut prev: &[u32] = first;
+    for (i, d) in rest.chunks_exact_mut(w).take(h - 1).enumerate() {
+        let y = i + 1;
+        // Rows past `h` are not the image's, even where the buffer is longer.
+        let add = (y + radius < h)
+            .then(|| tmp.get((y + radius) * w..(y + radius + 1) * w))
+            .flatten();
+        let sub = y
+            .checked_sub(radius + 1)
+            .and_then(|ys| tmp.get(ys * w..(ys + 1) * w));
+        d.copy_from_slice(prev);
+        if let Some(add) = add {
+            d.iter_mut().zip(add).for_each(|(d, &v)| *d += v);
         }
+        if let Some(sub) = sub {
+            d.iter_mut().zip(sub).for_each(|(d, &v)| *d -= v);
+        }
+        prev = d;
     }
     Ok(())
 }
@@ -968,13 +1351,10 @@ pub fn box_filter(
 /// by the mean position of the tied cells within `tie_radius` cells of the first one
 /// (scan order), so that ties do not bias the centre towards the top left.
 pub fn argmax(acc: &[u32], w: usize, h: usize, tie_radius: usize) -> Option<(f64, f64, u32)> {
-    let mut best: Option<(usize, u32)> = None;
-    for (i, &v) in acc.iter().take(w * h).enumerate() {
-        if v > best.map_or(0, |b| b.1) {
-            best = Some((i, v));
-        }
-    }
-    let (i, v) = best?;
+    // The largest value (vectorised), then its first cell in scan order.
+    let cells = acc.get(..w * h).unwrap_or(acc);
+    let v = cells.iter().copied().max().filter(|&v| v > 0)?;
+    let i = cells.iter().position(|&c| c == v)?;
     if w == 0 {
         return None;
     }

@@ -56,6 +56,7 @@ pub struct Tracker {
     kernel: Result<LogKernel, f64>,
     diff: Vec<f32>,
     mask: Vec<u8>,
+    row_motion: Vec<u32>,
     log: Vec<f32>,
     tmp_a: Vec<f32>,
     tmp_b: Vec<f32>,
@@ -98,6 +99,7 @@ impl Tracker {
             kernel,
             diff: vec![0.0; n],
             mask: vec![0; n],
+            row_motion: vec![0; height as usize],
             log: vec![0.0; n],
             tmp_a: vec![0.0; n],
             tmp_b: vec![0.0; n],
@@ -263,22 +265,48 @@ impl Tracker {
         } else {
             None
         };
-        match candidate {
+        ensure(&mut self.row_motion, rh, 0);
+        let rows = self.row_motion.get_mut(..rh).unwrap_or(&mut []);
+        // The mask with the candidate offset stands when the candidate proved to be the
+        // exact median; otherwise (or without a candidate) the mask is made with the
+        // exact offset (0 without compensation).
+        let exact = match candidate {
             Some(m) => {
-                let (_, below, at_or_below) =
-                    steps::motion_mask_counting(frame, background, region, m, thr, &mut self.mask)?;
+                let (_, below, at_or_below) = steps::motion_mask_rows(
+                    frame,
+                    background,
+                    region,
+                    m,
+                    thr,
+                    true,
+                    &mut self.mask,
+                    rows,
+                )?;
                 let half = (region.len() as u64).div_ceil(2);
                 offset = m;
-                if !(below < half && at_or_below >= half) {
-                    offset = steps::background_offset_dn(frame, background, region)?;
-                    steps::motion_mask(frame, background, region, offset, thr, &mut self.mask)?;
+                if below < half && at_or_below >= half {
+                    None
+                } else {
+                    Some(steps::background_offset_dn(frame, background, region)?)
                 }
             }
-            None => {
-                steps::motion_mask(frame, background, region, offset, thr, &mut self.mask)?;
-            }
+            None => Some(offset),
+        };
+        if let Some(o) = exact {
+            offset = o;
+            steps::motion_mask_rows(
+                frame,
+                background,
+                region,
+                offset,
+                thr,
+                false,
+                &mut self.mask,
+                rows,
+            )?;
         }
-        let Some((bbox, supported)) = steps::motion_bbox(&self.mask, rw, rh)? else {
+        let rows = self.row_motion.get(..rh).unwrap_or(&[]);
+        let Some((bbox, supported)) = steps::motion_bbox_in_rows(&self.mask, rw, rh, rows)? else {
             return Ok(None);
         };
         if f64::from(supported) < MIN_MOTION_AREA_FRACTION * PI * r * r {
