@@ -32,8 +32,8 @@ use crate::lsq::{
 use crate::model::{DEFAULT_RK4_STEP_S, FlightModel, MAX_FLIGHT_S, TENNIS_BALL_RADIUS_M};
 use crate::paper::{DEFAULT_GRIPPER_PLANE_X_M, DEFAULT_PIXEL_SIGMA_PX};
 use crate::{
-    Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_detections,
-    check_finite, launch_speed,
+    Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_finite,
+    checked_inputs,
 };
 
 /// Detections the filter needs (as the other estimators: the prior alone says little).
@@ -386,14 +386,7 @@ impl Estimator for EkfEstimator {
 
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
         self.params.validate()?;
-        let v0 = launch_speed(m)?;
-        check_detections(m)?;
-        if m.detections.len() < EKF_MIN_DETECTIONS {
-            return Err(PredictError::TooFewDetections {
-                required: EKF_MIN_DETECTIONS,
-                actual: m.detections.len(),
-            });
-        }
+        let v0 = checked_inputs(m, EKF_MIN_DETECTIONS)?;
         let m = &if self.params.anchor_on_barrier {
             let dx1 = self.params.barrier_first_m - self.params.object_radius_m;
             m.anchored_on_barrier(self.params.model.k_over_m(), self.launch_vx(v0).0, dx1)

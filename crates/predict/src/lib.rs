@@ -137,6 +137,20 @@ pub(crate) fn launch_speed(m: &Measurements) -> Result<f64, PredictError> {
     }
 }
 
+/// The checks every estimator's `predict` starts with: the barrier speed (returned), the
+/// launch time and the detections, and at least `min_detections` of them.
+pub(crate) fn checked_inputs(m: &Measurements, min_detections: usize) -> Result<f64, PredictError> {
+    let v0 = launch_speed(m)?;
+    check_detections(m)?;
+    if m.detections.len() < min_detections {
+        return Err(PredictError::TooFewDetections {
+            required: min_detections,
+            actual: m.detections.len(),
+        });
+    }
+    Ok(v0)
+}
+
 /// Checks the launch time and the detections: finite, after the launch, increasing.
 pub(crate) fn check_detections(m: &Measurements) -> Result<(), PredictError> {
     if !m.t_launch_s.is_finite() {

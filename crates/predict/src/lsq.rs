@@ -26,8 +26,8 @@ use crate::model::{
 use crate::paper::{DEFAULT_GRIPPER_PLANE_X_M, DEFAULT_PIXEL_SIGMA_PX};
 use crate::spatial::spatial_position;
 use crate::{
-    Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_detections,
-    check_finite, launch_speed,
+    Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_finite,
+    checked_inputs,
 };
 
 /// Default prior SD of the barrier speed, m/s (0.1 m over ~10 ms: a 50 us timing error).
@@ -438,14 +438,7 @@ impl LsqEstimator {
 
     fn solve(&self, camera: &Camera, m: &Measurements) -> Result<(LsqFit, Theta), PredictError> {
         self.params.validate()?;
-        let v0 = launch_speed(m)?;
-        check_detections(m)?;
-        if m.detections.len() < LSQ_MIN_DETECTIONS {
-            return Err(PredictError::TooFewDetections {
-                required: LSQ_MIN_DETECTIONS,
-                actual: m.detections.len(),
-            });
-        }
+        let v0 = checked_inputs(m, LSQ_MIN_DETECTIONS)?;
         let lay = self.params.layout();
         let resid = |th: &Theta| self.residuals(camera, m, &lay, v0, th);
         let cost = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();

@@ -17,7 +17,7 @@ use crate::model::{DEFAULT_RK4_STEP_S, FlightModel, MAX_FLIGHT_S, PaperFlight};
 use crate::spatial::spatial_position;
 use crate::{
     Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_detections,
-    check_finite, launch_speed,
+    check_finite, checked_inputs, launch_speed,
 };
 
 /// The paper's throw distance (Section I: 3 m), the default gripper plane, m.
@@ -361,14 +361,7 @@ impl Estimator for PaperEstimator {
 
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
         self.params.validate()?;
-        let v0 = launch_speed(m)?;
-        check_detections(m)?;
-        if m.detections.len() < PAPER_MIN_DETECTIONS {
-            return Err(PredictError::TooFewDetections {
-                required: PAPER_MIN_DETECTIONS,
-                actual: m.detections.len(),
-            });
-        }
+        let v0 = checked_inputs(m, PAPER_MIN_DETECTIONS)?;
         let planes = self.planes(v0, m);
         let positions = m
             .detections
