@@ -185,6 +185,38 @@ fn budget_pairs_every_source() {
             "{r}"
         );
     }
+    // Each configuration's prediction errors are those of its own throws.csv.
+    let errors_of = |dir: &Path| -> (u64, f64, f64) {
+        let text = String::from_utf8(read(dir, "throws.csv")).unwrap();
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+        let (cy, cz) = (col("err_y_m"), col("err_z_m"));
+        let errs: Vec<(f64, f64)> = lines
+            .filter_map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                Some((f[cy].parse().ok()?, f[cz].parse().ok()?))
+            })
+            .collect();
+        assert!(!errs.is_empty(), "{}: no predicted throw", dir.display());
+        let n = errs.len() as f64;
+        let rms =
+            |k: fn(&(f64, f64)) -> f64| (errs.iter().map(|e| k(e).powi(2)).sum::<f64>() / n).sqrt();
+        (errs.len() as u64, rms(|e| e.0), rms(|e| e.1))
+    };
+    for (key, dir) in [("all_on", "all-on"), ("all_off", "all-off")] {
+        let (n, ry, rz) = errors_of(&out.join(dir));
+        let e = &b[key]["errors"];
+        assert_eq!(e["predicted"].as_u64().unwrap(), n, "{key}");
+        assert!(
+            (e["rms_y_m"].as_f64().unwrap() - ry).abs() <= 1e-12 * ry.max(1.0),
+            "{key}"
+        );
+        assert!(
+            (e["rms_z_m"].as_f64().unwrap() - rz).abs() <= 1e-12 * rz.max(1.0),
+            "{key}"
+        );
+    }
     // The same seeds in every configuration: "all on" is the plain study of the scene.
     let plain = dir("budget-plain");
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))

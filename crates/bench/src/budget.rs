@@ -94,6 +94,59 @@ pub struct Paired {
     pub delta_caught: i64,
     /// 95 % interval of the paired difference in catch rate (Wald, on discordant pairs).
     pub delta_rate_ci95: [f64; 2],
+    /// The prediction's errors against the true passage in this configuration: which
+    /// axis a source costs (catches alone mix the two axes and the gantry's reach).
+    pub errors: ErrorStats,
+}
+
+/// The prediction error (predicted minus true passage) of one configuration.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ErrorStats {
+    /// Throws with a prediction and a passage.
+    pub predicted: u64,
+    /// RMS horizontal error, m.
+    pub rms_y_m: f64,
+    /// RMS vertical error, m.
+    pub rms_z_m: f64,
+    /// Share of the predicted throws within 12.5 mm horizontally.
+    pub within_12_5mm_y: f64,
+    /// Share of the predicted throws within 12.5 mm vertically.
+    pub within_12_5mm_z: f64,
+}
+
+/// Half the gripper's tolerance of the paper, m (Section V's 12.5 mm).
+const HALF_TOLERANCE_M: f64 = 0.0125;
+
+impl ErrorStats {
+    fn of(outcomes: &[Outcome]) -> Self {
+        let errs: Vec<[f64; 2]> = outcomes.iter().filter_map(|o| o.err_m).collect();
+        if errs.is_empty() {
+            return Self::default();
+        }
+        let n = errs.len() as f64;
+        let rms = |k: usize| (errs.iter().map(|e| e[k] * e[k]).sum::<f64>() / n).sqrt();
+        let within = |k: usize| {
+            errs.iter()
+                .filter(|e| e[k].abs() <= HALF_TOLERANCE_M)
+                .count() as f64
+                / n
+        };
+        Self {
+            predicted: errs.len() as u64,
+            rms_y_m: rms(0),
+            rms_z_m: rms(1),
+            within_12_5mm_y: within(0),
+            within_12_5mm_z: within(1),
+        }
+    }
+}
+
+/// One throw's outcome in one configuration.
+#[derive(Clone, Copy, Debug)]
+struct Outcome {
+    caught: bool,
+    /// (y, z) prediction error, m, when there was a prediction and a passage.
+    err_m: Option<[f64; 2]>,
 }
 
 /// One row of the budget.
@@ -123,7 +176,7 @@ pub struct Budget {
     pub rows: Vec<BudgetRow>,
 }
 
-fn caught(dir: &Path, estimator: &str) -> Result<Vec<bool>, BenchError> {
+fn outcomes(dir: &Path, estimator: &str) -> Result<Vec<Outcome>, BenchError> {
     let path = dir.join(catchbench_study::THROWS_FILE);
     let text = std::fs::read_to_string(&path).map_err(|source| BenchError::Io {
         path: path.clone(),
@@ -134,7 +187,11 @@ fn caught(dir: &Path, estimator: &str) -> Result<Vec<bool>, BenchError> {
         .map(|l| ThrowRow::from_csv_line(l, &[]))
         .filter(|r| r.as_ref().map_or(true, |r| r.estimator == estimator))
         .map(|r| {
-            r.map(|r| r.caught).map_err(|message| BenchError::Scene {
+            r.map(|r| Outcome {
+                caught: r.caught,
+                err_m: r.err_y_m.zip(r.err_z_m).map(|(y, z)| [y, z]),
+            })
+            .map_err(|message| BenchError::Scene {
                 scene: path.display().to_string(),
                 reason: message,
             })
@@ -142,12 +199,22 @@ fn caught(dir: &Path, estimator: &str) -> Result<Vec<bool>, BenchError> {
         .collect()
 }
 
-fn paired(x: &[bool], reference: &[bool]) -> Paired {
+fn paired(outcomes: &[Outcome], reference: &[Outcome]) -> Paired {
+    let x: Vec<bool> = outcomes.iter().map(|o| o.caught).collect();
+    let reference: Vec<bool> = reference.iter().map(|o| o.caught).collect();
     let n = x.len().min(reference.len()).max(1) as f64;
     let c = x.iter().filter(|v| **v).count() as u64;
     let (lo, hi) = wilson_interval(c, x.len() as u64, catchbench_study::stats::Z_95);
-    let gained = x.iter().zip(reference).filter(|(a, b)| **a && !**b).count() as f64;
-    let lost = x.iter().zip(reference).filter(|(a, b)| !**a && **b).count() as f64;
+    let gained = x
+        .iter()
+        .zip(&reference)
+        .filter(|(a, b)| **a && !**b)
+        .count() as f64;
+    let lost = x
+        .iter()
+        .zip(&reference)
+        .filter(|(a, b)| !**a && **b)
+        .count() as f64;
     let d = (gained - lost) / n;
     let var = ((gained + lost) / n - d * d).max(0.0) / n;
     let half = catchbench_study::stats::Z_95 * var.sqrt();
@@ -157,6 +224,7 @@ fn paired(x: &[bool], reference: &[bool]) -> Paired {
         catch_rate_ci95: [lo, hi],
         delta_caught: (gained - lost) as i64,
         delta_rate_ci95: [d - half, d + half],
+        errors: ErrorStats::of(outcomes),
     }
 }
 
@@ -191,7 +259,7 @@ pub fn run_budget(
         configs.push((format!("only-on-{i}"), others));
     }
     let points = sweep_points(&[])?;
-    let mut results: Vec<Vec<bool>> = Vec::new();
+    let mut results: Vec<Vec<Outcome>> = Vec::new();
     for (name, sets) in &configs {
         let mut overrides = base.to_vec();
         for s in sets {
@@ -215,7 +283,7 @@ pub fn run_budget(
         };
         eprintln!("budget: {name} ({} overrides)", sets.len());
         run_study(&spec, &opts, &dir, &runner)?;
-        results.push(caught(&dir, estimator)?);
+        results.push(outcomes(&dir, estimator)?);
     }
     let (on, off) = (&results[0], &results[1]);
     let rows = sources

@@ -608,6 +608,31 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     delta(&r.only_on)
                 );
             }
+            // The prediction's errors per axis: which axis each source costs.
+            let err = |e: &catchbench_bench::ErrorStats| {
+                format!(
+                    "{:5.1} {:5.1} mm  {:5.1} {:5.1} %",
+                    1e3 * e.rms_y_m,
+                    1e3 * e.rms_z_m,
+                    100.0 * e.within_12_5mm_y,
+                    100.0 * e.within_12_5mm_z
+                )
+            };
+            println!("prediction error against the true passage: RMS y, z and within 12.5 mm y, z");
+            println!("{:<18}  {}", "every source on", err(&b.all_on.errors));
+            println!("{:<18}  {}", "every source off", err(&b.all_off.errors));
+            println!(
+                "{:<18}  {:<26}  {:<26}",
+                "source", "only it off", "only it on"
+            );
+            for r in &b.rows {
+                println!(
+                    "{:<18}  {:<26}  {:<26}",
+                    r.source,
+                    err(&r.only_off.errors),
+                    err(&r.only_on.errors)
+                );
+            }
             println!("budget: {}", out.join("budget.json").display());
         }
         Command::Merge { dirs, out } => {
