@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 
 use catchbench_render::GpuContext;
 use catchbench_scene::{Device, LaunchModel, Override, Scene, parse_override};
-use catchbench_study::{RunOptions, StudySpec, ThrowRow, run_study, sweep_points, wilson_interval};
+use catchbench_study::stats::ErrorStats as AxisStats;
+use catchbench_study::{
+    RunOptions, StudySpec, ThrowRow, run_study, summarize, sweep_points, wilson_interval,
+};
 use serde::Serialize;
 
 use crate::BenchError;
@@ -96,57 +99,47 @@ pub struct Paired {
     pub delta_rate_ci95: [f64; 2],
     /// The prediction's errors against the true passage in this configuration: which
     /// axis a source costs (catches alone mix the two axes and the gantry's reach).
-    pub errors: ErrorStats,
+    pub errors: PredictionErrors,
 }
 
-/// The prediction error (predicted minus true passage) of one configuration.
+/// The prediction error (predicted minus true passage) of one configuration, from the
+/// study's own summary of its throws ([`catchbench_study::summarize`]).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct ErrorStats {
-    /// Throws with a prediction and a passage.
+pub struct PredictionErrors {
+    /// Throws with both prediction errors defined.
     pub predicted: u64,
     /// RMS horizontal error, m.
     pub rms_y_m: f64,
     /// RMS vertical error, m.
     pub rms_z_m: f64,
-    /// Share of the predicted throws within 12.5 mm horizontally.
+    /// Share of the configuration's throws within 12.5 mm horizontally (summary.json's
+    /// `within_12_5mm_y_rate`).
     pub within_12_5mm_y: f64,
-    /// Share of the predicted throws within 12.5 mm vertically.
+    /// Share of the configuration's throws within 12.5 mm vertically.
     pub within_12_5mm_z: f64,
 }
 
-/// Half the gripper's tolerance of the paper, m (Section V's 12.5 mm).
-const HALF_TOLERANCE_M: f64 = 0.0125;
-
-impl ErrorStats {
-    fn of(outcomes: &[Outcome]) -> Self {
-        let errs: Vec<[f64; 2]> = outcomes.iter().filter_map(|o| o.err_m).collect();
-        if errs.is_empty() {
+impl PredictionErrors {
+    fn of(rows: &[ThrowRow]) -> Self {
+        let Some(g) = summarize(rows).groups.into_iter().next() else {
             return Self::default();
-        }
-        let n = errs.len() as f64;
-        let rms = |k: usize| (errs.iter().map(|e| e[k] * e[k]).sum::<f64>() / n).sqrt();
-        let within = |k: usize| {
-            errs.iter()
-                .filter(|e| e[k].abs() <= HALF_TOLERANCE_M)
-                .count() as f64
-                / n
+        };
+        // RMS from the mean and the sample SD: sqrt(mean^2 + sd^2 (n - 1) / n).
+        let rms = |e: &AxisStats| match (e.n, e.mean_m) {
+            (n @ 1.., Some(mean)) => {
+                let sd = e.sd_m.unwrap_or(0.0);
+                (mean * mean + sd * sd * (n - 1) as f64 / n as f64).sqrt()
+            }
+            _ => 0.0,
         };
         Self {
-            predicted: errs.len() as u64,
-            rms_y_m: rms(0),
-            rms_z_m: rms(1),
-            within_12_5mm_y: within(0),
-            within_12_5mm_z: within(1),
+            predicted: g.with_error,
+            rms_y_m: rms(&g.err_y_m),
+            rms_z_m: rms(&g.err_z_m),
+            within_12_5mm_y: g.within_12_5mm_y_rate.rate,
+            within_12_5mm_z: g.within_12_5mm_z_rate.rate,
         }
     }
-}
-
-/// One throw's outcome in one configuration.
-#[derive(Clone, Copy, Debug)]
-struct Outcome {
-    caught: bool,
-    /// (y, z) prediction error, m, when there was a prediction and a passage.
-    err_m: Option<[f64; 2]>,
 }
 
 /// One row of the budget.
@@ -176,7 +169,7 @@ pub struct Budget {
     pub rows: Vec<BudgetRow>,
 }
 
-fn outcomes(dir: &Path, estimator: &str) -> Result<Vec<Outcome>, BenchError> {
+fn rows(dir: &Path, estimator: &str) -> Result<Vec<ThrowRow>, BenchError> {
     let path = dir.join(catchbench_study::THROWS_FILE);
     let text = std::fs::read_to_string(&path).map_err(|source| BenchError::Io {
         path: path.clone(),
@@ -187,11 +180,7 @@ fn outcomes(dir: &Path, estimator: &str) -> Result<Vec<Outcome>, BenchError> {
         .map(|l| ThrowRow::from_csv_line(l, &[]))
         .filter(|r| r.as_ref().map_or(true, |r| r.estimator == estimator))
         .map(|r| {
-            r.map(|r| Outcome {
-                caught: r.caught,
-                err_m: r.err_y_m.zip(r.err_z_m).map(|(y, z)| [y, z]),
-            })
-            .map_err(|message| BenchError::Scene {
+            r.map_err(|message| BenchError::Scene {
                 scene: path.display().to_string(),
                 reason: message,
             })
@@ -199,9 +188,9 @@ fn outcomes(dir: &Path, estimator: &str) -> Result<Vec<Outcome>, BenchError> {
         .collect()
 }
 
-fn paired(outcomes: &[Outcome], reference: &[Outcome]) -> Paired {
-    let x: Vec<bool> = outcomes.iter().map(|o| o.caught).collect();
-    let reference: Vec<bool> = reference.iter().map(|o| o.caught).collect();
+fn paired(rows: &[ThrowRow], reference: &[ThrowRow]) -> Paired {
+    let x: Vec<bool> = rows.iter().map(|r| r.caught).collect();
+    let reference: Vec<bool> = reference.iter().map(|r| r.caught).collect();
     let n = x.len().min(reference.len()).max(1) as f64;
     let c = x.iter().filter(|v| **v).count() as u64;
     let (lo, hi) = wilson_interval(c, x.len() as u64, catchbench_study::stats::Z_95);
@@ -224,7 +213,7 @@ fn paired(outcomes: &[Outcome], reference: &[Outcome]) -> Paired {
         catch_rate_ci95: [lo, hi],
         delta_caught: (gained - lost) as i64,
         delta_rate_ci95: [d - half, d + half],
-        errors: ErrorStats::of(outcomes),
+        errors: PredictionErrors::of(rows),
     }
 }
 
@@ -259,7 +248,7 @@ pub fn run_budget(
         configs.push((format!("only-on-{i}"), others));
     }
     let points = sweep_points(&[])?;
-    let mut results: Vec<Vec<Outcome>> = Vec::new();
+    let mut results: Vec<Vec<ThrowRow>> = Vec::new();
     for (name, sets) in &configs {
         let mut overrides = base.to_vec();
         for s in sets {
@@ -283,7 +272,7 @@ pub fn run_budget(
         };
         eprintln!("budget: {name} ({} overrides)", sets.len());
         run_study(&spec, &opts, &dir, &runner)?;
-        results.push(outcomes(&dir, estimator)?);
+        results.push(rows(&dir, estimator)?);
     }
     let (on, off) = (&results[0], &results[1]);
     let rows = sources

@@ -21,7 +21,7 @@ mod throw;
 mod track;
 
 pub use annotate::write_annotated_png;
-pub use budget::{Budget, BudgetRow, ErrorStats, Paired, Source, run_budget, sources};
+pub use budget::{Budget, BudgetRow, Paired, PredictionErrors, Source, run_budget, sources};
 pub use calibration::{
     BoardSpec, CalibrationReport, CameraDifference, ImageCalibration, calibrate_camera_a,
     calibrate_camera_a_with, calibrate_from_images, camera_a_for_loop, camera_toml,

@@ -609,7 +609,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 );
             }
             // The prediction's errors per axis: which axis each source costs.
-            let err = |e: &catchbench_bench::ErrorStats| {
+            let err = |e: &catchbench_bench::PredictionErrors| {
                 format!(
                     "{:5.1} {:5.1} mm  {:5.1} {:5.1} %",
                     1e3 * e.rms_y_m,
