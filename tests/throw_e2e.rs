@@ -282,3 +282,56 @@ fn frames_come_with_their_background() {
         "{far} pixels differ by > 25 DN"
     );
 }
+
+/// Camera A's checkerboard calibration is cached on disk between processes: the first
+/// start writes one file, and a later start finds it and gives the very same throw. A
+/// truncated file is reported on stderr, not trusted, and rewritten.
+#[test]
+fn calibration_is_cached_between_processes_and_a_corrupt_cache_is_rewritten() {
+    let cache = out_dir("calibration-cache");
+    std::fs::create_dir_all(&cache).unwrap();
+    let run = |seed: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+            .arg("throw")
+            .arg(scene_path())
+            .args(["--ideal", "--seed", seed, "--cache-dir"])
+            .arg(&cache)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let files = || {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(&cache)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        v.sort();
+        v
+    };
+    let (first, _) = run("4");
+    let written = files();
+    assert_eq!(written.len(), 1, "{written:?}");
+    let text = std::fs::read_to_string(&written[0]).unwrap();
+    assert!(
+        text.contains("checksum = ") && text.contains("[camera"),
+        "{text}"
+    );
+
+    let (again, err) = run("4");
+    assert_eq!(again, first);
+    assert!(!err.contains("calibration cache"), "{err}");
+
+    std::fs::write(&written[0], &text[..text.len() / 2]).unwrap();
+    let (third, err) = run("4");
+    assert_eq!(third, first);
+    assert!(
+        err.contains("calibration cache") && err.contains("corrupt"),
+        "{err}"
+    );
+    assert_eq!(files(), written);
+    assert_eq!(std::fs::read_to_string(&written[0]).unwrap(), text);
+}

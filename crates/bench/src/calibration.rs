@@ -31,6 +31,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::BenchError;
+use crate::calib_cache;
 use crate::setup::{render_geometry, sensor_model};
 
 /// Views of the board waved in front of the camera.
@@ -685,8 +686,9 @@ pub fn read_camera_toml(path: &Path) -> Result<Camera, BenchError> {
 }
 
 /// The camera the tracker and predictor use, per the scene's `cameras.a.calibration`:
-/// calibrated from checkerboards (once per process and set-up), the ground truth, or
-/// read from a `CAMERA.toml`.
+/// calibrated from checkerboards (once per set-up: kept in memory for the process and on
+/// disk across processes, [`crate::calib_cache`]), the ground truth, or read from a
+/// `CAMERA.toml`.
 pub fn camera_a_for_loop(scene: &Scene, ctx: &GpuContext) -> Result<Camera, BenchError> {
     match scene.cameras.a.calibration.as_str() {
         "ground_truth" => Ok(scene.cameras.a.camera()),
@@ -709,10 +711,17 @@ pub fn camera_a_for_loop(scene: &Scene, ctx: &GpuContext) -> Result<Camera, Benc
             if let Some(c) = cache.lock().ok().and_then(|m| m.get(&key).copied()) {
                 return Ok(c);
             }
-            let (cal, _) = calibrate_camera_a(scene, ctx)?;
-            let cam = cal.camera().ok_or_else(|| {
-                BenchError::Calibration("no world pose from the calibration".to_owned())
-            })?;
+            let cam = match calib_cache::load(&key) {
+                Some(cam) => cam,
+                None => {
+                    let (cal, _) = calibrate_camera_a(scene, ctx)?;
+                    let cam = cal.camera().ok_or_else(|| {
+                        BenchError::Calibration("no world pose from the calibration".to_owned())
+                    })?;
+                    calib_cache::store(&key, &cam);
+                    cam
+                }
+            };
             if let Ok(mut m) = cache.lock() {
                 m.insert(key, cam);
             }

@@ -8,6 +8,7 @@
 
 mod annotate;
 mod budget;
+pub mod calib_cache;
 mod calibration;
 mod camera_b;
 mod output;

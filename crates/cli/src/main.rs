@@ -36,6 +36,29 @@ struct SceneArgs {
     set: Vec<String>,
 }
 
+/// Where camera A's checkerboard calibration is cached between processes.
+#[derive(Args, Debug, Clone)]
+struct CacheArgs {
+    /// Cache camera A's checkerboard calibration in DIR (default: $CATCHBENCH_CACHE, else
+    /// $XDG_CACHE_HOME/catchbench, else ~/.cache/catchbench).
+    #[arg(long, value_name = "DIR", conflicts_with = "no_cache")]
+    cache_dir: Option<PathBuf>,
+    /// Calibrate again, neither reading nor writing the calibration cache.
+    #[arg(long)]
+    no_cache: bool,
+}
+
+impl CacheArgs {
+    fn configure(&self) {
+        use catchbench_bench::calib_cache::{CacheConfig, configure_calibration_cache};
+        configure_calibration_cache(match (&self.cache_dir, self.no_cache) {
+            (_, true) => CacheConfig::Off,
+            (Some(d), false) => CacheConfig::Dir(d.clone()),
+            (None, false) => CacheConfig::UserDefault,
+        });
+    }
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run one closed-loop throw.
@@ -54,6 +77,8 @@ enum Command {
         /// wgpu backend: auto, vulkan or gl (default: $CATCHBENCH_WGPU_BACKEND or auto).
         #[arg(long)]
         backend: Option<String>,
+        #[command(flatten)]
+        cache: CacheArgs,
     },
     /// Validate a scene and print its resolved values.
     Check {
@@ -91,6 +116,8 @@ enum Command {
         /// wgpu backend: auto, vulkan or gl.
         #[arg(long)]
         backend: Option<String>,
+        #[command(flatten)]
+        cache: CacheArgs,
     },
     /// Render one camera frame of a throw at a sim time, with its ground truth as F.json.
     Render {
@@ -215,6 +242,8 @@ enum Command {
         /// wgpu backend (with --observe): auto, vulkan or gl.
         #[arg(long)]
         backend: Option<String>,
+        #[command(flatten)]
+        cache: CacheArgs,
     },
     /// Measure the throughput of each stage against a baseline in the same run.
     Bench {
@@ -229,6 +258,8 @@ enum Command {
         /// wgpu backend: auto, vulkan or gl.
         #[arg(long)]
         backend: Option<String>,
+        #[command(flatten)]
+        cache: CacheArgs,
     },
     /// The error budget: how many catches each noise source costs, with paired CIs.
     Budget {
@@ -255,6 +286,8 @@ enum Command {
         /// wgpu backend: auto, vulkan or gl.
         #[arg(long)]
         backend: Option<String>,
+        #[command(flatten)]
+        cache: CacheArgs,
     },
     /// Merge the shards of a study into one directory.
     Merge {
@@ -332,6 +365,14 @@ fn backend(flag: Option<&str>) -> Result<BackendChoice, Failure> {
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
+    if let Command::Throw { cache, .. }
+    | Command::Study { cache, .. }
+    | Command::Range { cache, .. }
+    | Command::Bench { cache, .. }
+    | Command::Budget { cache, .. } = &cli.command
+    {
+        cache.configure();
+    }
     match cli.command {
         Command::Study {
             scene,
@@ -344,6 +385,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             shard,
             resume,
             backend,
+            ..
         } => study(
             scene, throws, out, seed, threads, sweep, estimators, shard, resume, backend,
         )?,
@@ -447,6 +489,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             out,
             observe,
             backend: backend_flag,
+            ..
         } => {
             if throws == 0 {
                 return Err(bad_flag("--throws", "must be at least 1"));
@@ -514,6 +557,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             scale,
             json,
             backend: backend_flag,
+            ..
         } => {
             let s = load(&scene)?;
             let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
@@ -543,6 +587,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             estimator,
             out,
             backend: backend_flag,
+            ..
         } => {
             if throws == 0 {
                 return Err(bad_flag("--throws", "must be at least 1"));
@@ -658,6 +703,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             out,
             frames,
             backend: backend_flag,
+            ..
         } => {
             let s = load(&scene)?;
             if frames && out.is_none() {
@@ -674,6 +720,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 &mut renderer,
                 ThrowOptions {
                     keep_frames: frames,
+                    // Without --frames only the tracker's windows are rendered: the same
+                    // records and detections (the window is an exact crop), much sooner.
+                    render_roi: !frames,
                     ..ThrowOptions::default()
                 },
             )?;

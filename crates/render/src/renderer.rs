@@ -793,6 +793,10 @@ impl Renderer {
                         .iter()
                         .enumerate()
                         .filter(|(_, c)| c.last_used != batch && c.floats() == floats)
+                        // Only when full: camera A with and without the gripper and
+                        // camera B (all 752 x 480) would otherwise evict each other at
+                        // every throw and re-trace their static scenes.
+                        .filter(|_| self.caches.len() >= MAX_CACHES)
                         .min_by_key(|(_, c)| c.last_used)
                         .map(|(i, _)| i);
                     let offset = match reuse {
