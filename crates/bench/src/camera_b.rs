@@ -295,6 +295,43 @@ pub fn b_frame_times(scene: &Scene, b: &CameraBSpec, t_expected_s: f64) -> Vec<(
     )
 }
 
+/// Renders `requests` (camera B's background, then its window's frames in time order,
+/// as [`b_requests`] makes them) only as far as the trigger needs: frame by frame until
+/// a frame past the plane follows another frame. The trigger and the crossing time from
+/// this prefix are those of the whole window (each frame's detection depends on that
+/// frame and the background alone, and the trigger is the first frame past the plane,
+/// with the frame before it); when the prefix has no such frame, the whole window is
+/// rendered, as [`widen_until_trigger`] expects.
+pub fn render_until_trigger(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    b: &CameraBSpec,
+    requests: &[FrameRequest],
+) -> Result<Vec<Frame>, catchbench_render::RenderError> {
+    let line = PlaneLine::of(&b.camera(), scene);
+    let Some((first, _)) = requests.split_at_checked(2) else {
+        return renderer.render(requests);
+    };
+    let mut frames = renderer.render(first)?;
+    let mut obs = detect_b(b, &frames);
+    while frames.len() < requests.len() {
+        if let Some(l) = &line
+            && find_trigger(&obs, l).is_some_and(|t| t.index > 0)
+        {
+            break;
+        }
+        let next = renderer.render(&requests[frames.len()..=frames.len()])?;
+        if let (Some(bg), Some(f)) = (frames.first(), next.first()) {
+            obs.push(BFrame {
+                t_s: f.t_mid_s,
+                detection: detect_in_strip(f, bg, b.motion_threshold_dn),
+            });
+        }
+        frames.extend(next);
+    }
+    Ok(frames)
+}
+
 /// Widenings of B's window when its frames do not hold the trigger (or hold it in
 /// their first frame, so that it may be late): the expected passage is off by more
 /// than the window (the predictor's model of an object it fits badly, say). Each adds

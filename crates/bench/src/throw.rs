@@ -23,7 +23,7 @@ use crate::BenchError;
 use crate::calibration::camera_a_for_loop;
 use crate::camera_b::{
     BSeeds, PlaneLine, b_frame_times, b_requests, detect_b, expected_passage_s, find_trigger,
-    widen_until_trigger,
+    render_until_trigger, widen_until_trigger,
 };
 use crate::rng::{Stream, stream};
 use crate::setup::{sensor_model, tracker_params};
@@ -794,10 +794,9 @@ pub fn run_throw_estimators(
         })?;
         (Some(bg), frames.map(Some).collect::<Vec<_>>(), b_frames)
     } else {
-        let b_frames = if b_reqs.is_empty() {
-            Vec::new()
-        } else {
-            renderer.render(&b_reqs)?
+        let b_frames = match cam_b {
+            Some(b) if !b_reqs.is_empty() => render_until_trigger(renderer, scene, b, &b_reqs)?,
+            _ => Vec::new(),
         };
         (None, Vec::new(), b_frames)
     };
