@@ -44,8 +44,8 @@ pub use setup::{render_geometry, sensor_model, tracker_params};
 pub use snapshot::{CameraId, FrameTruth, render_snapshot};
 pub use study::{BenchRunner, estimator_kind, report_index, row, scene_digest};
 pub use throw::{
-    GantryRow, MissReason, ObservationRow, PhysicsThrow, ThrowOptions, ThrowOutcome, ThrowRecord,
-    ball_samples, ekf_params, estimator_of, frame_times, physics_throw, run_throw,
+    GantryRow, MissReason, ObservationRow, PhysicsThrow, StageTimes, ThrowOptions, ThrowOutcome,
+    ThrowRecord, ball_samples, ekf_params, estimator_of, frame_times, physics_throw, run_throw,
     run_throw_estimators,
 };
 

@@ -6,13 +6,13 @@ use std::time::Instant;
 
 use catchbench_camera::Roi;
 use catchbench_render::{BallSample, FrameRequest, GpuContext, Renderer, SceneGeometry};
-use catchbench_scene::Scene;
+use catchbench_scene::{EstimatorKind, Scene};
 use catchbench_vision::{Hint, Tracker};
 use serde::Serialize;
 
 use crate::BenchError;
 use crate::setup::{render_geometry, sensor_model, tracker_params};
-use crate::throw::{ThrowOptions, physics_throw, run_throw};
+use crate::throw::{StageTimes, ThrowOptions, physics_throw, run_throw, run_throw_estimators};
 
 /// One measured figure.
 #[derive(Clone, Debug, Serialize)]
@@ -36,6 +36,78 @@ pub struct PerfReport {
     pub adapter: String,
     /// The figures.
     pub figures: Vec<Figure>,
+    /// The closed loop as a study runs it, one worker thread: the mean wall-clock time
+    /// per throw in each stage, s.
+    pub stages_per_throw: StageTimes,
+    /// The process's peak resident memory, MiB (Linux's VmHWM), after every figure.
+    pub peak_rss_mib: Option<f64>,
+}
+
+/// The study's estimators, evaluated on the same detections of every throw.
+const STUDY_ESTIMATORS: [EstimatorKind; 3] =
+    [EstimatorKind::Paper, EstimatorKind::Lsq, EstimatorKind::Ekf];
+
+/// Closed-loop throws exactly as `catchbench study` runs them (the tracker's windows,
+/// frames until the deadline, every estimator on the same detections), on `threads`
+/// workers with a renderer each on the shared context, `per_thread` throws each after
+/// one warm-up throw. Returns the seconds the timed throws took and their stage times.
+fn study_throws(
+    scene: &Scene,
+    ctx: &GpuContext,
+    threads: usize,
+    per_thread: usize,
+) -> Result<(f64, StageTimes), BenchError> {
+    let opts = ThrowOptions {
+        keep_frames: false,
+        frames_until_pass: false,
+        render_roi: true,
+    };
+    let geometry = render_geometry(scene);
+    let mut renderers = (0..threads)
+        .map(|_| Renderer::new(ctx, &geometry))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (k, r) in renderers.iter_mut().enumerate() {
+        run_throw_estimators(scene, 1000 + k as u64, r, opts, &STUDY_ESTIMATORS)?;
+    }
+    let t0 = Instant::now();
+    let results: Vec<Result<StageTimes, BenchError>> = std::thread::scope(|s| {
+        let handles: Vec<_> = renderers
+            .iter_mut()
+            .enumerate()
+            .map(|(k, r)| {
+                s.spawn(move || {
+                    let mut sum = StageTimes::default();
+                    for i in 0..per_thread {
+                        let seed = 2000 + (k * per_thread + i) as u64;
+                        let o = run_throw_estimators(scene, seed, r, opts, &STUDY_ESTIMATORS)?;
+                        sum.add(&o.times);
+                    }
+                    Ok(sum)
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
+            .collect()
+    });
+    let secs = t0.elapsed().as_secs_f64();
+    let mut sum = StageTimes::default();
+    for r in results {
+        sum.add(&r?);
+    }
+    Ok((secs, sum))
+}
+
+/// The process's peak resident set, MiB, where the system says (Linux).
+fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
 }
 
 fn time<F: FnMut() -> Result<(), BenchError>>(count: usize, mut f: F) -> Result<f64, BenchError> {
@@ -261,8 +333,27 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
         figures.push(a.clone());
         figures.push(versus(b.clone(), a));
     }
+
+    // The closed loop as a study runs it, on one and on two worker threads.
+    let per_thread = 8 * scale;
+    let (secs_1, stages) = study_throws(scene, ctx, 1, per_thread)?;
+    let one = figure(
+        "closed-loop throw as in a study (paper, lsq, ekf; 1 thread)",
+        per_thread,
+        secs_1,
+    );
+    let (secs_2, _) = study_throws(scene, ctx, 2, per_thread)?;
+    let two = figure(
+        "closed-loop throw as in a study (paper, lsq, ekf; 2 threads)",
+        2 * per_thread,
+        secs_2,
+    );
+    figures.push(one.clone());
+    figures.push(versus(two, &one));
     Ok(PerfReport {
         adapter: ctx.describe(),
         figures,
+        stages_per_throw: stages.mean_over(per_thread),
+        peak_rss_mib: peak_rss_mib(),
     })
 }

@@ -205,6 +205,74 @@ pub struct ThrowOutcome {
     /// Camera A's background frame (the scene before the throw), if frames are kept
     /// and rendered whole: what `catchbench track --background` takes.
     pub background: Option<Frame>,
+    /// Where this throw's wall-clock time went (for `catchbench bench`; no record
+    /// depends on it).
+    pub times: StageTimes,
+}
+
+/// Wall-clock seconds one throw spent in each stage of the loop.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct StageTimes {
+    /// The device, the flight and the light barriers.
+    pub physics_s: f64,
+    /// Rendering camera A's frames, background crops and triggered shot (with camera
+    /// B's strips too when full frames go in one batch).
+    pub render_a_s: f64,
+    /// Rendering camera B's strips and finding the ball in them (the trigger).
+    pub render_b_s: f64,
+    /// Of the two above: mapping the readback buffers and copying frames out.
+    pub readback_s: f64,
+    /// The tracker on camera A's frames and shot.
+    pub tracker_s: f64,
+    /// The estimators: the tracker's hints and the predictions.
+    pub estimators_s: f64,
+    /// The gantry's plans, the verdicts and the gantry's trace.
+    pub control_s: f64,
+}
+
+impl StageTimes {
+    /// The throw's time in all stages (the readback is part of the renders).
+    pub fn total_s(&self) -> f64 {
+        self.physics_s
+            + self.render_a_s
+            + self.render_b_s
+            + self.tracker_s
+            + self.estimators_s
+            + self.control_s
+    }
+
+    /// Adds `other`'s times to these.
+    pub fn add(&mut self, other: &StageTimes) {
+        self.physics_s += other.physics_s;
+        self.render_a_s += other.render_a_s;
+        self.render_b_s += other.render_b_s;
+        self.readback_s += other.readback_s;
+        self.tracker_s += other.tracker_s;
+        self.estimators_s += other.estimators_s;
+        self.control_s += other.control_s;
+    }
+
+    /// These times divided by `n` (the mean over `n` throws).
+    pub fn mean_over(&self, n: usize) -> StageTimes {
+        let k = 1.0 / n.max(1) as f64;
+        StageTimes {
+            physics_s: k * self.physics_s,
+            render_a_s: k * self.render_a_s,
+            render_b_s: k * self.render_b_s,
+            readback_s: k * self.readback_s,
+            tracker_s: k * self.tracker_s,
+            estimators_s: k * self.estimators_s,
+            control_s: k * self.control_s,
+        }
+    }
+}
+
+/// Runs `f`, adding its wall-clock time to `acc`.
+fn timed<T>(acc: &mut f64, f: impl FnOnce() -> T) -> T {
+    let t0 = std::time::Instant::now();
+    let out = f();
+    *acc += t0.elapsed().as_secs_f64();
+    out
 }
 
 /// What one throw's launch drew: the release state and this throw's c_w.
@@ -699,12 +767,14 @@ pub fn run_throw_estimators(
             ),
         });
     }
+    let mut clock = StageTimes::default();
+    let readback_before = renderer.total_timings().readback_s;
     // 1. Physics: launch, flight, barriers (all ground truth stays in this function).
     let PhysicsThrow {
         launch,
         flight,
         barriers,
-    } = physics_throw(scene, seed)?;
+    } = timed(&mut clock.physics_s, || physics_throw(scene, seed))?;
     let v0_measured = barriers.speed_m_s(scene.barriers.spacing_m);
     let gate = flight.gate();
     let t_nominal = scene.launcher.release_time_s;
@@ -775,7 +845,7 @@ pub fn run_throw_estimators(
                 .map(|(&t, &s)| request(t, true, s, full)),
         );
         requests.extend(b_reqs);
-        let mut frames = renderer.render(&requests)?;
+        let mut frames = timed(&mut clock.render_a_s, || renderer.render(&requests))?;
         if frames.len() != requests.len() {
             return Err(BenchError::Scene {
                 scene: scene.name.clone(),
@@ -795,7 +865,9 @@ pub fn run_throw_estimators(
         (Some(bg), frames.map(Some).collect::<Vec<_>>(), b_frames)
     } else {
         let b_frames = match cam_b {
-            Some(b) if !b_reqs.is_empty() => render_until_trigger(renderer, scene, b, &b_reqs)?,
+            Some(b) if !b_reqs.is_empty() => timed(&mut clock.render_b_s, || {
+                render_until_trigger(renderer, scene, b, &b_reqs)
+            })?,
             _ => Vec::new(),
         };
         (None, Vec::new(), b_frames)
@@ -848,7 +920,7 @@ pub fn run_throw_estimators(
     for (k, (&t, &frame_seed)) in times.iter().zip(&frame_seeds).enumerate() {
         let tracker_seed: u64 = tracker_rng.random();
         // The predictor's hint uses only detections that had arrived by this frame.
-        let hint = hint_at(t, &detections);
+        let hint = timed(&mut clock.estimators_s, || hint_at(t, &detections));
         // The frame, and the background crop when only the window is rendered.
         let pair: Option<(Frame, Option<Frame>)> = match (&background, window) {
             (Some(_), _) => full_frames
@@ -863,12 +935,13 @@ pub fn run_throw_estimators(
                     .and_then(|h| h.center_px)
                     .and_then(|c| tracker_window(c, half, width, height))
                     .unwrap_or(full);
-                let mut two = renderer
-                    .render(&[
+                let mut two = timed(&mut clock.render_a_s, || {
+                    renderer.render(&[
                         request(t_nominal, false, background_seed, roi),
                         request(t, true, frame_seed, roi),
-                    ])?
-                    .into_iter();
+                    ])
+                })?
+                .into_iter();
                 match (two.next(), two.next()) {
                     (Some(bg), Some(f)) => Some((f, Some(bg))),
                     _ => None,
@@ -890,7 +963,9 @@ pub fn run_throw_estimators(
         };
         frames_rendered += 1;
         let detection = match &hint {
-            Some(h) => tracker.detect(&frame, bg, h, tracker_seed)?,
+            Some(h) => timed(&mut clock.tracker_s, || {
+                tracker.detect(&frame, bg, h, tracker_seed)
+            })?,
             None => None,
         };
         let truth = flight.state_at(t);
@@ -931,9 +1006,9 @@ pub fn run_throw_estimators(
     // 4. Camera B: its detections, the trigger, and camera A's triggered shot, whose
     // ray met with the gate plane is the measured passage (Section II-A, V).
     let b_frames = match (cam_b, t_expected) {
-        (Some(b), Some(t)) if !b_frames.is_empty() => {
-            widen_until_trigger(renderer, scene, b, &flight, &b_seeds, t, b_frames)?
-        }
+        (Some(b), Some(t)) if !b_frames.is_empty() => timed(&mut clock.render_b_s, || {
+            widen_until_trigger(renderer, scene, b, &flight, &b_seeds, t, b_frames)
+        })?,
         _ => b_frames,
     };
     let mut passage = MeasuredPassage {
@@ -941,7 +1016,7 @@ pub fn run_throw_estimators(
         ..MeasuredPassage::default()
     };
     if let Some(b) = cam_b {
-        let b_obs = detect_b(b, &b_frames);
+        let b_obs = timed(&mut clock.render_b_s, || detect_b(b, &b_frames));
         passage.frames_b_detected = b_obs.iter().filter(|o| o.detection.is_some()).count();
         let b_true = b.camera();
         for (f, o) in b_frames.iter().skip(1).zip(&b_obs) {
@@ -967,7 +1042,7 @@ pub fn run_throw_estimators(
             passage.t_trigger_s = Some(tr.t_frame_s);
             passage.t_pass_meas_s = tr.t_cross_s;
             passage.t_shot_a_s = Some(t_shot);
-            let hint = hint_at(t_shot, &detections);
+            let hint = timed(&mut clock.estimators_s, || hint_at(t_shot, &detections));
             // The shot, and the background it is compared with (a crop in ROI mode).
             let roi = match (window, hint.as_ref().and_then(|h| h.center_px)) {
                 (Some(half), Some(c)) => tracker_window(c, half, width, height).unwrap_or(full),
@@ -978,14 +1053,17 @@ pub fn run_throw_estimators(
                 gripper_center_m: None,
                 ..r
             };
-            let mut shot = renderer
-                .render(&[
+            let mut shot = timed(&mut clock.render_a_s, || {
+                renderer.render(&[
                     no_gripper(request(t_shot, true, b_seeds.shot(), roi)),
                     no_gripper(request(t_nominal, false, background_seed, roi)),
-                ])?
-                .into_iter();
+                ])
+            })?
+            .into_iter();
             if let (Some(frame), Some(bg), Some(h)) = (shot.next(), shot.next(), hint.as_ref()) {
-                let d = tracker.detect(&frame, &bg, h, b_seeds.shot_tracker())?;
+                let d = timed(&mut clock.tracker_s, || {
+                    tracker.detect(&frame, &bg, h, b_seeds.shot_tracker())
+                })?;
                 let measured = d.and_then(|d| {
                     spatial::spatial_position(&cal_cam, d.u_px, d.v_px, scene.gate.x_m).ok()
                 });
@@ -1028,6 +1106,9 @@ pub fn run_throw_estimators(
             _ => None,
         },
     };
+    // Control's time is the rest of this section once the predictions are taken out.
+    let section_start = std::time::Instant::now();
+    let estimators_before = clock.estimators_s;
     let limits = gantry_limits(scene);
     let home = GantryState::at_rest(scene.gantry.center_m[0], scene.gantry.center_m[1]);
     let in_reach = gate.is_some_and(|g| {
@@ -1052,7 +1133,7 @@ pub fn run_throw_estimators(
                     actual: usable.len(),
                 })
             } else {
-                est.predict(&cal_cam, &m)
+                timed(&mut clock.estimators_s, || est.predict(&cal_cam, &m))
             };
         let plan: Option<GantryPlan> = prediction
             .as_ref()
@@ -1120,6 +1201,9 @@ pub fn run_throw_estimators(
     }
     let plan = first_plan.flatten();
     let gantry = gantry_trace(plan.as_ref(), home, t_nominal, t_trace_end);
+    clock.control_s =
+        section_start.elapsed().as_secs_f64() - (clock.estimators_s - estimators_before);
+    clock.readback_s = renderer.total_timings().readback_s - readback_before;
     Ok(ThrowOutcome {
         records,
         trajectory: flight.states().to_vec(),
@@ -1127,6 +1211,7 @@ pub fn run_throw_estimators(
         gantry,
         frames: kept_frames,
         background: background.filter(|_| opts.keep_frames),
+        times: clock,
     })
 }
 

@@ -573,6 +573,23 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     f.name, f.per_s, f.ms_each
                 );
             }
+            let st = &report.stages_per_throw;
+            println!("closed loop as in a study, 1 thread, ms per throw:");
+            for (stage, secs) in [
+                ("physics", st.physics_s),
+                ("render A", st.render_a_s),
+                ("render B (and its strip detector)", st.render_b_s),
+                ("  of the renders: readback", st.readback_s),
+                ("tracker", st.tracker_s),
+                ("estimators (hints and predictions)", st.estimators_s),
+                ("control and verdict", st.control_s),
+                ("all stages", st.total_s()),
+            ] {
+                println!("  {stage:<40} {:>9.3}", 1e3 * secs);
+            }
+            if let Some(mib) = report.peak_rss_mib {
+                println!("peak resident memory: {mib:.0} MiB");
+            }
             if let Some(p) = json {
                 std::fs::write(&p, serde_json::to_string_pretty(&report)? + "\n")
                     .with_context(|| format!("writing {}", p.display()))?;

@@ -469,10 +469,21 @@ pub struct RenderTimings {
     pub readback_s: f64,
 }
 
+impl RenderTimings {
+    /// Adds `other`'s times to these.
+    pub fn add(&mut self, other: &RenderTimings) {
+        self.prepare_s += other.prepare_s;
+        self.submit_s += other.submit_s;
+        self.wait_s += other.wait_s;
+        self.readback_s += other.readback_s;
+    }
+}
+
 /// Renders batches of frames of one static scene.
 #[derive(Debug)]
 pub struct Renderer {
     timings: RenderTimings,
+    total: RenderTimings,
     ctx: GpuContext,
     ball_radius_m: f64,
     pipeline: wgpu::ComputePipeline,
@@ -644,6 +655,7 @@ impl Renderer {
         check_scope(oom, "building the pipeline")?;
         Ok(Self {
             timings: RenderTimings::default(),
+            total: RenderTimings::default(),
             ctx: ctx.clone(),
             ball_radius_m: scene.ball_radius_m,
             pipeline,
@@ -691,6 +703,11 @@ impl Renderer {
     /// Where the time of the last [`Renderer::render`] call went.
     pub fn last_timings(&self) -> RenderTimings {
         self.timings
+    }
+
+    /// Where the time of every [`Renderer::render`] call so far went, summed.
+    pub fn total_timings(&self) -> RenderTimings {
+        self.total
     }
 
     /// Grows the per-batch buffers to hold at least the given sizes (bytes).
@@ -1033,6 +1050,7 @@ impl Renderer {
             wait_s: (t3 - t2).as_secs_f64(),
             readback_s: (t4 - t3).as_secs_f64(),
         };
+        self.total.add(&self.timings);
         result
     }
 
