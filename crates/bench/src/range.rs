@@ -5,13 +5,12 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use catchbench_camera::{Point3, Roi};
+use catchbench_camera::Point3;
 use catchbench_predict::spatial;
-use catchbench_render::{FrameRequest, Renderer};
+use catchbench_render::Renderer;
 use catchbench_scene::Scene;
 use catchbench_study::throw_seed;
 use catchbench_vision::{Hint, Tracker};
-use rand::RngExt;
 use serde::Serialize;
 
 use crate::BenchError;
@@ -20,9 +19,8 @@ use crate::camera_b::{
     BSeeds, PlaneLine, b_frame_times, b_requests, detect_b, expected_passage_s, find_trigger,
     widen_until_trigger,
 };
-use crate::rng::{Stream, stream};
-use crate::setup::{sensor_model, tracker_params};
-use crate::throw::{PhysicsThrow, ball_samples, physics_throw};
+use crate::setup::tracker_params;
+use crate::throw::{CameraAShots, PhysicsThrow, camera_a_seeds, physics_throw};
 
 /// One passage through the gate plane.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -260,32 +258,14 @@ fn observe_passage(
     out.t_trigger_s = Some(tr.t_frame_s);
     out.t_pass_meas_s = tr.t_cross_s;
     out.t_shot_a_s = Some(t_shot);
-    // Camera A's shot and its background, full frames, on the loop's seeds.
-    let a = &scene.cameras.a;
-    let cam = a.camera();
-    let sensor = sensor_model(&a.sensor);
-    let (w, h) = (cam.intrinsics.width_px, cam.intrinsics.height_px);
-    let background_seed: u64 = stream(seed, Stream::Sensor).random();
-    // The range experiment's gate has no gripper.
-    let gripper = None;
-    let request = |t: f64, with_ball: bool, noise_seed: u64| FrameRequest {
-        camera_name: "a".to_owned(),
-        camera: cam,
-        roi: Roi::full(w, h),
-        t_mid_s: t,
-        ball_samples: if with_ball {
-            ball_samples(&p.flight, t, sensor.exposure_s, a.sensor.blur_samples)
-        } else {
-            Vec::new()
-        },
-        gripper_center_m: gripper,
-        sensor,
-        noise_seed,
-    };
+    // Camera A's shot and its background, full frames, on the loop's seeds. The range
+    // experiment's gate has no gripper.
+    let shots = CameraAShots::new(scene, &p.flight, None);
+    let full = shots.full();
     let mut two = renderer
         .render(&[
-            request(t_nominal, false, background_seed),
-            request(t_shot, true, seeds.shot()),
+            shots.request(t_nominal, false, camera_a_seeds(seed, 0).0, full),
+            shots.request(t_shot, true, seeds.shot(), full),
         ])?
         .into_iter();
     let (Some(bg), Some(shot)) = (two.next(), two.next()) else {
@@ -302,6 +282,7 @@ fn observe_passage(
     let Ok(radius_px) = cal.apparent_radius_px(&gate, scene.object.radius_m) else {
         return Ok(out);
     };
+    let (w, h) = shots.size_px();
     let mut tracker = Tracker::new(w, h, tracker_params(scene));
     let hint = Hint {
         radius_px,

@@ -13,7 +13,7 @@ use serde::Serialize;
 use crate::BenchError;
 use crate::rng::{Stream, stream};
 use crate::setup::sensor_model;
-use crate::throw::{ball_samples, physics_throw};
+use crate::throw::{ball_samples, gripper_home, physics_throw};
 
 /// Which camera of the set-up.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -115,11 +115,7 @@ pub fn render_snapshot(
             ball_samples,
             // Camera A's frames show the gripper at home; camera B's the gate without
             // it, as in the loop and the range experiment.
-            gripper_center_m: (camera == CameraId::A).then_some([
-                scene.gate.x_m,
-                scene.gantry.center_m[0],
-                scene.gantry.center_m[1],
-            ]),
+            gripper_center_m: (camera == CameraId::A).then(|| gripper_home(scene)),
             sensor,
             noise_seed,
         }])?

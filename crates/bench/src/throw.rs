@@ -11,10 +11,12 @@ use catchbench_predict::{
     EkfEstimator, EkfParams, Estimator, FlightModel, LsqEstimator, LsqParams, Measurements,
     PaperEstimator, PaperParams, PixelObservation, PredictError, Prediction, spatial,
 };
-use catchbench_render::{BallSample, FrameRequest, Renderer};
+use catchbench_render::{BallSample, FrameRequest, Renderer, SensorModel};
 use catchbench_scene::Scene;
-use catchbench_scene::{Device, DeviceASpec, DeviceBSpec, EstimatorKind, LaunchModel, ObjectKind};
-use catchbench_vision::{Hint, Tracker};
+use catchbench_scene::{
+    CameraBSpec, Device, DeviceASpec, DeviceBSpec, EstimatorKind, LaunchModel, ObjectKind,
+};
+use catchbench_vision::{Detection, Hint, Tracker};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use serde::Serialize;
@@ -745,6 +747,13 @@ fn tracker_window(center: [f64; 2], half_px: u32, width: u32, height: u32) -> Op
 /// Runs one closed-loop throw and evaluates several estimators on the very same
 /// detections (paired: same physics, frames and tracking). The outcome's records come
 /// in the order of `estimators`; its gantry trace is the first estimator's.
+///
+/// The stages, in the order the real set-up runs them: the physics (launch, flight,
+/// light barriers: the only ground truth, kept for the records); the schedule of both
+/// cameras' frames and their noise seeds; camera A's frames tracked one by one with the
+/// predictor's hints; camera B's trigger and camera A's triggered shot (the measured
+/// passage); and, at the deadline, each estimator's prediction, the gantry's move and
+/// the verdict.
 pub fn run_throw_estimators(
     scene: &Scene,
     seed: u64,
@@ -752,426 +761,768 @@ pub fn run_throw_estimators(
     opts: ThrowOptions,
     estimators: &[EstimatorKind],
 ) -> Result<ThrowOutcome, BenchError> {
-    if estimators.is_empty() {
-        return Err(BenchError::Scene {
-            scene: scene.name.clone(),
-            reason: "no estimator to evaluate".to_owned(),
-        });
-    }
-    if !scene.object.kind.is_sphere() {
-        return Err(BenchError::Scene {
-            scene: scene.name.clone(),
-            reason: format!(
-                "the renderer and the tracker handle spheres only, not a {:?}; `catchbench range` simulates its flights",
-                scene.object.kind
-            ),
-        });
-    }
+    check_throwable(scene, estimators)?;
     let mut clock = StageTimes::default();
     let readback_before = renderer.total_timings().readback_s;
-    // 1. Physics: launch, flight, barriers (all ground truth stays in this function).
-    let PhysicsThrow {
-        launch,
-        flight,
-        barriers,
-    } = timed(&mut clock.physics_s, || physics_throw(scene, seed))?;
-    let v0_measured = barriers.speed_m_s(scene.barriers.spacing_m);
-    let gate = flight.gate();
-    let t_nominal = scene.launcher.release_time_s;
-    let command_time = t_nominal + scene.gantry.deadline_s;
-
-    // 2. Camera A's schedule, and how its frames are rendered.
-    let true_cam = scene.cameras.a.camera();
-    let (width, height) = (true_cam.intrinsics.width_px, true_cam.intrinsics.height_px);
-    let sensor = sensor_model(&scene.cameras.a.sensor);
-    let latency = scene.predictor.processing_latency_s;
-    let t_end = match (opts.frames_until_pass, gate) {
-        (true, Some(g)) => g.t_s,
-        (true, None) => flight.states().last().map_or(command_time, |s| s.t_s),
-        (false, _) => command_time - latency,
+    let physics = timed(&mut clock.physics_s, || physics_throw(scene, seed))?;
+    let schedule = Schedule::new(scene, seed, &physics, opts);
+    let shots = CameraAShots::new(scene, &physics.flight, Some(gripper_home(scene)));
+    let mut upfront = render_upfront(renderer, scene, &schedule, &shots, &mut clock)?;
+    // The calibrated camera (Section IV-A), never the renderer's ground truth.
+    let cal_cam: Camera = camera_a_for_loop(scene, renderer.context())?;
+    let hinter = Hinter::new(scene, &cal_cam, schedule.v0_measured_m_s);
+    let throw = ThrowStages {
+        scene,
+        physics: &physics,
+        schedule: &schedule,
+        shots: &shots,
+        hinter: &hinter,
+        cal_cam: &cal_cam,
+        seed,
+        keep_frames: opts.keep_frames,
     };
-    let times = frame_times(scene, t_end);
+    let (width, height) = shots.size_px();
+    let mut rig = Rig {
+        renderer,
+        tracker: Tracker::new(width, height, tracker_params(scene)),
+        clock,
+    };
+    let mut log = ThrowLog::default();
+    let tracked = throw.track_camera_a(&mut rig, &mut upfront, &mut log)?;
+    let passage = throw.measure_passage(&mut rig, upfront.b_frames, &tracked, &mut log)?;
+    let (records, gantry) = throw.judge(&mut rig.clock, &tracked, &passage, estimators);
+    let mut times = rig.clock;
+    times.readback_s = rig.renderer.total_timings().readback_s - readback_before;
+    Ok(ThrowOutcome {
+        records,
+        trajectory: physics.flight.states().to_vec(),
+        observations: log.observations,
+        gantry,
+        frames: log.frames,
+        background: upfront.background.filter(|_| opts.keep_frames),
+        times,
+    })
+}
+
+/// Refuses what the loop cannot run: no estimator, or an object the renderer and the
+/// tracker do not handle.
+fn check_throwable(scene: &Scene, estimators: &[EstimatorKind]) -> Result<(), BenchError> {
+    let reason = if estimators.is_empty() {
+        "no estimator to evaluate".to_owned()
+    } else if !scene.object.kind.is_sphere() {
+        format!(
+            "the renderer and the tracker handle spheres only, not a {:?}; `catchbench range` simulates its flights",
+            scene.object.kind
+        )
+    } else {
+        return Ok(());
+    };
+    Err(BenchError::Scene {
+        scene: scene.name.clone(),
+        reason,
+    })
+}
+
+/// The noise seeds of camera A's background frame and of its first `frames` frames of
+/// throw `seed`, in time order: the draws of the throw's sensor stream, the background's
+/// first.
+pub(crate) fn camera_a_seeds(seed: u64, frames: usize) -> (u64, Vec<u64>) {
     let mut sensor_rng = stream(seed, Stream::Sensor);
-    // The gripper waits at home until the command; frames are rendered before the plan
-    // exists, so frames after the deadline (for the record only) show it at home too.
-    let gripper_home = [
+    let background: u64 = sensor_rng.random();
+    (
+        background,
+        (0..frames).map(|_| sensor_rng.random()).collect(),
+    )
+}
+
+/// Where the gripper waits until the command: its home at the gantry's centre. Frames
+/// are rendered before the plan exists, so frames after the deadline (for the record
+/// only) show it there too.
+pub(crate) fn gripper_home(scene: &Scene) -> [f64; 3] {
+    [
         scene.gate.x_m,
         scene.gantry.center_m[0],
         scene.gantry.center_m[1],
-    ];
-    let request = |t: f64, with_ball: bool, noise_seed: u64, roi: Roi| FrameRequest {
-        camera_name: "a".to_owned(),
-        camera: true_cam,
-        roi,
-        t_mid_s: t,
-        ball_samples: if with_ball {
-            ball_samples(
-                &flight,
-                t,
-                sensor.exposure_s,
-                scene.cameras.a.sensor.blur_samples,
-            )
-        } else {
-            Vec::new()
-        },
-        gripper_center_m: Some(gripper_home),
-        sensor,
-        noise_seed,
-    };
-    let background_seed: u64 = sensor_rng.random();
-    let frame_seeds: Vec<u64> = times.iter().map(|_| sensor_rng.random()).collect();
-    let full = Roi::full(width, height);
-    let window = scene.tracker.roi_half_size_px.filter(|_| opts.render_roi);
-    // Camera B: its strip's background and its frames within its window around the
-    // passage expected from the barrier speed (never the truth), on its own seeds.
-    let cam_b = scene.cameras.b.as_ref().filter(|b| b.observe_passage);
-    let b_seeds = BSeeds::new(seed);
-    let t_expected = expected_passage_s(scene, v0_measured);
-    let b_reqs = match (cam_b, t_expected) {
-        (Some(b), Some(t)) => {
-            b_requests(b, &flight, &b_frame_times(scene, b, t), &b_seeds, t_nominal)
+    ]
+}
+
+/// Camera A's render requests for one throw: the true camera and sensor, the ball over
+/// each exposure, and the gripper where it waits (or none). One place for what a frame
+/// of camera A shows; the loop, the range experiment and the snapshot ask it.
+pub(crate) struct CameraAShots<'a> {
+    camera: Camera,
+    sensor: SensorModel,
+    blur_samples: u32,
+    flight: &'a Flight,
+    gripper_center_m: Option<[f64; 3]>,
+}
+
+impl<'a> CameraAShots<'a> {
+    /// Camera A of `scene` watching `flight`, the gripper at `gripper_center_m`.
+    pub(crate) fn new(
+        scene: &Scene,
+        flight: &'a Flight,
+        gripper_center_m: Option<[f64; 3]>,
+    ) -> Self {
+        let a = &scene.cameras.a;
+        Self {
+            camera: a.camera(),
+            sensor: sensor_model(&a.sensor),
+            blur_samples: a.sensor.blur_samples,
+            flight,
+            gripper_center_m,
         }
-        _ => Vec::new(),
-    };
-    let n_b = b_reqs.len();
-    // Full frames: one batch (background first, camera B's strips last). ROI mode
-    // renders A frame by frame below, and B's strips in one batch here.
-    let (background, mut full_frames, b_frames) = if window.is_none() {
-        let mut requests = vec![request(t_nominal, false, background_seed, full)];
-        requests.extend(
-            times
-                .iter()
-                .zip(&frame_seeds)
-                .map(|(&t, &s)| request(t, true, s, full)),
-        );
-        requests.extend(b_reqs);
-        let mut frames = timed(&mut clock.render_a_s, || renderer.render(&requests))?;
-        if frames.len() != requests.len() {
-            return Err(BenchError::Scene {
-                scene: scene.name.clone(),
-                reason: format!(
-                    "the renderer returned {} frames for {} requests",
-                    frames.len(),
-                    requests.len()
-                ),
-            });
+    }
+
+    /// The sensor's size, px.
+    pub(crate) fn size_px(&self) -> (u32, u32) {
+        let i = &self.camera.intrinsics;
+        (i.width_px, i.height_px)
+    }
+
+    /// The whole sensor.
+    pub(crate) fn full(&self) -> Roi {
+        let (w, h) = self.size_px();
+        Roi::full(w, h)
+    }
+
+    /// The frame at exposure mid-time `t_s` (the static scene only, without
+    /// `with_ball`), its noise keyed by `noise_seed`, its pixels within `roi`.
+    pub(crate) fn request(
+        &self,
+        t_s: f64,
+        with_ball: bool,
+        noise_seed: u64,
+        roi: Roi,
+    ) -> FrameRequest {
+        FrameRequest {
+            camera_name: "a".to_owned(),
+            camera: self.camera,
+            roi,
+            t_mid_s: t_s,
+            ball_samples: if with_ball {
+                ball_samples(self.flight, t_s, self.sensor.exposure_s, self.blur_samples)
+            } else {
+                Vec::new()
+            },
+            gripper_center_m: self.gripper_center_m,
+            sensor: self.sensor,
+            noise_seed,
         }
-        let b_frames = frames.split_off(frames.len() - n_b);
-        let mut frames = frames.into_iter();
-        let bg = frames.next().ok_or_else(|| BenchError::Scene {
-            scene: scene.name.clone(),
-            reason: "the renderer returned no background frame".to_owned(),
-        })?;
-        (Some(bg), frames.map(Some).collect::<Vec<_>>(), b_frames)
-    } else {
-        let b_frames = match cam_b {
-            Some(b) if !b_reqs.is_empty() => timed(&mut clock.render_b_s, || {
-                render_until_trigger(renderer, scene, b, &b_reqs)
+    }
+
+    /// The same shot without the gripper (camera A's triggered shot, as B's frames).
+    pub(crate) fn without_gripper(&self) -> Self {
+        Self {
+            gripper_center_m: None,
+            ..*self
+        }
+    }
+}
+
+/// Everything decided before the first frame of a throw, from the scene, the seed and
+/// the barrier speed: camera A's frame times and noise seeds, whether only the
+/// tracker's windows are rendered, and camera B's window around the passage expected
+/// from the barrier speed (never the truth), on B's own seeds.
+struct Schedule<'s> {
+    /// Release (the device's trigger), s.
+    t_launch_s: f64,
+    /// The deadline: when the gantry is commanded, s.
+    command_time_s: f64,
+    /// Camera A's processing latency: a frame's detection arrives this much later, s.
+    latency_s: f64,
+    /// The light barriers' speed.
+    v0_measured_m_s: Option<f64>,
+    /// Camera A's exposure mid-times.
+    a_times_s: Vec<f64>,
+    /// Camera A's background frame's noise seed (the first draw of the sensor stream).
+    a_background_seed: u64,
+    /// Camera A's frames' noise seeds, in time order.
+    a_frame_seeds: Vec<u64>,
+    /// Camera A's tracker: one seed per frame (its random subset of edge points).
+    a_tracker_seeds: Vec<u64>,
+    /// Half the tracker's window, px, when only the windows are rendered.
+    window_half_px: Option<u32>,
+    /// Camera B, when it observes the passage.
+    b: Option<&'s CameraBSpec>,
+    /// B's and camera A's triggered shot's seeds.
+    b_seeds: BSeeds,
+    /// The passage time expected from the barrier speed, s.
+    t_expected_s: Option<f64>,
+    /// B's background and its window's frames (empty without B or an expected time).
+    b_requests: Vec<FrameRequest>,
+}
+
+impl<'s> Schedule<'s> {
+    fn new(scene: &'s Scene, seed: u64, physics: &PhysicsThrow, opts: ThrowOptions) -> Self {
+        let t_launch_s = scene.launcher.release_time_s;
+        let command_time_s = t_launch_s + scene.gantry.deadline_s;
+        let latency_s = scene.predictor.processing_latency_s;
+        let flight = &physics.flight;
+        let t_end = match (opts.frames_until_pass, flight.gate()) {
+            (true, Some(g)) => g.t_s,
+            (true, None) => flight.states().last().map_or(command_time_s, |s| s.t_s),
+            (false, _) => command_time_s - latency_s,
+        };
+        let a_times_s = frame_times(scene, t_end);
+        let (a_background_seed, a_frame_seeds) = camera_a_seeds(seed, a_times_s.len());
+        let mut tracker_rng = stream(seed, Stream::Tracker);
+        let a_tracker_seeds = a_times_s.iter().map(|_| tracker_rng.random()).collect();
+        let v0_measured_m_s = physics.barriers.speed_m_s(scene.barriers.spacing_m);
+        let b = scene.cameras.b.as_ref().filter(|b| b.observe_passage);
+        let b_seeds = BSeeds::new(seed);
+        let t_expected_s = expected_passage_s(scene, v0_measured_m_s);
+        let b_requests = match (b, t_expected_s) {
+            (Some(b), Some(t)) => {
+                b_requests(b, flight, &b_frame_times(scene, b, t), &b_seeds, t_launch_s)
+            }
+            _ => Vec::new(),
+        };
+        Self {
+            t_launch_s,
+            command_time_s,
+            latency_s,
+            v0_measured_m_s,
+            a_times_s,
+            a_background_seed,
+            a_frame_seeds,
+            a_tracker_seeds,
+            window_half_px: scene.tracker.roi_half_size_px.filter(|_| opts.render_roi),
+            b,
+            b_seeds,
+            t_expected_s,
+            b_requests,
+        }
+    }
+}
+
+/// The frames rendered before tracking starts.
+struct Upfront {
+    /// Camera A's background (full-frame mode only; window mode crops one per frame).
+    background: Option<Frame>,
+    /// Camera A's frames in time order (full-frame mode; taken as they are tracked).
+    a_frames: Vec<Option<Frame>>,
+    /// Camera B's background then its frames.
+    b_frames: Vec<Frame>,
+}
+
+/// Full frames: camera A's background and frames and camera B's strips in one batch.
+/// Window mode: only camera B's strips, as far as its trigger needs (camera A's
+/// windows follow the hints, frame by frame).
+fn render_upfront(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    schedule: &Schedule,
+    shots: &CameraAShots,
+    clock: &mut StageTimes,
+) -> Result<Upfront, BenchError> {
+    if schedule.window_half_px.is_some() {
+        let b_frames = match schedule.b {
+            Some(b) if !schedule.b_requests.is_empty() => timed(&mut clock.render_b_s, || {
+                render_until_trigger(renderer, scene, b, &schedule.b_requests)
             })?,
             _ => Vec::new(),
         };
-        (None, Vec::new(), b_frames)
-    };
+        return Ok(Upfront {
+            background: None,
+            a_frames: Vec::new(),
+            b_frames,
+        });
+    }
+    let full = shots.full();
+    let mut requests =
+        vec![shots.request(schedule.t_launch_s, false, schedule.a_background_seed, full)];
+    requests.extend(
+        schedule
+            .a_times_s
+            .iter()
+            .zip(&schedule.a_frame_seeds)
+            .map(|(&t, &s)| shots.request(t, true, s, full)),
+    );
+    requests.extend(schedule.b_requests.iter().cloned());
+    let mut frames = timed(&mut clock.render_a_s, || renderer.render(&requests))?;
+    if frames.len() != requests.len() {
+        return Err(BenchError::Scene {
+            scene: scene.name.clone(),
+            reason: format!(
+                "the renderer returned {} frames for {} requests",
+                frames.len(),
+                requests.len()
+            ),
+        });
+    }
+    let b_frames = frames.split_off(frames.len() - schedule.b_requests.len());
+    let mut frames = frames.into_iter();
+    let background = frames.next().ok_or_else(|| BenchError::Scene {
+        scene: scene.name.clone(),
+        reason: "the renderer returned no background frame".to_owned(),
+    })?;
+    Ok(Upfront {
+        background: Some(background),
+        a_frames: frames.map(Some).collect(),
+        b_frames,
+    })
+}
 
-    // 3. Tracking and spatial positions, frame by frame, with only pixels and times.
-    // The calibrated camera (Section IV-A), never the renderer's ground truth.
-    let cal_cam: Camera = camera_a_for_loop(scene, renderer.context())?;
-    let hinter = paper_estimator(scene);
-    let flight_model = hinter.params.flight();
-    // Without a barrier speed the tracker's hint falls back on the nominal speed.
-    let hint_v0 = v0_measured.or(Some(
-        scene.launcher.speed_m_s
-            * scene.launcher.elevation_rad.cos()
-            * scene.launcher.azimuth_rad.cos(),
-    ));
-    let mut tracker = Tracker::new(width, height, tracker_params(scene));
-    let mut tracker_rng = stream(seed, Stream::Tracker);
-    let nominal_dir = nominal_direction(scene);
-    // The tracker's hint at time t from the detections that had arrived by then.
-    let hint_at = |t: f64, detections: &[PixelObservation]| -> Option<Hint> {
+/// The tracker's hints (Section IV-B): where the paper's predictor expects the ball at
+/// a time from the detections that had arrived by then, and how large it looks there.
+struct Hinter<'a> {
+    model: PaperEstimator,
+    camera: &'a Camera,
+    t_launch_s: f64,
+    latency_s: f64,
+    /// The barrier speed, else the nominal speed.
+    v0_m_s: Option<f64>,
+    nominal_dir: [f64; 3],
+    radius_m: f64,
+}
+
+impl<'a> Hinter<'a> {
+    fn new(scene: &Scene, camera: &'a Camera, v0_measured_m_s: Option<f64>) -> Self {
+        let l = &scene.launcher;
+        Self {
+            model: paper_estimator(scene),
+            camera,
+            t_launch_s: l.release_time_s,
+            latency_s: scene.predictor.processing_latency_s,
+            v0_m_s: v0_measured_m_s.or(Some(
+                l.speed_m_s * l.elevation_rad.cos() * l.azimuth_rad.cos(),
+            )),
+            nominal_dir: nominal_direction(scene),
+            radius_m: scene.object.radius_m,
+        }
+    }
+
+    /// The hint at `t_s` from the `detections` that had arrived by then.
+    fn at(&self, t_s: f64, detections: &[PixelObservation]) -> Option<Hint> {
         let known: Vec<PixelObservation> = detections
             .iter()
             .copied()
-            .filter(|d| d.t_s + latency <= t)
+            .filter(|d| d.t_s + self.latency_s <= t_s)
             .collect();
         let m = Measurements {
-            t_launch_s: t_nominal,
-            v0_m_s: hint_v0,
+            t_launch_s: self.t_launch_s,
+            v0_m_s: self.v0_m_s,
             detections: &known,
             barrier_times_s: None,
         };
-        hinter
-            .expected_position(&cal_cam, &m, t, nominal_dir)
-            .ok()
-            .and_then(|p| {
-                let c = point(p);
-                let r = cal_cam.apparent_radius_px(&c, scene.object.radius_m).ok()?;
-                let uv = cal_cam.project(&c).ok()?;
-                Some(Hint {
-                    radius_px: r,
-                    center_px: Some(uv),
-                })
-            })
-    };
-    let mut detections: Vec<PixelObservation> = Vec::new();
-    let mut observations = Vec::with_capacity(times.len());
-    let mut kept_frames = Vec::new();
-    let mut frames_rendered = 0;
-    for (k, (&t, &frame_seed)) in times.iter().zip(&frame_seeds).enumerate() {
-        let tracker_seed: u64 = tracker_rng.random();
-        // The predictor's hint uses only detections that had arrived by this frame.
-        let hint = timed(&mut clock.estimators_s, || hint_at(t, &detections));
-        // The frame, and the background crop when only the window is rendered.
-        let pair: Option<(Frame, Option<Frame>)> = match (&background, window) {
-            (Some(_), _) => full_frames
-                .get_mut(k)
-                .and_then(Option::take)
-                .map(|f| (f, None)),
-            (None, Some(half)) => {
-                // Exactly the tracker's window: the same pixels as a full frame's crop
-                // (the sensor noise is keyed by sensor pixel), far fewer to render.
-                let roi = hint
-                    .as_ref()
-                    .and_then(|h| h.center_px)
-                    .and_then(|c| tracker_window(c, half, width, height))
-                    .unwrap_or(full);
-                let mut two = timed(&mut clock.render_a_s, || {
-                    renderer.render(&[
-                        request(t_nominal, false, background_seed, roi),
-                        request(t, true, frame_seed, roi),
-                    ])
-                })?
-                .into_iter();
-                match (two.next(), two.next()) {
-                    (Some(bg), Some(f)) => Some((f, Some(bg))),
-                    _ => None,
-                }
+        let p = self
+            .model
+            .expected_position(self.camera, &m, t_s, self.nominal_dir)
+            .ok()?;
+        let c = point(p);
+        Some(Hint {
+            radius_px: self.camera.apparent_radius_px(&c, self.radius_m).ok()?,
+            center_px: Some(self.camera.project(&c).ok()?),
+        })
+    }
+}
+
+/// What a throw's stages read: the scene, the throw's physics (ground truth, for the
+/// records only), its schedule, camera A's shots, the hints and the calibrated camera.
+struct ThrowStages<'a> {
+    scene: &'a Scene,
+    physics: &'a PhysicsThrow,
+    schedule: &'a Schedule<'a>,
+    shots: &'a CameraAShots<'a>,
+    hinter: &'a Hinter<'a>,
+    cal_cam: &'a Camera,
+    seed: u64,
+    keep_frames: bool,
+}
+
+/// What a throw's stages use: the renderer (both cameras), camera A's tracker, and the
+/// stopwatch of the stages.
+struct Rig<'r> {
+    renderer: &'r mut Renderer,
+    tracker: Tracker,
+    clock: StageTimes,
+}
+
+/// The throw's record of what the cameras saw (ground truth beside it), and its frames
+/// when they are kept.
+#[derive(Default)]
+struct ThrowLog {
+    observations: Vec<ObservationRow>,
+    frames: Vec<Frame>,
+}
+
+/// Camera A's tracking: its detections in time order, and how many frames it had.
+struct TrackedA {
+    detections: Vec<PixelObservation>,
+    frames_rendered: usize,
+}
+
+impl ThrowStages<'_> {
+    /// Camera A's frames, each tracked with only its pixels, its time and the hint
+    /// from the detections that had arrived by then.
+    fn track_camera_a(
+        &self,
+        rig: &mut Rig,
+        upfront: &mut Upfront,
+        log: &mut ThrowLog,
+    ) -> Result<TrackedA, BenchError> {
+        let s = self.schedule;
+        let mut tracked = TrackedA {
+            detections: Vec::new(),
+            frames_rendered: 0,
+        };
+        let frames = s
+            .a_times_s
+            .iter()
+            .zip(&s.a_frame_seeds)
+            .zip(&s.a_tracker_seeds);
+        for (k, ((&t, &frame_seed), &tracker_seed)) in frames.enumerate() {
+            let hint = timed(&mut rig.clock.estimators_s, || {
+                self.hinter.at(t, &tracked.detections)
+            });
+            let (frame, crop) =
+                self.camera_a_frame(rig, upfront, k, t, frame_seed, hint.as_ref())?;
+            let Some(bg) = crop.as_ref().or(upfront.background.as_ref()) else {
+                return Err(self.no_frame("no background frame".to_owned()));
+            };
+            tracked.frames_rendered += 1;
+            let detection = match &hint {
+                Some(h) => timed(&mut rig.clock.tracker_s, || {
+                    rig.tracker.detect(&frame, bg, h, tracker_seed)
+                })?,
+                None => None,
+            };
+            log.observations.push(self.a_row(t, detection.as_ref()));
+            if let Some(d) = detection {
+                tracked.detections.push(PixelObservation {
+                    t_s: t,
+                    u_px: d.u_px,
+                    v_px: d.v_px,
+                });
             }
-            (None, None) => None,
+            if self.keep_frames {
+                log.frames.push(frame);
+            }
+        }
+        Ok(tracked)
+    }
+
+    /// Camera A's frame `k` at `t_s`, and the background crop when only the tracker's
+    /// window is rendered: exactly the pixels a full frame's crop has (the sensor noise
+    /// is keyed by sensor pixel), far fewer to render.
+    fn camera_a_frame(
+        &self,
+        rig: &mut Rig,
+        upfront: &mut Upfront,
+        k: usize,
+        t_s: f64,
+        frame_seed: u64,
+        hint: Option<&Hint>,
+    ) -> Result<(Frame, Option<Frame>), BenchError> {
+        let no_frame = || self.no_frame(format!("the renderer returned no frame for t = {t_s} s"));
+        let Some(half) = self.schedule.window_half_px else {
+            let frame = upfront.a_frames.get_mut(k).and_then(Option::take);
+            return frame.map(|f| (f, None)).ok_or_else(no_frame);
         };
-        let Some((frame, bg_crop)) = pair else {
-            return Err(BenchError::Scene {
-                scene: scene.name.clone(),
-                reason: format!("the renderer returned no frame for t = {t} s"),
-            });
-        };
-        let Some(bg) = bg_crop.as_ref().or(background.as_ref()) else {
-            return Err(BenchError::Scene {
-                scene: scene.name.clone(),
-                reason: "no background frame".to_owned(),
-            });
-        };
-        frames_rendered += 1;
-        let detection = match &hint {
-            Some(h) => timed(&mut clock.tracker_s, || {
-                tracker.detect(&frame, bg, h, tracker_seed)
-            })?,
-            None => None,
-        };
-        let truth = flight.state_at(t);
-        let mut row = ObservationRow {
-            t_s: t,
-            camera: "a",
-            detected: detection.is_some(),
+        let roi = self.window(half, hint);
+        let shots = self.shots;
+        let mut two = timed(&mut rig.clock.render_a_s, || {
+            rig.renderer.render(&[
+                shots.request(
+                    self.schedule.t_launch_s,
+                    false,
+                    self.schedule.a_background_seed,
+                    roi,
+                ),
+                shots.request(t_s, true, frame_seed, roi),
+            ])
+        })?
+        .into_iter();
+        match (two.next(), two.next()) {
+            (Some(bg), Some(f)) => Ok((f, Some(bg))),
+            _ => Err(no_frame()),
+        }
+    }
+
+    /// The tracker's window around the hint, else the whole sensor.
+    fn window(&self, half_px: u32, hint: Option<&Hint>) -> Roi {
+        let (width, height) = self.shots.size_px();
+        hint.and_then(|h| h.center_px)
+            .and_then(|c| tracker_window(c, half_px, width, height))
+            .unwrap_or_else(|| self.shots.full())
+    }
+
+    /// Camera A's observation row at `t_s`: the detection, its spatial position on the
+    /// plane the barrier speed gives (eq. 5-12), and the truth beside them.
+    fn a_row(&self, t_s: f64, detection: Option<&Detection>) -> ObservationRow {
+        let mut row = self.truth_row(t_s, "a", &self.shots.camera);
+        row.detected = detection.is_some();
+        if let Some(d) = detection {
+            row.uv_px = Some([d.u_px, d.v_px]);
+            row.confidence = Some(d.confidence);
+            row.radius_px = Some(d.radius_px);
+            if let Some(v0) = self.schedule.v0_measured_m_s {
+                // Eq. 5-12: the ray through the detection meets the plane x = W_x + s(t).
+                let flight_model = self.hinter.model.params.flight();
+                let c = self.scene.launcher.release_point_m[0]
+                    + flight_model
+                        .distance_at(v0, t_s - self.schedule.t_launch_s)
+                        .0;
+                row.est_m = spatial::spatial_position(self.cal_cam, d.u_px, d.v_px, c).ok();
+            }
+        }
+        row
+    }
+
+    /// An observation row of `camera` at `t_s` with only the truth filled in.
+    fn truth_row(&self, t_s: f64, camera: &'static str, true_cam: &Camera) -> ObservationRow {
+        let truth = self.physics.flight.state_at(t_s);
+        ObservationRow {
+            t_s,
+            camera,
+            detected: false,
             uv_px: None,
             confidence: None,
             radius_px: None,
             uv_true_px: true_cam.project(&point(truth.position_m)).ok(),
             est_m: None,
             true_m: truth.position_m,
-        };
-        if let Some(d) = detection {
-            row.uv_px = Some([d.u_px, d.v_px]);
-            row.confidence = Some(d.confidence);
-            row.radius_px = Some(d.radius_px);
-            if let Some(v0) = v0_measured {
-                // Eq. 5-12: the ray through the detection meets the plane x = W_x + s(t).
-                let c = scene.launcher.release_point_m[0]
-                    + flight_model.distance_at(v0, t - t_nominal).0;
-                row.est_m = spatial::spatial_position(&cal_cam, d.u_px, d.v_px, c).ok();
-            }
-            detections.push(PixelObservation {
-                t_s: t,
-                u_px: d.u_px,
-                v_px: d.v_px,
-            });
-        }
-        observations.push(row);
-        if opts.keep_frames {
-            kept_frames.push(frame);
         }
     }
-    let frames_detected = detections.len();
 
-    // 4. Camera B: its detections, the trigger, and camera A's triggered shot, whose
-    // ray met with the gate plane is the measured passage (Section II-A, V).
-    let b_frames = match (cam_b, t_expected) {
-        (Some(b), Some(t)) if !b_frames.is_empty() => timed(&mut clock.render_b_s, || {
-            widen_until_trigger(renderer, scene, b, &flight, &b_seeds, t, b_frames)
-        })?,
-        _ => b_frames,
-    };
-    let mut passage = MeasuredPassage {
-        frames_b_rendered: b_frames.len().saturating_sub(1),
-        ..MeasuredPassage::default()
-    };
-    if let Some(b) = cam_b {
-        let b_obs = timed(&mut clock.render_b_s, || detect_b(b, &b_frames));
+    fn no_frame(&self, reason: String) -> BenchError {
+        BenchError::Scene {
+            scene: self.scene.name.clone(),
+            reason,
+        }
+    }
+
+    /// Camera B: its detections, the trigger, and camera A's triggered shot, whose ray
+    /// met with the gate plane is the measured passage (Section II-A, V).
+    fn measure_passage(
+        &self,
+        rig: &mut Rig,
+        b_frames: Vec<Frame>,
+        tracked: &TrackedA,
+        log: &mut ThrowLog,
+    ) -> Result<MeasuredPassage, BenchError> {
+        let s = self.schedule;
+        let b_frames = match (s.b, s.t_expected_s) {
+            (Some(b), Some(t)) if !b_frames.is_empty() => timed(&mut rig.clock.render_b_s, || {
+                let flight = &self.physics.flight;
+                widen_until_trigger(rig.renderer, self.scene, b, flight, &s.b_seeds, t, b_frames)
+            })?,
+            _ => b_frames,
+        };
+        let mut passage = MeasuredPassage {
+            frames_b_rendered: b_frames.len().saturating_sub(1),
+            ..MeasuredPassage::default()
+        };
+        let Some(b) = s.b else {
+            return Ok(passage);
+        };
+        let b_obs = timed(&mut rig.clock.render_b_s, || detect_b(b, &b_frames));
         passage.frames_b_detected = b_obs.iter().filter(|o| o.detection.is_some()).count();
         let b_true = b.camera();
         for (f, o) in b_frames.iter().skip(1).zip(&b_obs) {
-            let truth = flight.state_at(o.t_s);
-            observations.push(ObservationRow {
-                t_s: o.t_s,
-                camera: "b",
-                detected: o.detection.is_some(),
-                uv_px: o.detection.map(|d| [d.u_px, d.v_px]),
-                confidence: None,
-                radius_px: o.detection.map(|d| d.radius_px),
-                uv_true_px: b_true.project(&point(truth.position_m)).ok(),
-                est_m: None,
-                true_m: truth.position_m,
-            });
-            if opts.keep_frames {
-                kept_frames.push(f.clone());
+            let mut row = self.truth_row(o.t_s, "b", &b_true);
+            row.detected = o.detection.is_some();
+            row.uv_px = o.detection.map(|d| [d.u_px, d.v_px]);
+            row.radius_px = o.detection.map(|d| d.radius_px);
+            log.observations.push(row);
+            if self.keep_frames {
+                log.frames.push(f.clone());
             }
         }
-        let trigger = PlaneLine::of(&b_true, scene).and_then(|l| find_trigger(&b_obs, &l));
+        let trigger = PlaneLine::of(&b_true, self.scene).and_then(|l| find_trigger(&b_obs, &l));
         if let Some(tr) = trigger {
             let t_shot = tr.t_frame_s + b.trigger_latency_s;
             passage.t_trigger_s = Some(tr.t_frame_s);
             passage.t_pass_meas_s = tr.t_cross_s;
             passage.t_shot_a_s = Some(t_shot);
-            let hint = timed(&mut clock.estimators_s, || hint_at(t_shot, &detections));
-            // The shot, and the background it is compared with (a crop in ROI mode).
-            let roi = match (window, hint.as_ref().and_then(|h| h.center_px)) {
-                (Some(half), Some(c)) => tracker_window(c, half, width, height).unwrap_or(full),
-                _ => full,
-            };
-            // Without the gripper, as B's frames (and its own background likewise).
-            let no_gripper = |r: FrameRequest| FrameRequest {
-                gripper_center_m: None,
-                ..r
-            };
-            let mut shot = timed(&mut clock.render_a_s, || {
-                renderer.render(&[
-                    no_gripper(request(t_shot, true, b_seeds.shot(), roi)),
-                    no_gripper(request(t_nominal, false, background_seed, roi)),
-                ])
-            })?
-            .into_iter();
-            if let (Some(frame), Some(bg), Some(h)) = (shot.next(), shot.next(), hint.as_ref()) {
-                let d = timed(&mut clock.tracker_s, || {
-                    tracker.detect(&frame, &bg, h, b_seeds.shot_tracker())
-                })?;
-                let measured = d.and_then(|d| {
-                    spatial::spatial_position(&cal_cam, d.u_px, d.v_px, scene.gate.x_m).ok()
-                });
-                passage.pass_meas_m = measured.map(|p| [p[1], p[2]]);
-                let truth = flight.state_at(t_shot);
-                observations.push(ObservationRow {
-                    t_s: t_shot,
-                    camera: "a_shot",
-                    detected: d.is_some(),
-                    uv_px: d.map(|d| [d.u_px, d.v_px]),
-                    confidence: d.map(|d| d.confidence),
-                    radius_px: d.map(|d| d.radius_px),
-                    uv_true_px: true_cam.project(&point(truth.position_m)).ok(),
-                    est_m: measured,
-                    true_m: truth.position_m,
-                });
-                if opts.keep_frames {
-                    kept_frames.push(Frame {
-                        camera: "a_shot".to_owned(),
-                        ..frame
-                    });
-                }
-            }
+            passage.pass_meas_m = self.triggered_shot(rig, t_shot, tracked, log)?;
         }
+        Ok(passage)
     }
 
-    // 5. At the deadline: the detections that arrived in time, each estimator, the
-    // gantry's move, and the verdict when the ball crosses the plane.
-    let usable: Vec<PixelObservation> = detections
-        .iter()
-        .copied()
-        .filter(|d| d.t_s + latency <= command_time)
-        .collect();
-    let m = Measurements {
-        t_launch_s: t_nominal,
-        v0_m_s: v0_measured,
-        detections: &usable,
-        barrier_times_s: match barriers.measured_times_s {
-            [Some(t1), Some(t2)] => Some([t1, t2]),
-            _ => None,
-        },
-    };
-    // Control's time is the rest of this section once the predictions are taken out.
-    let section_start = std::time::Instant::now();
-    let estimators_before = clock.estimators_s;
-    let limits = gantry_limits(scene);
-    let home = GantryState::at_rest(scene.gantry.center_m[0], scene.gantry.center_m[1]);
-    let in_reach = gate.is_some_and(|g| {
-        let plan = plan_move(
-            home,
-            g.position_m[1],
-            g.position_m[2],
-            command_time,
-            &limits,
-        );
-        !plan.clamped_y && !plan.clamped_z && plan.arrival_time_s() <= g.t_s
-    });
-    let t_trace_end = gate.map_or(command_time + 0.2, |g| g.t_s.max(command_time) + 0.05);
-    let mut records = Vec::with_capacity(estimators.len());
-    let mut first_plan: Option<Option<GantryPlan>> = None;
-    for &kind in estimators {
-        let est = estimator_of(scene, kind);
-        let prediction: Result<Prediction, PredictError> =
-            if usable.len() < scene.predictor.min_detections {
-                Err(PredictError::TooFewDetections {
-                    required: scene.predictor.min_detections,
-                    actual: usable.len(),
-                })
-            } else {
-                timed(&mut clock.estimators_s, || est.predict(&cal_cam, &m))
-            };
-        let plan: Option<GantryPlan> = prediction
-            .as_ref()
-            .ok()
-            .map(|p| plan_move(home, p.y_m, p.z_m, command_time, &limits));
-        let mut record = ThrowRecord {
-            seed,
+    /// Camera A's shot at `t_shot_s` (without the gripper, as B's frames, and its own
+    /// background likewise; a crop in window mode), tracked, and its ray met with the
+    /// gate plane: the measured passage [y, z], m.
+    fn triggered_shot(
+        &self,
+        rig: &mut Rig,
+        t_shot_s: f64,
+        tracked: &TrackedA,
+        log: &mut ThrowLog,
+    ) -> Result<Option<[f64; 2]>, BenchError> {
+        let s = self.schedule;
+        let hint = timed(&mut rig.clock.estimators_s, || {
+            self.hinter.at(t_shot_s, &tracked.detections)
+        });
+        let roi = match (s.window_half_px, hint.as_ref().and_then(|h| h.center_px)) {
+            (Some(half), Some(_)) => self.window(half, hint.as_ref()),
+            _ => self.shots.full(),
+        };
+        let shots = self.shots.without_gripper();
+        let mut shot = timed(&mut rig.clock.render_a_s, || {
+            rig.renderer.render(&[
+                shots.request(t_shot_s, true, s.b_seeds.shot(), roi),
+                shots.request(s.t_launch_s, false, s.a_background_seed, roi),
+            ])
+        })?
+        .into_iter();
+        let (Some(frame), Some(bg), Some(h)) = (shot.next(), shot.next(), hint.as_ref()) else {
+            return Ok(None);
+        };
+        let d = timed(&mut rig.clock.tracker_s, || {
+            rig.tracker.detect(&frame, &bg, h, s.b_seeds.shot_tracker())
+        })?;
+        let measured = d.and_then(|d| {
+            spatial::spatial_position(self.cal_cam, d.u_px, d.v_px, self.scene.gate.x_m).ok()
+        });
+        let mut row = self.truth_row(t_shot_s, "a_shot", &self.shots.camera);
+        row.detected = d.is_some();
+        row.uv_px = d.map(|d| [d.u_px, d.v_px]);
+        row.confidence = d.map(|d| d.confidence);
+        row.radius_px = d.map(|d| d.radius_px);
+        row.est_m = measured;
+        log.observations.push(row);
+        if self.keep_frames {
+            log.frames.push(Frame {
+                camera: "a_shot".to_owned(),
+                ..frame
+            });
+        }
+        Ok(measured.map(|p| [p[1], p[2]]))
+    }
+
+    /// At the deadline: the detections that arrived in time, each estimator's
+    /// prediction, the gantry's move, and the verdict when the ball crosses the plane.
+    /// The records come in the order of `estimators`; the gantry trace is the first's.
+    fn judge(
+        &self,
+        clock: &mut StageTimes,
+        tracked: &TrackedA,
+        passage: &MeasuredPassage,
+        estimators: &[EstimatorKind],
+    ) -> (Vec<ThrowRecord>, Vec<GantryRow>) {
+        let (scene, s) = (self.scene, self.schedule);
+        let command_time = s.command_time_s;
+        let usable: Vec<PixelObservation> = tracked
+            .detections
+            .iter()
+            .copied()
+            .filter(|d| d.t_s + s.latency_s <= command_time)
+            .collect();
+        let m = Measurements {
+            t_launch_s: s.t_launch_s,
+            v0_m_s: s.v0_measured_m_s,
+            detections: &usable,
+            barrier_times_s: match self.physics.barriers.measured_times_s {
+                [Some(t1), Some(t2)] => Some([t1, t2]),
+                _ => None,
+            },
+        };
+        // Control's time is the rest of this stage once the predictions are taken out.
+        let stage_start = std::time::Instant::now();
+        let estimators_before = clock.estimators_s;
+        let limits = gantry_limits(scene);
+        let home = GantryState::at_rest(scene.gantry.center_m[0], scene.gantry.center_m[1]);
+        let gate = self.physics.flight.gate();
+        let in_reach = gate.is_some_and(|g| {
+            let plan = plan_move(
+                home,
+                g.position_m[1],
+                g.position_m[2],
+                command_time,
+                &limits,
+            );
+            !plan.clamped_y && !plan.clamped_z && plan.arrival_time_s() <= g.t_s
+        });
+        let t_trace_end = gate.map_or(command_time + 0.2, |g| g.t_s.max(command_time) + 0.05);
+        let mut records = Vec::with_capacity(estimators.len());
+        let mut first_plan: Option<Option<GantryPlan>> = None;
+        for &kind in estimators {
+            let est = estimator_of(scene, kind);
+            let prediction: Result<Prediction, PredictError> =
+                if usable.len() < scene.predictor.min_detections {
+                    Err(PredictError::TooFewDetections {
+                        required: scene.predictor.min_detections,
+                        actual: usable.len(),
+                    })
+                } else {
+                    timed(&mut clock.estimators_s, || est.predict(self.cal_cam, &m))
+                };
+            let plan: Option<GantryPlan> = prediction
+                .as_ref()
+                .ok()
+                .map(|p| plan_move(home, p.y_m, p.z_m, command_time, &limits));
+            let mut record = self.record(est.name(), &prediction, plan.as_ref(), passage);
+            record.in_reach = in_reach;
+            record.frames_rendered = tracked.frames_rendered;
+            record.frames_detected = tracked.detections.len();
+            record.detections_used = usable.len();
+            verdict(
+                &mut record,
+                &prediction,
+                gate,
+                plan.as_ref(),
+                s.v0_measured_m_s,
+                scene,
+            );
+            records.push(record);
+            if first_plan.is_none() {
+                first_plan = Some(plan);
+            }
+        }
+        let plan = first_plan.flatten();
+        let gantry = gantry_trace(plan.as_ref(), home, s.t_launch_s, t_trace_end);
+        clock.control_s =
+            stage_start.elapsed().as_secs_f64() - (clock.estimators_s - estimators_before);
+        (records, gantry)
+    }
+
+    /// The record of one estimator before the verdict: the throw's truth, what was
+    /// measured, the prediction and the gantry's plan.
+    fn record(
+        &self,
+        estimator: &str,
+        prediction: &Result<Prediction, PredictError>,
+        plan: Option<&GantryPlan>,
+        passage: &MeasuredPassage,
+    ) -> ThrowRecord {
+        let (scene, s, physics) = (self.scene, self.schedule, self.physics);
+        let gate = physics.flight.gate();
+        let p = prediction.as_ref().ok();
+        let meas_err = p
+            .zip(passage.pass_meas_m)
+            .map(|(p, [y, z])| [p.y_m - y, p.z_m - z]);
+        ThrowRecord {
+            seed: self.seed,
             scene: scene.name.clone(),
-            estimator: est.name().to_owned(),
+            estimator: estimator.to_owned(),
             caught: false,
             miss_reason: None,
             miss_detail: None,
-            v0_true_m_s: launch.release.velocity_m_s[0],
-            v0_measured_m_s: v0_measured,
-            barrier_times_s: barriers.measured_times_s,
-            t_launch_s: launch.release.t_s,
+            v0_true_m_s: physics.launch.release.velocity_m_s[0],
+            v0_measured_m_s: s.v0_measured_m_s,
+            barrier_times_s: physics.barriers.measured_times_s,
+            t_launch_s: physics.launch.release.t_s,
             t_pass_s: gate.map(|g| g.t_s),
-            command_time_s: command_time,
-            t_pass_pred_s: prediction.as_ref().ok().map(|p| p.t_g_s),
+            command_time_s: s.command_time_s,
+            t_pass_pred_s: p.map(|p| p.t_g_s),
             pass_true_m: gate.map(|g| g.position_m),
-            pass_pred_m: prediction
-                .as_ref()
-                .ok()
-                .map(|p| [scene.gate.x_m, p.y_m, p.z_m]),
-            gantry_target_m: plan.as_ref().map(|p| {
+            pass_pred_m: p.map(|p| [scene.gate.x_m, p.y_m, p.z_m]),
+            gantry_target_m: plan.map(|p| {
                 let (y, z) = p.target_m();
                 [y, z]
             }),
-            gantry_arrival_s: plan.as_ref().map(GantryPlan::arrival_time_s),
+            gantry_arrival_s: plan.map(GantryPlan::arrival_time_s),
             gripper_at_pass_m: None,
             err_y_m: None,
             err_z_m: None,
             gripper_err_m: None,
-            in_reach,
-            frames_rendered,
-            frames_detected,
-            detections_used: usable.len(),
-            drag_coefficient_true: launch.drag_coefficient,
+            in_reach: false,
+            frames_rendered: 0,
+            frames_detected: 0,
+            detections_used: 0,
+            drag_coefficient_true: physics.launch.drag_coefficient,
             frames_b_rendered: passage.frames_b_rendered,
             frames_b_detected: passage.frames_b_detected,
             t_trigger_s: passage.t_trigger_s,
@@ -1179,40 +1530,10 @@ pub fn run_throw_estimators(
             t_pass_meas_s: passage.t_pass_meas_s,
             pass_meas_y_m: passage.pass_meas_m.map(|p| p[0]),
             pass_meas_z_m: passage.pass_meas_m.map(|p| p[1]),
-            err_meas_y_m: None,
-            err_meas_z_m: None,
-        };
-        if let (Ok(p), Some([y, z])) = (&prediction, passage.pass_meas_m) {
-            record.err_meas_y_m = Some(p.y_m - y);
-            record.err_meas_z_m = Some(p.z_m - z);
-        }
-        verdict(
-            &mut record,
-            &prediction,
-            gate,
-            plan.as_ref(),
-            v0_measured,
-            scene,
-        );
-        records.push(record);
-        if first_plan.is_none() {
-            first_plan = Some(plan);
+            err_meas_y_m: meas_err.map(|e| e[0]),
+            err_meas_z_m: meas_err.map(|e| e[1]),
         }
     }
-    let plan = first_plan.flatten();
-    let gantry = gantry_trace(plan.as_ref(), home, t_nominal, t_trace_end);
-    clock.control_s =
-        section_start.elapsed().as_secs_f64() - (clock.estimators_s - estimators_before);
-    clock.readback_s = renderer.total_timings().readback_s - readback_before;
-    Ok(ThrowOutcome {
-        records,
-        trajectory: flight.states().to_vec(),
-        observations,
-        gantry,
-        frames: kept_frames,
-        background: background.filter(|_| opts.keep_frames),
-        times: clock,
-    })
 }
 
 /// What camera B and camera A's triggered shot measured of one passage.
