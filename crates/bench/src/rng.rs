@@ -30,12 +30,5 @@ pub fn stream(seed: u64, which: Stream) -> ChaCha8Rng {
     rng
 }
 
-/// The seed of throw `index` of a study seeded with `study_seed` (SplitMix64 mixing).
-pub fn throw_seed(study_seed: u64, index: u64) -> u64 {
-    let mut z = study_seed
-        .wrapping_add(index.wrapping_mul(0x9E37_79B9_7F4A_7C15))
-        .wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+/// The seed of throw `index` of a study (one rule, the study's).
+pub use catchbench_study::throw_seed;

@@ -6,8 +6,9 @@
 
 use catchbench_physics::{
     Device, DeviceAParams, DeviceBParams, ObjectKind, ObjectParams, RangeSetup, launch_device_a,
-    launch_device_b, range_experiment, throw_seed,
+    launch_device_b, range_experiment,
 };
+use catchbench_study::throw_seed;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

@@ -38,7 +38,7 @@ pub use object_flight::{
 };
 pub use range::{
     AIR_STREAM, Device, LAUNCH_STREAM, Passage, RangeResult, RangeSetup, range_experiment, ranges,
-    throw_seed, throw_through_gate,
+    throw_through_gate,
 };
 
 /// Errors of the physics stage.

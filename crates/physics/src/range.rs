@@ -220,14 +220,3 @@ pub fn range_experiment(setup: &RangeSetup, seeds: &[u64]) -> Result<RangeResult
         range_z_m,
     })
 }
-
-/// SplitMix64 of `seed` and the throw index `i` (the bench's derivation of throw seeds),
-/// identical to `catchbench_bench::rng::throw_seed`.
-pub fn throw_seed(seed: u64, i: u64) -> u64 {
-    let mut z = seed
-        .wrapping_add(i.wrapping_mul(0x9E37_79B9_7F4A_7C15))
-        .wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}

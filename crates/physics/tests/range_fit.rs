@@ -11,9 +11,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use catchbench_physics::{
-    Device, ObjectKind, ObjectParams, RangeSetup, range_experiment, throw_seed,
-};
+use catchbench_physics::{Device, ObjectKind, ObjectParams, RangeSetup, range_experiment};
+use catchbench_study::throw_seed;
 
 fn spans(device: Device, seeds: u64) -> (Vec<f64>, Vec<f64>) {
     let setup = RangeSetup::new(device);

@@ -1,8 +1,10 @@
 //! Per-throw seeds.
 
 /// The seed of throw `index` of a study seeded with `study_seed`: SplitMix64 mixing of
-/// `study_seed + (index + 1) * φ·2⁶⁴`, exactly as `catchbench-bench` derives it, so a
-/// study's throw i and `catchbench throw --seed throw_seed(S, i)` are the same throw.
+/// `study_seed + (index + 1) * φ·2⁶⁴`. The one rule: `catchbench-bench` (the range
+/// experiment, camera B's frame seeds) and the physics crate's range-fit test use this
+/// function, so a study's throw i and `catchbench throw --seed throw_seed(S, i)` are the
+/// same throw.
 ///
 /// Every sweep point and every estimator of throw i gets this same seed (common random
 /// numbers: the comparisons between them are paired).
