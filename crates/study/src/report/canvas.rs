@@ -87,6 +87,19 @@ pub(crate) struct Canvas {
     pub w: f64,
     pub h: f64,
     shapes: Vec<Shape>,
+    /// Where data is drawn (marks, bars, error bars, bands, reference lines), as
+    /// (x0, y0, x1, y1): what a legend must not cover.
+    pub data_boxes: Vec<BoxF>,
+    /// Where the legends were placed.
+    pub legend_boxes: Vec<BoxF>,
+}
+
+/// An axis-aligned box in canvas units: (x0, y0, x1, y1) with x0 ≤ x1, y0 ≤ y1.
+pub(crate) type BoxF = (f64, f64, f64, f64);
+
+/// Whether two boxes overlap (touching edges do not).
+pub(crate) fn overlaps(a: BoxF, b: BoxF) -> bool {
+    a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3
 }
 
 /// Text width estimate in canvas units, shared by layout, SVG and raster.
@@ -114,7 +127,20 @@ impl Canvas {
             w,
             h,
             shapes: Vec::new(),
+            data_boxes: Vec::new(),
+            legend_boxes: Vec::new(),
         }
+    }
+
+    /// Records that data covers the box spanned by two corners `a` and `b`, grown by
+    /// `pad` (half a line width, a mark's radius).
+    pub fn data_at(&mut self, a: (f64, f64), b: (f64, f64), pad: f64) {
+        self.data_boxes.push((
+            a.0.min(b.0) - pad,
+            a.1.min(b.1) - pad,
+            a.0.max(b.0) + pad,
+            a.1.max(b.1) + pad,
+        ));
     }
 
     pub fn line(&mut self, a: (f64, f64), b: (f64, f64), color: Rgb, width: f64) {

@@ -1,7 +1,7 @@
 //! Report figures on a [`Canvas`]: axes with ticks and titles, scatter, histogram, a
 //! curve with a band, and grouped bars with error bars, each with a legend.
 
-use super::canvas::{Anchor, Canvas, Rgb, text_width};
+use super::canvas::{Anchor, BoxF, Canvas, Rgb, overlaps, text_width};
 
 /// Figure size in canvas units (the PNG is twice this).
 pub(crate) const FIG_W: f64 = 800.0;
@@ -141,15 +141,20 @@ pub(crate) fn frame(
         None,
         Some(Rgb::BLACK),
     );
+    // Placed relative to the plot area, so that a figure may hold several panels.
     c.text(
-        ((a.left + a.right) / 2.0, FIG_H - 18.0),
+        ((a.left + a.right) / 2.0, a.bottom + MARGIN_B - 18.0),
         xlabel,
         LABEL_FONT,
         Anchor::Middle,
     );
-    c.vtext((28.0, (a.top + a.bottom) / 2.0), ylabel, LABEL_FONT);
+    c.vtext(
+        (a.left - MARGIN_L + 28.0, (a.top + a.bottom) / 2.0),
+        ylabel,
+        LABEL_FONT,
+    );
     c.text(
-        ((a.left + a.right) / 2.0, 30.0),
+        ((a.left + a.right) / 2.0, a.top - MARGIN_T + 30.0),
         title,
         TITLE_FONT,
         Anchor::Middle,
@@ -166,32 +171,100 @@ pub(crate) enum Mark {
     Box(Rgb, f64),
 }
 
-/// A legend box in the top-right (or top-left) corner of the plot area.
-pub(crate) fn legend(c: &mut Canvas, a: &Axes, entries: &[(Mark, String)], left: bool) {
+/// Height of one legend row, canvas units.
+const LEGEND_ROW: f64 = 20.0;
+/// Gap kept between the legend and the data or the frame, canvas units.
+const LEGEND_GAP: f64 = 6.0;
+/// Step of the search for a free place, canvas units.
+const LEGEND_STEP: f64 = 8.0;
+
+fn entry_width(text: &str) -> f64 {
+    text_width(text, TICK_FONT) + 44.0
+}
+
+/// The legend's size with its entries in `cols` columns (filled row by row), each as
+/// wide as the widest entry.
+fn legend_size(entries: &[(Mark, String)], cols: usize) -> (f64, f64) {
+    let cols = cols.clamp(1, entries.len().max(1));
+    let col_w = entries
+        .iter()
+        .map(|(_, t)| entry_width(t))
+        .fold(0.0, f64::max);
+    let rows = entries.len().div_ceil(cols);
+    (col_w * cols as f64, LEGEND_ROW * rows as f64 + 8.0)
+}
+
+/// Where a `w` × `h` legend can sit inside the plot area without covering any of
+/// `data`: the four corners first, then along the top and bottom edges, then anywhere
+/// on a grid, in that order; `None` if nowhere.
+fn free_place(a: &Axes, data: &[BoxF], w: f64, h: f64) -> Option<(f64, f64)> {
+    let (x_lo, x_hi) = (a.left + LEGEND_GAP, a.right - LEGEND_GAP - w);
+    let (y_lo, y_hi) = (a.top + LEGEND_GAP, a.bottom - LEGEND_GAP - h);
+    if x_hi < x_lo || y_hi < y_lo {
+        return None;
+    }
+    let steps = |lo: f64, hi: f64| -> Vec<f64> {
+        let n = ((hi - lo) / LEGEND_STEP).floor() as usize;
+        (0..=n)
+            .map(|k| hi - k as f64 * LEGEND_STEP)
+            .chain(std::iter::once(lo))
+            .collect()
+    };
+    let mut candidates = vec![(x_hi, y_lo), (x_lo, y_lo), (x_hi, y_hi), (x_lo, y_hi)];
+    for x in steps(x_lo, x_hi) {
+        candidates.push((x, y_lo));
+        candidates.push((x, y_hi));
+    }
+    for y in steps(y_lo, y_hi) {
+        for x in steps(x_lo, x_hi) {
+            candidates.push((x, y));
+        }
+    }
+    let g = LEGEND_GAP;
+    candidates.into_iter().find(|&(x, y)| {
+        let b = (x - g, y - g, x + w + g, y + h + g);
+        !data.iter().any(|d| overlaps(b, *d))
+    })
+}
+
+/// Draws the legend where it covers no data (the canvas's `data_boxes`): inside the plot
+/// area if there is room (a column of entries, else one row), otherwise below the
+/// figure in as many columns as fit its width, the figure growing to hold it.
+pub(crate) fn legend(c: &mut Canvas, a: &Axes, entries: &[(Mark, String)]) {
     if entries.is_empty() {
         return;
     }
-    let row = 20.0;
-    let w = entries
-        .iter()
-        .map(|(_, t)| text_width(t, TICK_FONT))
-        .fold(0.0, f64::max)
-        + 44.0;
-    let h = row * entries.len() as f64 + 8.0;
-    let x0 = if left {
-        a.left + 10.0
-    } else {
-        a.right - w - 10.0
-    };
-    let y0 = a.top + 10.0;
+    let inside = [1, entries.len()].into_iter().find_map(|cols| {
+        let (w, h) = legend_size(entries, cols);
+        free_place(a, &c.data_boxes, w, h).map(|at| (at, cols))
+    });
+    let (at, cols) = inside.unwrap_or_else(|| {
+        let cols = (1..=entries.len())
+            .rev()
+            .find(|&k| legend_size(entries, k).0 <= c.w - 8.0)
+            .unwrap_or(1);
+        let (w, h) = legend_size(entries, cols);
+        let at = (((c.w - w) / 2.0).max(4.0), c.h);
+        c.h += h + 8.0;
+        (at, cols)
+    });
+    draw_legend(c, at, entries, cols);
+}
+
+fn draw_legend(c: &mut Canvas, (x0, y0): (f64, f64), entries: &[(Mark, String)], cols: usize) {
+    let (w, h) = legend_size(entries, cols);
+    let cols = cols.clamp(1, entries.len());
+    let col_w = w / cols as f64;
     c.rect(
         (x0, y0, w, h),
         Some((Rgb::WHITE, 0.9)),
         Some(Rgb::DARK_GREY),
     );
+    c.legend_boxes.push((x0, y0, x0 + w, y0 + h));
     for (i, (m, t)) in entries.iter().enumerate() {
-        let y = y0 + 4.0 + row * (i as f64 + 0.5);
-        let mx = x0 + 16.0;
+        let ex = x0 + col_w * (i % cols) as f64;
+        let y = y0 + 4.0 + LEGEND_ROW * ((i / cols) as f64 + 0.5);
+        let mx = ex + 16.0;
         match *m {
             Mark::Circle(col) => c.circle((mx, y), 4.0, col, 1.5),
             Mark::Cross(col) => c.cross((mx, y), 4.0, col, 1.5),
@@ -201,7 +274,7 @@ pub(crate) fn legend(c: &mut Canvas, a: &Axes, entries: &[(Mark, String)], left:
                 c.rect((mx - 9.0, y - 6.0, 18.0, 12.0), Some((col, alpha)), None)
             }
         }
-        c.text((x0 + 34.0, y + 4.5), t, TICK_FONT, Anchor::Start);
+        c.text((ex + 34.0, y + 4.5), t, TICK_FONT, Anchor::Start);
     }
 }
 
@@ -219,7 +292,7 @@ pub(crate) fn passage_scatter(
         y0 = y0.min(y);
         y1 = y1.max(y);
     }
-    // Room at the top for the legend.
+    // Room at the top for the legend (which goes wherever it covers no point).
     let span = (y1 - y0).max(1.0);
     let a = Axes::new(nice_range(x0, x1), nice_range(y0, y1 + 0.25 * span));
     let mut c = Canvas::new(FIG_W, FIG_H);
@@ -233,10 +306,14 @@ pub(crate) fn passage_scatter(
         false,
     );
     for &(x, y) in true_mm {
-        c.cross(a.p(x, y), 3.5, Rgb::BLUE, 1.2);
+        let p = a.p(x, y);
+        c.cross(p, 3.5, Rgb::BLUE, 1.2);
+        c.data_at(p, p, 4.5);
     }
     for &(x, y) in pred_mm {
-        c.circle(a.p(x, y), 4.0, Rgb::RED, 1.2);
+        let p = a.p(x, y);
+        c.circle(p, 4.0, Rgb::RED, 1.2);
+        c.data_at(p, p, 5.0);
     }
     let mut entries = Vec::new();
     if !pred_mm.is_empty() {
@@ -249,7 +326,7 @@ pub(crate) fn passage_scatter(
         Mark::Cross(Rgb::BLUE),
         format!("actual ({})", true_mm.len()),
     ));
-    legend(&mut c, &a, &entries, false);
+    legend(&mut c, &a, &entries);
     c
 }
 
@@ -288,9 +365,12 @@ pub(crate) fn histogram(title: &str, xlabel: &str, values_mm: &[f64], band_mm: f
             Some((Rgb::BLUE, 0.75)),
             Some(Rgb::WHITE),
         );
+        c.data_at((x0, y), (x1, a.bottom), 0.5);
     }
     for s in [-band_mm, band_mm] {
-        c.dashed(a.p(s, a.y.0), a.p(s, a.y.1), Rgb::RED, 1.5);
+        let (p, q) = (a.p(s, a.y.0), a.p(s, a.y.1));
+        c.dashed(p, q, Rgb::RED, 1.5);
+        c.data_at(p, q, 1.0);
     }
     legend(
         &mut c,
@@ -299,7 +379,6 @@ pub(crate) fn histogram(title: &str, xlabel: &str, values_mm: &[f64], band_mm: f
             (Mark::Box(Rgb::BLUE, 0.75), format!("throws ({n})")),
             (Mark::Dashed(Rgb::RED), format!("+/-{band_mm} mm")),
         ],
-        false,
     );
     c
 }
@@ -335,17 +414,22 @@ pub(crate) fn rate_curve(
         c.polygon(band, col, 0.2);
         let line: Vec<(f64, f64)> = curve.points.iter().map(|p| a.p(p.0, p.1)).collect();
         c.polyline(&line, col, 2.0);
+        // The band between neighbouring points, which holds the curve too.
+        for w in curve.points.windows(2) {
+            let lo = w[0].2.min(w[1].2).min(w[0].1.min(w[1].1));
+            let hi = w[0].3.max(w[1].3).max(w[0].1.max(w[1].1));
+            c.data_at(a.p(w[0].0, lo), a.p(w[1].0, hi), 1.0);
+        }
         entries.push((Mark::Line(col), curve.name.clone()));
         entries.push((Mark::Box(col, 0.2), "95% CI (Wilson)".to_owned()));
     }
     for (x, label) in marks {
-        c.dashed(a.p(*x, 0.0), a.p(*x, 1.0), Rgb::DARK_GREY, 1.2);
+        let (p, q) = (a.p(*x, 0.0), a.p(*x, 1.0));
+        c.dashed(p, q, Rgb::DARK_GREY, 1.2);
+        c.data_at(p, q, 1.0);
         entries.push((Mark::Dashed(Rgb::DARK_GREY), label.clone()));
     }
-    // The curve rises to the right: keep the legend out of its way at the bottom right.
-    let mut lower = a;
-    lower.top = a.bottom - 20.0 * entries.len() as f64 - 28.0;
-    legend(&mut c, &lower, &entries, false);
+    legend(&mut c, &a, &entries);
     c
 }
 
@@ -385,7 +469,9 @@ pub(crate) fn grouped_bars(
             let (x0, x1) = (a.px(xl + 0.05 * bar_w), a.px(xl + 0.95 * bar_w));
             let y = a.py(v);
             c.rect((x0, y, x1 - x0, a.bottom - y), Some((col, 0.85)), None);
+            c.data_at((x0, y), (x1, a.bottom), 0.0);
             let xm = (x0 + x1) / 2.0;
+            c.data_at((xm - 4.0, a.py(lo)), (xm + 4.0, a.py(hi)), 0.6);
             c.line((xm, a.py(lo)), (xm, a.py(hi)), Rgb::BLACK, 1.2);
             c.line((xm - 4.0, a.py(lo)), (xm + 4.0, a.py(lo)), Rgb::BLACK, 1.2);
             c.line((xm - 4.0, a.py(hi)), (xm + 4.0, a.py(hi)), Rgb::BLACK, 1.2);
@@ -393,7 +479,7 @@ pub(crate) fn grouped_bars(
         entries.push((Mark::Box(col, 0.85), ser.name.clone()));
     }
     entries.push((Mark::Line(Rgb::BLACK), "95% CI (Wilson)".to_owned()));
-    legend(&mut c, &a, &entries, false);
+    legend(&mut c, &a, &entries);
     c
 }
 
@@ -408,5 +494,134 @@ mod tests {
         assert_eq!(t, vec![0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0]);
         assert_eq!(tick_label(0.30000000000000004, 0.1), "0.3");
         assert_eq!(tick_label(-0.0, 1.0), "0");
+    }
+
+    /// The legend lies on the canvas and covers none of the data the figure drew (and
+    /// the figure did register its data, so that this check can fail).
+    fn assert_legend_clear(c: &Canvas, what: &str) {
+        assert_eq!(c.legend_boxes.len(), 1, "{what}");
+        let l = c.legend_boxes[0];
+        assert!(!c.data_boxes.is_empty(), "{what}: no data registered");
+        for d in &c.data_boxes {
+            assert!(!overlaps(l, *d), "{what}: legend {l:?} covers data {d:?}");
+        }
+        assert!(
+            l.0 >= 0.0 && l.1 >= 0.0 && l.2 <= c.w && l.3 <= c.h,
+            "{what}: {l:?}"
+        );
+    }
+
+    /// The README's 1,000-throw study: (caught, y within, z within, both within, over
+    /// 20 mm) per estimator with their Wilson intervals. The old legend, in the top right
+    /// corner, covered ekf's bar of "both within" (96.7 %).
+    #[test]
+    fn estimators_legend_hides_no_bar() {
+        let cats: Vec<String> = [
+            "caught",
+            "y within 12.5",
+            "z within 12.5",
+            "both within",
+            "over 20 mm",
+        ]
+        .iter()
+        .map(|s| (*s).to_owned())
+        .collect();
+        let bar = |name: &str, v: [(f64, f64, f64); 5]| BarSeries {
+            name: name.to_owned(),
+            values: v.to_vec(),
+        };
+        let series = [
+            bar(
+                "paper",
+                [
+                    (0.676, 0.646, 0.704),
+                    (0.904, 0.884, 0.921),
+                    (0.917, 0.898, 0.933),
+                    (0.826, 0.798, 0.85),
+                    (0.013, 0.008, 0.022),
+                ],
+            ),
+            bar(
+                "lsq",
+                [
+                    (0.729, 0.7, 0.756),
+                    (0.912, 0.893, 0.928),
+                    (0.945, 0.929, 0.958),
+                    (0.911, 0.89, 0.929),
+                    (0.017, 0.011, 0.027),
+                ],
+            ),
+            bar(
+                "ekf",
+                [
+                    (0.786, 0.759, 0.81),
+                    (0.985, 0.975, 0.991),
+                    (0.974, 0.962, 0.982),
+                    (0.967, 0.953, 0.977),
+                    (0.0, 0.0, 0.004),
+                ],
+            ),
+        ];
+        let c = grouped_bars("Estimators side by side", "share", &cats, &series);
+        assert_legend_clear(&c, "estimators");
+        // Where the legend used to be drawn: it covers data, so the check above can fail.
+        let a = Axes::new((-0.6, 4.6), (0.0, 1.15));
+        let (w, _) = legend_size(&[(Mark::Line(Rgb::BLACK), "95% CI (Wilson)".to_owned())], 1);
+        let old = (
+            a.right - w - 10.0,
+            a.top + 10.0,
+            a.right - 10.0,
+            a.top + 98.0,
+        );
+        assert!(c.data_boxes.iter().any(|d| overlaps(old, *d)));
+    }
+
+    #[test]
+    fn scatter_histogram_and_curve_legends_hide_no_data() {
+        // Bars to the top everywhere and a legend too wide for one row: no room inside,
+        // so the legend goes below the figure, which grows.
+        let cats: Vec<String> = (0..5).map(|k| format!("c{k}")).collect();
+        let series: Vec<BarSeries> = (0..6)
+            .map(|k| BarSeries {
+                name: format!("a long estimator name {k}"),
+                values: vec![(1.0, 0.97, 1.0); 5],
+            })
+            .collect();
+        let c = grouped_bars("full", "share", &cats, &series);
+        assert_legend_clear(&c, "full bars");
+        assert!(c.h > FIG_H, "the legend went below the figure");
+        // An ordinary cloud: the legend stays inside.
+        let cloud: Vec<(f64, f64)> = (0..200)
+            .map(|k| {
+                let t = f64::from(k) * 0.7;
+                (20.0 * t.cos() * (t * 0.1).sin(), 15.0 * t.sin())
+            })
+            .collect();
+        let c = passage_scatter("cloud", &cloud, &cloud);
+        assert_legend_clear(&c, "cloud scatter");
+        assert_eq!(c.h, FIG_H);
+
+        let errors: Vec<f64> = (0..500)
+            .map(|k| 8.0 * (f64::from(k) * 0.37).sin())
+            .collect();
+        assert_legend_clear(&histogram("h", "mm", &errors, 12.5), "histogram");
+
+        let points: Vec<(f64, f64, f64, f64)> = (0..=120)
+            .map(|i| {
+                let x = f64::from(i) * 0.5;
+                let r = (x / 30.0).min(1.0);
+                (x, r, (r - 0.05).max(0.0), (r + 0.05).min(1.0))
+            })
+            .collect();
+        let c = rate_curve(
+            "t",
+            "mm",
+            &[BandCurve {
+                name: "catch rate".to_owned(),
+                points,
+            }],
+            &[(28.5, "95% catches at 28.5 mm".to_owned())],
+        );
+        assert_legend_clear(&c, "tolerance curve");
     }
 }
