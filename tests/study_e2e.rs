@@ -234,7 +234,7 @@ fn budget_pairs_every_source() {
 }
 
 /// The progress bar (throws done, throws/s, ETA) is drawn on stderr when it is a
-/// terminal, and stderr stays quiet of it otherwise. The terminal is a pseudo-terminal
+/// terminal, and not otherwise. The terminal is a pseudo-terminal
 /// from util-linux's `script` (Debian's essential bsdutils).
 #[test]
 fn progress_bar_only_on_a_terminal() {
@@ -279,8 +279,10 @@ fn progress_bar_only_on_a_terminal() {
         .unwrap();
     assert!(o.status.success());
     let stderr = String::from_utf8_lossy(&o.stderr);
+    // Off a terminal progress comes as plain lines (tests/watch_e2e.rs), never as a bar
+    // redrawn with carriage returns.
     assert!(
-        !stderr.contains("ETA") && !stderr.contains("throws/s"),
+        !stderr.contains('\r'),
         "a progress bar on a pipe:\n{stderr}"
     );
     // The bar changes nothing else.

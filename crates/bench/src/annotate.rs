@@ -77,6 +77,37 @@ pub fn write_annotated_png(
     truth_px: Option<[f64; 2]>,
     path: &Path,
 ) -> Result<(), BenchError> {
+    let c = annotated(frame, detection, truth_px);
+    image::save_buffer_with_format(
+        path,
+        &c.px,
+        c.w,
+        c.h,
+        image::ExtendedColorType::Rgb8,
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| BenchError::Io {
+        path: path.to_owned(),
+        source: std::io::Error::other(e.to_string()),
+    })
+}
+
+/// `frame` as RGB8 (width, height, pixels) with the detection and the truth drawn, as
+/// [`write_annotated_png`] writes it.
+pub(crate) fn annotated_rgb(
+    frame: &Frame,
+    detection: Option<([f64; 2], f64)>,
+    truth_px: Option<[f64; 2]>,
+) -> (u32, u32, Vec<u8>) {
+    let c = annotated(frame, detection, truth_px);
+    (c.w, c.h, c.px)
+}
+
+fn annotated(
+    frame: &Frame,
+    detection: Option<([f64; 2], f64)>,
+    truth_px: Option<[f64; 2]>,
+) -> Canvas {
     let (ox, oy) = (f64::from(frame.roi.x0), f64::from(frame.roi.y0));
     let mut c = Canvas::from_grey(frame);
     let base = Canvas::from_grey(frame);
@@ -128,16 +159,5 @@ pub fn write_annotated_png(
     if let Some(t) = truth_px {
         c.cross(t[0] - ox, t[1] - oy, 2, RED);
     }
-    image::save_buffer_with_format(
-        path,
-        &c.px,
-        c.w,
-        c.h,
-        image::ExtendedColorType::Rgb8,
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| BenchError::Io {
-        path: path.to_owned(),
-        source: std::io::Error::other(e.to_string()),
-    })
+    c
 }

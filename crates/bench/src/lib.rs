@@ -10,6 +10,7 @@ mod annotate;
 mod budget;
 mod calibration;
 mod camera_b;
+mod misses;
 mod output;
 mod perf;
 mod range;
@@ -23,20 +24,24 @@ mod track;
 pub use annotate::write_annotated_png;
 pub use budget::{Budget, BudgetRow, Paired, PredictionErrors, Source, run_budget, sources};
 pub use calibration::{
-    BoardSpec, CalibrationReport, CameraDifference, ImageCalibration, calibrate_camera_a,
-    calibrate_camera_a_with, calibrate_from_images, camera_a_for_loop, camera_toml,
-    read_camera_toml,
+    BoardSpec, CalibrationReport, CameraDifference, ImageCalibration, WORLD_VIEWS_HEADER,
+    calibrate_camera_a, calibrate_camera_a_with, calibrate_from_images, camera_a_for_loop,
+    camera_toml, read_camera_toml,
 };
 pub use camera_b::{
     BFrame, PlaneLine, StripDetection, Trigger, detect_in_strip, expected_passage_s, find_trigger,
 };
 /// The frame types camera B's detector takes, for callers without the camera crate.
 pub use catchbench_camera::{Frame, Roi};
-pub use output::write_outputs;
+pub use misses::keep_misses;
+pub use output::{
+    GANTRY_HEADER, GIF_SLOW_MOTION, OBSERVATIONS_HEADER, TRAJECTORY_HEADER, write_outputs,
+    write_throw_views,
+};
 pub use perf::{PerfReport, run_perf};
 pub use range::{
-    MeanSd, MeasurementSummary, ObservedPassage, Passage, RangeSummary, range_experiment,
-    write_range,
+    MeanSd, MeasurementSummary, ObservedPassage, PASSAGES_HEADER, PASSAGES_OBSERVED_HEADER,
+    Passage, RangeSummary, range_experiment, write_range,
 };
 pub use rng::{Stream, stream, throw_seed};
 pub use setup::{render_geometry, sensor_model, tracker_params};

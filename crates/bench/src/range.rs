@@ -316,6 +316,12 @@ fn observe_passage(
     Ok(out)
 }
 
+/// The header of `passages.csv` (docs/formats.md).
+pub const PASSAGES_HEADER: &str = "throw,t_pass_s,y_m,z_m,v0_true_m_s";
+/// The columns `range --observe` appends to [`PASSAGES_HEADER`].
+pub const PASSAGES_OBSERVED_HEADER: &str =
+    "t_trigger_s,t_shot_a_s,t_pass_meas_s,y_meas_m,z_meas_m,err_y_meas_m,err_z_meas_m";
+
 /// Writes passages.csv, range.json and the scatter plot (range.png, range.svg).
 pub fn write_range(
     dir: &Path,
@@ -329,11 +335,10 @@ pub fn write_range(
     };
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let observed = summary.measurement.is_some();
-    let mut csv = String::from("throw,t_pass_s,y_m,z_m,v0_true_m_s");
+    let mut csv = String::from(PASSAGES_HEADER);
     if observed {
-        csv.push_str(
-            ",t_trigger_s,t_shot_a_s,t_pass_meas_s,y_meas_m,z_meas_m,err_y_meas_m,err_z_meas_m",
-        );
+        csv.push(',');
+        csv.push_str(PASSAGES_OBSERVED_HEADER);
     }
     csv.push('\n');
     let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();

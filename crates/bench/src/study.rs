@@ -61,6 +61,11 @@ impl BenchRunner {
     pub fn scenes(&self) -> &[Scene] {
         &self.scenes
     }
+
+    /// The GPU context the workers render on.
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
 }
 
 /// FNV-1a 64 of the resolved scenes: a study's identity for resume and merge.

@@ -1,13 +1,13 @@
 //! `catchbench`: the command-line front end.
 //!
 //! Exit status: 0 success, 1 runtime failure, 2 bad input (scene file or flag),
-//! 3 no GPU adapter for rendering.
+//! 3 no GPU adapter for rendering, 4 a `study --require` condition failed.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context as _;
-use catchbench_bench::{BenchError, ThrowOptions, run_throw, write_outputs};
+use catchbench_bench::{BenchError, ThrowOptions, run_throw, write_outputs, write_throw_views};
 use catchbench_render::{BackendChoice, GpuContext, RenderError, Renderer};
 use catchbench_scene::{Override, Scene, SceneError, load_scene, parse_override};
 use clap::{Args, Parser, Subcommand};
@@ -45,7 +45,9 @@ enum Command {
         /// Seed of the throw.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Directory for throw.json, trajectory.csv, observations.csv, gantry.csv.
+        /// Directory for throw.json, trajectory.csv, observations.csv, gantry.csv,
+        /// throw.png/svg (the flight from above and from the side, the gate plane) and
+        /// throw.gif (camera A's annotated frames, 10x slow motion).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Also write the rendered frames as PNG (needs --out).
@@ -61,37 +63,7 @@ enum Command {
         scene: SceneArgs,
     },
     /// Run a Monte Carlo study of closed-loop throws, with summary and report.
-    Study {
-        #[command(flatten)]
-        scene: SceneArgs,
-        /// Throws in the study (all shards together).
-        #[arg(long)]
-        throws: u64,
-        /// Output directory.
-        #[arg(long)]
-        out: PathBuf,
-        /// Study seed; throw i uses a seed derived from (seed, i).
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Worker threads (default: available cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Sweep a field: k=v1,v2,... or k=a:b:step (repeatable: cartesian product).
-        #[arg(long = "sweep", value_name = "K=VALUES")]
-        sweep: Vec<String>,
-        /// Estimators to evaluate on the same throws, comma-separated (paper, lsq, ekf).
-        #[arg(long, value_delimiter = ',', default_value = "paper")]
-        estimators: Vec<String>,
-        /// Run only shard K of N (throws i with i % N == K).
-        #[arg(long, value_name = "K/N")]
-        shard: Option<String>,
-        /// Continue a killed run in --out.
-        #[arg(long)]
-        resume: bool,
-        /// wgpu backend: auto, vulkan or gl.
-        #[arg(long)]
-        backend: Option<String>,
-    },
+    Study(StudyArgs),
     /// Render one camera frame of a throw at a sim time, with its ground truth as F.json.
     Render {
         #[command(flatten)]
@@ -272,6 +244,59 @@ enum Command {
     },
 }
 
+/// `catchbench study`'s flags.
+#[derive(Args, Debug)]
+struct StudyArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Throws in the study (all shards together).
+    #[arg(long)]
+    throws: u64,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Study seed; throw i uses a seed derived from (seed, i).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (default: available cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Sweep a field: k=v1,v2,... or k=a:b:step (repeatable: cartesian product).
+    #[arg(long = "sweep", value_name = "K=VALUES")]
+    sweep: Vec<String>,
+    /// Estimators to evaluate on the same throws, comma-separated (paper, lsq, ekf).
+    #[arg(long, value_delimiter = ',', default_value = "paper")]
+    estimators: Vec<String>,
+    /// Run only shard K of N (throws i with i % N == K).
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Continue a killed run in --out.
+    #[arg(long)]
+    resume: bool,
+    /// wgpu backend: auto, vulkan or gl.
+    #[arg(long)]
+    backend: Option<String>,
+    /// No progress on stderr (neither the bar on a terminal nor the plain lines off one).
+    #[arg(long)]
+    quiet: bool,
+    /// Print the summary (summary.json's text) on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Off a terminal, print the plain progress line every S seconds.
+    #[arg(long, value_name = "S", default_value_t = catchbench_study::PROGRESS_LINE_EVERY.as_secs_f64())]
+    progress_every: f64,
+    /// Require a rate of the summary, judged on its 95 % Wilson bound that makes it
+    /// hardest to pass: [ESTIMATOR:]METRIC(>=|>|<=|<)RATE, METRIC one of catch_rate,
+    /// catch_rate_in_reach, within_y, within_z, within_both, over_20mm; RATE in [0, 1]
+    /// or a percentage (repeatable). Exit status 4 when one fails.
+    #[arg(long = "require", value_name = "COND")]
+    require: Vec<String>,
+    /// Replay the first N throws (in study order) that an estimator missed and write
+    /// their throw.png, throw.gif and files into DIR/misses/, shown in the report.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    keep_misses: usize,
+}
+
 /// An error with the exit status it maps to.
 struct Failure {
     status: u8,
@@ -333,20 +358,7 @@ fn backend(flag: Option<&str>) -> Result<BackendChoice, Failure> {
 
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
-        Command::Study {
-            scene,
-            throws,
-            out,
-            seed,
-            threads,
-            sweep,
-            estimators,
-            shard,
-            resume,
-            backend,
-        } => study(
-            scene, throws, out, seed, threads, sweep, estimators, shard, resume, backend,
-        )?,
+        Command::Study(args) => study(args)?,
         Command::Render {
             scene,
             camera,
@@ -668,12 +680,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
             let mut renderer = Renderer::new(&ctx, &catchbench_bench::render_geometry(&s))?;
-            let outcome = run_throw(
+            // throw.gif needs the frames whenever there is an --out.
+            let mut outcome = run_throw(
                 &s,
                 seed,
                 &mut renderer,
                 ThrowOptions {
-                    keep_frames: frames,
+                    keep_frames: out.is_some(),
                     ..ThrowOptions::default()
                 },
             )?;
@@ -701,6 +714,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 r.frames_rendered
             );
             if let Some(dir) = out {
+                write_throw_views(&outcome, &s, &dir)
+                    .with_context(|| format!("writing {}", dir.display()))?;
+                if !frames {
+                    outcome.frames.clear();
+                    outcome.background = None;
+                }
                 write_outputs(&outcome, &dir)
                     .with_context(|| format!("writing {}", dir.display()))?;
                 eprintln!("wrote {}", dir.display());
@@ -903,24 +922,66 @@ fn bad_flag(flag: &str, e: impl std::fmt::Display) -> Failure {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn study(
-    scene: SceneArgs,
-    throws: u64,
-    out: PathBuf,
-    seed: u64,
-    threads: Option<usize>,
-    sweep: Vec<String>,
-    estimators: Vec<String>,
-    shard: Option<String>,
-    resume: bool,
-    backend_flag: Option<String>,
+/// The `--require` conditions, checked before the study runs: each parses, and an
+/// estimator it names is one of the study's.
+fn requirements(
+    texts: &[String],
+    estimators: &[String],
+) -> Result<Vec<catchbench_study::Requirement>, Failure> {
+    texts
+        .iter()
+        .map(|t| {
+            let r =
+                catchbench_study::Requirement::parse(t).map_err(|e| bad_flag("--require", e))?;
+            match &r.estimator {
+                Some(e) if !estimators.contains(e) => Err(bad_flag(
+                    "--require",
+                    format!(
+                        "`{t}`: estimator `{e}` is not in the study (--estimators {})",
+                        estimators.join(",")
+                    ),
+                )),
+                _ => Ok(r),
+            }
+        })
+        .collect()
+}
+
+/// Prints each judgement on stderr; exit status 4 naming the failed conditions.
+fn enforce(
+    reqs: &[catchbench_study::Requirement],
+    summary: &catchbench_study::Summary,
 ) -> Result<(), Failure> {
+    let judged = catchbench_study::judge(reqs, &summary.groups);
+    for j in &judged {
+        eprintln!("require: {j}");
+    }
+    let failed: Vec<String> = judged
+        .iter()
+        .filter(|j| !j.passed)
+        .map(|j| format!("{} for {}", j.requirement, j.estimator))
+        .collect();
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure {
+            status: 4,
+            error: anyhow::anyhow!(
+                "{} of {} requirements failed: {}",
+                failed.len(),
+                judged.len(),
+                failed.join("; ")
+            ),
+        })
+    }
+}
+
+fn study(a: StudyArgs) -> Result<(), Failure> {
     use catchbench_study as st;
-    if throws == 0 {
+    if a.throws == 0 {
         return Err(bad_flag("--throws", "must be at least 1"));
     }
-    for e in &estimators {
+    for e in &a.estimators {
         if catchbench_bench::estimator_kind(e).is_none() {
             return Err(bad_flag(
                 "--estimators",
@@ -928,7 +989,15 @@ fn study(
             ));
         }
     }
-    let sweeps = sweep
+    if !(a.progress_every.is_finite() && a.progress_every >= 0.0) {
+        return Err(bad_flag(
+            "--progress-every",
+            format!("{}: must be a time >= 0 s", a.progress_every),
+        ));
+    }
+    let reqs = requirements(&a.require, &a.estimators)?;
+    let sweeps = a
+        .sweep
         .iter()
         .map(|f| st::parse_sweep(f))
         .collect::<Result<Vec<_>, _>>()
@@ -940,57 +1009,82 @@ fn study(
         status: 2,
         error: e.into(),
     })?;
-    let shard = match shard {
-        Some(s) => st::Shard::parse(&s).map_err(|e| Failure {
+    let shard = match &a.shard {
+        Some(s) => st::Shard::parse(s).map_err(|e| Failure {
             status: 2,
             error: e.into(),
         })?,
         None => st::Shard::WHOLE,
     };
-    let overrides: Vec<Override> = scene
+    let overrides: Vec<Override> = a
+        .scene
         .set
         .iter()
         .map(|s| parse_override(s))
         .collect::<Result<_, _>>()?;
-    let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
-    let runner =
-        catchbench_bench::BenchRunner::new(ctx, &scene.scene, &overrides, scene.ideal, &points)?;
+    let ctx = GpuContext::new_blocking(backend(a.backend.as_deref())?)?;
+    let runner = catchbench_bench::BenchRunner::new(
+        ctx,
+        &a.scene.scene,
+        &overrides,
+        a.scene.ideal,
+        &points,
+    )?;
     let spec = st::StudySpec {
-        seed,
-        throws,
+        seed: a.seed,
+        throws: a.throws,
         sweeps,
-        estimators,
+        estimators: a.estimators.clone(),
         scene_digest: catchbench_bench::scene_digest(runner.scenes())?,
         code_version: env!("CARGO_PKG_VERSION").to_owned(),
     };
-    let threads = threads
+    let threads = a
+        .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
     let opts = st::RunOptions {
         threads,
         shard,
-        resume,
+        resume: a.resume,
+        progress: !a.quiet,
+        progress_interval: std::time::Duration::from_secs_f64(a.progress_every),
+        // With --keep-misses the report waits for the replays, its gallery.
+        report: a.keep_misses == 0,
         ..st::RunOptions::default()
     };
     let started = std::time::Instant::now();
-    let outcome = st::run_study(&spec, &opts, &out, &runner)?;
+    let outcome = st::run_study(&spec, &opts, &a.out, &runner)?;
     let secs = started.elapsed().as_secs_f64();
-    eprintln!(
-        "{} throw units in {secs:.1} s ({:.2} units/s, {threads} threads); {} resumed",
-        outcome.units_run,
-        outcome.units_run as f64 / secs.max(1e-9),
-        outcome.units_resumed
-    );
-    print_summary(&outcome.summary);
-    println!(
-        "summary: {}",
-        out.join(catchbench_study::SUMMARY_FILE).display()
-    );
-    println!(
-        "report:  {}",
-        catchbench_bench::report_index(&out).display()
-    );
-    Ok(())
+    if !a.quiet {
+        eprintln!(
+            "{} throw units in {secs:.1} s ({:.2} units/s, {threads} threads); {} resumed",
+            outcome.units_run,
+            outcome.units_run as f64 / secs.max(1e-9),
+            outcome.units_resumed
+        );
+    }
+    if a.keep_misses > 0 {
+        let kept = catchbench_bench::keep_misses(&runner, &a.estimators, &a.out, a.keep_misses)?;
+        st::report(&a.out)?;
+        if !a.quiet {
+            eprintln!(
+                "kept {} missed throws in {}",
+                kept.len(),
+                a.out.join(st::MISSES_DIR).display()
+            );
+        }
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&outcome.summary)?);
+    } else {
+        print_summary(&outcome.summary);
+        println!("summary: {}", a.out.join(st::SUMMARY_FILE).display());
+        println!(
+            "report:  {}",
+            catchbench_bench::report_index(&a.out).display()
+        );
+    }
+    enforce(&reqs, &outcome.summary)
 }
 
 /// One line per sweep point and estimator: the numbers a person reads first.

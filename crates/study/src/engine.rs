@@ -105,8 +105,12 @@ pub struct RunOptions {
     pub shard: Shard,
     /// Continue the study already in the folder (or start it if there is none).
     pub resume: bool,
-    /// Draw a progress bar on stderr (only ever when stderr is a terminal).
+    /// Show progress on stderr: a bar redrawn in place when stderr is a terminal, else
+    /// one plain line (done, total, rate, ETA) every `progress_interval`, for the logs
+    /// of CI and batch jobs.
     pub progress: bool,
+    /// How often the plain progress line is printed off a terminal.
+    pub progress_interval: Duration,
     /// Units allowed to wait in the reorder buffer; `None`: 4 × threads.
     pub reorder_window: Option<usize>,
     /// fsync at most this often (zero: after every batch of units written). Units
@@ -123,6 +127,7 @@ impl Default for RunOptions {
             shard: Shard::WHOLE,
             resume: false,
             progress: true,
+            progress_interval: PROGRESS_LINE_EVERY,
             reorder_window: None,
             min_sync_interval: Duration::ZERO,
             report: true,
@@ -424,7 +429,13 @@ fn write_in_order(
     let mut next_write = start;
     let mut max_buf = 0usize;
     let mut last_sync = Instant::now();
-    let mut progress = Progress::new(opts.progress, start, end, layout.points.len() as u64);
+    let mut progress = Progress::new(
+        opts.progress,
+        opts.progress_interval,
+        start,
+        end,
+        layout.points.len() as u64,
+    );
     let fail = |u: u64, message: String| {
         let (i, _, p) = layout.unit(u);
         StudyError::Runner {
@@ -489,9 +500,20 @@ fn write_in_order(
     Ok((next_write - start, max_buf))
 }
 
-/// The progress bar: throws done, throws/s, ETA; drawn at most every 200 ms.
+/// How progress is shown.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum ProgressStyle {
+    Off,
+    /// A bar redrawn in place (stderr is a terminal).
+    Bar,
+    /// One plain line per interval (stderr is a file or a pipe).
+    Lines(Duration),
+}
+
+/// Progress on stderr: throws done, throws/s, ETA; a bar drawn at most every 200 ms on a
+/// terminal, else one line per interval.
 struct Progress {
-    enabled: bool,
+    style: ProgressStyle,
     started: Instant,
     last: Option<Instant>,
     start_units: u64,
@@ -501,12 +523,19 @@ struct Progress {
 }
 
 const PROGRESS_EVERY: Duration = Duration::from_millis(200);
+/// The default interval of the plain progress line off a terminal.
+pub const PROGRESS_LINE_EVERY: Duration = Duration::from_secs(10);
 const BAR_WIDTH: usize = 30;
 
 impl Progress {
-    fn new(wanted: bool, start: u64, end: u64, per_throw: u64) -> Progress {
+    fn new(wanted: bool, line_every: Duration, start: u64, end: u64, per_throw: u64) -> Progress {
+        let style = match (wanted, std::io::stderr().is_terminal()) {
+            (false, _) => ProgressStyle::Off,
+            (true, true) => ProgressStyle::Bar,
+            (true, false) => ProgressStyle::Lines(line_every),
+        };
         Progress {
-            enabled: wanted && std::io::stderr().is_terminal(),
+            style,
             started: Instant::now(),
             last: None,
             start_units: start,
@@ -518,40 +547,56 @@ impl Progress {
 
     fn update(&mut self, done_units: u64) {
         self.done = done_units;
-        if !self.enabled || self.last.is_some_and(|t| t.elapsed() < PROGRESS_EVERY) {
-            return;
+        match self.style {
+            ProgressStyle::Off => {}
+            ProgressStyle::Bar => {
+                if self.last.is_none_or(|t| t.elapsed() >= PROGRESS_EVERY) {
+                    self.last = Some(Instant::now());
+                    self.draw_bar();
+                }
+            }
+            ProgressStyle::Lines(every) => {
+                if self.last.unwrap_or(self.started).elapsed() >= every {
+                    self.last = Some(Instant::now());
+                    eprintln!("progress: {}", self.status());
+                }
+            }
         }
-        self.last = Some(Instant::now());
-        self.draw();
     }
 
-    fn draw(&self) {
+    /// `done/total throws  rate throws/s  ETA h:mm:ss`.
+    fn status(&self) -> String {
         let total = self.end_units / self.per_throw;
         let done = self.done / self.per_throw;
         let secs = self.started.elapsed().as_secs_f64();
         let rate = (self.done - self.start_units) as f64 / self.per_throw as f64 / secs.max(1e-9);
-        let frac = if self.end_units == 0 {
-            1.0
-        } else {
-            self.done as f64 / self.end_units as f64
-        };
-        let filled = ((frac * BAR_WIDTH as f64) as usize).min(BAR_WIDTH);
         let eta = if rate > 0.0 {
             let s = ((self.end_units - self.done) as f64 / self.per_throw as f64 / rate) as u64;
             format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
         } else {
             "--:--:--".to_owned()
         };
+        format!("{done}/{total} throws  {rate:.2} throws/s  ETA {eta}")
+    }
+
+    fn draw_bar(&self) {
+        let frac = if self.end_units == 0 {
+            1.0
+        } else {
+            self.done as f64 / self.end_units as f64
+        };
+        let filled = ((frac * BAR_WIDTH as f64) as usize).min(BAR_WIDTH);
         eprint!(
-            "\r[{}{}] {done}/{total} throws  {rate:.2} throws/s  ETA {eta}  ",
+            "\r[{}{}] {}  ",
             "#".repeat(filled),
-            ".".repeat(BAR_WIDTH - filled)
+            ".".repeat(BAR_WIDTH - filled),
+            self.status()
         );
     }
 
     fn finish(&mut self) {
-        if self.enabled {
-            self.draw();
+        if self.style == ProgressStyle::Bar {
+            self.draw_bar();
             eprintln!();
         }
     }

@@ -23,14 +23,15 @@ mod merge;
 #[cfg(feature = "parquet")]
 mod parquet_out;
 pub mod report;
+pub mod require;
 mod row;
 mod seed;
 pub mod stats;
 mod sweep;
 
 pub use engine::{
-    FnRunner, MANIFEST_FILE, RunOptions, SUMMARY_FILE, StudyOutcome, THROWS_FILE, ThrowFn,
-    ThrowRunner, ThrowWorker, run_study,
+    FnRunner, MANIFEST_FILE, PROGRESS_LINE_EVERY, RunOptions, SUMMARY_FILE, StudyOutcome,
+    THROWS_FILE, ThrowFn, ThrowRunner, ThrowWorker, run_study,
 };
 pub use error::StudyError;
 pub use manifest::{FORMAT_VERSION, StudyManifest, StudySpec};
@@ -40,7 +41,11 @@ pub use merge::merge;
 pub use parquet;
 #[cfg(feature = "parquet")]
 pub use parquet_out::{PARQUET_FILE, write_throws_parquet};
-pub use report::{report, summarize_dir, write_passage_scatter};
+pub use report::{
+    MISSES_DIR, ThrowFigure, first_missed, miss_dir_name, report, summarize_dir,
+    write_passage_scatter, write_throw_figure,
+};
+pub use require::{Judgement, Requirement, judge};
 pub use row::{CSV_COLUMNS, ThrowRow, csv_header};
 pub use seed::throw_seed;
 pub use stats::{GroupSummary, Summary, summarize, wilson_interval};

@@ -4,6 +4,9 @@
 mod canvas;
 mod font;
 mod plot;
+mod throw_fig;
+
+pub use throw_fig::{ThrowFigure, write_throw_figure};
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -30,6 +33,88 @@ pub const MAX_SCATTER_POINTS: usize = 5_000;
 pub const MAX_GROUP_FIGURES: usize = 24;
 
 const MM: f64 = 1000.0;
+
+/// The folder of a study's kept missed throws (`study --keep-misses N`): one subfolder
+/// per throw and sweep point ([`miss_dir_name`]) with its `throw.png` and `throw.gif`.
+pub const MISSES_DIR: &str = "misses";
+
+/// The subfolder of throw `throw` at sweep point `point` in [`MISSES_DIR`].
+pub fn miss_dir_name(throw: u64, point: u32) -> String {
+    format!("throw_{throw:06}_p{point}")
+}
+
+/// The first `n` units (throw, seed, sweep point) of `dir/throws.csv`, in its order, in
+/// which at least one estimator missed.
+pub fn first_missed(dir: &Path, n: usize) -> Result<Vec<(u64, u64, u32)>, StudyError> {
+    let mut reader = ThrowsReader::open(&dir.join(THROWS_FILE))?;
+    let mut out: Vec<(u64, u64, u32)> = Vec::new();
+    while out.len() < n
+        && let Some(line) = reader.next_line()?
+    {
+        let r = &line.row;
+        let unit = (r.throw, r.seed, r.sweep_point);
+        if !r.caught && !out.contains(&unit) {
+            out.push(unit);
+        }
+    }
+    Ok(out)
+}
+
+/// The kept missed throws with a `throw.png`, by folder name, each with its caption:
+/// every estimator's verdict on it, from throws.csv.
+fn gallery(dir: &Path) -> Result<Vec<(String, String)>, StudyError> {
+    let mdir = dir.join(MISSES_DIR);
+    let Ok(entries) = std::fs::read_dir(&mdir) else {
+        return Ok(Vec::new());
+    };
+    let mut names: Vec<String> = entries
+        .filter_map(Result::ok)
+        .filter(|e| e.path().join("throw.png").is_file())
+        .filter_map(|e| e.file_name().into_string().ok())
+        .collect();
+    names.sort();
+    let mut captions: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    if names.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut reader = ThrowsReader::open(&dir.join(THROWS_FILE))?;
+    while let Some(line) = reader.next_line()? {
+        let r = &line.row;
+        let name = miss_dir_name(r.throw, r.sweep_point);
+        if !names.contains(&name) {
+            continue;
+        }
+        let verdict = if r.caught {
+            format!("{} caught", r.estimator)
+        } else {
+            format!(
+                "{} missed ({}; error y {}, z {} mm)",
+                r.estimator,
+                r.miss_reason.as_deref().unwrap_or("unknown"),
+                mm(r.err_y_m),
+                mm(r.err_z_m)
+            )
+        };
+        captions
+            .entry(name)
+            .or_insert_with(|| {
+                vec![format!(
+                    "Throw {} (seed {}), sweep point {}",
+                    r.throw, r.seed, r.sweep_point
+                )]
+            })
+            .push(verdict);
+    }
+    Ok(names
+        .into_iter()
+        .map(|n| {
+            let c = captions
+                .get(&n)
+                .map_or_else(|| n.clone(), |v| format!("{}: {}", v[0], v[1..].join("; ")));
+            (n, c)
+        })
+        .collect())
+}
 
 /// One group's data for the figures.
 #[derive(Debug, Default)]
@@ -349,7 +434,8 @@ fn write_report(dir: &Path) -> Result<(Summary, PathBuf), StudyError> {
 
     let index = rdir.join("index.html");
     let manifest = StudyManifest::read(dir).ok();
-    let page = index_html(&summary, &figures, manifest.as_ref());
+    let misses = gallery(dir)?;
+    let page = index_html(&summary, &figures, &misses, manifest.as_ref());
     std::fs::write(&index, page).map_err(io_err(&index))?;
     Ok((summary, index))
 }
@@ -372,6 +458,7 @@ fn errors_mm(dir: &Path, point: u32, estimator: &str) -> Result<(Vec<f64>, Vec<f
 fn index_html(
     summary: &Summary,
     figures: &[(String, String)],
+    misses: &[(String, String)],
     m: Option<&StudyManifest>,
 ) -> String {
     let mut h = String::new();
@@ -437,6 +524,21 @@ fn index_html(
         let _ = writeln!(
             h,
             "<figure><img src=\"{stem}.png\" alt=\"{c}\"><figcaption>{c} (<a href=\"{stem}.svg\">SVG</a>)</figcaption></figure>",
+            c = html(caption)
+        );
+    }
+    if !misses.is_empty() {
+        let _ = writeln!(
+            h,
+            "<h2>Missed throws</h2>\n<p>The first {} units with a miss (<code>--keep-misses</code>), replayed: the flight from above and from the side, the gate plane, and camera A's annotated frames as a GIF.</p>",
+            misses.len()
+        );
+    }
+    for (name, caption) in misses {
+        let _ = writeln!(
+            h,
+            "<figure><img src=\"../{MISSES_DIR}/{n}/throw.png\" alt=\"{c}\"><figcaption>{c} (<a href=\"../{MISSES_DIR}/{n}/throw.gif\">frames as GIF</a>, <a href=\"../{MISSES_DIR}/{n}/\">files</a>)</figcaption></figure>",
+            n = html(name),
             c = html(caption)
         );
     }
