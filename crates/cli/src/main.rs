@@ -36,6 +36,29 @@ struct SceneArgs {
     set: Vec<String>,
 }
 
+/// Where camera A's checkerboard calibration is cached between processes.
+#[derive(Args, Debug, Clone)]
+struct CacheArgs {
+    /// Cache camera A's checkerboard calibration in DIR (default: $CATCHBENCH_CACHE, else
+    /// $XDG_CACHE_HOME/catchbench, else ~/.cache/catchbench).
+    #[arg(long, value_name = "DIR", conflicts_with = "no_cache")]
+    cache_dir: Option<PathBuf>,
+    /// Calibrate again, neither reading nor writing the calibration cache.
+    #[arg(long)]
+    no_cache: bool,
+}
+
+impl CacheArgs {
+    fn configure(&self) {
+        use catchbench_bench::calib_cache::{CacheConfig, configure_calibration_cache};
+        configure_calibration_cache(match (&self.cache_dir, self.no_cache) {
+            (_, true) => CacheConfig::Off,
+            (Some(d), false) => CacheConfig::Dir(d.clone()),
+            (None, false) => CacheConfig::UserDefault,
+        });
+    }
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run one closed-loop throw.
@@ -56,6 +79,8 @@ enum Command {
         /// wgpu backend: auto, vulkan or gl (default: $CATCHBENCH_WGPU_BACKEND or auto).
         #[arg(long)]
         backend: Option<String>,
+        #[command(flatten)]
+        cache: CacheArgs,
     },
     /// Validate a scene and print its resolved values.
     Check {
@@ -187,6 +212,8 @@ enum Command {
         /// wgpu backend (with --observe): auto, vulkan or gl.
         #[arg(long)]
         backend: Option<String>,
+        #[command(flatten)]
+        cache: CacheArgs,
     },
     /// Measure the throughput of each stage against a baseline in the same run.
     Bench {
@@ -201,6 +228,8 @@ enum Command {
         /// wgpu backend: auto, vulkan or gl.
         #[arg(long)]
         backend: Option<String>,
+        #[command(flatten)]
+        cache: CacheArgs,
     },
     /// The error budget: how many catches each noise source costs, with paired CIs.
     Budget {
@@ -227,6 +256,8 @@ enum Command {
         /// wgpu backend: auto, vulkan or gl.
         #[arg(long)]
         backend: Option<String>,
+        #[command(flatten)]
+        cache: CacheArgs,
     },
     /// Merge the shards of a study into one directory.
     Merge {
@@ -276,6 +307,8 @@ struct StudyArgs {
     /// wgpu backend: auto, vulkan or gl.
     #[arg(long)]
     backend: Option<String>,
+    #[command(flatten)]
+    cache: CacheArgs,
     /// No progress on stderr (neither the bar on a terminal nor the plain lines off one).
     #[arg(long)]
     quiet: bool,
@@ -357,6 +390,14 @@ fn backend(flag: Option<&str>) -> Result<BackendChoice, Failure> {
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
+    if let Command::Throw { cache, .. }
+    | Command::Study(StudyArgs { cache, .. })
+    | Command::Range { cache, .. }
+    | Command::Bench { cache, .. }
+    | Command::Budget { cache, .. } = &cli.command
+    {
+        cache.configure();
+    }
     match cli.command {
         Command::Study(args) => study(args)?,
         Command::Render {
@@ -459,6 +500,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             out,
             observe,
             backend: backend_flag,
+            ..
         } => {
             if throws == 0 {
                 return Err(bad_flag("--throws", "must be at least 1"));
@@ -526,6 +568,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             scale,
             json,
             backend: backend_flag,
+            ..
         } => {
             let s = load(&scene)?;
             let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
@@ -541,6 +584,23 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     f.name, f.per_s, f.ms_each
                 );
             }
+            let st = &report.stages_per_throw;
+            println!("closed loop as in a study, 1 thread, ms per throw:");
+            for (stage, secs) in [
+                ("physics", st.physics_s),
+                ("render A", st.render_a_s),
+                ("render B (and its strip detector)", st.render_b_s),
+                ("  of the renders: readback", st.readback_s),
+                ("tracker", st.tracker_s),
+                ("estimators (hints and predictions)", st.estimators_s),
+                ("control and verdict", st.control_s),
+                ("all stages", st.total_s()),
+            ] {
+                println!("  {stage:<40} {:>9.3}", 1e3 * secs);
+            }
+            if let Some(mib) = report.peak_rss_mib {
+                println!("peak resident memory: {mib:.0} MiB");
+            }
             if let Some(p) = json {
                 std::fs::write(&p, serde_json::to_string_pretty(&report)? + "\n")
                     .with_context(|| format!("writing {}", p.display()))?;
@@ -555,6 +615,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             estimator,
             out,
             backend: backend_flag,
+            ..
         } => {
             if throws == 0 {
                 return Err(bad_flag("--throws", "must be at least 1"));
@@ -670,6 +731,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             out,
             frames,
             backend: backend_flag,
+            ..
         } => {
             let s = load(&scene)?;
             if frames && out.is_none() {
@@ -687,6 +749,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 &mut renderer,
                 ThrowOptions {
                     keep_frames: out.is_some(),
+                    // Without --out only the tracker's windows are rendered: the same
+                    // records and detections (the window is an exact crop), much sooner;
+                    // throw.gif and --frames want whole frames.
+                    render_roi: out.is_none(),
                     ..ThrowOptions::default()
                 },
             )?;
