@@ -15,6 +15,7 @@ mod misses;
 mod output;
 mod perf;
 mod range;
+mod registry;
 mod rng;
 mod setup;
 mod snapshot;
@@ -44,10 +45,11 @@ pub use range::{
     MeanSd, MeasurementSummary, ObservedPassage, PASSAGES_HEADER, PASSAGES_OBSERVED_HEADER,
     Passage, RangeSummary, range_experiment, write_range,
 };
+pub use registry::{EstimatorFactory, EstimatorRegistry};
 pub use rng::{Stream, stream, throw_seed};
 pub use setup::{render_geometry, sensor_model, tracker_params};
 pub use snapshot::{CameraId, FrameTruth, render_snapshot};
-pub use study::{BenchRunner, estimator_kind, report_index, row, scene_digest};
+pub use study::{BenchRunner, report_index, row, scene_digest};
 pub use throw::{
     GantryRow, MissReason, ObservationRow, PhysicsThrow, StageTimes, ThrowOptions, ThrowOutcome,
     ThrowRecord, ball_samples, ekf_params, estimator_of, frame_times, physics_throw, run_throw,

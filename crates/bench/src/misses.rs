@@ -9,7 +9,7 @@ use catchbench_study::{MISSES_DIR, StudyManifest, ThrowRow, first_missed, miss_d
 use crate::BenchError;
 use crate::output::{write_outputs, write_throw_views};
 use crate::setup::render_geometry;
-use crate::study::{BenchRunner, estimator_kind, row};
+use crate::study::{BenchRunner, row};
 use crate::throw::{ThrowOptions, run_throw_estimators};
 
 /// Replays the first `n` units of the study in `dir` in which an estimator missed, and
@@ -25,15 +25,6 @@ pub fn keep_misses(
     dir: &Path,
     n: usize,
 ) -> Result<Vec<PathBuf>, BenchError> {
-    let kinds = estimators
-        .iter()
-        .map(|e| {
-            estimator_kind(e).ok_or_else(|| BenchError::Input {
-                what: "--estimators".to_owned(),
-                reason: format!("unknown estimator `{e}`"),
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
     let units = first_missed(dir, n)?;
     let study_rows = rows_of(dir, &units)?;
     let mut written = Vec::new();
@@ -60,7 +51,14 @@ pub fn keep_misses(
             frames_until_pass: false,
             render_roi: false,
         };
-        let mut outcome = run_throw_estimators(scene, seed, &mut renderers[k].1, opts, &kinds)?;
+        let ests = runner
+            .registry()
+            .make(estimators, scene)
+            .map_err(|reason| BenchError::Input {
+                what: "--estimators".to_owned(),
+                reason,
+            })?;
+        let mut outcome = run_throw_estimators(scene, seed, &mut renderers[k].1, opts, &ests)?;
         let study: Vec<&ThrowRow> = study_rows
             .iter()
             .filter(|r| r.throw == throw && r.sweep_point == point)

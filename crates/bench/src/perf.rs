@@ -12,7 +12,9 @@ use serde::Serialize;
 
 use crate::BenchError;
 use crate::setup::{render_geometry, sensor_model, tracker_params};
-use crate::throw::{StageTimes, ThrowOptions, physics_throw, run_throw, run_throw_estimators};
+use crate::throw::{
+    StageTimes, ThrowOptions, estimator_of, physics_throw, run_throw, run_throw_estimators,
+};
 
 /// One measured figure.
 #[derive(Clone, Debug, Serialize)]
@@ -66,8 +68,13 @@ fn study_throws(
     let mut renderers = (0..threads)
         .map(|_| Renderer::new(ctx, &geometry))
         .collect::<Result<Vec<_>, _>>()?;
+    let ests: Vec<_> = STUDY_ESTIMATORS
+        .iter()
+        .map(|&kind| estimator_of(scene, kind))
+        .collect();
+    let ests = &ests;
     for (k, r) in renderers.iter_mut().enumerate() {
-        run_throw_estimators(scene, 1000 + k as u64, r, opts, &STUDY_ESTIMATORS)?;
+        run_throw_estimators(scene, 1000 + k as u64, r, opts, ests)?;
     }
     let t0 = Instant::now();
     let results: Vec<Result<StageTimes, BenchError>> = std::thread::scope(|s| {
@@ -79,7 +86,7 @@ fn study_throws(
                     let mut sum = StageTimes::default();
                     for i in 0..per_thread {
                         let seed = 2000 + (k * per_thread + i) as u64;
-                        let o = run_throw_estimators(scene, seed, r, opts, &STUDY_ESTIMATORS)?;
+                        let o = run_throw_estimators(scene, seed, r, opts, ests)?;
                         sum.add(&o.times);
                     }
                     Ok(sum)

@@ -6,21 +6,12 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use catchbench_render::{GpuContext, Renderer};
-use catchbench_scene::{EstimatorKind, Override, Scene, SceneError, load_scene, parse_override};
+use catchbench_scene::{Override, Scene, SceneError, load_scene, parse_override};
 use catchbench_study::{SweepPoint, ThrowRow, ThrowRunner, ThrowWorker};
 
+use crate::registry::EstimatorRegistry;
 use crate::setup::render_geometry;
 use crate::throw::{ThrowOptions, ThrowRecord, run_throw_estimators};
-
-/// Parses an estimator name of `--estimators`.
-pub fn estimator_kind(name: &str) -> Option<EstimatorKind> {
-    match name {
-        "paper" => Some(EstimatorKind::Paper),
-        "lsq" => Some(EstimatorKind::Lsq),
-        "ekf" => Some(EstimatorKind::Ekf),
-        _ => None,
-    }
-}
 
 /// The bench's throw runner for `catchbench study`.
 #[derive(Debug)]
@@ -28,6 +19,8 @@ pub struct BenchRunner {
     ctx: GpuContext,
     /// The resolved scene of each sweep point, by sweep-point index.
     scenes: Vec<Scene>,
+    /// The estimators a study may name.
+    registry: EstimatorRegistry,
 }
 
 impl BenchRunner {
@@ -54,12 +47,26 @@ impl BenchRunner {
             }
             scenes.push(scene);
         }
-        Ok(Self { ctx, scenes })
+        Ok(Self {
+            ctx,
+            scenes,
+            registry: EstimatorRegistry::builtin(),
+        })
     }
 
     /// The resolved scenes, one per sweep point.
     pub fn scenes(&self) -> &[Scene] {
         &self.scenes
+    }
+
+    /// These estimators instead of the built-in ones (`registry` may include them).
+    pub fn with_registry(self, registry: EstimatorRegistry) -> Self {
+        Self { registry, ..self }
+    }
+
+    /// The estimators a study may name.
+    pub fn registry(&self) -> &EstimatorRegistry {
+        &self.registry
     }
 
     /// The GPU context the workers render on.
@@ -108,10 +115,7 @@ impl ThrowWorker for BenchWorker<'_> {
             .scenes
             .get(point.index as usize)
             .ok_or_else(|| format!("no scene for sweep point {}", point.index))?;
-        let kinds = estimators
-            .iter()
-            .map(|n| estimator_kind(n).ok_or_else(|| format!("unknown estimator `{n}`")))
-            .collect::<Result<Vec<_>, _>>()?;
+        let ests = self.runner.registry.make(estimators, scene)?;
         let renderer = match self.renderers.entry(point.index) {
             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
             std::collections::hash_map::Entry::Vacant(e) => e.insert(
@@ -125,7 +129,7 @@ impl ThrowWorker for BenchWorker<'_> {
             render_roi: true,
         };
         let outcome =
-            run_throw_estimators(scene, seed, renderer, opts, &kinds).map_err(|e| e.to_string())?;
+            run_throw_estimators(scene, seed, renderer, opts, &ests).map_err(|e| e.to_string())?;
         Ok(outcome.records.iter().map(row).collect())
     }
 }

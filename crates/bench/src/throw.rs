@@ -715,7 +715,8 @@ pub fn run_throw(
     renderer: &mut Renderer,
     opts: ThrowOptions,
 ) -> Result<ThrowOutcome, BenchError> {
-    run_throw_estimators(scene, seed, renderer, opts, &[scene.predictor.estimator])
+    let est = estimator_of(scene, scene.predictor.estimator);
+    run_throw_estimators(scene, seed, renderer, opts, &[est])
 }
 
 /// The tracker's search window around a hint, clipped to the sensor: exactly the
@@ -750,7 +751,7 @@ pub fn run_throw_estimators(
     seed: u64,
     renderer: &mut Renderer,
     opts: ThrowOptions,
-    estimators: &[EstimatorKind],
+    estimators: &[Box<dyn Estimator>],
 ) -> Result<ThrowOutcome, BenchError> {
     if estimators.is_empty() {
         return Err(BenchError::Scene {
@@ -1124,8 +1125,7 @@ pub fn run_throw_estimators(
     let t_trace_end = gate.map_or(command_time + 0.2, |g| g.t_s.max(command_time) + 0.05);
     let mut records = Vec::with_capacity(estimators.len());
     let mut first_plan: Option<Option<GantryPlan>> = None;
-    for &kind in estimators {
-        let est = estimator_of(scene, kind);
+    for est in estimators {
         let prediction: Result<Prediction, PredictError> =
             if usable.len() < scene.predictor.min_detections {
                 Err(PredictError::TooFewDetections {

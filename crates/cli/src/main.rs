@@ -620,10 +620,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if throws == 0 {
                 return Err(bad_flag("--throws", "must be at least 1"));
             }
-            if catchbench_bench::estimator_kind(&estimator).is_none() {
+            let known = catchbench_bench::EstimatorRegistry::builtin();
+            if !known.contains(&estimator) {
                 return Err(bad_flag(
                     "--estimator",
-                    format!("unknown estimator `{estimator}` (known: paper, lsq, ekf)"),
+                    format!(
+                        "unknown estimator `{estimator}` (known: {})",
+                        known.names().join(", ")
+                    ),
                 ));
             }
             let overrides: Vec<Override> = set
@@ -1047,11 +1051,15 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
     if a.throws == 0 {
         return Err(bad_flag("--throws", "must be at least 1"));
     }
+    let known = catchbench_bench::EstimatorRegistry::builtin();
     for e in &a.estimators {
-        if catchbench_bench::estimator_kind(e).is_none() {
+        if !known.contains(e) {
             return Err(bad_flag(
                 "--estimators",
-                format!("unknown estimator `{e}` (known: paper, lsq, ekf)"),
+                format!(
+                    "unknown estimator `{e}` (known: {})",
+                    known.names().join(", ")
+                ),
             ));
         }
     }

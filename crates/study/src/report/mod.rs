@@ -34,6 +34,15 @@ pub const MAX_GROUP_FIGURES: usize = 24;
 
 const MM: f64 = 1000.0;
 
+/// The bars of "Estimators side by side", per estimator, in order.
+pub(crate) const ESTIMATOR_CATEGORIES: [&str; 5] = [
+    "caught",
+    "y within 12.5",
+    "z within 12.5",
+    "both within",
+    "over 20 mm",
+];
+
 /// The folder of a study's kept missed throws (`study --keep-misses N`): one subfolder
 /// per throw and sweep point ([`miss_dir_name`]) with its `throw.png` and `throw.gif`.
 pub const MISSES_DIR: &str = "misses";
@@ -385,16 +394,10 @@ fn write_report(dir: &Path) -> Result<(Summary, PathBuf), StudyError> {
     }
     if estimators.len() > 1 {
         for (p, swept) in points.iter().take(MAX_GROUP_FIGURES) {
-            let cats: Vec<String> = [
-                "caught",
-                "y within 12.5",
-                "z within 12.5",
-                "both within",
-                "over 20 mm",
-            ]
-            .iter()
-            .map(|s| (*s).to_owned())
-            .collect();
+            let cats: Vec<String> = ESTIMATOR_CATEGORIES
+                .iter()
+                .map(|s| (*s).to_owned())
+                .collect();
             let series: Vec<BarSeries> = estimators
                 .iter()
                 .filter_map(|e| find(*p, e))

@@ -516,16 +516,10 @@ mod tests {
     /// corner, covered ekf's bar of "both within" (96.7 %).
     #[test]
     fn estimators_legend_hides_no_bar() {
-        let cats: Vec<String> = [
-            "caught",
-            "y within 12.5",
-            "z within 12.5",
-            "both within",
-            "over 20 mm",
-        ]
-        .iter()
-        .map(|s| (*s).to_owned())
-        .collect();
+        let cats: Vec<String> = super::super::ESTIMATOR_CATEGORIES
+            .iter()
+            .map(|s| (*s).to_owned())
+            .collect();
         let bar = |name: &str, v: [(f64, f64, f64); 5]| BarSeries {
             name: name.to_owned(),
             values: v.to_vec(),
