@@ -717,7 +717,8 @@ pub fn run_throw(
     renderer: &mut Renderer,
     opts: ThrowOptions,
 ) -> Result<ThrowOutcome, BenchError> {
-    run_throw_estimators(scene, seed, renderer, opts, &[scene.predictor.estimator])
+    let est = estimator_of(scene, scene.predictor.estimator);
+    run_throw_estimators(scene, seed, renderer, opts, &[est])
 }
 
 /// The tracker's search window around a hint, clipped to the sensor: exactly the
@@ -759,7 +760,7 @@ pub fn run_throw_estimators(
     seed: u64,
     renderer: &mut Renderer,
     opts: ThrowOptions,
-    estimators: &[EstimatorKind],
+    estimators: &[Box<dyn Estimator>],
 ) -> Result<ThrowOutcome, BenchError> {
     check_throwable(scene, estimators)?;
     let mut clock = StageTimes::default();
@@ -806,7 +807,7 @@ pub fn run_throw_estimators(
 
 /// Refuses what the loop cannot run: no estimator, or an object the renderer and the
 /// tracker do not handle.
-fn check_throwable(scene: &Scene, estimators: &[EstimatorKind]) -> Result<(), BenchError> {
+fn check_throwable(scene: &Scene, estimators: &[Box<dyn Estimator>]) -> Result<(), BenchError> {
     let reason = if estimators.is_empty() {
         "no estimator to evaluate".to_owned()
     } else if !scene.object.kind.is_sphere() {
@@ -1400,7 +1401,7 @@ impl ThrowStages<'_> {
         clock: &mut StageTimes,
         tracked: &TrackedA,
         passage: &MeasuredPassage,
-        estimators: &[EstimatorKind],
+        estimators: &[Box<dyn Estimator>],
     ) -> (Vec<ThrowRecord>, Vec<GantryRow>) {
         let (scene, s) = (self.scene, self.schedule);
         let command_time = s.command_time_s;
@@ -1438,8 +1439,7 @@ impl ThrowStages<'_> {
         let t_trace_end = gate.map_or(command_time + 0.2, |g| g.t_s.max(command_time) + 0.05);
         let mut records = Vec::with_capacity(estimators.len());
         let mut first_plan: Option<Option<GantryPlan>> = None;
-        for &kind in estimators {
-            let est = estimator_of(scene, kind);
+        for est in estimators {
             let prediction: Result<Prediction, PredictError> =
                 if usable.len() < scene.predictor.min_detections {
                     Err(PredictError::TooFewDetections {
