@@ -5,7 +5,8 @@
 //! the solver, so the cameras must agree to rounding: 1e-9 px in focal length and
 //! principal point, 1e-9 m in position, 1e-9 rad in angles. The image without a board is
 //! named on stderr and skipped. Without `--world-views` only the intrinsics are written,
-//! marked as having no pose.
+//! marked as having no pose. (`--pixel-pitch-um 6`, camera A's pitch, makes the files
+//! metric like the rendered path's; the photographs' path, in pixels, is tested below.)
 //!
 //! Needs a wgpu adapter (lavapipe will do): without one the test fails, it does not skip.
 
@@ -66,6 +67,8 @@ fn images_path_equals_the_rendered_path_and_skips_a_non_board() {
         views.as_os_str(),
         "--world-views".as_ref(),
         world.as_os_str(),
+        "--pixel-pitch-um".as_ref(),
+        "6".as_ref(),
         "--out".as_ref(),
         from_images.as_os_str(),
     ]);
@@ -111,6 +114,8 @@ fn images_path_equals_the_rendered_path_and_skips_a_non_board() {
         scene.as_os_str(),
         "--images".as_ref(),
         views.as_os_str(),
+        "--pixel-pitch-um".as_ref(),
+        "6".as_ref(),
         "--out".as_ref(),
         intr.as_os_str(),
     ]);
@@ -131,4 +136,119 @@ fn images_path_equals_the_rendered_path_and_skips_a_non_board() {
         num(&t, &["intrinsics", "focal_length_m"]),
     );
     assert!((fa - fi).abs() / fa < 2e-3, "focal {fa} vs {fi}");
+}
+
+/// `calibrate --images` on OpenCV's sample photographs (`assets/opencv-left/`, 640 x 480,
+/// not camera A's size), with a corrupt JPEG and an image of another size among them:
+/// both are named with the reason, the rest calibrates, and the camera is written in
+/// pixels as OpenCV YAML (read back by our reader, which the golden OpenCV-written file
+/// also passes in `crates/bench/tests/calibration_photos.rs`), as ROS camera_info, and
+/// as CAMERA.toml in pixels. A board no image shows names every image; an 8 x 6-corner
+/// board (symmetric under a 180 degree turn) is refused for world views only.
+#[test]
+fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("calibrate_e2e_photos");
+    let _ = std::fs::remove_dir_all(&dir);
+    let photos = dir.join("photos");
+    std::fs::create_dir_all(&photos).unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    for i in 1..=9 {
+        let name = format!("left{i:02}.jpg");
+        std::fs::copy(root.join("assets/opencv-left").join(&name), photos.join(&name)).unwrap();
+    }
+    std::fs::write(photos.join("broken.jpg"), b"\xff\xd8\xff not a jpeg").unwrap();
+    catchbench_vision::save_grey(photos.join("small.pgm"), &[128u8; 64 * 48], 64, 48).unwrap();
+    let scene = root.join("scenes/paper-device-a.toml");
+    let run = |extra: &[&std::ffi::OsStr]| {
+        let mut a: Vec<&std::ffi::OsStr> = vec![
+            "calibrate".as_ref(),
+            scene.as_os_str(),
+            "--images".as_ref(),
+            photos.as_os_str(),
+        ];
+        a.extend_from_slice(extra);
+        catchbench(&a)
+    };
+    let yml = dir.join("cam.yml");
+    let o = run(&[
+        "--board".as_ref(),
+        "9x6".as_ref(),
+        "--square-mm".as_ref(),
+        "25".as_ref(),
+        "--out".as_ref(),
+        yml.as_os_str(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    eprintln!("photos: {stdout}");
+    assert!(stdout.starts_with("9 of 11 images"), "{stdout}");
+    let skipped = |name: &str, why: &str| {
+        stderr
+            .lines()
+            .any(|l| l.contains("skipped") && l.contains(name) && l.contains(why))
+    };
+    assert!(skipped("broken.jpg", "unreadable"), "{stderr}");
+    assert!(skipped("small.pgm", "64x48 px"), "{stderr}");
+    let k = catchbench_bench::parse_camera_yaml(&std::fs::read_to_string(&yml).unwrap()).unwrap();
+    assert_eq!((k.width_px, k.height_px), (640, 480));
+    // OpenCV gives 537.7 px for these photographs (the precise comparison is in
+    // crates/bench/tests/calibration_photos.rs).
+    assert!((k.focal_length_px - 537.7).abs() < 5.4, "{k:?}");
+
+    let ros = dir.join("cam.yaml");
+    let toml_px = dir.join("cam.toml");
+    for (out, format) in [(&ros, Some("ros")), (&toml_px, None)] {
+        let mut a: Vec<&std::ffi::OsStr> = vec![
+            "--board".as_ref(),
+            "9x6".as_ref(),
+            "--square-mm".as_ref(),
+            "25".as_ref(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ];
+        if let Some(f) = format {
+            a.extend_from_slice(&["--format".as_ref(), f.as_ref()]);
+        }
+        let o = run(&a);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let ros_text = std::fs::read_to_string(&ros).unwrap();
+    assert!(
+        ros_text.contains("distortion_model: plumb_bob") && ros_text.contains("projection_matrix:"),
+        "{ros_text}"
+    );
+    assert_eq!(catchbench_bench::parse_camera_yaml(&ros_text).unwrap(), k);
+    let t = camera(&toml_px);
+    assert_eq!(num(&t, &["intrinsics", "focal_length_px"]), k.focal_length_px);
+    assert!(!t.contains_key("pose"));
+
+    // No image shows a 7 x 5 board: each one is named.
+    let o = run(&["--board".as_ref(), "7x5".as_ref(), "--out".as_ref(), yml.as_os_str()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    for i in 1..=9 {
+        assert!(stderr.contains(&format!("left{i:02}.jpg")), "{stderr}");
+    }
+    // An 8 x 6-corner board cannot anchor the world pose; the CSV is named.
+    let csv = dir.join("world.csv");
+    std::fs::write(
+        &csv,
+        format!(
+            "{}\nleft01.jpg,3,-0.3,1.2,0,1,0,0,0,-1\n",
+            catchbench_bench::WORLD_VIEWS_COLUMNS.join(",")
+        ),
+    )
+    .unwrap();
+    let o = run(&[
+        "--board".as_ref(),
+        "8x6".as_ref(),
+        "--world-views".as_ref(),
+        csv.as_os_str(),
+        "--out".as_ref(),
+        yml.as_os_str(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("world.csv") && stderr.contains("180"), "{stderr}");
 }

@@ -13,7 +13,7 @@
 //! at a measured world pose, like the rendered procedure's five); without any, only the
 //! intrinsics and distortion are known, and the written `CAMERA.toml` says so.
 
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
@@ -31,13 +31,19 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::BenchError;
+use crate::camera_file::{
+    CameraFormat, PixelCamera, PixelIntrinsics, opencv_yaml, read_camera_file, ros_yaml,
+};
 use crate::setup::{render_geometry, sensor_model};
+use crate::track::is_image;
+use crate::user_csv::UserCsv;
 
 /// Views of the board waved in front of the camera.
 const WAVED_VIEWS: usize = 16;
 /// Seed of the waved poses (fixed: the calibration procedure is part of the set-up).
 const POSE_SEED: u64 = 11;
-/// Squares of the board (cols + rows odd, so that a 180 degree turn is visible).
+/// Squares of the board (cols + rows odd, so that a 180 degree turn is visible: its world
+/// views anchor the pose).
 const BOARD_SQUARES: (u32, u32) = (10, 7);
 /// Side of a square, m.
 const BOARD_SQUARE_M: f64 = 0.06;
@@ -199,11 +205,21 @@ pub fn solve(
         .map_err(|e| BenchError::Calibration(e.to_string()))
 }
 
-/// Header of a world-views CSV: a view's file, then the [`BoardPose`] of its board in
-/// the world (origin = the outer corner of the black square (0, 0), m; the board's x and
-/// y axes as unit vectors).
-pub const WORLD_VIEWS_HEADER: &str =
-    "file,origin_x_m,origin_y_m,origin_z_m,x_axis_x,x_axis_y,x_axis_z,y_axis_x,y_axis_y,y_axis_z";
+/// Columns of a world-views CSV (by header name, any order; others ignored): a view's
+/// file, then the [`BoardPose`] of its board in the world (origin = the outer corner of
+/// the black square (0, 0), m; the board's x and y axes as unit vectors).
+pub const WORLD_VIEWS_COLUMNS: [&str; 10] = [
+    "file",
+    "origin_x_m",
+    "origin_y_m",
+    "origin_z_m",
+    "x_axis_x",
+    "x_axis_y",
+    "x_axis_z",
+    "y_axis_x",
+    "y_axis_y",
+    "y_axis_z",
+];
 
 /// File written next to the saved views by `--save-views`.
 pub const WORLD_VIEWS_FILE: &str = "world_views.csv";
@@ -223,7 +239,7 @@ fn save_views(
     n_waved: usize,
 ) -> Result<(), BenchError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
-    let mut csv = format!("{WORLD_VIEWS_HEADER}\n");
+    let mut csv = format!("{}\n", WORLD_VIEWS_COLUMNS.join(","));
     for (i, (pose, frame)) in frames.iter().enumerate() {
         let name = format!("view_{i:02}.png");
         catchbench_render::write_png_grey(frame, dir.join(&name))?;
@@ -379,54 +395,45 @@ impl BoardSpec {
         Ok((n(c)?, n(r)?))
     }
 
-    /// The board (`cols + rows` squares even cannot be told from its 180° turn: refused,
-    /// since the world pose would then be ambiguous).
+    /// The board. Any size is taken: a board whose 180° turn looks the same (both
+    /// counts even, or both odd) calibrates the intrinsics as well as any; only as a
+    /// world-pose anchor is it refused ([`calibrate_from_images`]).
     pub fn board(&self) -> Result<Board, BenchError> {
-        let b =
-            Board::new(self.inner_cols + 1, self.inner_rows + 1, self.square_m).map_err(|e| {
-                BenchError::Input {
-                    what: "--board/--square-mm".to_owned(),
-                    reason: e.to_string(),
-                }
-            })?;
-        if (b.cols + b.rows) % 2 == 0 {
-            return Err(BenchError::Input {
-                what: "--board".to_owned(),
-                reason: format!(
-                    "{}x{} inner corners: one count must be even and the other odd, or the \
-                     board looks the same turned by 180 degrees",
-                    self.inner_cols, self.inner_rows
-                ),
-            });
-        }
-        Ok(b)
+        Board::new(self.inner_cols + 1, self.inner_rows + 1, self.square_m).map_err(|e| {
+            BenchError::Input {
+                what: "--board/--square-mm".to_owned(),
+                reason: e.to_string(),
+            }
+        })
     }
 }
 
 /// A calibration from a user's images.
 #[derive(Clone, Debug)]
 pub struct ImageCalibration {
-    /// The calibration (`pose` is `None` without views at known world poses).
+    /// The calibration (`pose` is `None` without views at known world poses). Without a
+    /// pixel pitch, `intrinsics.pixel_pitch_m` is 1 (lengths on the sensor in pixels).
     pub calibration: Calibration,
+    /// The pixel pitch given (`--pixel-pitch-um`), m; `None`: unknown.
+    pub pixel_pitch_m: Option<f64>,
+    /// The images' size, px (that of the first readable image).
+    pub image_size_px: (u32, u32),
+    /// Bits per sample of the images used (8, or 16 scaled to 8 bits).
+    pub source_bits: BTreeSet<u8>,
     /// The images used, in view order (aligned with `calibration.per_view_rms_px`).
     pub used: Vec<PathBuf>,
-    /// The images left out, and why.
+    /// The images left out, and why (each reason names the image).
     pub skipped: Vec<(PathBuf, String)>,
     /// The used images whose board lay at a known world pose.
     pub world_views: Vec<PathBuf>,
     /// Against the scene's camera A (the ground truth when the images were rendered from
-    /// this scene, e.g. by `catchbench calibrate --save-views`).
-    pub vs_scene: CameraDifference,
+    /// this scene, e.g. by `catchbench calibrate --save-views`); `None` when the images
+    /// are not camera A's size.
+    pub vs_scene: Option<CameraDifference>,
 }
 
-fn is_image(p: &Path) -> bool {
-    p.extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .is_some_and(|e| e == "png" || e == "pgm")
-}
-
-/// The images named by `inputs`: files as given; a directory stands for its `.png` and
-/// `.pgm` files, sorted by name.
+/// The images named by `inputs`: files as given; a directory stands for its `.png`,
+/// `.pgm` and `.jpg` files, sorted by name.
 pub fn image_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, BenchError> {
     let mut out = Vec::new();
     for p in inputs {
@@ -443,7 +450,7 @@ pub fn image_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, BenchError> {
             if files.is_empty() {
                 return Err(BenchError::Input {
                     what: p.display().to_string(),
-                    reason: "the directory holds no .png or .pgm image".to_owned(),
+                    reason: "the directory holds no .png, .pgm or .jpg image".to_owned(),
                 });
             }
             out.extend(files);
@@ -454,187 +461,262 @@ pub fn image_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, BenchError> {
     Ok(out)
 }
 
-/// Parses a world-views CSV ([`WORLD_VIEWS_HEADER`]): file name → board pose. Errors give
-/// the line.
-pub fn parse_world_views(text: &str) -> Result<Vec<(String, BoardPose)>, String> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    match lines.next() {
-        Some((_, h)) if h.replace(' ', "") == WORLD_VIEWS_HEADER => {}
-        Some((n, h)) => {
-            return Err(format!(
-                "line {n}: header is `{h}`, expected `{WORLD_VIEWS_HEADER}`"
-            ));
-        }
-        None => return Err(format!("empty: expected a header `{WORLD_VIEWS_HEADER}`")),
-    }
+/// Reads a world-views CSV ([`WORLD_VIEWS_COLUMNS`], through [`UserCsv`]): file name →
+/// board pose. Errors give the file and line.
+pub fn read_world_views(path: &Path) -> Result<Vec<(String, BoardPose)>, BenchError> {
+    world_views_of(&UserCsv::read(path, &WORLD_VIEWS_COLUMNS)?)
+}
+
+fn world_views_of(table: &UserCsv) -> Result<Vec<(String, BoardPose)>, BenchError> {
     let mut out: Vec<(String, BoardPose)> = Vec::new();
-    for (n, l) in lines {
-        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
-        let [file, rest @ ..] = cells.as_slice() else {
-            continue;
-        };
-        let v: Vec<f64> = rest
-            .iter()
-            .map(|c| c.parse::<f64>().ok().filter(|x| x.is_finite()))
-            .collect::<Option<_>>()
-            .filter(|v: &Vec<f64>| v.len() == 9)
-            .ok_or_else(|| format!("line {n}: expected a file and 9 numbers, got `{l}`"))?;
+    for row in table.rows() {
+        let file = row.text("file")?;
+        let mut v = [0.0; 9];
+        for (x, c) in v.iter_mut().zip(WORLD_VIEWS_COLUMNS.iter().skip(1)) {
+            *x = row.number(c)?;
+        }
         let pose = BoardPose {
             origin_m: [v[0], v[1], v[2]],
             x_axis: [v[3], v[4], v[5]],
             y_axis: [v[6], v[7], v[8]],
         };
         pose.world_from_board()
-            .map_err(|e| format!("line {n}: `{file}`: {e}"))?;
+            .map_err(|e| row.error(format!("`{file}`: {e}")))?;
         if out.iter().any(|(f, _)| f == file) {
-            return Err(format!("line {n}: `{file}` is listed twice"));
+            return Err(row.error(format!("`{file}` is listed twice")));
         }
-        out.push(((*file).to_owned(), pose));
+        out.push((file.to_owned(), pose));
     }
     Ok(out)
 }
 
-/// Calibrates camera A from a user's images of `board` (PNG or PGM, 8-bit grey, the size
-/// of the scene's camera A, whose pixel pitch the images cannot tell). An image without
-/// the whole board, unreadable or of another size is left out and listed in
-/// [`ImageCalibration::skipped`]. The views named in the `world_views` CSV anchor the
-/// world pose; without them the pose stays unknown.
+/// The world-views list, checked against the images: each listed file must be one.
+fn world_list(
+    path: &Path,
+    files: &[PathBuf],
+    board: &Board,
+) -> Result<Vec<(String, BoardPose)>, BenchError> {
+    let bad = |reason: String| BenchError::Input {
+        what: path.display().to_string(),
+        reason,
+    };
+    if board.turn_symmetric() {
+        return Err(bad(format!(
+            "a board of {}x{} inner corners looks the same turned by 180 degrees, so its \
+             views cannot anchor the world pose: use one with one count even and the other \
+             odd for the world views (any board calibrates the intrinsics)",
+            board.cols - 1,
+            board.rows - 1
+        )));
+    }
+    let list = read_world_views(path)?;
+    if let Some((missing, _)) = list
+        .iter()
+        .find(|(n, _)| !files.iter().any(|f| image_names(f).contains(n)))
+    {
+        return Err(bad(format!("`{missing}` is not among the images")));
+    }
+    Ok(list)
+}
+
+/// The names a world-views CSV may give an image by: its path as given, its file name.
+fn image_names(f: &Path) -> [String; 2] {
+    [
+        f.display().to_string(),
+        f.file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+    ]
+}
+
+/// Pixel pitch the solver works with when the real one is unknown: lengths on the sensor
+/// in pixels (projection depends on focal length / pitch only).
+const PIXEL_UNIT_PITCH_M: f64 = 1.0;
+
+/// The views of a user's images: one per image showing the whole board, the rest listed
+/// with the reason.
+struct ImageViews {
+    size: Option<(u32, u32)>,
+    views: Vec<View>,
+    used: Vec<PathBuf>,
+    skipped: Vec<(PathBuf, String)>,
+    source_bits: BTreeSet<u8>,
+}
+
+fn detect_views(files: &[PathBuf], b: &Board) -> ImageViews {
+    let mut out = ImageViews {
+        size: None,
+        views: Vec::new(),
+        used: Vec::new(),
+        skipped: Vec::new(),
+        source_bits: BTreeSet::new(),
+    };
+    for f in files {
+        let img = match crate::track::read_grey_image(f) {
+            Ok(x) => x,
+            Err(e) => {
+                out.skipped.push((f.clone(), format!("unreadable: {e}")));
+                continue;
+            }
+        };
+        let (w, h) = (img.width, img.height);
+        let (w0, h0) = *out.size.get_or_insert((w, h));
+        if (w, h) != (w0, h0) {
+            out.skipped.push((
+                f.clone(),
+                format!(
+                    "{}: {w}x{h} px, but the first image is {w0}x{h0} px",
+                    f.display()
+                ),
+            ));
+            continue;
+        }
+        match detect_view(&img.pixels, w, h, b) {
+            Ok(v) => {
+                out.views.push(v);
+                out.used.push(f.clone());
+                out.source_bits.insert(img.source_bits);
+            }
+            Err(e) => out.skipped.push((f.clone(), format!("{}: {e}", f.display()))),
+        }
+    }
+    out
+}
+
+/// The inner corners of `board` in the image at `path`, as the images path finds them
+/// (its reader and corner finder), ordered like the board's object points.
+pub fn detect_corners_in(path: &Path, board: &BoardSpec) -> Result<Vec<[f64; 2]>, BenchError> {
+    let b = board.board()?;
+    let img = crate::track::read_grey_image(path).map_err(|reason| BenchError::Input {
+        what: path.display().to_string(),
+        reason,
+    })?;
+    detect_view(&img.pixels, img.width, img.height, &b)
+        .map(|v| v.image_points_px)
+        .map_err(|e| BenchError::Calibration(format!("{}: {e}", path.display())))
+}
+
+/// Calibrates a camera from a user's images of `board` (PNG, JPEG or PGM, 8- or 16-bit,
+/// all of one size, taken from the images). An image without the whole board (none
+/// found, or cut by the image's edge), unreadable or of another size than the first is
+/// left out and listed in [`ImageCalibration::skipped`]. The views named in the
+/// `world_views` CSV anchor the world pose; without them the pose stays unknown. The
+/// pixel pitch is known only when given; without it the camera is in pixels.
 pub fn calibrate_from_images(
     scene: &Scene,
     inputs: &[PathBuf],
     board: &BoardSpec,
     world_views: Option<&Path>,
+    pixel_pitch_m: Option<f64>,
 ) -> Result<ImageCalibration, BenchError> {
     let b = board.board()?;
-    let files = image_files(inputs)?;
-    let world_list = match world_views {
-        Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| BenchError::Input {
-                what: p.display().to_string(),
-                reason: e.to_string(),
-            })?;
-            let list = parse_world_views(&text).map_err(|reason| BenchError::Input {
-                what: p.display().to_string(),
-                reason,
-            })?;
-            let names = |f: &PathBuf| {
-                [
-                    f.display().to_string(),
-                    f.file_name()
-                        .map(|n| n.to_string_lossy().into_owned())
-                        .unwrap_or_default(),
-                ]
-            };
-            if let Some((missing, _)) = list
-                .iter()
-                .find(|(n, _)| !files.iter().any(|f| names(f).contains(n)))
-            {
-                return Err(BenchError::Input {
-                    what: p.display().to_string(),
-                    reason: format!("`{missing}` is not among the images"),
-                });
-            }
-            Some((p, list))
-        }
-        None => None,
-    };
-    let k = scene.cameras.a.intrinsics;
-    let mut views = Vec::new();
-    let mut used = Vec::new();
-    let mut skipped = Vec::new();
-    let mut world = Vec::new();
-    let mut world_files = Vec::new();
-    for f in &files {
-        let (pixels, w, h) = match crate::track::read_grey(f) {
-            Ok(x) => x,
-            Err(e) => {
-                skipped.push((f.clone(), e));
-                continue;
-            }
-        };
-        if (w, h) != (k.width_px, k.height_px) {
-            skipped.push((
-                f.clone(),
-                format!(
-                    "{}: {w}x{h} px, but camera A of the scene is {}x{} px",
-                    f.display(),
-                    k.width_px,
-                    k.height_px
-                ),
-            ));
-            continue;
-        }
-        let view = match detect_view(&pixels, w, h, &b) {
-            Ok(v) => v,
-            Err(e) => {
-                skipped.push((
-                    f.clone(),
-                    format!(
-                        "{}: no {}x{}-corner board found: {e}",
-                        f.display(),
-                        board.inner_cols,
-                        board.inner_rows
-                    ),
-                ));
-                continue;
-            }
-        };
-        let name = f
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        if let Some((_, list)) = &world_list
-            && let Some((_, pose)) = list
-                .iter()
-                .find(|(n, _)| *n == name || *n == f.display().to_string())
-        {
-            world.push(WorldBoard {
-                view: views.len(),
-                pose: *pose,
-            });
-            world_files.push(f.clone());
-        }
-        views.push(view);
-        used.push(f.clone());
-    }
-    if views.len() < calib::MIN_VIEWS {
-        return Err(BenchError::Input {
-            what: "--images".to_owned(),
-            reason: format!(
-                "{} of {} images show the board; the calibration needs at least {}",
-                views.len(),
-                files.len(),
-                calib::MIN_VIEWS
-            ),
-        });
-    }
-    if let Some((p, list)) = &world_list
-        && !list.is_empty()
-        && world.is_empty()
+    if let Some(p) = pixel_pitch_m
+        && !(p.is_finite() && p > 0.0)
     {
         return Err(BenchError::Input {
-            what: p.display().to_string(),
-            reason: "none of its views could be used (see the skipped images)".to_owned(),
+            what: "--pixel-pitch-um".to_owned(),
+            reason: format!("{} um: must be > 0", p * 1e6),
         });
     }
-    let cal = solve(&views, &b, &SensorGeometry::of(&k), &world)?;
-    let vs_scene = CameraDifference::between(
-        &cal.intrinsics,
-        cal.pose.as_ref(),
-        &scene.cameras.a.camera(),
-    );
+    let files = image_files(inputs)?;
+    let list = match world_views {
+        Some(p) => Some((p, world_list(p, &files, &b)?)),
+        None => None,
+    };
+    let found = detect_views(&files, &b);
+    let Some((w, h)) = found.size.filter(|_| found.views.len() >= calib::MIN_VIEWS) else {
+        let mut reason = format!(
+            "{} of {} images show the whole board; the calibration needs at least {}",
+            found.views.len(),
+            files.len(),
+            calib::MIN_VIEWS
+        );
+        for (_, why) in &found.skipped {
+            reason += "\n  skipped: ";
+            reason += why;
+        }
+        return Err(BenchError::Input {
+            what: "--images".to_owned(),
+            reason,
+        });
+    };
+    let mut world = Vec::new();
+    let mut world_files = Vec::new();
+    if let Some((p, list)) = &list {
+        for (i, f) in found.used.iter().enumerate() {
+            let names = image_names(f);
+            if let Some((_, pose)) = list.iter().find(|(n, _)| names.contains(n)) {
+                world.push(WorldBoard {
+                    view: i,
+                    pose: *pose,
+                });
+                world_files.push(f.clone());
+            }
+        }
+        if !list.is_empty() && world.is_empty() {
+            return Err(BenchError::Input {
+                what: p.display().to_string(),
+                reason: "none of its views could be used (see the skipped images)".to_owned(),
+            });
+        }
+    }
+    let sensor = SensorGeometry {
+        width_px: w,
+        height_px: h,
+        pixel_pitch_m: pixel_pitch_m.unwrap_or(PIXEL_UNIT_PITCH_M),
+    };
+    let cal = solve(&found.views, &b, &sensor, &world)?;
+    let a = scene.cameras.a.camera();
+    let vs_scene = ((w, h) == (a.intrinsics.width_px, a.intrinsics.height_px))
+        .then(|| CameraDifference::between(&cal.intrinsics, cal.pose.as_ref(), &a));
     Ok(ImageCalibration {
         calibration: cal,
-        used,
-        skipped,
+        pixel_pitch_m,
+        image_size_px: (w, h),
+        source_bits: found.source_bits,
+        used: found.used,
+        skipped: found.skipped,
         world_views: world_files,
         vs_scene,
     })
 }
+
+/// The text of a calibrated camera in `format`, with `header` as comment lines. YAML
+/// holds the intrinsics in pixels only (no pose, no pixel pitch); a `CAMERA.toml` holds
+/// the pose when known and is in pixels when the pixel pitch is unknown.
+pub fn camera_file_text(
+    cal: &Calibration,
+    pixel_pitch_known: bool,
+    format: CameraFormat,
+    header: &str,
+) -> Result<String, BenchError> {
+    let px = PixelIntrinsics::of(&cal.intrinsics);
+    match format {
+        CameraFormat::OpenCv => Ok(opencv_yaml(&px, header)),
+        CameraFormat::Ros => Ok(ros_yaml(&px, "camera_a", header)),
+        CameraFormat::Toml if pixel_pitch_known => camera_toml(cal, header),
+        CameraFormat::Toml => {
+            let mut text: String = header.lines().map(|l| format!("# {l}\n")).collect();
+            text += "# pixel pitch unknown (no --pixel-pitch-um): the intrinsics are in pixels; \
+                     the scene's camera A gives the pitch\n";
+            if cal.pose.is_none() {
+                text += NO_POSE_NOTE;
+                text += "\n";
+            }
+            text += &toml::to_string_pretty(&PixelCamera {
+                intrinsics: px,
+                pose: cal.pose,
+            })
+            .map_err(|e| BenchError::Calibration(format!("cannot write TOML: {e}")))?;
+            Ok(text)
+        }
+    }
+}
+
+/// Why a camera file without a world pose cannot serve the loop or `track`.
+pub(crate) const NO_POSE_REASON: &str = "the camera's world pose is unknown (calibrated without \
+     a view of the board at a known world pose): recalibrate with `catchbench calibrate SCENE \
+     --images ... --world-views CSV`, or write it as OpenCV/ROS YAML, whose pose the scene gives";
 
 /// Marks a `CAMERA.toml` that holds intrinsics only.
 const NO_POSE_NOTE: &str = "# pose: unknown (no view of the board at a known world pose)";
@@ -674,19 +756,14 @@ pub fn read_camera_toml(path: &Path) -> Result<Camera, BenchError> {
         && t.contains_key("intrinsics")
         && !t.contains_key("pose")
     {
-        return Err(bad(
-            "the camera's world pose is unknown (calibrated without a view of the board at a \
-             known world pose): recalibrate with `catchbench calibrate SCENE --images ... \
-             --world-views CSV`"
-                .to_owned(),
-        ));
+        return Err(bad(NO_POSE_REASON.to_owned()));
     }
     toml::from_str::<Camera>(&text).map_err(|e| bad(e.to_string()))
 }
 
 /// The camera the tracker and predictor use, per the scene's `cameras.a.calibration`:
 /// calibrated from checkerboards (once per process and set-up), the ground truth, or
-/// read from a `CAMERA.toml`.
+/// read from a camera file ([`read_camera_file`]: `CAMERA.toml`, OpenCV or ROS YAML).
 pub fn camera_a_for_loop(scene: &Scene, ctx: &GpuContext) -> Result<Camera, BenchError> {
     match scene.cameras.a.calibration.as_str() {
         "ground_truth" => Ok(scene.cameras.a.camera()),
@@ -718,7 +795,7 @@ pub fn camera_a_for_loop(scene: &Scene, ctx: &GpuContext) -> Result<Camera, Benc
             }
             Ok(cam)
         }
-        path => read_camera_toml(Path::new(path)),
+        path => read_camera_file(Path::new(path), &scene.cameras.a),
     }
 }
 
@@ -738,35 +815,48 @@ mod tests {
         assert!(BoardSpec::parse_size("ax6").is_err());
         let b = BoardSpec::default().board().unwrap();
         assert_eq!((b.cols, b.rows, b.square_m), (10, 7, 0.06));
-        // 8 x 6 inner corners = 9 x 7 squares: a 180 degree turn looks the same.
+        // 8 x 6 inner corners = 9 x 7 squares: a 180 degree turn looks the same. Taken
+        // (it calibrates the intrinsics), but refused as a world-pose anchor.
         let sym = BoardSpec {
             inner_cols: 8,
             inner_rows: 6,
             square_m: 0.03,
-        };
-        assert!(sym.board().unwrap_err().to_string().contains("180"));
+        }
+        .board()
+        .unwrap();
+        assert!(sym.turn_symmetric() && !b.turn_symmetric());
+        let e = world_list(Path::new("w.csv"), &[], &sym).unwrap_err().to_string();
+        assert!(e.contains("w.csv") && e.contains("180"), "{e}");
     }
 
     #[test]
     fn world_views_csv() {
+        let parse = |text: &str| {
+            world_views_of(&UserCsv::parse(Path::new("w.csv"), text.as_bytes(), &WORLD_VIEWS_COLUMNS)?)
+        };
+        let header = WORLD_VIEWS_COLUMNS.join(",");
         let text = format!(
-            "{WORLD_VIEWS_HEADER}\nview_16.png,3,-0.3,1.2,0,1,0,0,0,-1\n# note\n\nb.pgm,1,2,3,0,1,0,0,0,-1\n"
+            "{header}\nview_16.png,3,-0.3,1.2,0,1,0,0,0,-1\n# note\n\nb.pgm,1,2,3,0,1,0,0,0,-1\n"
         );
-        let v = parse_world_views(&text).unwrap();
+        let v = parse(&text).unwrap();
         assert_eq!(v.len(), 2);
         assert_eq!(v[0].0, "view_16.png");
         assert_eq!(v[0].1.origin_m, [3.0, -0.3, 1.2]);
         assert_eq!(v[0].1.y_axis, [0.0, 0.0, -1.0]);
-        assert!(
-            parse_world_views("file,x\n")
-                .unwrap_err()
-                .contains("line 1")
-        );
-        let short = format!("{WORLD_VIEWS_HEADER}\na.png,1,2,3\n");
-        assert!(parse_world_views(&short).unwrap_err().contains("line 2"));
+        // Any column order, extra columns, quoted names.
+        let reordered = "y_axis_z,note,y_axis_y,y_axis_x,x_axis_z,x_axis_y,x_axis_x,origin_z_m,\
+                         origin_y_m,origin_x_m,file\n-1,\"held, by hand\",0,0,0,1,0,1.2,-0.3,3,\
+                         \"view 16, left.png\"\n";
+        let r = parse(reordered).unwrap();
+        assert_eq!(r[0].0, "view 16, left.png");
+        assert_eq!(r[0].1, v[0].1);
+        let e = parse("file,x\n").unwrap_err().to_string();
+        assert!(e.contains("w.csv:1"), "{e}");
+        let e = parse(&format!("{header}\na.png,1,2,3\n")).unwrap_err().to_string();
+        assert!(e.contains("w.csv:2"), "{e}");
         // Axes that are not orthonormal are refused.
-        let skew = format!("{WORLD_VIEWS_HEADER}\na.png,1,2,3,0,1,0,0,1,0\n");
-        assert!(parse_world_views(&skew).unwrap_err().contains("line 2"));
+        let e = parse(&format!("{header}\na.png,1,2,3,0,1,0,0,1,0\n")).unwrap_err().to_string();
+        assert!(e.contains("w.csv:2") && e.contains("orthogonal"), "{e}");
     }
 
     fn calibration(pose: Option<Pose>) -> Calibration {

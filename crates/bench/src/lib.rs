@@ -10,6 +10,7 @@ mod annotate;
 mod budget;
 mod calibration;
 mod camera_b;
+mod camera_file;
 mod output;
 mod perf;
 mod range;
@@ -19,13 +20,18 @@ mod snapshot;
 mod study;
 mod throw;
 mod track;
+mod user_csv;
 
 pub use annotate::write_annotated_png;
 pub use budget::{Budget, BudgetRow, Paired, PredictionErrors, Source, run_budget, sources};
 pub use calibration::{
-    BoardSpec, CalibrationReport, CameraDifference, ImageCalibration, calibrate_camera_a,
-    calibrate_camera_a_with, calibrate_from_images, camera_a_for_loop, camera_toml,
-    read_camera_toml,
+    BoardSpec, CalibrationReport, CameraDifference, ImageCalibration, WORLD_VIEWS_COLUMNS,
+    calibrate_camera_a, calibrate_camera_a_with, calibrate_from_images, camera_a_for_loop,
+    camera_file_text, camera_toml, detect_corners_in, read_camera_toml, read_world_views,
+};
+pub use camera_file::{
+    CameraFormat, PixelIntrinsics, is_yaml, opencv_yaml, parse_camera_yaml, read_camera_file,
+    ros_yaml,
 };
 pub use camera_b::{
     BFrame, PlaneLine, StripDetection, Trigger, detect_in_strip, expected_passage_s, find_trigger,
@@ -49,10 +55,11 @@ pub use throw::{
 };
 
 pub use track::{
-    FrameFile, RadiusHint, Skipped, TrackOptions, TrackOutcome, TrackRow, detections_csv,
-    frame_files, parse_times_csv, read_grey, read_times_csv, time_from_name, track_frames,
-    write_detections,
+    FrameFile, IMAGE_EXTENSIONS, RadiusHint, Skipped, TIMES_COLUMNS, TrackOptions, TrackOutcome,
+    TrackRow, detections_csv, frame_files, is_image, parse_times_csv, read_grey,
+    read_grey_image, read_times_csv, time_from_name, track_frames, write_detections,
 };
+pub use user_csv::{CsvRow, UserCsv};
 
 /// Errors of the closed loop.
 #[derive(Debug, thiserror::Error)]

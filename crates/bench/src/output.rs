@@ -1,5 +1,7 @@
 //! Writing one throw's files: throw.json, trajectory.csv, observations.csv, gantry.csv
-//! and, with `--frames`, frames/a_0000.png... and the background frames/a_background.png.
+//! and, with `--frames`, frames/a_0000.png..., the background frames/a_background.png,
+//! the frames' exposure mid-times frames/times.csv (what `catchbench track --times`
+//! reads) and the frames with the detection drawn, frames/annotated/a_0000.png....
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -86,15 +88,23 @@ pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchErro
             let p = fdir.join(format!("{}_background.png", bg.camera));
             catchbench_render::write_png_grey(bg, &p)?;
         }
+        // The annotated frames in their own folder, so that `frames/a_*.png` is the
+        // recording alone (with its background, which `track` leaves out).
+        let adir = fdir.join("annotated");
+        std::fs::create_dir_all(&adir).map_err(io(&adir))?;
+        let mut times = String::from("file,camera,t_s\n");
         for (i, f) in outcome.frames.iter().enumerate() {
-            let p = fdir.join(format!("{}_{i:04}.png", f.camera));
-            catchbench_render::write_png_grey(f, &p)?;
+            let name = format!("{}_{i:04}.png", f.camera);
+            catchbench_render::write_png_grey(f, fdir.join(&name))?;
+            let _ = writeln!(times, "{name},{},{}", f.camera, f.t_mid_s);
             // The same frame with the detection (green) and the truth (red) drawn.
             let obs = outcome.observations.get(i);
             let det = obs.and_then(|o| o.uv_px.zip(o.radius_px));
-            let p = fdir.join(format!("{}_{i:04}-detection.png", f.camera));
+            let p = adir.join(&name);
             crate::annotate::write_annotated_png(f, det, obs.and_then(|o| o.uv_true_px), &p)?;
         }
+        let p = fdir.join("times.csv");
+        std::fs::write(&p, times).map_err(io(&p))?;
     }
     Ok(())
 }

@@ -7,7 +7,7 @@
 //! background's, is reported by name and skipped; the rest of the sequence still runs.
 //! The tracker sees only the pixels, the timestamps and the hint: never ground truth.
 
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -15,12 +15,13 @@ use std::time::Instant;
 use catchbench_camera::{Camera, Frame, Point3, Roi};
 use catchbench_predict::Measurements;
 use catchbench_scene::Scene;
-use catchbench_vision::{Detection, Hint, Tracker, TrackerParams};
+use catchbench_vision::{Detection, GreyImage, Hint, Tracker, TrackerParams};
 use rand::RngExt;
 
 use crate::BenchError;
 use crate::rng::{Stream, stream};
 use crate::throw::paper_estimator;
+use crate::user_csv::UserCsv;
 
 /// Where the tracker's radius hint comes from.
 #[derive(Clone, Debug)]
@@ -95,6 +96,9 @@ pub struct TrackOutcome {
     pub skipped: Vec<Skipped>,
     /// Wall-clock time spent in `Tracker::detect` over all rows, s (for display only).
     pub detect_s: f64,
+    /// Bits per sample of the files read (background and tracked frames): 8, or 16 for
+    /// Mono12/Mono16 frames, which the tracker sees scaled to 8 bits.
+    pub source_bits: BTreeSet<u8>,
 }
 
 /// Time units accepted at the end of a file name's stem, longest first.
@@ -147,43 +151,27 @@ fn input(what: &Path, reason: impl Into<String>) -> BenchError {
     }
 }
 
-/// Reads a `--times` CSV: a header `file,t_s`, then one frame per line (the file as
-/// given on the command line, or its file name; a time in seconds). Blank lines and lines
-/// starting with `#` are skipped.
+/// The columns a `--times` CSV must have (by header name, in any order).
+pub const TIMES_COLUMNS: [&str; 2] = ["file", "t_s"];
+
+/// Reads a `--times` CSV ([`crate::user_csv`]: columns `file` and `t_s` by header, others
+/// ignored; the file as given on the command line, or its file name; a time in seconds).
 pub fn read_times_csv(path: &Path) -> Result<HashMap<String, f64>, BenchError> {
-    let text = std::fs::read_to_string(path).map_err(|e| input(path, e.to_string()))?;
-    parse_times_csv(&text).map_err(|reason| input(path, reason))
+    times_of(&UserCsv::read(path, &TIMES_COLUMNS)?)
 }
 
-/// Parses the text of a `--times` CSV ([`read_times_csv`]); errors give the line.
-pub fn parse_times_csv(text: &str) -> Result<HashMap<String, f64>, String> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    match lines.next() {
-        Some((_, h)) if h.replace(' ', "") == "file,t_s" => {}
-        Some((n, h)) => return Err(format!("line {n}: header is `{h}`, expected `file,t_s`")),
-        None => return Err("empty: expected a header `file,t_s`".to_owned()),
-    }
+/// The text of a `--times` CSV ([`read_times_csv`]); `path` names it in errors.
+pub fn parse_times_csv(path: &Path, text: &str) -> Result<HashMap<String, f64>, BenchError> {
+    times_of(&UserCsv::parse(path, text.as_bytes(), &TIMES_COLUMNS)?)
+}
+
+fn times_of(table: &UserCsv) -> Result<HashMap<String, f64>, BenchError> {
     let mut out = HashMap::new();
-    for (n, l) in lines {
-        let Some((file, t)) = l.rsplit_once(',') else {
-            return Err(format!("line {n}: `{l}` is not `file,t_s`"));
-        };
-        let file = file.trim().trim_matches('"');
-        let t: f64 = t
-            .trim()
-            .parse()
-            .ok()
-            .filter(|t: &f64| t.is_finite())
-            .ok_or_else(|| format!("line {n}: time `{}` is not a number of seconds", t.trim()))?;
-        if file.is_empty() {
-            return Err(format!("line {n}: no file name"));
-        }
+    for row in table.rows() {
+        let file = row.text("file")?;
+        let t = row.number("t_s")?;
         if out.insert(file.to_owned(), t).is_some() {
-            return Err(format!("line {n}: `{file}` is listed twice"));
+            return Err(row.error(format!("`{file}` is listed twice")));
         }
     }
     Ok(out)
@@ -198,40 +186,50 @@ fn file_name(path: &Path) -> String {
 }
 
 /// Each frame with its time: from `times` (keyed by the path as given, or by the file
-/// name), else from the file name. A frame with neither is an error naming it.
+/// name), else from the file name. A frame with neither is an error naming it. The
+/// `background` among the frames (as a glob like `frames/a_*.png` gives it) is left
+/// out, listed in the second vector.
 pub fn frame_files(
     paths: &[PathBuf],
     times: Option<&HashMap<String, f64>>,
-) -> Result<Vec<FrameFile>, BenchError> {
-    paths
-        .iter()
-        .map(|p| {
-            let listed = times.and_then(|m| {
-                m.get(&p.display().to_string())
-                    .or_else(|| m.get(&file_name(p)))
-                    .copied()
-            });
-            let t = listed
-                .or_else(|| time_from_name(&file_name(p)))
-                .ok_or_else(|| {
-                    input(
-                        p,
-                        if times.is_some() {
-                            "no time: not in --times, and the file name carries none \
-                             (e.g. `frame_0012_t0.1379s.png`, `a_0012_123.4ms.pgm`)"
-                        } else {
-                            "no time in the file name (expected it to end in a number and a \
-                             unit, e.g. `frame_0012_t0.1379s.png`, `a_0012_123.4ms.pgm`), \
-                             and no --times CSV"
-                        },
-                    )
-                })?;
-            Ok(FrameFile {
+    background: &Path,
+) -> Result<(Vec<FrameFile>, Vec<Skipped>), BenchError> {
+    let mut frames = Vec::with_capacity(paths.len());
+    let mut skipped = Vec::new();
+    for p in paths {
+        if same_file(p, background) {
+            skipped.push(Skipped {
                 path: p.clone(),
-                t_s: t,
-            })
-        })
-        .collect()
+                reason: format!("{}: is the --background", p.display()),
+            });
+            continue;
+        }
+        let listed = times.and_then(|m| {
+            m.get(&p.display().to_string())
+                .or_else(|| m.get(&file_name(p)))
+                .copied()
+        });
+        let t = listed
+            .or_else(|| time_from_name(&file_name(p)))
+            .ok_or_else(|| {
+                input(
+                    p,
+                    if times.is_some() {
+                        "no time: not in --times, and the file name carries none \
+                         (e.g. `frame_0012_t0.1379s.png`, `a_0012_123.4ms.pgm`)"
+                    } else {
+                        "no time in the file name (expected it to end in a number and a \
+                         unit, e.g. `frame_0012_t0.1379s.png`, `a_0012_123.4ms.pgm`), \
+                         and no --times CSV"
+                    },
+                )
+            })?;
+        frames.push(FrameFile {
+            path: p.clone(),
+            t_s: t,
+        });
+    }
+    Ok((frames, skipped))
 }
 
 /// An error and its causes, as one line.
@@ -248,18 +246,65 @@ fn chain(e: &dyn std::error::Error) -> String {
     s
 }
 
-/// Reads an 8-bit grey frame, PNG or binary PGM (chosen by the extension; colour PNGs are
-/// converted to luma): `(pixels, width, height)`. The error names the file and says what
-/// is wrong.
-pub fn read_grey(path: &Path) -> Result<(Vec<u8>, u32, u32), String> {
+/// The image extensions [`read_grey_image`] reads (lower case).
+pub const IMAGE_EXTENSIONS: [&str; 4] = ["png", "pgm", "jpg", "jpeg"];
+
+/// Whether `path` has one of [`IMAGE_EXTENSIONS`] (any case).
+pub fn is_image(path: &Path) -> bool {
+    path.extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .is_some_and(|e| IMAGE_EXTENSIONS.contains(&e.as_str()))
+}
+
+/// Reads a grey frame or photograph, chosen by the extension: binary PGM (8- or 16-bit),
+/// PNG (8- or 16-bit; colour converted to luma) or JPEG. 16-bit samples are scaled to
+/// the 8 bits the tracker and the corner finder take ([`GreyImage::source_bits`] keeps
+/// the file's depth). The error names the file and says what is wrong.
+pub fn read_grey_image(path: &Path) -> Result<GreyImage, String> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
     match ext.as_deref() {
-        Some("pgm") => catchbench_vision::load_grey(path).map_err(|e| chain(&e)),
-        Some("png") => catchbench_render::read_png_grey(path).map_err(|e| chain(&e)),
-        _ => Err(format!("{}: not a .png or .pgm file", path.display())),
+        Some("pgm") => catchbench_vision::load_grey_image(path).map_err(|e| chain(&e)),
+        Some("png" | "jpg" | "jpeg") => decode_with_image(path),
+        _ => Err(format!(
+            "{}: not a .png, .pgm or .jpg file",
+            path.display()
+        )),
     }
+}
+
+/// PNG or JPEG through the `image` crate, 16-bit samples scaled to 8 bits.
+fn decode_with_image(path: &Path) -> Result<GreyImage, String> {
+    let img = image::ImageReader::open(path)
+        .map_err(|e| format!("{}: {}", path.display(), chain(&e)))?
+        .with_guessed_format()
+        .map_err(|e| format!("{}: {}", path.display(), chain(&e)))?
+        .decode()
+        .map_err(|e| format!("{}: {}", path.display(), chain(&e)))?;
+    let sixteen = img.color().bytes_per_pixel() / img.color().channel_count().max(1) == 2;
+    let (width, height) = (img.width(), img.height());
+    let pixels = if sixteen {
+        img.to_luma16()
+            .into_raw()
+            .into_iter()
+            .map(|v| catchbench_vision::pgm::scale_to_8_bits(u32::from(v), 65535))
+            .collect()
+    } else {
+        img.to_luma8().into_raw()
+    };
+    Ok(GreyImage {
+        pixels,
+        width,
+        height,
+        source_bits: if sixteen { 16 } else { 8 },
+        maxval: if sixteen { 65535 } else { 255 },
+    })
+}
+
+/// [`read_grey_image`] as `(pixels, width, height)`.
+pub fn read_grey(path: &Path) -> Result<(Vec<u8>, u32, u32), String> {
+    read_grey_image(path).map(|g| (g.pixels, g.width, g.height))
 }
 
 /// The nominal radius hint at `t_s`: the ball's apparent radius through `camera` at its
@@ -296,6 +341,15 @@ fn extrapolate(last: &[(f64, [f64; 2])], t_s: f64) -> Option<[f64; 2]> {
     }
 }
 
+/// Whether two paths name the same file (as given, or after resolving links).
+fn same_file(a: &Path, b: &Path) -> bool {
+    a == b
+        || matches!(
+            (std::fs::canonicalize(a), std::fs::canonicalize(b)),
+            (Ok(x), Ok(y)) if x == y
+        )
+}
+
 /// Tracks `frames` against `background`. The background must be readable (else an error
 /// naming it); a frame that is not is recorded in [`TrackOutcome::skipped`].
 pub fn track_frames(
@@ -303,10 +357,11 @@ pub fn track_frames(
     background: &Path,
     opts: &TrackOptions,
 ) -> Result<TrackOutcome, BenchError> {
-    let (bg_pixels, width, height) = read_grey(background).map_err(|reason| BenchError::Input {
+    let bg_image = read_grey_image(background).map_err(|reason| BenchError::Input {
         what: "--background".to_owned(),
         reason,
     })?;
+    let (width, height) = (bg_image.width, bg_image.height);
     if let RadiusHint::Fixed(r) = opts.radius
         && !(r.is_finite() && r > 0.0)
     {
@@ -333,7 +388,7 @@ pub fn track_frames(
         camera: "background".to_owned(),
         t_mid_s: 0.0,
         roi: Roi::full(width, height),
-        pixels: bg_pixels,
+        pixels: bg_image.pixels,
     };
     let mut params = opts.tracker.unwrap_or_else(|| match &opts.radius {
         RadiusHint::Nominal { scene, .. } => crate::setup::tracker_params(scene),
@@ -343,6 +398,7 @@ pub fn track_frames(
     let mut tracker = Tracker::new(width, height, params);
     let mut rng = stream(opts.seed, Stream::Tracker);
     let mut out = TrackOutcome::default();
+    out.source_bits.insert(bg_image.source_bits);
     // Detections of the frames just before, while unbroken (for the ROI hint).
     let mut recent: Vec<(f64, [f64; 2])> = Vec::new();
     for f in frames {
@@ -352,8 +408,8 @@ pub fn track_frames(
             path: f.path.clone(),
             reason,
         };
-        let (pixels, w, h) = match read_grey(&f.path) {
-            Ok(x) => x,
+        let (pixels, w, h, bits) = match read_grey_image(&f.path) {
+            Ok(g) => (g.pixels, g.width, g.height, g.source_bits),
             Err(e) => {
                 out.skipped.push(skip(e));
                 continue;
@@ -409,6 +465,7 @@ pub fn track_frames(
             }
             None => recent.clear(),
         }
+        out.source_bits.insert(bits);
         out.rows.push(TrackRow {
             frame: file_name(&f.path),
             t_s: f.t_s,
@@ -503,26 +560,31 @@ mod tests {
 
     #[test]
     fn times_csv_is_parsed_and_checked() {
-        let m = parse_times_csv("# rec 3\nfile,t_s\na.png,0.125\n\n\"b,1.png\",0.25\n").unwrap();
+        let p = Path::new("times.csv");
+        let m =
+            parse_times_csv(p, "# rec 3\nt_s,file,x\n0.125,a.png,9\n\n0.25,\"b,1.png\"\n").unwrap();
         assert_eq!(m.get("a.png"), Some(&0.125));
         assert_eq!(m.get("b,1.png"), Some(&0.25));
         assert_eq!(m.len(), 2);
         assert!(
-            parse_times_csv("name,time\na,1\n")
+            parse_times_csv(p, "name,time\na,1\n")
                 .unwrap_err()
-                .contains("line 1")
+                .to_string()
+                .contains("times.csv:1")
         );
         assert!(
-            parse_times_csv("file,t_s\na,x\n")
+            parse_times_csv(p, "file,t_s\na,x\n")
                 .unwrap_err()
-                .contains("line 2")
+                .to_string()
+                .contains("times.csv:2")
         );
         assert!(
-            parse_times_csv("file,t_s\na,1\na,2\n")
+            parse_times_csv(p, "file,t_s\na,1\na,2\n")
                 .unwrap_err()
+                .to_string()
                 .contains("twice")
         );
-        assert!(parse_times_csv("").is_err());
+        assert!(parse_times_csv(p, "").is_err());
     }
 
     #[test]
@@ -530,11 +592,21 @@ mod tests {
         let mut m = HashMap::new();
         m.insert("f_0.5s.png".to_owned(), 0.75);
         let paths = vec![PathBuf::from("x/f_0.5s.png"), PathBuf::from("x/g_20ms.png")];
-        let f = frame_files(&paths, Some(&m)).unwrap();
+        let (f, _) = frame_files(&paths, Some(&m), Path::new("x/bg.png")).unwrap();
         assert_eq!(f[0].t_s, 0.75);
         assert!((f[1].t_s - 0.02).abs() < 1e-15);
-        let e = frame_files(&[PathBuf::from("x/a_0000.png")], None).unwrap_err();
+        let e = frame_files(&[PathBuf::from("x/a_0000.png")], None, Path::new("bg.png"))
+            .unwrap_err();
         assert!(e.to_string().contains("x/a_0000.png"), "{e}");
+        // The background among the frames (a glob over the frames' folder) is left out.
+        let (f, s) = frame_files(
+            &[PathBuf::from("x/a_background.png"), PathBuf::from("x/g_20ms.png")],
+            None,
+            Path::new("x/a_background.png"),
+        )
+        .unwrap();
+        assert_eq!(f.len(), 1);
+        assert!(s[0].reason.contains("--background"), "{s:?}");
     }
 
     #[test]

@@ -112,19 +112,30 @@ enum Command {
         #[arg(long)]
         backend: Option<String>,
     },
-    /// Calibrate camera A from rendered checkerboard views (Section IV-A), or from your
-    /// images of a board (--images), and write CAMERA.toml.
+    /// Calibrate camera A from rendered checkerboard views (Section IV-A), or any camera
+    /// from your photographs of a board (--images), and write CAMERA.toml, OpenCV's YAML
+    /// or ROS's camera_info.
     Calibrate {
         #[command(flatten)]
         scene: SceneArgs,
-        /// Where to write the calibrated camera (TOML); point `cameras.a.calibration` at it.
+        /// Where to write the calibrated camera; point `cameras.a.calibration` at it.
+        /// `.yml`/`.yaml`: OpenCV's FileStorage YAML (camera_matrix,
+        /// distortion_coefficients, image_width, image_height); else CAMERA.toml.
         #[arg(long)]
         out: PathBuf,
-        /// Calibrate from these images (PNG or PGM, 8-bit grey, camera A's size) instead of
-        /// rendered views; a directory stands for its .png/.pgm files, sorted by name. An
-        /// image without the whole board is reported and skipped.
+        /// Format of --out: toml, opencv or ros (ROS's camera_info YAML). Default: by the
+        /// extension of --out.
+        #[arg(long, value_name = "FORMAT")]
+        format: Option<String>,
+        /// Calibrate from these images (PNG, JPEG or PGM, 8- or 16-bit, all of one size,
+        /// any camera) instead of rendered views; a directory stands for its .png, .pgm
+        /// and .jpg files, sorted by name. Each image left out is named with the reason.
         #[arg(long, num_args = 1.., value_name = "DIR|FILES")]
         images: Vec<PathBuf>,
+        /// With --images: the sensor's pixel pitch, um. Without it the camera is written
+        /// in pixels (all that projection needs).
+        #[arg(long, value_name = "UM", requires = "images")]
+        pixel_pitch_um: Option<f64>,
         /// With --images: the board's inner corners, COLSxROWS (default 9x6, the rendered
         /// procedure's 10 x 7-square board).
         #[arg(long, value_name = "COLSxROWS", requires = "images")]
@@ -165,7 +176,8 @@ enum Command {
         /// The ball's radius in the frames, px (a fixed hint for every frame).
         #[arg(long, required_unless_present = "camera", conflicts_with = "camera")]
         radius_px: Option<f64>,
-        /// The calibrated camera (a CAMERA.toml with its world pose): with --scene, each
+        /// The calibrated camera (a CAMERA.toml with its world pose, or OpenCV/ROS YAML with
+        /// the pose of the scene's camera A): with --scene, each
         /// frame's radius hint is the ball's apparent radius at its position on the scene's
         /// nominal flight at the frame's time.
         #[arg(long, value_name = "CAMERA.toml", requires = "scene")]
@@ -393,7 +405,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Calibrate {
             scene,
             out,
+            format,
             images,
+            pixel_pitch_um,
             board,
             square_mm,
             world_views,
@@ -401,8 +415,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
             backend: backend_flag,
         } => {
             let s = load(&scene)?;
+            let format = catchbench_bench::CameraFormat::choose(format.as_deref(), &out)
+                .map_err(|e| bad_flag("--format", e))?;
             if images.is_empty() {
-                calibrate_rendered(&s, &out, save_views.as_deref(), backend_flag.as_deref())?;
+                calibrate_rendered(
+                    &s,
+                    &out,
+                    format,
+                    save_views.as_deref(),
+                    backend_flag.as_deref(),
+                )?;
             } else {
                 let mut spec = catchbench_bench::BoardSpec::default();
                 if let Some(b) = &board {
@@ -415,7 +437,20 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     }
                     spec.square_m = mm * 1e-3;
                 }
-                calibrate_images(&s, &images, &spec, world_views.as_deref(), &out)?;
+                let pitch_m = match pixel_pitch_um {
+                    Some(um) if !(um.is_finite() && um > 0.0) => {
+                        return Err(bad_flag("--pixel-pitch-um", format!("{um}: must be > 0 um")));
+                    }
+                    um => um.map(|um| um * 1e-6),
+                };
+                let r = catchbench_bench::calibrate_from_images(
+                    &s,
+                    &images,
+                    &spec,
+                    world_views.as_deref(),
+                    pitch_m,
+                )?;
+                calibrate_images(&s, &r, format, &out)?;
             }
         }
         Command::Track {
@@ -715,6 +750,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
 fn calibrate_rendered(
     s: &Scene,
     out: &std::path::Path,
+    format: catchbench_bench::CameraFormat,
     save_views: Option<&std::path::Path>,
     backend_flag: Option<&str>,
 ) -> Result<(), Failure> {
@@ -723,8 +759,10 @@ fn calibrate_rendered(
     if cal.camera().is_none() {
         return Err(anyhow::anyhow!("the calibration gave no world pose").into());
     }
-    let text = catchbench_bench::camera_toml(
+    let text = catchbench_bench::camera_file_text(
         &cal,
+        true,
+        format,
         &format!(
             "Camera A of {}, calibrated by `catchbench calibrate` from {} rendered checkerboard views.\n\
              RMS reprojection {:.4} px.",
@@ -754,64 +792,89 @@ fn calibrate_rendered(
     Ok(())
 }
 
-/// `calibrate --images`: writes CAMERA.toml (intrinsics only without world views) and
-/// prints the fit and the differences from the scene's camera A.
+/// `calibrate --images`: writes the camera file (intrinsics only without world views)
+/// and prints the fit, and the differences from the scene's camera A when the images are
+/// its size.
 fn calibrate_images(
     s: &Scene,
-    images: &[PathBuf],
-    spec: &catchbench_bench::BoardSpec,
-    world_views: Option<&std::path::Path>,
+    r: &catchbench_bench::ImageCalibration,
+    format: catchbench_bench::CameraFormat,
     out: &std::path::Path,
 ) -> Result<(), Failure> {
-    let r = catchbench_bench::calibrate_from_images(s, images, spec, world_views)?;
     for (_, why) in &r.skipped {
         eprintln!("warning: skipped: {why}");
     }
     let cal = &r.calibration;
-    let text = catchbench_bench::camera_toml(
+    let (w, h) = r.image_size_px;
+    let text = catchbench_bench::camera_file_text(
         cal,
+        r.pixel_pitch_m.is_some(),
+        format,
         &format!(
-            "Camera A of {}, calibrated by `catchbench calibrate --images` from {} images \
+            "Calibrated by `catchbench calibrate --images` from {} images of {w}x{h} px \
              ({} at known world poses).\nRMS reprojection {:.4} px.",
-            s.name,
             r.used.len(),
             r.world_views.len(),
             cal.rms_px
         ),
     )?;
     std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
-    let d = &r.vs_scene;
-    let pose = match (&cal.pose, d.position_error_m, d.angle_errors_deg) {
-        (Some(p), Some(dp), Some(a)) => format!(
-            "position ({:.4}, {:.4}, {:.4}) m, yaw/pitch/roll {:.4}/{:.4}/{:.4} deg; against \
-             the scene's camera A: position {:.3} mm, angles {:.4}/{:.4}/{:.4} deg",
-            p.position_m[0],
-            p.position_m[1],
-            p.position_m[2],
-            p.yaw_rad.to_degrees(),
-            p.pitch_rad.to_degrees(),
-            p.roll_rad.to_degrees(),
-            1e3 * dp,
-            a[0],
-            a[1],
-            a[2]
-        ),
-        _ => "world pose unknown (no --world-views view): intrinsics only".to_owned(),
+    let vs = |d: &catchbench_bench::CameraDifference| {
+        format!(
+            " ({:+.3} px against the scene's camera A; principal point ({:+.3}, {:+.3}) px off)",
+            d.focal_error_px, d.principal_point_error_px[0], d.principal_point_error_px[1]
+        )
     };
+    let pose = match &cal.pose {
+        Some(p) => {
+            let against = match r.vs_scene.and_then(|d| d.position_error_m.zip(d.angle_errors_deg)) {
+                Some((dp, a)) => format!(
+                    "; against the scene's camera A: position {:.3} mm, angles \
+                     {:.4}/{:.4}/{:.4} deg",
+                    1e3 * dp,
+                    a[0],
+                    a[1],
+                    a[2]
+                ),
+                None => String::new(),
+            };
+            format!(
+                "position ({:.4}, {:.4}, {:.4}) m, yaw/pitch/roll {:.4}/{:.4}/{:.4} deg{against}",
+                p.position_m[0],
+                p.position_m[1],
+                p.position_m[2],
+                p.yaw_rad.to_degrees(),
+                p.pitch_rad.to_degrees(),
+                p.roll_rad.to_degrees(),
+            )
+        }
+        None => "world pose unknown (no --world-views view): intrinsics only".to_owned(),
+    };
+    let [cx, cy] = cal.intrinsics.principal_point();
+    let d = &cal.intrinsics.distortion;
     println!(
-        "{} of {} images ({} skipped, {} at known world poses): RMS reprojection {:.3} px; \
-         focal length {:.3} px ({:+.3} px against the scene's camera A), principal point \
-         ({:+.3}, {:+.3}) px off; {pose}",
+        "{} of {} images ({} skipped, {} at known world poses), {w}x{h} px: RMS reprojection \
+         {:.3} px; focal length {:.3} px{}; principal point ({cx:.3}, {cy:.3}) px; k1 {:.4}, \
+         k2 {:.4}, k3 {:.4}, p1 {:.5}, p2 {:.5}; {pose}",
         r.used.len(),
         r.used.len() + r.skipped.len(),
         r.skipped.len(),
         r.world_views.len(),
         cal.rms_px,
         cal.intrinsics.focal_px(),
-        d.focal_error_px,
-        d.principal_point_error_px[0],
-        d.principal_point_error_px[1],
+        r.vs_scene.as_ref().map(vs).unwrap_or_default(),
+        d.k1,
+        d.k2,
+        d.k3,
+        d.p1,
+        d.p2,
     );
+    if s.cameras.a.intrinsics.width_px != w || s.cameras.a.intrinsics.height_px != h {
+        eprintln!(
+            "note: the images are {w}x{h} px, the scene's camera A is {}x{} px",
+            s.cameras.a.intrinsics.width_px, s.cameras.a.intrinsics.height_px
+        );
+    }
     eprintln!("wrote {}", out.display());
     Ok(())
 }
@@ -846,7 +909,7 @@ fn track(
                 ideal: false,
                 set: set.to_vec(),
             })?;
-            let cam = catchbench_bench::read_camera_toml(&camera)?;
+            let cam = catchbench_bench::read_camera_file(&camera, &s.cameras.a)?;
             RadiusHint::Nominal {
                 scene: Box::new(s),
                 camera: cam,
@@ -860,7 +923,7 @@ fn track(
         }
     };
     let times = times.map(catchbench_bench::read_times_csv).transpose()?;
-    let files = catchbench_bench::frame_files(frames, times.as_ref())?;
+    let (files, not_frames) = catchbench_bench::frame_files(frames, times.as_ref(), background)?;
     let opts = TrackOptions {
         radius,
         tracker: None,
@@ -868,7 +931,7 @@ fn track(
         seed,
     };
     let outcome = catchbench_bench::track_frames(&files, background, &opts)?;
-    for s in &outcome.skipped {
+    for s in not_frames.iter().chain(&outcome.skipped) {
         eprintln!("warning: skipped: {}", s.reason);
     }
     if outcome.rows.is_empty() {
@@ -886,10 +949,20 @@ fn track(
         .iter()
         .filter(|r| r.detection.is_some())
         .count();
+    let bits = outcome
+        .source_bits
+        .iter()
+        .map(|b| match b {
+            8 => "8-bit".to_owned(),
+            b => format!("{b}-bit (scaled to 8 bits for the tracker)"),
+        })
+        .collect::<Vec<_>>()
+        .join(" and ");
     eprintln!(
-        "{} frames tracked ({detected} with the ball), {} skipped; tracker {:.3} ms per frame",
+        "{} frames tracked ({detected} with the ball), {} skipped; frames read as {bits}; \
+         tracker {:.3} ms per frame",
         outcome.rows.len(),
-        outcome.skipped.len(),
+        outcome.skipped.len() + not_frames.len(),
         1e3 * outcome.detect_s / outcome.rows.len() as f64
     );
     println!("{}", path.display());

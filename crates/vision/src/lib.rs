@@ -29,5 +29,5 @@ mod tracker;
 
 pub use error::VisionError;
 pub use params::{Detection, Hint, Refine, TrackerParams, VoteMode};
-pub use pgm::{encode_pgm, load_grey, save_grey};
+pub use pgm::{GreyImage, encode_pgm, load_grey, load_grey_image, save_grey};
 pub use tracker::{EDGE_PX_PER_RADIUS, Tracker};

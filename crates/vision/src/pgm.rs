@@ -1,8 +1,34 @@
-//! Binary PGM (P5) reading and writing for recorded frames.
+//! Binary PGM (P5) reading and writing for recorded frames: 8-bit, and 16-bit as
+//! machine-vision cameras write Mono12/Mono16 (maxval 256–65535, two bytes per sample,
+//! most significant first), scaled to 8 bits for the tracker and the corner finder.
 
 use std::path::Path;
 
 use crate::error::VisionError;
+
+/// A grey image as the tracker and the corner finder take it: 8 bits per pixel,
+/// row-major, with the bit depth of the file it came from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GreyImage {
+    /// Pixels, row-major, `width * height`, 0–255.
+    pub pixels: Vec<u8>,
+    /// Width, px.
+    pub width: u32,
+    /// Height, px.
+    pub height: u32,
+    /// Bits per sample in the file (8 or 16); 16-bit samples were scaled to 8 bits as
+    /// `round(v * 255 / maxval)`.
+    pub source_bits: u8,
+    /// Largest sample value of the file's scale (255 for 8 bits; a PGM's maxval, e.g.
+    /// 4095 for Mono12; 65535 for a 16-bit PNG).
+    pub maxval: u32,
+}
+
+/// `v` of a scale with largest value `maxval`, scaled to 0–255 (rounded).
+pub fn scale_to_8_bits(v: u32, maxval: u32) -> u8 {
+    let maxval = maxval.max(1);
+    ((u64::from(v.min(maxval)) * 255 + u64::from(maxval / 2)) / u64::from(maxval)) as u8
+}
 
 /// Largest width or height accepted, px (far above any camera of the bench; guards
 /// against absurd headers allocating gigabytes).
@@ -55,8 +81,13 @@ fn number(data: &[u8], pos: &mut usize, what: &str, path: &Path) -> Result<u32, 
 }
 
 /// Decodes a binary PGM held in memory. `path` only names it in errors. Grey values are
-/// scaled to 0–255 if `maxval < 255`.
+/// scaled to 0–255 if `maxval < 255`, and 16-bit samples (`maxval > 255`) to 8 bits.
 pub fn decode_pgm(data: &[u8], path: &Path) -> Result<(Vec<u8>, u32, u32), VisionError> {
+    decode_pgm_image(data, path).map(|g| (g.pixels, g.width, g.height))
+}
+
+/// [`decode_pgm`], also telling the file's bit depth and maxval.
+pub fn decode_pgm_image(data: &[u8], path: &Path) -> Result<GreyImage, VisionError> {
     let mut pos = 0;
     match token(data, &mut pos) {
         Some(b"P5") => {}
@@ -77,10 +108,10 @@ pub fn decode_pgm(data: &[u8], path: &Path) -> Result<(Vec<u8>, u32, u32), Visio
             format!("size {width}x{height} is outside 1..={MAX_PGM_SIDE_PX}"),
         ));
     }
-    if !(1..=255).contains(&maxval) {
+    if !(1..=65535).contains(&maxval) {
         return Err(pgm_err(
             path,
-            format!("maxval {maxval} is not in 1..=255 (16-bit PGM is not supported)"),
+            format!("maxval {maxval} is not in 1..=65535"),
         ));
     }
     // Exactly one whitespace byte separates the header from the raster.
@@ -88,40 +119,67 @@ pub fn decode_pgm(data: &[u8], path: &Path) -> Result<(Vec<u8>, u32, u32), Visio
         Some(c) if c.is_ascii_whitespace() => pos += 1,
         _ => return Err(pgm_err(path, "no raster after the header")),
     }
+    let bytes_per_sample = if maxval > 255 { 2 } else { 1 };
     let n = width as usize * height as usize;
+    let need = n * bytes_per_sample;
     let raster = data.get(pos..).unwrap_or(&[]);
-    if raster.len() < n {
+    if raster.len() < need {
         return Err(pgm_err(
             path,
             format!(
-                "truncated: {width}x{height} needs {n} raster bytes, {} present",
+                "truncated: {width}x{height} at {} bits needs {need} raster bytes, {} present",
+                8 * bytes_per_sample,
                 raster.len()
             ),
         ));
     }
-    let mut pixels = raster.get(..n).unwrap_or(&[]).to_vec();
-    if maxval < 255 {
-        for p in &mut pixels {
-            if u32::from(*p) > maxval {
-                return Err(pgm_err(
-                    path,
-                    format!("grey value {p} exceeds maxval {maxval}"),
-                ));
-            }
-            *p = ((u32::from(*p) * 255 + maxval / 2) / maxval) as u8;
+    let raster = raster.get(..need).unwrap_or(&[]);
+    let samples: Box<dyn Iterator<Item = u32>> = if bytes_per_sample == 2 {
+        Box::new(
+            raster
+                .chunks_exact(2)
+                .map(|b| u32::from(u16::from_be_bytes([b[0], b[1]]))),
+        )
+    } else {
+        Box::new(raster.iter().map(|&b| u32::from(b)))
+    };
+    let mut pixels = Vec::with_capacity(n);
+    for v in samples {
+        if v > maxval {
+            return Err(pgm_err(
+                path,
+                format!("grey value {v} exceeds maxval {maxval}"),
+            ));
         }
+        pixels.push(if maxval == 255 {
+            v as u8
+        } else {
+            scale_to_8_bits(v, maxval)
+        });
     }
-    Ok((pixels, width, height))
+    Ok(GreyImage {
+        pixels,
+        width,
+        height,
+        source_bits: 8 * bytes_per_sample as u8,
+        maxval,
+    })
 }
 
-/// Reads a binary PGM (P5, maxval ≤ 255): `(pixels, width, height)`, row-major.
-pub fn load_grey(path: impl AsRef<Path>) -> Result<(Vec<u8>, u32, u32), VisionError> {
+/// Reads a binary PGM, 8- or 16-bit ([`decode_pgm_image`]).
+pub fn load_grey_image(path: impl AsRef<Path>) -> Result<GreyImage, VisionError> {
     let path = path.as_ref();
     let data = std::fs::read(path).map_err(|source| VisionError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    decode_pgm(&data, path)
+    decode_pgm_image(&data, path)
+}
+
+/// Reads a binary PGM (P5, 8- or 16-bit, scaled to 8 bits): `(pixels, width, height)`,
+/// row-major.
+pub fn load_grey(path: impl AsRef<Path>) -> Result<(Vec<u8>, u32, u32), VisionError> {
+    load_grey_image(path).map(|g| (g.pixels, g.width, g.height))
 }
 
 /// Encodes `width × height` row-major grey pixels as binary PGM (maxval 255).

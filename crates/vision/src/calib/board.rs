@@ -16,7 +16,8 @@ use super::CalibError;
 /// The corner detector orders corners as seen from the side the board's z axis points
 /// *away* from (OpenCV's convention: the board's x and y axes appear like the image's u
 /// and v axes, up to rotation). With `cols + rows` odd (e.g. 10 x 7 squares) the
-/// orientation is unambiguous; with `cols + rows` even a 180° turn cannot be told apart.
+/// orientation is unambiguous; with `cols + rows` even a 180° turn cannot be told apart
+/// ([`Board::turn_symmetric`]): fine for the intrinsics, refused for world-pose views.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Board {
@@ -50,6 +51,14 @@ impl Board {
             });
         }
         Ok(())
+    }
+
+    /// Whether the board looks the same turned by 180° in its plane (`cols + rows` even):
+    /// its corners can then be labelled only up to that turn, which leaves the intrinsics
+    /// and each view's pose as good as ever, but the board's own axes (and so a world
+    /// pose anchored on them) ambiguous.
+    pub fn turn_symmetric(&self) -> bool {
+        (self.cols + self.rows) % 2 == 0
     }
 
     /// Inner corners along x and along y: `(cols − 1, rows − 1)`.

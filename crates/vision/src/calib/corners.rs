@@ -8,9 +8,15 @@
 //!    ≈ 0.7), edges and texture fail.
 //! 3. **Grid**: from a strong seed and its two nearest non-collinear neighbours the grid
 //!    grows cell by cell, predicting each neighbour by linear extrapolation (which
-//!    follows perspective and mild distortion) and taking the nearest candidate within
-//!    a fraction of the local spacing. The full `(cols−1) x (rows−1)` grid, and nothing
-//!    more, must result.
+//!    follows perspective and distortion) and taking the nearest candidate within a
+//!    fraction of the local spacing whose link to the grid is a square's side: an edge,
+//!    dark on one side and bright on the other all along, of the sign that alternates
+//!    along a grid line. A real photograph holds many X-like junctions off the board
+//!    (texture, clutter, the room); without the edge test the grid grew into them. When
+//!    no X-junction lies there, a plain saddle point will do (small, blurred or glare-lit
+//!    squares fail the ring test but are still corners). The full `(cols−1) x (rows−1)`
+//!    grid, and nothing more, must result; a partial grid that runs into the image's
+//!    border is reported as the board cut by the edge.
 //! 4. **Order**: the grid is labelled so the board's x and y axes keep the image's
 //!    handedness (the camera sees the side the board's z axis points away from), with
 //!    the black square (0, 0) beyond corner 0.
@@ -68,7 +74,7 @@ impl Default for CornerParams {
             min_ring_amplitude_dn: 12.0,
             min_harmonic_ratio: 2.0,
             grid_tolerance: 0.35,
-            max_seeds: 12,
+            max_seeds: 24,
             subpix_blur_sigma_px: 1.0,
             subpix_half_window_px: 6,
             subpix_max_iterations: 40,
@@ -241,99 +247,228 @@ fn is_x_junction(s: &Img, c: &Cand, p: &CornerParams) -> bool {
     a2 >= p.min_ring_amplitude_dn && a2 >= p.min_harmonic_ratio * a1
 }
 
-/// Index of the nearest unused candidate within `radius` of `(u, v)`.
-fn nearest(cands: &[Cand], used: &[bool], u: f64, v: f64, radius: f64) -> Option<usize> {
-    let mut best: Option<(usize, f64)> = None;
-    for (i, c) in cands.iter().enumerate() {
-        if used.get(i).copied().unwrap_or(true) {
-            continue;
-        }
-        let d2 = (c.u - u).powi(2) + (c.v - v).powi(2);
-        if d2 <= radius * radius && best.is_none_or(|(_, b)| d2 < b) {
-            best = Some((i, d2));
-        }
-    }
-    best.map(|(i, _)| i)
-}
-
 type Cell = (i32, i32);
 
-/// Grows a grid from candidate `seed`; returns the cells and their candidates.
-fn grow(cands: &[Cand], seed: usize, p: &CornerParams, limit: i32) -> HashMap<Cell, usize> {
-    let mut grid: HashMap<Cell, usize> = HashMap::new();
-    let Some(s) = cands.get(seed).copied() else {
-        return grid;
+/// The candidates, and the smoothed image the edge test samples.
+struct Field<'a> {
+    /// X-junctions (passed the ring test), strongest first.
+    strong: &'a [Cand],
+    /// All saddle points (the fallback where no X-junction lies).
+    weak: &'a [Cand],
+    smooth: &'a Img,
+    params: &'a CornerParams,
+}
+
+/// A grid node: the candidate list (`true`: strong) and index.
+type Node = (bool, usize);
+
+/// Where along a link the edge test samples it, as fractions of the link.
+const EDGE_SAMPLES: [f64; 3] = [0.3, 0.5, 0.7];
+
+impl Field<'_> {
+    fn cand(&self, n: Node) -> Option<Cand> {
+        if n.0 {
+            self.strong.get(n.1).copied()
+        } else {
+            self.weak.get(n.1).copied()
+        }
+    }
+
+    /// The signed contrast across the link `a → b` (left side minus right side, DN) if
+    /// it is a square's side: the same sign and at least the minimum contrast at every
+    /// sample, with the weakest below 3x the strongest; `None` otherwise.
+    fn edge(&self, a: (f64, f64), b: (f64, f64)) -> Option<f64> {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let len = (dx * dx + dy * dy).sqrt();
+        if len < 2.0 {
+            return None;
+        }
+        /// The perpendicular offset of the samples, as a fraction of the link.
+        const OFFSET_FRACTION: f64 = 0.2;
+        let off = (OFFSET_FRACTION * len).clamp(1.5, 8.0);
+        let (nx, ny) = (-dy / len * off, dx / len * off);
+        let mut lo = f64::INFINITY;
+        let mut hi = 0.0f64;
+        let mut sign = 0.0;
+        for f in EDGE_SAMPLES {
+            let (px, py) = (a.0 + f * dx, a.1 + f * dy);
+            let d = self.smooth.sample(px + nx, py + ny) - self.smooth.sample(px - nx, py - ny);
+            if sign == 0.0 {
+                sign = d.signum();
+            }
+            if d * sign <= 0.0 {
+                return None;
+            }
+            lo = lo.min(d.abs());
+            hi = hi.max(d.abs());
+        }
+        /// The weakest sample's contrast at least this fraction of the strongest's.
+        const MIN_EVENNESS: f64 = 1.0 / 3.0;
+        (lo >= self.params.min_ring_amplitude_dn && lo >= MIN_EVENNESS * hi).then_some(sign * lo)
+    }
+
+    /// The nearest unused candidate within `radius` of `q` whose link from `from` is an
+    /// edge of sign `sign` (any when `None`): X-junctions first, then saddle points.
+    fn find(
+        &self,
+        used: &Used,
+        q: (f64, f64),
+        radius: f64,
+        from: (f64, f64),
+        sign: Option<f64>,
+    ) -> Option<(Node, f64)> {
+        for (strong, list) in [(true, self.strong), (false, self.weak)] {
+            let mut order: Vec<(f64, usize)> = list
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| !used.contains((strong, *i)))
+                .map(|(i, c)| ((c.u - q.0).powi(2) + (c.v - q.1).powi(2), i))
+                .filter(|(d2, _)| *d2 <= radius * radius)
+                .collect();
+            order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for (_, i) in order {
+                let Some(c) = list.get(i) else { continue };
+                if let Some(s) = self.edge(from, (c.u, c.v))
+                    && sign.is_none_or(|want| want * s > 0.0)
+                {
+                    return Some(((strong, i), s));
+                }
+            }
+        }
+        None
+    }
+}
+
+/// Candidates already in the grid.
+struct Used {
+    strong: Vec<bool>,
+    weak: Vec<bool>,
+}
+
+impl Used {
+    fn contains(&self, n: Node) -> bool {
+        let v = if n.0 { &self.strong } else { &self.weak };
+        v.get(n.1).copied().unwrap_or(true)
+    }
+    fn insert(&mut self, f: &Field, n: Node) {
+        let v = if n.0 { &mut self.strong } else { &mut self.weak };
+        if let Some(u) = v.get_mut(n.1) {
+            *u = true;
+        }
+        // A strong candidate is also a saddle point: mark its twin in the weak list.
+        if let (true, Some(c)) = (n.0, f.cand(n)) {
+            for (w, cw) in self.weak.iter_mut().zip(f.weak) {
+                if (cw.u - c.u).abs() < 1.0 && (cw.v - c.v).abs() < 1.0 {
+                    *w = true;
+                }
+            }
+        }
+    }
+}
+
+/// A grown grid: each cell's candidate, and each link's edge sign (for alternation).
+#[derive(Default)]
+struct Grid {
+    nodes: HashMap<Cell, Node>,
+    pos: HashMap<Cell, (f64, f64)>,
+}
+
+impl Grid {
+    fn len(&self) -> usize {
+        self.nodes.len()
+    }
+    fn at(&self, c: Cell) -> Option<(f64, f64)> {
+        self.pos.get(&c).copied()
+    }
+    fn add(&mut self, f: &Field, used: &mut Used, cell: Cell, n: Node) {
+        if let Some(c) = f.cand(n) {
+            self.nodes.insert(cell, n);
+            self.pos.insert(cell, (c.u, c.v));
+            used.insert(f, n);
+        }
+    }
+}
+
+/// The sign the link `cell → cell + d` must have: opposite to the link before it on the
+/// same grid line (`cell − d → cell`), when that exists.
+fn expected_sign(f: &Field, g: &Grid, cell: Cell, d: Cell) -> Option<f64> {
+    let prev = g.at((cell.0 - d.0, cell.1 - d.1))?;
+    let here = g.at(cell)?;
+    f.edge(prev, here).map(|s| -s.signum())
+}
+
+/// Grows a grid from the strong candidate `seed`.
+fn grow(f: &Field, seed: usize, limit: i32) -> Grid {
+    let mut g = Grid::default();
+    let mut used = Used {
+        strong: vec![false; f.strong.len()],
+        weak: vec![false; f.weak.len()],
     };
-    // The seed's neighbours, nearest first.
-    let mut order: Vec<(f64, usize)> = cands
+    let Some(s) = f.strong.get(seed).copied() else {
+        return g;
+    };
+    let sp = (s.u, s.v);
+    // The seed's neighbours: the nearest strong candidates linked to it by an edge.
+    let mut order: Vec<(f64, usize)> = f
+        .strong
         .iter()
         .enumerate()
         .filter(|(i, _)| *i != seed)
         .map(|(i, c)| ((c.u - s.u).powi(2) + (c.v - s.v).powi(2), i))
         .collect();
-    order.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let Some(&(d1sq, n1)) = order.first() else {
-        return grid;
+    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let linked = |i: usize| {
+        f.strong
+            .get(i)
+            .is_some_and(|c| f.edge(sp, (c.u, c.v)).is_some())
     };
-    let Some(c1) = cands.get(n1).copied() else {
-        return grid;
+    /// Neighbours looked at for the seed's first link.
+    const FIRST_LINKS: usize = 6;
+    let Some(&(d1sq, n1)) = order.iter().take(FIRST_LINKS).find(|(_, i)| linked(*i)) else {
+        return g;
+    };
+    let Some(c1) = f.strong.get(n1).copied() else {
+        return g;
     };
     let e1 = ((c1.u - s.u), (c1.v - s.v));
     /// |cos| of the angle between the seed's two grid directions, at most.
     const MAX_COS: f64 = 0.6;
     /// The second neighbour may be at most this much farther than the first.
     const MAX_RATIO: f64 = 3.0;
-    let n2 = order.iter().skip(1).find(|(d2, i)| {
-        cands.get(*i).is_some_and(|c| {
-            let e2 = (c.u - s.u, c.v - s.v);
-            let cos = (e1.0 * e2.0 + e1.1 * e2.1) / (d1sq.sqrt() * d2.sqrt());
-            cos.abs() < MAX_COS && *d2 <= MAX_RATIO * MAX_RATIO * d1sq
-        })
+    let n2 = order.iter().find(|(d2, i)| {
+        *i != n1
+            && f.strong.get(*i).is_some_and(|c| {
+                let e2 = (c.u - s.u, c.v - s.v);
+                let cos = (e1.0 * e2.0 + e1.1 * e2.1) / (d1sq.sqrt() * d2.sqrt());
+                cos.abs() < MAX_COS && *d2 <= MAX_RATIO * MAX_RATIO * d1sq
+            })
+            && linked(*i)
     });
     let Some(&(_, n2)) = n2 else {
-        return grid;
+        return g;
     };
-    let mut used = vec![false; cands.len()];
     for (cell, i) in [((0, 0), seed), ((1, 0), n1), ((0, 1), n2)] {
-        grid.insert(cell, i);
-        if let Some(u) = used.get_mut(i) {
-            *u = true;
-        }
+        g.add(f, &mut used, cell, (true, i));
     }
-    let pos = |g: &HashMap<Cell, usize>, c: Cell| -> Option<(f64, f64)> {
-        g.get(&c).and_then(|&i| cands.get(i)).map(|c| (c.u, c.v))
-    };
     let dirs = [(1, 0), (-1, 0), (0, 1), (0, -1)];
     loop {
         let mut added = false;
-        let cells: Vec<Cell> = grid.keys().copied().collect();
+        // In a fixed order, so that the grid does not depend on the map's hashing.
+        let mut cells: Vec<Cell> = g.nodes.keys().copied().collect();
+        cells.sort_unstable();
         for cell in cells {
             for d in dirs {
                 let next = (cell.0 + d.0, cell.1 + d.1);
-                if grid.contains_key(&next) || next.0.abs() > limit || next.1.abs() > limit {
+                if g.nodes.contains_key(&next) || next.0.abs() > limit || next.1.abs() > limit {
                     continue;
                 }
-                let Some(pc) = pos(&grid, cell) else { continue };
-                let mut pred = None;
-                if let Some(pb) = pos(&grid, (cell.0 - d.0, cell.1 - d.1)) {
-                    pred = Some(((2.0 * pc.0 - pb.0, 2.0 * pc.1 - pb.1), pc, pb));
-                } else {
-                    for o in [(d.1, d.0), (-d.1, -d.0)] {
-                        let side = (cell.0 + o.0, cell.1 + o.1);
-                        let side_next = (side.0 + d.0, side.1 + d.1);
-                        if let (Some(a), Some(b)) = (pos(&grid, side), pos(&grid, side_next)) {
-                            pred = Some(((pc.0 + b.0 - a.0, pc.1 + b.1 - a.1), b, a));
-                            break;
-                        }
-                    }
-                }
-                let Some((q, a, b)) = pred else { continue };
-                let step = ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
-                if let Some(i) = nearest(cands, &used, q.0, q.1, p.grid_tolerance * step) {
-                    grid.insert(next, i);
-                    if let Some(u) = used.get_mut(i) {
-                        *u = true;
-                    }
+                let Some((q, step)) = predict(&g, cell, d) else {
+                    continue;
+                };
+                let Some(pc) = g.at(cell) else { continue };
+                let sign = expected_sign(f, &g, cell, d);
+                if let Some((n, _)) = f.find(&used, q, f.params.grid_tolerance * step, pc, sign) {
+                    g.add(f, &mut used, next, n);
                     added = true;
                 }
             }
@@ -342,7 +477,43 @@ fn grow(cands: &[Cand], seed: usize, p: &CornerParams, limit: i32) -> HashMap<Ce
             break;
         }
     }
-    grid
+    g
+}
+
+/// The predicted position of `cell + d` and the local spacing, by linear extrapolation
+/// along the line (`2 p(cell) − p(cell − d)`) or, without a cell behind, from a
+/// neighbouring line (`p(cell) + p(side + d) − p(side)`).
+fn predict(g: &Grid, cell: Cell, d: Cell) -> Option<((f64, f64), f64)> {
+    let pc = g.at(cell)?;
+    let dist = |a: (f64, f64), b: (f64, f64)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
+    if let Some(pb) = g.at((cell.0 - d.0, cell.1 - d.1)) {
+        return Some(((2.0 * pc.0 - pb.0, 2.0 * pc.1 - pb.1), dist(pc, pb)));
+    }
+    for o in [(d.1, d.0), (-d.1, -d.0)] {
+        let side = (cell.0 + o.0, cell.1 + o.1);
+        let side_next = (side.0 + d.0, side.1 + d.1);
+        if let (Some(a), Some(b)) = (g.at(side), g.at(side_next)) {
+            return Some(((pc.0 + b.0 - a.0, pc.1 + b.1 - a.1), dist(a, b)));
+        }
+    }
+    None
+}
+
+/// Whether the grid runs into the image's border: some cell's next neighbour outward
+/// (where the grid has none) is predicted outside the image, or within a quarter of the
+/// spacing of its edge.
+fn runs_off_image(g: &Grid, w: usize, h: usize) -> bool {
+    let dirs = [(1, 0), (-1, 0), (0, 1), (0, -1)];
+    g.nodes.keys().any(|&cell| {
+        dirs.iter().any(|&d| {
+            let next = (cell.0 + d.0, cell.1 + d.1);
+            !g.nodes.contains_key(&next)
+                && predict(g, cell, d).is_some_and(|(q, step)| {
+                    let m = 0.25 * step;
+                    q.0 < m || q.1 < m || q.0 > w as f64 - 1.0 - m || q.1 > h as f64 - 1.0 - m
+                })
+        })
+    })
 }
 
 /// Finds the inner corners of `board` in a grey image (row-major, `width * height`
@@ -372,63 +543,76 @@ pub fn find_corners(
         px: image.iter().map(|&v| f32::from(v)).collect(),
     };
     let smooth = blur(&raw, params.blur_sigma_px);
-    let mut cands: Vec<Cand> = saddle_candidates(&smooth, params)
-        .into_iter()
+    let mut weak = saddle_candidates(&smooth, params);
+    weak.sort_by(|a, b| b.response.total_cmp(&a.response));
+    let strong: Vec<Cand> = weak
+        .iter()
         .filter(|c| is_x_junction(&smooth, c, params))
+        .copied()
         .collect();
-    cands.sort_by(|a, b| b.response.total_cmp(&a.response));
+    let field = Field {
+        strong: &strong,
+        weak: &weak,
+        smooth: &smooth,
+        params,
+    };
     let (nx, ny) = board.inner();
     let need = nx * ny;
     let limit = (nx.max(ny) + 2) as i32;
-    let mut best_found = 0;
-    for seed in 0..params.max_seeds.min(cands.len()) {
-        let grid = grow(&cands, seed, params, limit);
-        best_found = best_found.max(grid.len());
-        if grid.len() != need {
-            continue;
+    let mut best: Option<Grid> = None;
+    for seed in 0..params.max_seeds.min(strong.len()) {
+        let grid = grow(&field, seed, limit);
+        if grid.len() == need
+            && let Some(pts) = label(&grid, &smooth, nx, ny)
+        {
+            let fine = if params.subpix_blur_sigma_px > 0.0 {
+                blur(&raw, params.subpix_blur_sigma_px)
+            } else {
+                raw
+            };
+            let hw = local_half_window(&pts, nx, ny, params);
+            return Ok(pts
+                .iter()
+                .map(|&(u, v)| subpix(&fine, u, v, hw, params))
+                .collect());
         }
-        let Some(pts) = label(&grid, &cands, &smooth, nx, ny) else {
-            continue;
-        };
-        let fine = if params.subpix_blur_sigma_px > 0.0 {
-            blur(&raw, params.subpix_blur_sigma_px)
-        } else {
-            raw
-        };
-        let hw = local_half_window(&pts, nx, ny, params);
-        return Ok(pts
-            .iter()
-            .map(|&(u, v)| subpix(&fine, u, v, hw, params))
-            .collect());
+        if best.as_ref().is_none_or(|b| grid.len() > b.len()) {
+            best = Some(grid);
+        }
     }
-    Err(CalibError::PatternNotFound {
-        found: best_found,
-        expected: need,
-    })
+    let found = best.as_ref().map_or(0, Grid::len);
+    /// A partial grid this large (of the board's corners) that runs off the image is
+    /// taken as the board cut by the image's edge.
+    const CUT_MIN_SHARE: f64 = 0.25;
+    match best {
+        Some(g)
+            if found < need
+                && found as f64 >= CUT_MIN_SHARE * need as f64
+                && runs_off_image(&g, width, height) =>
+        {
+            Err(CalibError::BoardCutByEdge { found, expected: need })
+        }
+        _ => Err(CalibError::PatternNotFound {
+            found,
+            expected: need,
+        }),
+    }
 }
 
 /// Labels a complete grid as the board's row-major corners; `None` if its shape is not
 /// the board's.
-fn label(
-    grid: &HashMap<Cell, usize>,
-    cands: &[Cand],
-    smooth: &Img,
-    nx: usize,
-    ny: usize,
-) -> Option<Vec<(f64, f64)>> {
+fn label(grid: &Grid, smooth: &Img, nx: usize, ny: usize) -> Option<Vec<(f64, f64)>> {
     let (i0, i1) = grid
+        .pos
         .keys()
         .fold((i32::MAX, i32::MIN), |(a, b), c| (a.min(c.0), b.max(c.0)));
     let (j0, j1) = grid
+        .pos
         .keys()
         .fold((i32::MAX, i32::MIN), |(a, b), c| (a.min(c.1), b.max(c.1)));
     let ni = (i1 - i0 + 1) as usize;
     let nj = (j1 - j0 + 1) as usize;
-    let at = |i: i32, j: i32| -> Option<(f64, f64)> {
-        grid.get(&(i + i0, j + j0))
-            .and_then(|&k| cands.get(k))
-            .map(|c| (c.u, c.v))
-    };
+    let at = |i: i32, j: i32| -> Option<(f64, f64)> { grid.at((i + i0, j + j0)) };
     let mut best: Option<(f64, Vec<(f64, f64)>)> = None;
     // The 8 symmetries of the index grid: swap axes, flip either.
     for swap in [false, true] {

@@ -42,6 +42,28 @@ pub enum CalibError {
         /// Inner corners of the board.
         expected: usize,
     },
+    /// The board looks the same turned by 180°, so it cannot anchor a world pose.
+    #[error(
+        "a board of {cols}x{rows} squares looks the same turned by 180 degrees: its views \
+         cannot anchor the world pose (one of cols and rows must be even, the other odd)"
+    )]
+    AmbiguousWorldBoard {
+        /// Squares along the board's x axis.
+        cols: u32,
+        /// Squares along the board's y axis.
+        rows: u32,
+    },
+    /// The whole board was not in the image: its grid runs into the image's edge.
+    #[error(
+        "board cut by the image's edge: {found} of {expected} inner corners inside, the \
+         grid runs on past the border"
+    )]
+    BoardCutByEdge {
+        /// Corners of the largest consistent grid found.
+        found: usize,
+        /// Inner corners of the board.
+        expected: usize,
+    },
     /// A view does not hold one image point per inner corner.
     #[error("view {view} holds {actual} image points, the board has {expected} inner corners")]
     CornerCount {

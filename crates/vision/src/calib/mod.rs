@@ -146,6 +146,12 @@ pub fn calibrate(
             actual: views.len(),
         });
     }
+    if !world.is_empty() && board.turn_symmetric() {
+        return Err(CalibError::AmbiguousWorldBoard {
+            cols: board.cols,
+            rows: board.rows,
+        });
+    }
     for w in world {
         if w.view >= views.len() {
             return Err(CalibError::WorldViewOutOfRange {

@@ -1,0 +1,181 @@
+//! Calibration from real photographs against OpenCV on the very same files (issue 15).
+//!
+//! `assets/opencv-left/` holds OpenCV's own sample photographs `left01.jpg` ...
+//! `left09.jpg` (640 x 480 JPEG, a 9 x 6-corner board of 25 mm squares, a wide-angle lens
+//! with k1 about -0.28) and `opencv.json`, OpenCV's figures for them
+//! (`tools/calib-compare`: findChessboardCorners, cornerSubPix, calibrateCamera with
+//! CALIB_FIX_ASPECT_RATIO, which is our camera model: square pixels, no skew, k1 k2 p1
+//! p2 k3). The images path of `catchbench calibrate` must reach the issue's targets:
+//! boards found >= 90 % of OpenCV's, focal length within 1 % of OpenCV's, principal
+//! point within 5 px, RMS reprojection <= 1.25x OpenCV's. Each of our corners must also
+//! lie within 1 px of one of OpenCV's (the same corners, found by other means).
+//!
+//! The camera files OpenCV writes (`opencv_camera.yml`, by cv2.FileStorage) and the ROS
+//! `camera_info` layout (`ros_camera.yaml`) must read back as OpenCV's numbers, and ours
+//! must read back as what we wrote. No Python is needed: the files are committed.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+
+use catchbench_bench::{BoardSpec, PixelIntrinsics, calibrate_from_images, parse_camera_yaml};
+use serde_json::Value;
+
+fn assets() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/opencv-left")
+}
+
+fn golden() -> Value {
+    serde_json::from_str(&std::fs::read_to_string(assets().join("opencv.json")).unwrap()).unwrap()
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("opencv.json: no {key}"))
+}
+
+#[test]
+fn photographs_calibrate_as_opencv_does() {
+    let g = golden();
+    let cv = &g["calibration_fixed_aspect"];
+    let scene = catchbench_scene::load_scene(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml"),
+        &[],
+    )
+    .unwrap();
+    let board = BoardSpec {
+        inner_cols: 9,
+        inner_rows: 6,
+        square_m: 0.025,
+    };
+    let r = calibrate_from_images(&scene, &[assets()], &board, None, None).unwrap();
+    for (f, why) in &r.skipped {
+        eprintln!("skipped {}: {why}", f.display());
+    }
+    let images = g["images"].as_array().unwrap();
+    let cv_found = images.iter().filter(|i| i["found"] == true).count();
+    let cal = &r.calibration;
+    let k = &cal.intrinsics;
+    let (f, [cx, cy]) = (k.focal_px(), k.principal_point());
+    let (f_cv, cx_cv, cy_cv) = (num(cv, "fx_px"), num(cv, "cx_px"), num(cv, "cy_px"));
+    let (rms_cv, k1_cv) = (num(cv, "rms_px"), num(cv, "k1"));
+    let pp_px = ((cx - cx_cv).powi(2) + (cy - cy_cv).powi(2)).sqrt();
+    eprintln!(
+        "ours: {} of {} boards, f = {f:.3} px, c = ({cx:.3}, {cy:.3}) px, k1 = {:.4}, RMS {:.4} px",
+        r.used.len(),
+        images.len(),
+        k.distortion.k1,
+        cal.rms_px
+    );
+    eprintln!(
+        "OpenCV {}: {cv_found} boards, f = {f_cv:.3} px, c = ({cx_cv:.3}, {cy_cv:.3}) px, \
+         k1 = {k1_cv:.4}, RMS {rms_cv:.4} px",
+        g["opencv_version"]
+    );
+    eprintln!(
+        "targets: boards {:.1} % of OpenCV's (>= 90), focal {:+.3} % (within 1), principal \
+         point {pp_px:.3} px off (within 5), RMS {:.3}x OpenCV's (<= 1.25)",
+        100.0 * r.used.len() as f64 / cv_found as f64,
+        100.0 * (f - f_cv) / f_cv,
+        cal.rms_px / rms_cv
+    );
+    assert_eq!(r.image_size_px, (640, 480));
+    assert!(r.pixel_pitch_m.is_none() && cal.pose.is_none());
+    assert!(
+        r.used.len() as f64 >= 0.9 * cv_found as f64,
+        "{} boards, OpenCV {cv_found}",
+        r.used.len()
+    );
+    assert!((f - f_cv).abs() <= 0.01 * f_cv, "focal {f} px, OpenCV {f_cv} px");
+    assert!(pp_px <= 5.0, "principal point {pp_px} px from OpenCV's");
+    assert!(
+        cal.rms_px <= 1.25 * rms_cv,
+        "RMS {} px, OpenCV {rms_cv} px",
+        cal.rms_px
+    );
+
+    // The same corners as OpenCV's, image by image (OpenCV may order them from the
+    // other end, so each of ours is matched to the nearest of OpenCV's).
+    let mut worst = 0.0f64;
+    let (mut se, mut n) = (0.0, 0usize);
+    for path in &r.used {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let entry = images.iter().find(|i| i["file"] == name.as_str()).unwrap();
+        let theirs: Vec<[f64; 2]> = entry["corners_px"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+            .collect();
+        let ours = catchbench_bench::detect_corners_in(path, &board).unwrap();
+        assert_eq!(ours.len(), theirs.len());
+        for p in &ours {
+            let d = theirs
+                .iter()
+                .map(|q| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt())
+                .fold(f64::INFINITY, f64::min);
+            worst = worst.max(d);
+            se += d * d;
+            n += 1;
+        }
+    }
+    eprintln!(
+        "corners against OpenCV's: RMS {:.4} px, worst {worst:.4} px",
+        (se / n as f64).sqrt()
+    );
+    assert!(worst <= 1.0, "a corner {worst} px from OpenCV's nearest");
+}
+
+fn opencv_camera() -> PixelIntrinsics {
+    let cv = &golden()["calibration_fixed_aspect"];
+    PixelIntrinsics {
+        width_px: 640,
+        height_px: 480,
+        focal_length_px: num(cv, "fx_px"),
+        principal_point_px: [num(cv, "cx_px"), num(cv, "cy_px")],
+        distortion: catchbench_camera::Distortion {
+            k1: num(cv, "k1"),
+            k2: num(cv, "k2"),
+            p1: num(cv, "p1"),
+            p2: num(cv, "p2"),
+            k3: num(cv, "k3"),
+        },
+    }
+}
+
+fn close(a: &PixelIntrinsics, b: &PixelIntrinsics, rel: f64) -> bool {
+    let c = |x: f64, y: f64| (x - y).abs() <= rel * x.abs().max(y.abs()).max(1e-12);
+    let (da, db) = (a.distortion, b.distortion);
+    (a.width_px, a.height_px) == (b.width_px, b.height_px)
+        && c(a.focal_length_px, b.focal_length_px)
+        && c(a.principal_point_px[0], b.principal_point_px[0])
+        && c(a.principal_point_px[1], b.principal_point_px[1])
+        && [
+            (da.k1, db.k1),
+            (da.k2, db.k2),
+            (da.k3, db.k3),
+            (da.p1, db.p1),
+            (da.p2, db.p2),
+        ]
+        .iter()
+        .all(|&(x, y)| c(x, y))
+}
+
+#[test]
+fn camera_files_written_by_opencv_and_in_ros_layout_read_back() {
+    let want = opencv_camera();
+    for file in ["opencv_camera.yml", "ros_camera.yaml"] {
+        let text = std::fs::read_to_string(assets().join(file)).unwrap();
+        let got = parse_camera_yaml(&text).unwrap_or_else(|e| panic!("{file}: {e}"));
+        // OpenCV writes 17 significant digits: equal to the JSON's doubles to ~1e-15.
+        assert!(close(&got, &want, 1e-14), "{file}: {got:?} vs {want:?}");
+    }
+    // Ours, in both layouts, read back to the bit.
+    for text in [
+        catchbench_bench::opencv_yaml(&want, "note"),
+        catchbench_bench::ros_yaml(&want, "camera_a", "note"),
+    ] {
+        assert_eq!(parse_camera_yaml(&text).unwrap(), want, "{text}");
+    }
+}
