@@ -281,6 +281,78 @@ fn frames_come_with_their_background() {
         share > 1e-4 && share < 0.02,
         "{far} pixels differ by > 25 DN"
     );
+    track_runs_on_the_frames(&out);
+}
+
+/// `catchbench track frames/a_*.png --background frames/a_background.png --times
+/// frames/times.csv` on the throw's own output, unchanged, with the scene's camera A
+/// given as OpenCV YAML (its pose from the scene): the background the glob also matches
+/// is left out, every frame gets its time from times.csv, and each detection lies within
+/// 0.5 px of the true centre in observations.csv (the throw's own tracker, on the same
+/// pixels, is as close).
+fn track_runs_on_the_frames(out: &Path) {
+    let scene = load_scene(&scene_path(), &[]).unwrap();
+    let frames = out.join("frames");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&frames)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_string_lossy().into_owned();
+            n.starts_with("a_") && n.ends_with(".png")
+        })
+        .collect();
+    files.sort();
+    let yml = out.join("camera_a.yml");
+    let k = catchbench_bench::PixelIntrinsics::of(&scene.cameras.a.intrinsics);
+    std::fs::write(&yml, catchbench_bench::opencv_yaml(&k, "camera A")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .arg("track")
+        .args(&files)
+        .arg("--background")
+        .arg(frames.join("a_background.png"))
+        .arg("--times")
+        .arg(frames.join("times.csv"))
+        .arg("--camera")
+        .arg(&yml)
+        .arg("--scene")
+        .arg(scene_path())
+        .arg("--out")
+        .arg(out.join("track"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("is the --background") && stderr.contains("8-bit"), "{stderr}");
+    // Truth per frame time, from observations.csv (camera A's rows).
+    let obs = std::fs::read_to_string(out.join("observations.csv")).unwrap();
+    let truth: Vec<(f64, f64, f64)> = obs
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|c| c[1] == "a" && !c[5].is_empty())
+        .map(|c| (c[0].parse().unwrap(), c[5].parse().unwrap(), c[6].parse().unwrap()))
+        .collect();
+    let det = std::fs::read_to_string(out.join("track/detections.csv")).unwrap();
+    let rows: Vec<Vec<String>> = det
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    assert_eq!(rows.len(), files.len() - 1, "{det}");
+    let mut detected = 0;
+    for c in &rows {
+        let t: f64 = c[1].parse().unwrap();
+        let &(_, u, v) = truth
+            .iter()
+            .find(|(tt, _, _)| (tt - t).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("{}: time {t} is no frame's", c[0]));
+        if c[2] == "1" {
+            let (du, dv) = (c[3].parse::<f64>().unwrap() - u, c[4].parse::<f64>().unwrap() - v);
+            assert!(du.hypot(dv) < 0.5, "{}: {du}, {dv} px from the truth", c[0]);
+            detected += 1;
+        }
+    }
+    assert!(detected >= 10, "{detected} frames detected:\n{det}");
 }
 
 /// Camera A's checkerboard calibration is cached on disk between processes: the first

@@ -13,6 +13,7 @@
 //! - the frame without the ball is answered "no ball";
 //! - `t_s` is the time in the file name, or the one in `--times`;
 //! - the same seed gives the same bytes, with and without the search window;
+//! - the same frames at 16 bits (Mono12 PGM, 16-bit PNG) give the same bytes;
 //! - with `--camera CAMERA.toml --scene SCENE` the radius hint comes from the scene's
 //!   nominal flight: frames of the paper scene's camera A with the ball where throw 1's
 //!   physics puts it (projected through the true camera, written as CAMERA.toml) are
@@ -233,6 +234,68 @@ fn tracks_a_recorded_sequence_and_skips_bad_frames() {
     }
     assert_eq!(runs[0], runs[1], "same seed, same bytes (whole frame)");
     assert_eq!(runs[2], runs[3], "same seed, same bytes (search window)");
+}
+
+/// Writes an 8-bit grey image again at 16 bits: PGM as Mono12 (maxval 4095,
+/// `round(v · 4095 / 255)`, big-endian) and PNG as 16-bit grey (`v · 257`). Scaled back
+/// to 8 bits both give `v` exactly.
+fn to_sixteen_bits(from: &Path, to: &Path) {
+    let (px, w, h) = catchbench_bench::read_grey(from).unwrap();
+    if to.extension().unwrap() == "pgm" {
+        let mut data = format!("P5\n{w} {h}\n4095\n").into_bytes();
+        for v in px {
+            let s = ((f64::from(v) * 4095.0 / 255.0).round()) as u16;
+            data.extend_from_slice(&s.to_be_bytes());
+        }
+        std::fs::write(to, data).unwrap();
+    } else {
+        let raw: Vec<u16> = px.iter().map(|&v| u16::from(v) * 257).collect();
+        image::ImageBuffer::<image::Luma<u16>, _>::from_raw(w, h, raw)
+            .unwrap()
+            .save(to)
+            .unwrap();
+    }
+}
+
+/// The same sequence at 16 bits (Mono12 PGM, 16-bit PNG, and a Mono12 background) gives
+/// byte-identical detections, and stderr reports the bit depth read.
+#[test]
+fn sixteen_bit_frames_track_as_their_8_bit_originals() {
+    let d = dir("track_e2e_16bit");
+    let (files, _) = write_sequence(&d);
+    let good: Vec<PathBuf> = files
+        .into_iter()
+        .filter(|p| !p.to_string_lossy().contains("frame_009"))
+        .collect();
+    let deep = d.join("16");
+    std::fs::create_dir_all(&deep).unwrap();
+    let mut deep_files = Vec::new();
+    for p in good.iter().chain([&d.join("bg.pgm")]) {
+        let q = deep.join(p.file_name().unwrap());
+        to_sixteen_bits(p, &q);
+        deep_files.push(q);
+    }
+    let deep_bg = deep_files.pop().unwrap();
+    let mut csvs = Vec::new();
+    for (frames, bg, bits) in [(&good, d.join("bg.pgm"), "8-bit"), (&deep_files, deep_bg, "16-bit")] {
+        let out = d.join(format!("out_{bits}"));
+        let mut a = args(["track"]);
+        a.extend(args(frames.iter()));
+        a.extend(args([
+            "--background".as_ref(),
+            bg.as_os_str(),
+            "--radius-px".as_ref(),
+            "9".as_ref(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ]));
+        let o = catchbench(&a);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{stderr}");
+        assert!(stderr.contains(&format!("frames read as {bits}")), "{stderr}");
+        csvs.push(std::fs::read(out.join("detections.csv")).unwrap());
+    }
+    assert_eq!(csvs[0], csvs[1], "16-bit frames must track as their 8-bit originals");
 }
 
 #[test]

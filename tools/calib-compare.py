@@ -19,6 +19,11 @@ Writes, into assets/opencv-left/:
   camera_calibration_parsers writes it: plumb_bob, identity rectification, projection
   = [K | 0]).
 
+If assets/opencv-left/catchbench_camera.yml exists (our writer's output:
+`catchbench calibrate scenes/paper-device-a.toml --images assets/opencv-left --board 9x6
+--square-mm 25 --out assets/opencv-left/catchbench_camera.yml`), what cv2.FileStorage
+reads from it goes into opencv.json as "catchbench_camera_yml_read_by_opencv".
+
 With --read FILE it instead opens FILE with cv2.FileStorage and prints what OpenCV
 reads from it (a check that our writer's output is OpenCV's format).
 """
@@ -67,7 +72,7 @@ def write_ros(path, k, d, size):
         f.write(f"projection_matrix:\n  rows: 3\n  cols: 4\n  data: [{mat(p)}]\n")
 
 
-def read(path):
+def read_with_opencv(path):
     fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
     if not fs.isOpened():
         sys.exit(f"{path}: cv2.FileStorage cannot open it")
@@ -77,8 +82,12 @@ def read(path):
     h = fs.getNode("image_height").real()
     if k is None or d is None:
         sys.exit(f"{path}: no camera_matrix or distortion_coefficients matrix")
-    print(json.dumps({"camera_matrix": k.tolist(), "distortion_coefficients": d.ravel().tolist(),
-                      "image_width": w, "image_height": h}, indent=1))
+    return {"camera_matrix": k.ravel().tolist(), "distortion_coefficients": d.ravel().tolist(),
+            "image_width": w, "image_height": h}
+
+
+def read(path):
+    print(json.dumps(read_with_opencv(path), indent=1))
 
 
 def main():
@@ -107,6 +116,7 @@ def main():
         images.append(entry)
     fixed, k, d = calibrate(objs, pts, size, True)
     free, _, _ = calibrate(objs, pts, size, False)
+    ours = os.path.join(a.dir, "catchbench_camera.yml")
     out = {
         "opencv_version": cv2.__version__,
         "pattern_inner_corners": list(PATTERN),
@@ -116,6 +126,8 @@ def main():
         "calibration_fixed_aspect": fixed,
         "calibration_default": free,
     }
+    if os.path.exists(ours):
+        out["catchbench_camera_yml_read_by_opencv"] = read_with_opencv(ours)
     with open(os.path.join(a.dir, "opencv.json"), "w") as f:
         json.dump(out, f, indent=1)
         f.write("\n")

@@ -540,6 +540,48 @@ mod tests {
         assert!(e.contains("line 1"), "{e}");
     }
 
+    /// A scene's `cameras.a.calibration` naming OpenCV or ROS YAML: the file's
+    /// intrinsics, with the pose and pixel pitch of the scene's camera A; a file of
+    /// another image size is refused, naming it.
+    #[test]
+    fn yaml_as_the_scenes_camera_takes_the_pose_from_the_scene() {
+        let scene = catchbench_scene::load_scene(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml"),
+            &[],
+        )
+        .unwrap();
+        let a = &scene.cameras.a;
+        let mut px = PixelIntrinsics::of(&a.intrinsics);
+        px.focal_length_px += 3.25;
+        px.distortion.k1 = -0.2;
+        let dir = std::env::temp_dir().join(format!("catchbench-camera-file-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (name, text) in [
+            ("cam.yml", opencv_yaml(&px, "test")),
+            ("cam.yaml", ros_yaml(&px, "camera_a", "test")),
+        ] {
+            let p = dir.join(name);
+            std::fs::write(&p, text).unwrap();
+            let cam = read_camera_file(&p, a).unwrap();
+            assert_eq!(cam.pose, a.pose, "{name}");
+            assert_eq!(cam.intrinsics.pixel_pitch_m, a.intrinsics.pixel_pitch_m);
+            let got = PixelIntrinsics::of(&cam.intrinsics);
+            // f px -> f m = f px * pitch -> f px again: equal to rounding.
+            assert!((got.focal_length_px - px.focal_length_px).abs() < 1e-9, "{name}");
+            let exact = PixelIntrinsics {
+                focal_length_px: px.focal_length_px,
+                ..got
+            };
+            assert_eq!(exact, px, "{name}");
+        }
+        px.width_px = 640;
+        let p = dir.join("small.yml");
+        std::fs::write(&p, opencv_yaml(&px, "")).unwrap();
+        let e = read_camera_file(&p, a).unwrap_err().to_string();
+        assert!(e.contains("small.yml") && e.contains("640x480"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn format_by_flag_or_extension() {
         let c = |f: Option<&str>, p: &str| CameraFormat::choose(f, Path::new(p));

@@ -8,6 +8,12 @@ use std::path::Path;
 
 use crate::BenchError;
 use crate::throw::ThrowOutcome;
+use crate::track::TIMES_COLUMNS;
+
+/// The frames' exposure mid-times, written beside them with `--frames`.
+const FRAME_TIMES_FILE: &str = "times.csv";
+/// Its columns: those `track --times` reads, and the camera.
+const FRAME_TIMES_COLUMNS: [&str; 3] = [TIMES_COLUMNS[0], "camera", TIMES_COLUMNS[1]];
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> BenchError + '_ {
     move |source| BenchError::Io {
@@ -88,13 +94,15 @@ pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchErro
             let p = fdir.join(format!("{}_background.png", bg.camera));
             catchbench_render::write_png_grey(bg, &p)?;
         }
-        // The annotated frames in their own folder, so that `frames/a_*.png` is the
-        // recording alone (with its background, which `track` leaves out).
+        // The annotated frames in their own folder, so that `frames/a_*.png` is camera
+        // A's recording alone (with its background, which `track` leaves out); camera
+        // A's triggered shot is `a-shot_NNNN.png`, out of that glob, since it is compared
+        // with a background without the gripper.
         let adir = fdir.join("annotated");
         std::fs::create_dir_all(&adir).map_err(io(&adir))?;
-        let mut times = String::from("file,camera,t_s\n");
+        let mut times = format!("{}\n", FRAME_TIMES_COLUMNS.join(","));
         for (i, f) in outcome.frames.iter().enumerate() {
-            let name = format!("{}_{i:04}.png", f.camera);
+            let name = format!("{}_{i:04}.png", f.camera.replace('_', "-"));
             catchbench_render::write_png_grey(f, fdir.join(&name))?;
             let _ = writeln!(times, "{name},{},{}", f.camera, f.t_mid_s);
             // The same frame with the detection (green) and the truth (red) drawn.
@@ -103,7 +111,7 @@ pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchErro
             let p = adir.join(&name);
             crate::annotate::write_annotated_png(f, det, obs.and_then(|o| o.uv_true_px), &p)?;
         }
-        let p = fdir.join("times.csv");
+        let p = fdir.join(FRAME_TIMES_FILE);
         std::fs::write(&p, times).map_err(io(&p))?;
     }
     Ok(())

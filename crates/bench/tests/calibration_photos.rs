@@ -12,7 +12,8 @@
 //!
 //! The camera files OpenCV writes (`opencv_camera.yml`, by cv2.FileStorage) and the ROS
 //! `camera_info` layout (`ros_camera.yaml`) must read back as OpenCV's numbers, and ours
-//! must read back as what we wrote. No Python is needed: the files are committed.
+//! must read back as what we wrote; OpenCV must read our YAML as we do. No Python is
+//! needed: the files are committed.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -178,4 +179,46 @@ fn camera_files_written_by_opencv_and_in_ros_layout_read_back() {
     ] {
         assert_eq!(parse_camera_yaml(&text).unwrap(), want, "{text}");
     }
+}
+
+/// `catchbench_camera.yml` is what `calibrate --images ... --out F.yml` wrote for these
+/// photographs; `tools/calib-compare` read it with cv2.FileStorage into opencv.json. OpenCV
+/// and our reader must read the same numbers from it, and our writer must still write
+/// exactly that file (its comment lines aside).
+#[test]
+fn opencv_reads_our_yaml_as_we_do() {
+    let text = std::fs::read_to_string(assets().join("catchbench_camera.yml")).unwrap();
+    let ours = parse_camera_yaml(&text).unwrap();
+    let cv = &golden()["catchbench_camera_yml_read_by_opencv"];
+    let list = |key: &str| -> Vec<f64> {
+        cv[key]
+            .as_array()
+            .unwrap_or_else(|| panic!("opencv.json: no {key}"))
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let f = ours.focal_length_px;
+    let [cx, cy] = ours.principal_point_px;
+    let d = ours.distortion;
+    let want_k = [f, 0.0, cx, 0.0, f, cy, 0.0, 0.0, 1.0];
+    let want_d = [d.k1, d.k2, d.p1, d.p2, d.k3];
+    let same = |a: &[f64], b: &[f64]| {
+        a.len() == b.len()
+            && a
+                .iter()
+                .zip(b)
+                .all(|(x, y)| (x - y).abs() <= 1e-15 * x.abs().max(y.abs()))
+    };
+    assert!(same(&list("camera_matrix"), &want_k), "{cv} vs {ours:?}");
+    assert!(same(&list("distortion_coefficients"), &want_d), "{cv} vs {ours:?}");
+    assert_eq!(num(cv, "image_width"), f64::from(ours.width_px));
+    assert_eq!(num(cv, "image_height"), f64::from(ours.height_px));
+    let body = |t: &str| {
+        t.lines()
+            .filter(|l| !l.starts_with('#'))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(body(&catchbench_bench::opencv_yaml(&ours, "")), body(&text));
 }

@@ -479,18 +479,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     }
                     spec.square_m = mm * 1e-3;
                 }
-                let pitch_m = match pixel_pitch_um {
-                    Some(um) if !(um.is_finite() && um > 0.0) => {
-                        return Err(bad_flag("--pixel-pitch-um", format!("{um}: must be > 0 um")));
-                    }
-                    um => um.map(|um| um * 1e-6),
-                };
                 let r = catchbench_bench::calibrate_from_images(
                     &s,
                     &images,
                     &spec,
                     world_views.as_deref(),
-                    pitch_m,
+                    pixel_pitch_um.map(|um| um * 1e-6),
                 )?;
                 calibrate_images(&s, &r, format, &out)?;
             }

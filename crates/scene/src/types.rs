@@ -442,8 +442,10 @@ pub struct CameraSpec {
     pub sensor: SensorSpec,
     /// The camera the tracker and predictor use: `"checkerboard"` calibrates it from
     /// rendered checkerboard views (Section IV-A), `"ground_truth"` hands them the true
-    /// camera (a perfect calibration), anything else is the path of a `CAMERA.toml`
-    /// written by `catchbench calibrate` (relative to the working directory).
+    /// camera (a perfect calibration), anything else is the path of a camera file
+    /// (relative to the working directory): a `CAMERA.toml` written by `catchbench
+    /// calibrate`, or OpenCV's or ROS's YAML (`.yml`/`.yaml`), whose intrinsics are taken
+    /// with this camera's pose and pixel pitch.
     #[serde(default = "default_calibration")]
     pub calibration: String,
 }

@@ -1,7 +1,8 @@
 //! The checkerboard corner detector on images rendered here on the CPU (pinhole, 8 x 8
 //! jittered supersampling, 2 DN noise): every inner corner must be found, in the board's
 //! row-major order whatever the board's in-plane turn, within 0.1 px of the exact
-//! projection (RMS well below), and a board partly off the image must be reported.
+//! projection (RMS well below), and a board partly off the image must be reported as cut
+//! by the edge. (Turn-symmetric boards and a wide-angle lens: `calib_wide_angle.rs`.)
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use catchbench_vision::calib::{self, Board, CalibError, CornerParams};
@@ -123,17 +124,19 @@ fn corners_are_found_in_order_to_sub_pixel() {
     assert!(worst_rms < 0.05, "worst RMS {worst_rms}");
 }
 
+/// The part inside the image is found, and the grid runs on past the border: reported as
+/// the board cut by the edge (which `calibrate --images` names as the reason).
 #[test]
-fn board_partly_outside_is_pattern_not_found() {
+fn board_partly_outside_is_cut_by_the_edge() {
     let b = board();
     let (r, t) = pose(0.0, 0.0, 0.0, [0.25, 0.0, 0.75], &b);
     let (img, _) = render(&b, &r, &t, 7);
     match calib::find_corners(&img, W, H, &b, &CornerParams::default()) {
-        Err(CalibError::PatternNotFound { found, expected }) => {
+        Err(CalibError::BoardCutByEdge { found, expected }) => {
             assert_eq!(expected, 54);
-            assert!(found < expected);
+            assert!(found < expected && 4 * found >= expected, "{found}");
         }
-        other => panic!("expected PatternNotFound, got {other:?}"),
+        other => panic!("expected BoardCutByEdge, got {other:?}"),
     }
 }
 
