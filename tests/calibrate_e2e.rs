@@ -154,7 +154,11 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     for i in 1..=9 {
         let name = format!("left{i:02}.jpg");
-        std::fs::copy(root.join("assets/opencv-left").join(&name), photos.join(&name)).unwrap();
+        std::fs::copy(
+            root.join("assets/opencv-left").join(&name),
+            photos.join(&name),
+        )
+        .unwrap();
     }
     std::fs::write(photos.join("broken.jpg"), b"\xff\xd8\xff not a jpeg").unwrap();
     catchbench_vision::save_grey(photos.join("small.pgm"), &[128u8; 64 * 48], 64, 48).unwrap();
@@ -220,11 +224,19 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
     );
     assert_eq!(catchbench_bench::parse_camera_yaml(&ros_text).unwrap(), k);
     let t = camera(&toml_px);
-    assert_eq!(num(&t, &["intrinsics", "focal_length_px"]), k.focal_length_px);
+    assert_eq!(
+        num(&t, &["intrinsics", "focal_length_px"]),
+        k.focal_length_px
+    );
     assert!(!t.contains_key("pose"));
 
     // No image shows a 7 x 5 board: each one is named.
-    let o = run(&["--board".as_ref(), "7x5".as_ref(), "--out".as_ref(), yml.as_os_str()]);
+    let o = run(&[
+        "--board".as_ref(),
+        "7x5".as_ref(),
+        "--out".as_ref(),
+        yml.as_os_str(),
+    ]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     for i in 1..=9 {
@@ -250,5 +262,8 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
     ]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("world.csv") && stderr.contains("180"), "{stderr}");
+    assert!(
+        stderr.contains("world.csv") && stderr.contains("180"),
+        "{stderr}"
+    );
 }

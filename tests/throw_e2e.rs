@@ -322,7 +322,10 @@ fn track_runs_on_the_frames(out: &Path) {
         .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
-    assert!(stderr.contains("is the --background") && stderr.contains("8-bit"), "{stderr}");
+    assert!(
+        stderr.contains("is the --background") && stderr.contains("8-bit"),
+        "{stderr}"
+    );
     // Truth per frame time, from observations.csv (camera A's rows).
     let obs = std::fs::read_to_string(out.join("observations.csv")).unwrap();
     let truth: Vec<(f64, f64, f64)> = obs
@@ -330,7 +333,13 @@ fn track_runs_on_the_frames(out: &Path) {
         .skip(1)
         .map(|l| l.split(',').collect::<Vec<_>>())
         .filter(|c| c[1] == "a" && !c[5].is_empty())
-        .map(|c| (c[0].parse().unwrap(), c[5].parse().unwrap(), c[6].parse().unwrap()))
+        .map(|c| {
+            (
+                c[0].parse().unwrap(),
+                c[5].parse().unwrap(),
+                c[6].parse().unwrap(),
+            )
+        })
         .collect();
     let det = std::fs::read_to_string(out.join("track/detections.csv")).unwrap();
     let rows: Vec<Vec<String>> = det
@@ -347,7 +356,10 @@ fn track_runs_on_the_frames(out: &Path) {
             .find(|(tt, _, _)| (tt - t).abs() < 1e-9)
             .unwrap_or_else(|| panic!("{}: time {t} is no frame's", c[0]));
         if c[2] == "1" {
-            let (du, dv) = (c[3].parse::<f64>().unwrap() - u, c[4].parse::<f64>().unwrap() - v);
+            let (du, dv) = (
+                c[3].parse::<f64>().unwrap() - u,
+                c[4].parse::<f64>().unwrap() - v,
+            );
             assert!(du.hypot(dv) < 0.5, "{}: {du}, {dv} px from the truth", c[0]);
             detected += 1;
         }

@@ -56,6 +56,21 @@ fn args<S: AsRef<OsStr>>(items: impl IntoIterator<Item = S>) -> Vec<OsString> {
     items.into_iter().map(|s| s.as_ref().to_owned()).collect()
 }
 
+/// `track FRAMES... --background BG --radius-px 9 --out OUT`.
+fn track_args(frames: &[PathBuf], bg: &Path, out: &Path) -> Vec<OsString> {
+    let mut a = args(["track"]);
+    a.extend(args(frames));
+    a.extend(args([
+        "--background".as_ref(),
+        bg.as_os_str(),
+        "--radius-px".as_ref(),
+        "9".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]));
+    a
+}
+
 fn save(path: &Path, pixels: Vec<u8>, w: u32, h: u32) {
     if path.extension().unwrap() == "pgm" {
         catchbench_vision::save_grey(path, &pixels, w, h).unwrap();
@@ -201,16 +216,7 @@ fn tracks_a_recorded_sequence_and_skips_bad_frames() {
     for (i, roi) in [None, Some("40")].into_iter().enumerate() {
         for rep in 0..2 {
             let out = d.join(format!("out_{i}_{rep}"));
-            let mut a = args(["track"]);
-            a.extend(args(&files));
-            a.extend(args([
-                "--background".as_ref(),
-                bg.as_os_str(),
-                "--radius-px".as_ref(),
-                "9".as_ref(),
-                "--out".as_ref(),
-                out.as_os_str(),
-            ]));
+            let mut a = track_args(&files, &bg, &out);
             if let Some(r) = roi {
                 a.extend(args(["--roi-px", r]));
             }
@@ -277,25 +283,24 @@ fn sixteen_bit_frames_track_as_their_8_bit_originals() {
     }
     let deep_bg = deep_files.pop().unwrap();
     let mut csvs = Vec::new();
-    for (frames, bg, bits) in [(&good, d.join("bg.pgm"), "8-bit"), (&deep_files, deep_bg, "16-bit")] {
+    for (frames, bg, bits) in [
+        (&good, d.join("bg.pgm"), "8-bit"),
+        (&deep_files, deep_bg, "16-bit"),
+    ] {
         let out = d.join(format!("out_{bits}"));
-        let mut a = args(["track"]);
-        a.extend(args(frames.iter()));
-        a.extend(args([
-            "--background".as_ref(),
-            bg.as_os_str(),
-            "--radius-px".as_ref(),
-            "9".as_ref(),
-            "--out".as_ref(),
-            out.as_os_str(),
-        ]));
-        let o = catchbench(&a);
+        let o = catchbench(&track_args(frames, &bg, &out));
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert!(o.status.success(), "{stderr}");
-        assert!(stderr.contains(&format!("frames read as {bits}")), "{stderr}");
+        assert!(
+            stderr.contains(&format!("frames read as {bits}")),
+            "{stderr}"
+        );
         csvs.push(std::fs::read(out.join("detections.csv")).unwrap());
     }
-    assert_eq!(csvs[0], csvs[1], "16-bit frames must track as their 8-bit originals");
+    assert_eq!(
+        csvs[0], csvs[1],
+        "16-bit frames must track as their 8-bit originals"
+    );
 }
 
 #[test]
@@ -322,19 +327,7 @@ fn times_csv_and_bad_background_and_missing_times() {
     std::fs::write(&times, &csv).unwrap();
     let bg = d.join("bg.pgm");
     let out = d.join("out");
-    let common = |bg: &Path| {
-        args([
-            "--background".as_ref(),
-            bg.as_os_str(),
-            "--radius-px".as_ref(),
-            "9".as_ref(),
-            "--out".as_ref(),
-            out.as_os_str(),
-        ])
-    };
-    let mut a = args(["track"]);
-    a.extend(args(&renamed));
-    a.extend(common(&bg));
+    let a = track_args(&renamed, &bg, &out);
     let mut with_times = a.clone();
     with_times.extend(args(["--times".as_ref(), times.as_os_str()]));
     let o = catchbench(&with_times);
@@ -351,9 +344,7 @@ fn times_csv_and_bad_background_and_missing_times() {
     let bad_bg = d.join("bad_bg.pgm");
     let bytes = std::fs::read(&bg).unwrap();
     std::fs::write(&bad_bg, &bytes[..bytes.len() - 100]).unwrap();
-    let mut a = args(["track".as_ref(), files[0].as_os_str()]);
-    a.extend(common(&bad_bg));
-    let o = catchbench(&a);
+    let o = catchbench(&track_args(&files[..1], &bad_bg, &out));
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(
@@ -362,9 +353,7 @@ fn times_csv_and_bad_background_and_missing_times() {
     );
 
     // Only bad frames: nothing tracked, exit 2.
-    let mut a = args(["track".as_ref(), files[3].as_os_str()]);
-    a.extend(common(&bg));
-    let o = catchbench(&a);
+    let o = catchbench(&track_args(&files[3..4], &bg, &out));
     assert_eq!(
         o.status.code(),
         Some(2),

@@ -578,7 +578,9 @@ fn detect_views(files: &[PathBuf], b: &Board) -> ImageViews {
                 out.used.push(f.clone());
                 out.source_bits.insert(img.source_bits);
             }
-            Err(e) => out.skipped.push((f.clone(), format!("{}: {e}", f.display()))),
+            Err(e) => out
+                .skipped
+                .push((f.clone(), format!("{}: {e}", f.display()))),
         }
     }
     out
@@ -834,14 +836,20 @@ mod tests {
         .board()
         .unwrap();
         assert!(sym.turn_symmetric() && !b.turn_symmetric());
-        let e = world_list(Path::new("w.csv"), &[], &sym).unwrap_err().to_string();
+        let e = world_list(Path::new("w.csv"), &[], &sym)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("w.csv") && e.contains("180"), "{e}");
     }
 
     #[test]
     fn world_views_csv() {
         let parse = |text: &str| {
-            world_views_of(&UserCsv::parse(Path::new("w.csv"), text.as_bytes(), &WORLD_VIEWS_COLUMNS)?)
+            world_views_of(&UserCsv::parse(
+                Path::new("w.csv"),
+                text.as_bytes(),
+                &WORLD_VIEWS_COLUMNS,
+            )?)
         };
         let header = WORLD_VIEWS_COLUMNS.join(",");
         let text = format!(
@@ -861,10 +869,14 @@ mod tests {
         assert_eq!(r[0].1, v[0].1);
         let e = parse("file,x\n").unwrap_err().to_string();
         assert!(e.contains("w.csv:1"), "{e}");
-        let e = parse(&format!("{header}\na.png,1,2,3\n")).unwrap_err().to_string();
+        let e = parse(&format!("{header}\na.png,1,2,3\n"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("w.csv:2"), "{e}");
         // Axes that are not orthonormal are refused.
-        let e = parse(&format!("{header}\na.png,1,2,3,0,1,0,0,1,0\n")).unwrap_err().to_string();
+        let e = parse(&format!("{header}\na.png,1,2,3,0,1,0,0,1,0\n"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("w.csv:2") && e.contains("orthogonal"), "{e}");
     }
 

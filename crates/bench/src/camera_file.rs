@@ -153,7 +153,11 @@ pub fn ros_yaml(k: &PixelIntrinsics, camera_name: &str, comment: &str) -> String
     let _ = writeln!(s, "image_width: {}", k.width_px);
     let _ = writeln!(s, "image_height: {}", k.height_px);
     let _ = writeln!(s, "camera_name: {camera_name}");
-    let _ = writeln!(s, "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [{}]", reals(&m));
+    let _ = writeln!(
+        s,
+        "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [{}]",
+        reals(&m)
+    );
     let _ = writeln!(s, "distortion_model: plumb_bob");
     let _ = writeln!(
         s,
@@ -165,7 +169,11 @@ pub fn ros_yaml(k: &PixelIntrinsics, camera_name: &str, comment: &str) -> String
         "rectification_matrix:\n  rows: 3\n  cols: 3\n  data: [{}]",
         reals(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])
     );
-    let _ = writeln!(s, "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [{}]", reals(&p));
+    let _ = writeln!(
+        s,
+        "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [{}]",
+        reals(&p)
+    );
     s
 }
 
@@ -211,7 +219,8 @@ fn unquote(s: &str) -> String {
 fn untag(v: &str) -> &str {
     let v = v.trim();
     if v.starts_with('!') {
-        v.split_once(char::is_whitespace).map_or("", |(_, r)| r.trim())
+        v.split_once(char::is_whitespace)
+            .map_or("", |(_, r)| r.trim())
     } else {
         v
     }
@@ -301,7 +310,12 @@ fn parse_map(
 
 /// The items of a flow sequence whose text after `[` is `rest`, continued on the
 /// following lines up to the closing `]`.
-fn flow_seq(lines: &[Line], i: &mut usize, rest: &str, start: usize) -> Result<Vec<String>, String> {
+fn flow_seq(
+    lines: &[Line],
+    i: &mut usize,
+    rest: &str,
+    start: usize,
+) -> Result<Vec<String>, String> {
     let mut body = rest.to_owned();
     while !body.contains(']') {
         let l = lines
@@ -331,7 +345,12 @@ fn uint(m: &HashMap<String, Yaml>, key: &str) -> Result<u32, String> {
         Yaml::Scalar(s) => s
             .parse::<u32>()
             .ok()
-            .or_else(|| s.parse::<f64>().ok().filter(|v| v.fract() == 0.0 && *v >= 1.0 && *v < 1e9).map(|v| v as u32))
+            .or_else(|| {
+                s.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.fract() == 0.0 && *v >= 1.0 && *v < 1e9)
+                    .map(|v| v as u32)
+            })
             .filter(|v| *v >= 1)
             .ok_or_else(|| format!("`{key}` is `{s}`, not a size in pixels")),
         _ => Err(format!("`{key}` is not a number")),
@@ -371,7 +390,10 @@ pub fn parse_camera_yaml(text: &str) -> Result<PixelIntrinsics, String> {
     let (w, h) = (uint(&m, "image_width")?, uint(&m, "image_height")?);
     let k = matrix(&m, "camera_matrix")?;
     let [fx, skew, cx, z0, fy, cy, z1, z2, one] = k.as_slice() else {
-        return Err(format!("`camera_matrix` holds {} values, not 3 x 3", k.len()));
+        return Err(format!(
+            "`camera_matrix` holds {} values, not 3 x 3",
+            k.len()
+        ));
     };
     if (*z0, *z1, *z2, *one) != (0.0, 0.0, 0.0, 1.0) {
         return Err("`camera_matrix` is not of the form [fx s cx; 0 fy cy; 0 0 1]".to_owned());
@@ -454,7 +476,9 @@ pub fn read_camera_file(path: &Path, spec: &CameraSpec) -> Result<Camera, BenchE
             pose: spec.pose,
         }
     } else if let Ok(pc) = toml::from_str::<PixelCamera>(&text) {
-        let pose = pc.pose.ok_or_else(|| bad(path, crate::calibration::NO_POSE_REASON))?;
+        let pose = pc
+            .pose
+            .ok_or_else(|| bad(path, crate::calibration::NO_POSE_REASON))?;
         Camera {
             intrinsics: pc.intrinsics.with_pitch(pitch),
             pose,
@@ -502,18 +526,22 @@ mod tests {
     #[test]
     fn both_layouts_round_trip_exactly() {
         assert_eq!(parse_camera_yaml(&opencv_yaml(&k(), "a\nb")).unwrap(), k());
-        assert_eq!(parse_camera_yaml(&ros_yaml(&k(), "cam_a", "c")).unwrap(), k());
+        assert_eq!(
+            parse_camera_yaml(&ros_yaml(&k(), "cam_a", "c")).unwrap(),
+            k()
+        );
     }
 
     #[test]
     fn block_sequences_wrapped_flow_and_comments() {
         let text = "%YAML 1.2\n---\nimage_width: 4 # px\nimage_height: \"3\"\n\
                     camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   \
-                    data: [ 2., 0., 1.5,\n       0., 2.02, 1., 0., 0., 1. ]\n\
+                    data: [ 2., 0., 1.5,\n       0., 2.01, 1., 0., 0., 1. ]\n\
                     distortion_coefficients:\n  data:\n    - 0.1\n    - 0\n    - 0\n    - 0\n";
         let k = parse_camera_yaml(text).unwrap();
         assert_eq!((k.width_px, k.height_px), (4, 3));
-        assert_eq!(k.focal_length_px, 2.01);
+        // fx and fy within 1 % are averaged.
+        assert!((k.focal_length_px - 2.005).abs() < 1e-12, "{k:?}");
         assert_eq!(k.principal_point_px, [1.5, 1.0]);
         assert_eq!(k.distortion.k1, 0.1);
         assert_eq!(k.distortion.k3, 0.0);
@@ -554,7 +582,8 @@ mod tests {
         let mut px = PixelIntrinsics::of(&a.intrinsics);
         px.focal_length_px += 3.25;
         px.distortion.k1 = -0.2;
-        let dir = std::env::temp_dir().join(format!("catchbench-camera-file-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("catchbench-camera-file-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         for (name, text) in [
             ("cam.yml", opencv_yaml(&px, "test")),
@@ -567,7 +596,10 @@ mod tests {
             assert_eq!(cam.intrinsics.pixel_pitch_m, a.intrinsics.pixel_pitch_m);
             let got = PixelIntrinsics::of(&cam.intrinsics);
             // f px -> f m = f px * pitch -> f px again: equal to rounding.
-            assert!((got.focal_length_px - px.focal_length_px).abs() < 1e-9, "{name}");
+            assert!(
+                (got.focal_length_px - px.focal_length_px).abs() < 1e-9,
+                "{name}"
+            );
             let exact = PixelIntrinsics {
                 focal_length_px: px.focal_length_px,
                 ..got

@@ -30,12 +30,12 @@ pub use calibration::{
     calibrate_camera_a, calibrate_camera_a_with, calibrate_from_images, camera_a_for_loop,
     camera_file_text, camera_toml, detect_corners_in, read_camera_toml, read_world_views,
 };
+pub use camera_b::{
+    BFrame, PlaneLine, StripDetection, Trigger, detect_in_strip, expected_passage_s, find_trigger,
+};
 pub use camera_file::{
     CameraFormat, PixelIntrinsics, is_yaml, opencv_yaml, parse_camera_yaml, read_camera_file,
     ros_yaml,
-};
-pub use camera_b::{
-    BFrame, PlaneLine, StripDetection, Trigger, detect_in_strip, expected_passage_s, find_trigger,
 };
 /// The frame types camera B's detector takes, for callers without the camera crate.
 pub use catchbench_camera::{Frame, Roi};
@@ -57,8 +57,8 @@ pub use throw::{
 
 pub use track::{
     FrameFile, IMAGE_EXTENSIONS, RadiusHint, Skipped, TIMES_COLUMNS, TrackOptions, TrackOutcome,
-    TrackRow, detections_csv, frame_files, is_image, parse_times_csv, read_grey,
-    read_grey_image, read_times_csv, time_from_name, track_frames, write_detections,
+    TrackRow, detections_csv, frame_files, is_image, parse_times_csv, read_grey, read_grey_image,
+    read_times_csv, time_from_name, track_frames, write_detections,
 };
 pub use user_csv::{CsvRow, UserCsv};
 

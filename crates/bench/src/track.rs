@@ -267,10 +267,7 @@ pub fn read_grey_image(path: &Path) -> Result<GreyImage, String> {
     match ext.as_deref() {
         Some("pgm") => catchbench_vision::load_grey_image(path).map_err(|e| chain(&e)),
         Some("png" | "jpg" | "jpeg") => decode_with_image(path),
-        _ => Err(format!(
-            "{}: not a .png, .pgm or .jpg file",
-            path.display()
-        )),
+        _ => Err(format!("{}: not a .png, .pgm or .jpg file", path.display())),
     }
 }
 
@@ -561,8 +558,11 @@ mod tests {
     #[test]
     fn times_csv_is_parsed_and_checked() {
         let p = Path::new("times.csv");
-        let m =
-            parse_times_csv(p, "# rec 3\nt_s,file,x\n0.125,a.png,9\n\n0.25,\"b,1.png\"\n").unwrap();
+        let m = parse_times_csv(
+            p,
+            "# rec 3\nt_s,file,x\n0.125,a.png,9\n\n0.25,\"b,1.png\"\n",
+        )
+        .unwrap();
         assert_eq!(m.get("a.png"), Some(&0.125));
         assert_eq!(m.get("b,1.png"), Some(&0.25));
         assert_eq!(m.len(), 2);
@@ -595,12 +595,15 @@ mod tests {
         let (f, _) = frame_files(&paths, Some(&m), Path::new("x/bg.png")).unwrap();
         assert_eq!(f[0].t_s, 0.75);
         assert!((f[1].t_s - 0.02).abs() < 1e-15);
-        let e = frame_files(&[PathBuf::from("x/a_0000.png")], None, Path::new("bg.png"))
-            .unwrap_err();
+        let e =
+            frame_files(&[PathBuf::from("x/a_0000.png")], None, Path::new("bg.png")).unwrap_err();
         assert!(e.to_string().contains("x/a_0000.png"), "{e}");
         // The background among the frames (a glob over the frames' folder) is left out.
         let (f, s) = frame_files(
-            &[PathBuf::from("x/a_background.png"), PathBuf::from("x/g_20ms.png")],
+            &[
+                PathBuf::from("x/a_background.png"),
+                PathBuf::from("x/g_20ms.png"),
+            ],
             None,
             Path::new("x/a_background.png"),
         )

@@ -32,6 +32,20 @@ fn at_line(path: &Path, line: u64, reason: impl Into<String>) -> BenchError {
     }
 }
 
+/// The 1-based line where the record at `pos` starts in `text`, counted from its byte
+/// offset past any blank lines before it (the csv crate's position of a record is where
+/// its reader stood, before the blank lines it skips).
+fn line_at(text: &[u8], pos: &csv::Position) -> u64 {
+    let from = usize::try_from(pos.byte()).map_or(text.len(), |b| b.min(text.len()));
+    let blank = text
+        .get(from..)
+        .map_or(0, |t| t.iter().take_while(|c| c.is_ascii_whitespace()).count());
+    let end = from + blank;
+    1 + text
+        .get(..end)
+        .map_or(0, |t| t.iter().filter(|&&c| c == b'\n').count() as u64)
+}
+
 impl UserCsv {
     /// Reads `path`, whose header must name every column of `required` (in any order,
     /// among any others).
@@ -55,10 +69,10 @@ impl UserCsv {
         let mut records = Vec::new();
         for r in reader.records() {
             let record = r.map_err(|e| {
-                let line = e.position().map_or(0, csv::Position::line);
+                let line = e.position().map_or(0, |p| line_at(text, p));
                 at_line(path, line, format!("not readable as CSV: {e}"))
             })?;
-            let line = record.position().map_or(0, csv::Position::line);
+            let line = record.position().map_or(0, |p| line_at(text, p));
             if record.iter().all(str::is_empty) {
                 continue;
             }
@@ -183,7 +197,12 @@ mod tests {
         assert!(s.starts_with("u.csv:3:") && s.contains("`x`"), "{s}");
         let s = rows[2].number("t_s").unwrap_err().to_string();
         assert!(s.starts_with("u.csv:4:") && s.contains("no value"), "{s}");
-        assert!(parse("", &["file"]).unwrap_err().to_string().contains("empty"));
+        assert!(
+            parse("", &["file"])
+                .unwrap_err()
+                .to_string()
+                .contains("empty")
+        );
         let s = parse("file,file\n", &["file"]).unwrap_err().to_string();
         assert!(s.contains("twice"), "{s}");
     }

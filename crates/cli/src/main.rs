@@ -870,7 +870,10 @@ fn calibrate_images(
     };
     let pose = match &cal.pose {
         Some(p) => {
-            let against = match r.vs_scene.and_then(|d| d.position_error_m.zip(d.angle_errors_deg)) {
+            let against = match r
+                .vs_scene
+                .and_then(|d| d.position_error_m.zip(d.angle_errors_deg))
+            {
                 Some((dp, a)) => format!(
                     "; against the scene's camera A: position {:.3} mm, angles \
                      {:.4}/{:.4}/{:.4} deg",

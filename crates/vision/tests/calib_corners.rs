@@ -5,9 +5,13 @@
 //! by the edge. (Turn-symmetric boards and a wide-angle lens: `calib_wide_angle.rs`.)
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "common/board.rs"]
+mod board;
+
+use board::pose;
 use catchbench_vision::calib::{self, Board, CalibError, CornerParams};
 use nalgebra::{Rotation3, Vector3};
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 const W: usize = 320;
@@ -20,19 +24,11 @@ fn board() -> Board {
     Board::new(10, 7, 0.03).unwrap()
 }
 
-fn gauss(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = rng.random::<f64>().max(1e-300);
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
-/// Renders the board at `p_camera = r p_board + t`; returns the image and the exact
-/// projections of the inner corners (row-major).
+/// Renders the board at `p_camera = r p_board + t` through the pinhole; returns the
+/// image and the exact projections of the inner corners (row-major).
 fn render(b: &Board, r: &Rotation3<f64>, t: &Vector3<f64>, seed: u64) -> (Vec<u8>, Vec<[f64; 2]>) {
     // 8 x 8 jittered samples per pixel: a regular grid would snap near-axis-aligned
     // edges to its 1/8 px lattice, a bias of its own.
-    const SS: usize = 8;
-    let n = r * Vector3::z();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut lcg: u64 = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
     let mut jitter = move || {
@@ -41,37 +37,15 @@ fn render(b: &Board, r: &Rotation3<f64>, t: &Vector3<f64>, seed: u64) -> (Vec<u8
             .wrapping_add(1442695040888963407);
         (lcg >> 11) as f64 / (1u64 << 53) as f64
     };
-    let mut img = vec![0u8; W * H];
-    let (cols, rows) = (f64::from(b.cols), f64::from(b.rows));
-    for v in 0..H {
-        for u in 0..W {
-            let mut acc = 0.0;
-            for sy in 0..SS {
-                for sx in 0..SS {
-                    let pu = u as f64 - 0.5 + (sx as f64 + jitter()) / SS as f64;
-                    let pv = v as f64 - 0.5 + (sy as f64 + jitter()) / SS as f64;
-                    let d = Vector3::new((pu - CX) / F_PX, (pv - CY) / F_PX, 1.0);
-                    let s = n.dot(t) / n.dot(&d);
-                    let q = r.inverse() * (d * s - t);
-                    let (a, bb) = (q.x / b.square_m, q.y / b.square_m);
-                    let albedo = if a >= 0.0 && a < cols && bb >= 0.0 && bb < rows {
-                        if (a.floor() as i64 + bb.floor() as i64) % 2 == 0 {
-                            0.04
-                        } else {
-                            0.9
-                        }
-                    } else if a >= -1.0 && a <= cols + 1.0 && bb >= -1.0 && bb <= rows + 1.0 {
-                        0.9
-                    } else {
-                        0.3
-                    };
-                    acc += albedo;
-                }
-            }
-            let dn = 8.0 + 200.0 * acc / (SS * SS) as f64 + 2.0 * gauss(&mut rng);
-            img[v * W + u] = dn.round().clamp(0.0, 255.0) as u8;
-        }
-    }
+    let ray = |pu: f64, pv: f64| Vector3::new((pu - CX) / F_PX, (pv - CY) / F_PX, 1.0);
+    let sampling = board::Sampling {
+        width: W,
+        height: H,
+        samples: 8,
+        ray: &ray,
+        jitter: &mut jitter,
+    };
+    let img = board::render(b, r, t, sampling, &mut rng);
     let truth = b
         .object_points()
         .iter()
@@ -81,16 +55,6 @@ fn render(b: &Board, r: &Rotation3<f64>, t: &Vector3<f64>, seed: u64) -> (Vec<u8
         })
         .collect();
     (img, truth)
-}
-
-fn pose(ax: f64, ay: f64, az: f64, centre: [f64; 3], b: &Board) -> (Rotation3<f64>, Vector3<f64>) {
-    let r = Rotation3::from_euler_angles(ax, ay, az);
-    let c = Vector3::new(
-        0.5 * f64::from(b.cols) * b.square_m,
-        0.5 * f64::from(b.rows) * b.square_m,
-        0.0,
-    );
-    (r, Vector3::from(centre) - r * c)
 }
 
 #[test]

@@ -41,7 +41,10 @@ fn sixteen_bit_samples_are_scaled_to_8_bits() {
         data.extend_from_slice(&v.to_be_bytes());
     }
     let g = decode_pgm_image(&data, Path::new("x.pgm")).unwrap();
-    assert_eq!((g.width, g.height, g.source_bits, g.maxval), (4, 1, 16, 4095));
+    assert_eq!(
+        (g.width, g.height, g.source_bits, g.maxval),
+        (4, 1, 16, 4095)
+    );
     // round(v * 255 / 4095): 0, 255, 127.53 -> 128, 0.996 -> 1.
     assert_eq!(g.pixels, vec![0, 255, 128, 1]);
     let mut data = b"P5\n2 1\n65535\n".to_vec();

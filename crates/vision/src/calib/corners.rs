@@ -14,9 +14,13 @@
 //!    along a grid line. A real photograph holds many X-like junctions off the board
 //!    (texture, clutter, the room); without the edge test the grid grew into them. When
 //!    no X-junction lies there, a plain saddle point will do (small, blurred or glare-lit
-//!    squares fail the ring test but are still corners). The full `(cols−1) x (rows−1)`
-//!    grid, and nothing more, must result; a partial grid that runs into the image's
-//!    border is reported as the board cut by the edge.
+//!    squares fail the ring test but are still corners) if its grid line goes on past
+//!    it as an edge of the opposite sign: where a line meets the board's outline, the
+//!    T-junction with the white margin is a saddle point too, and without that test the
+//!    grid grew one row onto the outline all round. The grid may still run on past the
+//!    board (onto a dark surround's corners): the board is the full `(cols−1) x
+//!    (rows−1)` block of it with the most X-junctions. A partial grid that runs into
+//!    the image's border is reported as the board cut by the edge.
 //! 4. **Order**: the grid is labelled so the board's x and y axes keep the image's
 //!    handedness (the camera sees the side the board's z axis points away from), with
 //!    the black square (0, 0) beyond corner 0.
@@ -307,8 +311,18 @@ impl Field<'_> {
         (lo >= self.params.min_ring_amplitude_dn && lo >= MIN_EVENNESS * hi).then_some(sign * lo)
     }
 
+    /// Whether the grid line `from → at` (an edge of sign `sign`) goes on past `at` as a
+    /// square's side of the opposite sign: true at an inner corner, false where the line
+    /// meets the board's outline (a T-junction with the white margin, which is a saddle
+    /// point too, but no corner of the board).
+    fn continues(&self, from: (f64, f64), at: (f64, f64), sign: f64) -> bool {
+        let beyond = (2.0 * at.0 - from.0, 2.0 * at.1 - from.1);
+        self.edge(at, beyond).is_some_and(|s| s * sign < 0.0)
+    }
+
     /// The nearest unused candidate within `radius` of `q` whose link from `from` is an
-    /// edge of sign `sign` (any when `None`): X-junctions first, then saddle points.
+    /// edge of sign `sign` (any when `None`): X-junctions first, then saddle points (whose
+    /// line must also go on past them, [`Field::continues`]).
     fn find(
         &self,
         used: &Used,
@@ -330,6 +344,7 @@ impl Field<'_> {
                 let Some(c) = list.get(i) else { continue };
                 if let Some(s) = self.edge(from, (c.u, c.v))
                     && sign.is_none_or(|want| want * s > 0.0)
+                    && (strong || self.continues(from, (c.u, c.v), s))
                 {
                     return Some(((strong, i), s));
                 }
@@ -351,7 +366,11 @@ impl Used {
         v.get(n.1).copied().unwrap_or(true)
     }
     fn insert(&mut self, f: &Field, n: Node) {
-        let v = if n.0 { &mut self.strong } else { &mut self.weak };
+        let v = if n.0 {
+            &mut self.strong
+        } else {
+            &mut self.weak
+        };
         if let Some(u) = v.get_mut(n.1) {
             *u = true;
         }
@@ -562,8 +581,9 @@ pub fn find_corners(
     let mut best: Option<Grid> = None;
     for seed in 0..params.max_seeds.min(strong.len()) {
         let grid = grow(&field, seed, limit);
-        if grid.len() == need
-            && let Some(pts) = label(&grid, &smooth, nx, ny)
+        if grid.len() >= need
+            && let Some(window) = board_window(&field, &grid, nx, ny)
+            && let Some(pts) = label(&window, &smooth, nx, ny)
         {
             let fine = if params.subpix_blur_sigma_px > 0.0 {
                 blur(&raw, params.subpix_blur_sigma_px)
@@ -590,13 +610,65 @@ pub fn find_corners(
                 && found as f64 >= CUT_MIN_SHARE * need as f64
                 && runs_off_image(&g, width, height) =>
         {
-            Err(CalibError::BoardCutByEdge { found, expected: need })
+            Err(CalibError::BoardCutByEdge {
+                found,
+                expected: need,
+            })
         }
         _ => Err(CalibError::PatternNotFound {
             found,
             expected: need,
         }),
     }
+}
+
+/// The `nx` x `ny` block of a grown grid (either way round) that is the board: every
+/// cell present, the most X-junctions, then the strongest saddle responses. On a real
+/// photograph the grid may run on past the board's outline (onto the margin's edge, or
+/// a dark surround's corners), so the grid can be larger than the board.
+fn board_window(f: &Field, g: &Grid, nx: usize, ny: usize) -> Option<Grid> {
+    let (mut i0, mut i1, mut j0, mut j1) = (i32::MAX, i32::MIN, i32::MAX, i32::MIN);
+    for c in g.nodes.keys() {
+        (i0, i1, j0, j1) = (i0.min(c.0), i1.max(c.0), j0.min(c.1), j1.max(c.1));
+    }
+    let mut best: Option<((usize, f64), Cell, (i32, i32))> = None;
+    for (wx, wy) in [(nx as i32, ny as i32), (ny as i32, nx as i32)] {
+        for i in i0..=(i1 - wx + 1) {
+            for j in j0..=(j1 - wy + 1) {
+                let mut score = (0usize, 0.0f64);
+                let mut full = true;
+                'cells: for di in 0..wx {
+                    for dj in 0..wy {
+                        let Some(&n) = g.nodes.get(&(i + di, j + dj)) else {
+                            full = false;
+                            break 'cells;
+                        };
+                        score.0 += usize::from(n.0);
+                        score.1 += f.cand(n).map_or(0.0, |c| c.response);
+                    }
+                }
+                if full
+                    && best
+                        .as_ref()
+                        .is_none_or(|(b, _, _)| score.0 > b.0 || (score.0 == b.0 && score.1 > b.1))
+                {
+                    best = Some((score, (i, j), (wx, wy)));
+                }
+            }
+        }
+    }
+    let (_, (i, j), (wx, wy)) = best?;
+    let mut w = Grid::default();
+    for di in 0..wx {
+        for dj in 0..wy {
+            let c = (i + di, j + dj);
+            if let (Some(&n), Some(&p)) = (g.nodes.get(&c), g.pos.get(&c)) {
+                w.nodes.insert(c, n);
+                w.pos.insert(c, p);
+            }
+        }
+    }
+    Some(w)
 }
 
 /// Labels a complete grid as the board's row-major corners; `None` if its shape is not
