@@ -37,9 +37,9 @@ fn at_line(path: &Path, line: u64, reason: impl Into<String>) -> BenchError {
 /// its reader stood, before the blank lines it skips).
 fn line_at(text: &[u8], pos: &csv::Position) -> u64 {
     let from = usize::try_from(pos.byte()).map_or(text.len(), |b| b.min(text.len()));
-    let blank = text
-        .get(from..)
-        .map_or(0, |t| t.iter().take_while(|c| c.is_ascii_whitespace()).count());
+    let blank = text.get(from..).map_or(0, |t| {
+        t.iter().take_while(|c| c.is_ascii_whitespace()).count()
+    });
     let end = from + blank;
     1 + text
         .get(..end)

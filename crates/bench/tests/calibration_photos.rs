@@ -142,7 +142,10 @@ fn photographs_calibrate_as_opencv_does() {
     // OpenCV's own corner 45 of left02.jpg lies 4.7 px off OpenCV's own calibration (its
     // 11 x 11 cornerSubPix window reaches past the square): the few corners that differ
     // are OpenCV's outliers, not ours (see docs/calibration.md).
-    assert!(100 * far <= 3 * n, "{far} of {n} corners more than 1 px from OpenCV's");
+    assert!(
+        100 * far <= 3 * n,
+        "{far} of {n} corners more than 1 px from OpenCV's"
+    );
 }
 
 fn opencv_camera() -> PixelIntrinsics {

@@ -58,7 +58,7 @@ impl Board {
     /// and each view's pose as good as ever, but the board's own axes (and so a world
     /// pose anchored on them) ambiguous.
     pub fn turn_symmetric(&self) -> bool {
-        (self.cols + self.rows) % 2 == 0
+        (self.cols + self.rows).is_multiple_of(2)
     }
 
     /// Inner corners along x and along y: `(cols − 1, rows − 1)`.

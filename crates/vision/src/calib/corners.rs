@@ -631,7 +631,13 @@ fn board_window(f: &Field, g: &Grid, nx: usize, ny: usize) -> Option<Grid> {
     for c in g.nodes.keys() {
         (i0, i1, j0, j1) = (i0.min(c.0), i1.max(c.0), j0.min(c.1), j1.max(c.1));
     }
-    let mut best: Option<((usize, f64), Cell, (i32, i32))> = None;
+    /// A full block: its score (X-junctions, summed response), corner cell and size.
+    struct Block {
+        score: (usize, f64),
+        at: Cell,
+        size: Cell,
+    }
+    let mut best: Option<Block> = None;
     for (wx, wy) in [(nx as i32, ny as i32), (ny as i32, nx as i32)] {
         for i in i0..=(i1 - wx + 1) {
             for j in j0..=(j1 - wy + 1) {
@@ -648,16 +654,24 @@ fn board_window(f: &Field, g: &Grid, nx: usize, ny: usize) -> Option<Grid> {
                     }
                 }
                 if full
-                    && best
-                        .as_ref()
-                        .is_none_or(|(b, _, _)| score.0 > b.0 || (score.0 == b.0 && score.1 > b.1))
+                    && best.as_ref().is_none_or(|b| {
+                        score.0 > b.score.0 || (score.0 == b.score.0 && score.1 > b.score.1)
+                    })
                 {
-                    best = Some((score, (i, j), (wx, wy)));
+                    best = Some(Block {
+                        score,
+                        at: (i, j),
+                        size: (wx, wy),
+                    });
                 }
             }
         }
     }
-    let (_, (i, j), (wx, wy)) = best?;
+    let Block {
+        at: (i, j),
+        size: (wx, wy),
+        ..
+    } = best?;
     let mut w = Grid::default();
     for di in 0..wx {
         for dj in 0..wy {
