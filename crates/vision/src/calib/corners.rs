@@ -623,7 +623,8 @@ pub fn find_corners(
 }
 
 /// The `nx` x `ny` block of a grown grid (either way round) that is the board: every
-/// cell present, the most X-junctions, then the strongest saddle responses. On a real
+/// cell present, the grid not going on through X-junctions past any of its sides, the
+/// most X-junctions, then the strongest saddle responses. On a real
 /// photograph the grid may run on past the board's outline (onto the margin's edge, or
 /// a dark surround's corners), so the grid can be larger than the board.
 fn board_window(f: &Field, g: &Grid, nx: usize, ny: usize) -> Option<Grid> {
@@ -653,7 +654,19 @@ fn board_window(f: &Field, g: &Grid, nx: usize, ny: usize) -> Option<Grid> {
                         score.1 += f.cand(n).map_or(0.0, |c| c.response);
                     }
                 }
+                // A side of the block along which the grid goes on through X-junctions
+                // (more than half of the cells just outside it) means the board is
+                // larger than asked for: a 7 x 5 block of a 9 x 6 board is no 7 x 5 board.
+                let strong = |a: i32, b: i32| g.nodes.get(&(a, b)).is_some_and(|n| n.0);
+                let beyond = |cells: &mut dyn Iterator<Item = Cell>, len: i32| {
+                    2 * cells.filter(|&(a, b)| strong(a, b)).count() as i32 > len
+                };
+                let bordered = beyond(&mut (i..i + wx).map(|a| (a, j - 1)), wx)
+                    || beyond(&mut (i..i + wx).map(|a| (a, j + wy)), wx)
+                    || beyond(&mut (j..j + wy).map(|b| (i - 1, b)), wy)
+                    || beyond(&mut (j..j + wy).map(|b| (i + wx, b)), wy);
                 if full
+                    && !bordered
                     && best.as_ref().is_none_or(|b| {
                         score.0 > b.score.0 || (score.0 == b.score.0 && score.1 > b.score.1)
                     })
