@@ -1,11 +1,19 @@
 //! Writing one throw's files: throw.json, trajectory.csv, observations.csv, gantry.csv
-//! and, with `--frames`, frames/a_0000.png... and the background frames/a_background.png.
+//! and, with `--frames`, frames/a_0000.png..., the background frames/a_background.png,
+//! the frames' exposure mid-times frames/times.csv (what `catchbench track --times`
+//! reads) and the frames with the detection drawn, frames/annotated/a_0000.png....
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::BenchError;
 use crate::throw::ThrowOutcome;
+use crate::track::TIMES_COLUMNS;
+
+/// The frames' exposure mid-times, written beside them with `--frames`.
+const FRAME_TIMES_FILE: &str = "times.csv";
+/// Its columns: those `track --times` reads, and the camera.
+const FRAME_TIMES_COLUMNS: [&str; 3] = [TIMES_COLUMNS[0], "camera", TIMES_COLUMNS[1]];
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> BenchError + '_ {
     move |source| BenchError::Io {
@@ -91,15 +99,25 @@ pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchErro
             let p = fdir.join(format!("{}_background.png", bg.camera));
             catchbench_render::write_png_grey(bg, &p)?;
         }
+        // The annotated frames in their own folder, so that `frames/a_*.png` is camera
+        // A's recording alone (with its background, which `track` leaves out); camera
+        // A's triggered shot is `a-shot_NNNN.png`, out of that glob, since it is compared
+        // with a background without the gripper.
+        let adir = fdir.join("annotated");
+        std::fs::create_dir_all(&adir).map_err(io(&adir))?;
+        let mut times = format!("{}\n", FRAME_TIMES_COLUMNS.join(","));
         for (i, f) in outcome.frames.iter().enumerate() {
-            let p = fdir.join(format!("{}_{i:04}.png", f.camera));
-            catchbench_render::write_png_grey(f, &p)?;
+            let name = format!("{}_{i:04}.png", f.camera.replace('_', "-"));
+            catchbench_render::write_png_grey(f, fdir.join(&name))?;
+            let _ = writeln!(times, "{name},{},{}", f.camera, f.t_mid_s);
             // The same frame with the detection (green) and the truth (red) drawn.
             let obs = outcome.observations.get(i);
             let det = obs.and_then(|o| o.uv_px.zip(o.radius_px));
-            let p = fdir.join(format!("{}_{i:04}-detection.png", f.camera));
+            let p = adir.join(&name);
             crate::annotate::write_annotated_png(f, det, obs.and_then(|o| o.uv_true_px), &p)?;
         }
+        let p = fdir.join(FRAME_TIMES_FILE);
+        std::fs::write(&p, times).map_err(io(&p))?;
     }
     Ok(())
 }
@@ -114,7 +132,7 @@ const GIF_DOWNSCALE: u32 = 2;
 /// Writes the views of a throw into `dir`: `throw.png` and `throw.svg` (the flight from
 /// above and from the side, the gate, the gantry's path, the true and predicted passage
 /// and the gate plane) and, when the outcome kept its frames, `throw.gif` (camera A's
-/// frames annotated as `frames/a_NNNN-detection.png`, in time order, played
+/// frames annotated as in `frames/annotated/`, in time order, played
 /// [`GIF_SLOW_MOTION`] times slower than real time).
 pub fn write_throw_views(
     outcome: &ThrowOutcome,

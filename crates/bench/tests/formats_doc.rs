@@ -57,7 +57,10 @@ fn formats_doc_matches_the_files() {
         ("detections.csv", columns(detections.trim_end())),
         (
             "world_views.csv",
-            columns(catchbench_bench::WORLD_VIEWS_HEADER),
+            catchbench_bench::WORLD_VIEWS_COLUMNS
+                .iter()
+                .map(|c| c.to_string())
+                .collect(),
         ),
     ] {
         assert_eq!(documented_columns(&doc, file), want, "{file}");
