@@ -669,8 +669,9 @@ pub fn read_camera_toml(path: &Path) -> Result<Camera, BenchError> {
         what: path.display().to_string(),
         reason,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
-    if let Ok(t) = text.parse::<toml::Table>()
+    let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;
+    if let Ok(t) = std::str::from_utf8(&bytes).map(str::parse::<toml::Table>)
+        && let Ok(t) = t
         && t.contains_key("intrinsics")
         && !t.contains_key("pose")
     {
@@ -681,7 +682,8 @@ pub fn read_camera_toml(path: &Path) -> Result<Camera, BenchError> {
                 .to_owned(),
         ));
     }
-    toml::from_str::<Camera>(&text).map_err(|e| bad(e.to_string()))
+    // Syntax, types and ranges, with the line, column and field.
+    Ok(catchbench_scene::load_camera(&bytes, path)?)
 }
 
 /// The camera the tracker and predictor use, per the scene's `cameras.a.calibration`:

@@ -10,6 +10,7 @@ mod annotate;
 mod budget;
 mod calibration;
 mod camera_b;
+mod check;
 mod output;
 mod perf;
 mod range;
@@ -32,6 +33,7 @@ pub use camera_b::{
 };
 /// The frame types camera B's detector takes, for callers without the camera crate.
 pub use catchbench_camera::{Frame, Roi};
+pub use check::dry_run;
 pub use output::write_outputs;
 pub use perf::{PerfReport, run_perf};
 pub use range::{

@@ -4,6 +4,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use catchbench_study::Provenance;
+
 use crate::BenchError;
 use crate::throw::ThrowOutcome;
 
@@ -18,14 +20,34 @@ fn opt(v: Option<f64>) -> String {
     v.map_or_else(String::new, |x| format!("{x}"))
 }
 
-/// Writes every output file of a throw into `dir` (created if needed).
-pub fn write_outputs(outcome: &ThrowOutcome, dir: &Path) -> Result<(), BenchError> {
+/// The version of throw.json's fields. 2: `format` and `provenance` beside the record.
+pub const THROW_JSON_FORMAT: u32 = 2;
+
+/// throw.json: the record, with its format and provenance.
+#[derive(serde::Serialize)]
+struct ThrowJson<'a> {
+    format: u32,
+    provenance: &'a Provenance,
+    #[serde(flatten)]
+    record: Option<&'a crate::ThrowRecord>,
+}
+
+/// Writes every output file of a throw into `dir` (created if needed); throw.json
+/// records `provenance`.
+pub fn write_outputs(
+    outcome: &ThrowOutcome,
+    dir: &Path,
+    provenance: &Provenance,
+) -> Result<(), BenchError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let json = serde_json::to_string_pretty(&outcome.records.first()).map_err(|source| {
-        BenchError::Json {
-            what: "throw.json",
-            source,
-        }
+    let doc = ThrowJson {
+        format: THROW_JSON_FORMAT,
+        provenance,
+        record: outcome.records.first(),
+    };
+    let json = serde_json::to_string_pretty(&doc).map_err(|source| BenchError::Json {
+        what: "throw.json",
+        source,
     })?;
     let p = dir.join("throw.json");
     std::fs::write(&p, json + "\n").map_err(io(&p))?;

@@ -88,6 +88,10 @@ enum Command {
         /// Continue a killed run in --out.
         #[arg(long)]
         resume: bool,
+        /// With --resume: continue a study begun by another commit or on another GPU
+        /// adapter (refused otherwise); study.json records it.
+        #[arg(long, requires = "resume")]
+        allow_mixed: bool,
         /// wgpu backend: auto, vulkan or gl.
         #[arg(long)]
         backend: Option<String>,
@@ -264,6 +268,10 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        /// Merge shards made by different commits or GPU adapters (refused otherwise);
+        /// study.json records it.
+        #[arg(long)]
+        allow_mixed: bool,
     },
     /// (Re)write the figures and index.html of a study directory.
     Report {
@@ -286,13 +294,10 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
                 error.downcast_ref::<BenchError>(),
                 Some(BenchError::SceneFile(_) | BenchError::Input { .. })
             )
-            || matches!(
-                error.downcast_ref::<catchbench_study::StudyError>(),
-                Some(
-                    catchbench_study::StudyError::BadSweep { .. }
-                        | catchbench_study::StudyError::BadShard { .. }
-                )
-            ) {
+            || error
+                .downcast_ref::<catchbench_study::StudyError>()
+                .is_some_and(study_input_error)
+        {
             2
         } else if matches!(
             error.downcast_ref::<RenderError>(),
@@ -307,6 +312,23 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
         };
         Failure { status, error }
     }
+}
+
+/// Study errors that are bad input (exit 2): a flag, or a study folder, study.json or
+/// throws.csv that does not fit (the message names the file, and the line where
+/// there is one).
+fn study_input_error(e: &catchbench_study::StudyError) -> bool {
+    use catchbench_study::StudyError as E;
+    matches!(
+        e,
+        E::BadSweep { .. }
+            | E::BadShard { .. }
+            | E::BadCsv { .. }
+            | E::Json { .. }
+            | E::OutputExists { .. }
+            | E::ResumeMismatch { .. }
+            | E::ShardMismatch { .. }
+    )
 }
 
 fn load(args: &SceneArgs) -> Result<Scene, Failure> {
@@ -343,9 +365,19 @@ fn run(cli: Cli) -> Result<(), Failure> {
             estimators,
             shard,
             resume,
+            allow_mixed,
             backend,
         } => study(
-            scene, throws, out, seed, threads, sweep, estimators, shard, resume, backend,
+            scene,
+            throws,
+            out,
+            seed,
+            threads,
+            sweep,
+            estimators,
+            shard,
+            (resume, allow_mixed),
+            backend,
         )?,
         Command::Render {
             scene,
@@ -635,8 +667,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             println!("budget: {}", out.join("budget.json").display());
         }
-        Command::Merge { dirs, out } => {
-            let summary = catchbench_study::merge(&dirs, &out, true)?;
+        Command::Merge {
+            dirs,
+            out,
+            allow_mixed,
+        } => {
+            let opts = catchbench_study::MergeOptions {
+                report: true,
+                allow_mixed,
+            };
+            let summary = catchbench_study::merge_with(&dirs, &out, opts)?;
             print_summary(&summary);
             println!(
                 "report:  {}",
@@ -649,6 +689,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Check { scene } => {
             let s = load(&scene)?;
+            catchbench_bench::dry_run(&s).map_err(|e| Failure {
+                status: 2,
+                error: anyhow::anyhow!(
+                    "{}: every value is in range, but {e}",
+                    scene.scene.display()
+                ),
+            })?;
             print!("{}", s.to_toml()?);
             eprintln!("{}: ok", scene.scene.display());
         }
@@ -701,7 +748,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 r.frames_rendered
             );
             if let Some(dir) = out {
-                write_outputs(&outcome, &dir)
+                write_outputs(&outcome, &dir, &provenance(&ctx))
                     .with_context(|| format!("writing {}", dir.display()))?;
                 eprintln!("wrote {}", dir.display());
             }
@@ -896,6 +943,18 @@ fn track(
     Ok(())
 }
 
+/// Which code and which GPU adapter make this run's results.
+fn provenance(ctx: &GpuContext) -> catchbench_study::Provenance {
+    catchbench_study::Provenance {
+        git_commit: env!("CATCHBENCH_GIT_COMMIT").to_owned(),
+        git_dirty: env!("CATCHBENCH_GIT_DIRTY") == "true",
+        rustc: env!("CATCHBENCH_RUSTC_VERSION").to_owned(),
+        adapter: ctx.info.name.clone(),
+        backend: ctx.backend_name(),
+        driver: ctx.driver(),
+    }
+}
+
 fn bad_flag(flag: &str, e: impl std::fmt::Display) -> Failure {
     Failure {
         status: 2,
@@ -913,7 +972,7 @@ fn study(
     sweep: Vec<String>,
     estimators: Vec<String>,
     shard: Option<String>,
-    resume: bool,
+    (resume, allow_mixed): (bool, bool),
     backend_flag: Option<String>,
 ) -> Result<(), Failure> {
     use catchbench_study as st;
@@ -953,6 +1012,7 @@ fn study(
         .map(|s| parse_override(s))
         .collect::<Result<_, _>>()?;
     let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
+    let provenance = provenance(&ctx);
     let runner =
         catchbench_bench::BenchRunner::new(ctx, &scene.scene, &overrides, scene.ideal, &points)?;
     let spec = st::StudySpec {
@@ -970,6 +1030,8 @@ fn study(
         threads,
         shard,
         resume,
+        provenance,
+        allow_mixed,
         ..st::RunOptions::default()
     };
     let started = std::time::Instant::now();
@@ -1028,12 +1090,28 @@ fn print_summary(summary: &catchbench_study::Summary) {
     }
 }
 
+/// An error and its causes as one line, each cause once: many errors here already
+/// print their cause in their own message.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut s = String::new();
+    for cause in e.chain() {
+        let c = cause.to_string();
+        if !s.contains(&c) {
+            if !s.is_empty() {
+                s.push_str(": ");
+            }
+            s.push_str(&c);
+        }
+    }
+    s
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {:#}", f.error);
+            eprintln!("error: {}", one_line(&f.error));
             ExitCode::from(f.status)
         }
     }

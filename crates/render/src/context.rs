@@ -5,10 +5,23 @@ use crate::RenderError;
 /// Name of the environment variable that picks the backend: `vulkan`, `gl` or `auto`.
 pub const BACKEND_ENV_VAR: &str = "CATCHBENCH_WGPU_BACKEND";
 
-/// How to fix a missing adapter: the hint of [`RenderError::NoAdapter`].
+/// How to fix a missing adapter: the hint of [`RenderError::NoAdapter`] for `vulkan`.
 pub const NO_ADAPTER_HINT: &str = "install a Vulkan driver; for the software one (lavapipe), \
-    on Debian: apt-get install mesa-vulkan-drivers. Alternatively try the OpenGL backend \
-    with CATCHBENCH_WGPU_BACKEND=gl (Mesa llvmpipe: apt-get install libegl1 libgl1-mesa-dri)";
+    on Debian: apt-get install mesa-vulkan-drivers libvulkan1. Alternatively try the OpenGL \
+    backend with CATCHBENCH_WGPU_BACKEND=gl (Mesa llvmpipe: apt-get install libegl1 \
+    libegl-mesa0 libgl1-mesa-dri)";
+
+/// The hint for `gl`.
+const NO_GL_ADAPTER_HINT: &str = "install an OpenGL ES 3.1 driver with EGL; for the software \
+    one (Mesa llvmpipe), on Debian: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri. \
+    Alternatively try Vulkan with CATCHBENCH_WGPU_BACKEND=vulkan (Mesa lavapipe: apt-get \
+    install mesa-vulkan-drivers libvulkan1)";
+
+/// The hint for `auto`, which tried both.
+const NO_ANY_ADAPTER_HINT: &str = "neither a Vulkan nor an OpenGL driver was found. Install \
+    a GPU driver, or Mesa's software renderers: on Debian, apt-get install \
+    mesa-vulkan-drivers libvulkan1 (Vulkan: lavapipe) or apt-get install libegl1 \
+    libegl-mesa0 libgl1-mesa-dri (OpenGL: llvmpipe); tools/setup installs both";
 
 /// Which wgpu backend to use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -41,6 +54,15 @@ impl BackendChoice {
         match std::env::var(BACKEND_ENV_VAR) {
             Ok(v) => Self::parse(&v),
             Err(_) => Ok(Self::Auto),
+        }
+    }
+
+    /// What to install when no adapter was found.
+    fn no_adapter_hint(self) -> &'static str {
+        match self {
+            Self::Auto => NO_ANY_ADAPTER_HINT,
+            Self::Vulkan => NO_ADAPTER_HINT,
+            Self::Gl => NO_GL_ADAPTER_HINT,
         }
     }
 
@@ -96,7 +118,7 @@ impl GpuContext {
         }
         Err(RenderError::NoAdapter {
             backends: tried.join(", then "),
-            hint: NO_ADAPTER_HINT.to_owned(),
+            hint: choice.no_adapter_hint().to_owned(),
         })
     }
 
@@ -153,6 +175,18 @@ impl GpuContext {
             queue,
             info,
         })
+    }
+
+    /// The adapter's backend, e.g. `"Vulkan"` or `"Gl"`.
+    pub fn backend_name(&self) -> String {
+        format!("{:?}", self.info.backend)
+    }
+
+    /// The adapter's driver and its version, e.g. `"llvmpipe Mesa 22.3.6"`.
+    pub fn driver(&self) -> String {
+        format!("{} {}", self.info.driver, self.info.driver_info)
+            .trim()
+            .to_owned()
     }
 
     /// The adapter's name and backend, e.g. `"llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)"`.

@@ -8,7 +8,10 @@ mod load;
 mod types;
 mod validate;
 
-pub use load::{Override, SceneError, SceneIssue, load_scene, load_scene_str, parse_override};
+pub use load::{
+    Location, Override, SceneError, SceneIssue, load_camera, load_scene, load_scene_str,
+    parse_override,
+};
 pub use types::*;
 
 impl Scene {

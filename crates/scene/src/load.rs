@@ -150,11 +150,44 @@ fn render_issues(path: &Path, issues: &[SceneIssue]) -> String {
 
 /// Loads, overrides and validates a scene file.
 pub fn load_scene(path: &Path, overrides: &[Override]) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+    let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
         path: path.to_owned(),
         source,
     })?;
-    load_scene_str(&text, path, overrides)
+    let text = scene_text(&bytes, path)?;
+    load_scene_str(text, path, overrides)
+}
+
+/// The file's bytes as text; invalid UTF-8 is an issue at the first bad byte's line and
+/// column (counted in the characters before it), with that line's valid beginning.
+fn scene_text<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a str, SceneError> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let good = e.valid_up_to();
+        // The prefix is valid UTF-8 by construction; the bad line's text is shown up to
+        // the bad byte, so position() sees the right line.
+        let before = std::str::from_utf8(&bytes[..good]).unwrap_or_default();
+        let line_end = bytes[good..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |i| good + i);
+        let bad: Vec<String> = bytes[good..line_end.min(good + 4)]
+            .iter()
+            .take(e.error_len().unwrap_or(line_end - good).max(1))
+            .map(|b| format!("0x{b:02x}"))
+            .collect();
+        SceneError::Invalid {
+            path: path.to_owned(),
+            issues: vec![SceneIssue {
+                field: None,
+                message: format!(
+                    "the file is not valid UTF-8: byte {} ({}) cannot start or continue a character",
+                    good,
+                    bad.join(" ")
+                ),
+                location: position(before, good),
+            }],
+        }
+    })
 }
 
 /// Loads, overrides and validates a scene from text; `path` is used in messages.
@@ -210,6 +243,37 @@ pub fn load_scene_str(
         return Err(invalid(issues));
     }
     Ok(scene)
+}
+
+/// Reads a camera (intrinsics and world pose, as `catchbench calibrate` writes it in
+/// `CAMERA.toml`) from `bytes`, with the scene's strictness: syntax, type and range
+/// problems name `path`, the line, the column and the field.
+pub fn load_camera(bytes: &[u8], path: &Path) -> Result<catchbench_camera::Camera, SceneError> {
+    let text = scene_text(bytes, path)?;
+    let invalid = |issues| SceneError::Invalid {
+        path: path.to_owned(),
+        issues,
+    };
+    let tree = DeTable::parse(text).map_err(|e| {
+        let field = e.span().and_then(|s| syntax_context(text, s.start));
+        invalid(vec![file_issue(text, field, &e)])
+    })?;
+    let camera: catchbench_camera::Camera = toml::from_str(text).map_err(|e| {
+        let field = e
+            .span()
+            .and_then(|s| path_at_span(tree.get_ref(), s.start))
+            .or_else(|| missing_field(e.message()));
+        invalid(vec![file_issue(text, field, &e)])
+    })?;
+    let problems = crate::validate::validate_camera(&camera);
+    if !problems.is_empty() {
+        let issues = problems
+            .into_iter()
+            .map(|(field, message)| locate(text, tree.get_ref(), &[], field, message))
+            .collect();
+        return Err(invalid(issues));
+    }
+    Ok(camera)
 }
 
 impl Scene {

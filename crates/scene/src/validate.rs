@@ -20,21 +20,38 @@ impl Checker {
     }
     fn positive(&mut self, field: &str, v: f64) {
         if self.finite(field, v) && v <= 0.0 {
-            self.fail(field, format!("must be > 0 (got {v})"));
+            self.fail(field, format!("must be > 0 (got {})", num(v)));
         }
     }
     fn non_negative(&mut self, field: &str, v: f64) {
         if self.finite(field, v) && v < 0.0 {
-            self.fail(field, format!("must be >= 0 (got {v})"));
+            self.fail(field, format!("must be >= 0 (got {})", num(v)));
         }
     }
     fn range(&mut self, field: &str, v: f64, lo: f64, hi: f64, unit: &str) {
         if self.finite(field, v) && !(lo..=hi).contains(&v) {
-            self.fail(field, format!("must lie in [{lo}, {hi}] {unit} (got {v})"));
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            self.fail(
+                field,
+                format!("must lie in [{lo}, {hi}]{unit} (got {})", num(v)),
+            );
         }
     }
     fn finite3(&mut self, field: &str, v: [f64; 3]) -> bool {
         v.iter().all(|x| self.finite(field, *x))
+    }
+}
+
+/// A value as the user would write it: `1e-300`, not 300 digits.
+fn num(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
     }
 }
 
@@ -326,6 +343,7 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
             ),
         );
     }
+    survivable(&mut c, s);
     c.problems
 }
 
@@ -339,7 +357,7 @@ fn device_a(c: &mut Checker, a: &crate::DeviceASpec) {
         3.5,
         "m (at least arm_length_m)",
     );
-    c.positive(&f("arm_mass_kg"), a.arm_mass_kg);
+    c.range(&f("arm_mass_kg"), a.arm_mass_kg, 1e-3, 100.0, "kg");
     c.range(
         &f("release_elevation_rad"),
         a.release_elevation_rad,
@@ -391,7 +409,7 @@ fn device_b(c: &mut Checker, b: &crate::DeviceBSpec) {
         1.2,
         "rad",
     );
-    c.positive(&f("ram_mass_kg"), b.ram_mass_kg);
+    c.range(&f("ram_mass_kg"), b.ram_mass_kg, 1e-3, 100.0, "kg");
     c.positive(&f("spring_stiffness_n_m"), b.spring_stiffness_n_m);
     c.positive(&f("spring_compression_m"), b.spring_compression_m);
     c.range(
@@ -439,6 +457,16 @@ fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
         return;
     }
     let i = &cam.intrinsics;
+    for (name, v) in [("width_px", i.width_px), ("height_px", i.height_px)] {
+        if v < MIN_CAMERA_A_SIDE_PX {
+            c.fail(
+                &f(&format!("intrinsics.{name}")),
+                format!(
+                    "camera A needs at least {MIN_CAMERA_A_SIDE_PX} px to track and to be calibrated (got {v})"
+                ),
+            );
+        }
+    }
     let p = &cam.pose;
     // Geometry: camera A stands beyond the gate, faces the ball, and sees the release point.
     if p.position_m[0] <= s.gate.x_m {
@@ -588,6 +616,10 @@ fn camera_b(c: &mut Checker, b: &crate::CameraBSpec, s: &Scene) {
     }
 }
 
+/// Camera A's smallest width and height, px: the tracker's search window (2 x 48 + 1
+/// px in the shipped scenes) and the checkerboard calibration need room.
+const MIN_CAMERA_A_SIDE_PX: u32 = 64;
+
 /// How far camera B's focal point may stand off the gate plane, m: 1 mm shifts its
 /// trigger line by 1 mm at the ball (the paper's 5 ms frames move it 50 mm).
 const B_OFF_PLANE_MAX_M: f64 = 1e-3;
@@ -601,7 +633,29 @@ fn optics(
     sensor: &crate::SensorSpec,
     fps: f64,
 ) -> bool {
-    let f = |name: &str| format!("{at}.{name}");
+    if !lens(c, at, i, p) {
+        return false;
+    }
+    sensor_response(c, at, sensor, fps);
+    sensor_limits(c, at, sensor);
+    true
+}
+
+/// A camera's intrinsics and pose (of a scene's camera, at `at`, or of a `CAMERA.toml`,
+/// with `at` empty); false if the pose is unusable.
+fn lens(
+    c: &mut Checker,
+    at: &str,
+    i: &catchbench_camera::Intrinsics,
+    p: &catchbench_camera::Pose,
+) -> bool {
+    let f = |name: &str| {
+        if at.is_empty() {
+            name.to_owned()
+        } else {
+            format!("{at}.{name}")
+        }
+    };
     if i.width_px == 0 || i.width_px > 16_384 {
         c.fail(
             &f("intrinsics.width_px"),
@@ -643,9 +697,27 @@ fn optics(
             "",
         );
     }
-
+    if let Some([u, v]) = i.principal_point_px {
+        c.range(
+            &f("intrinsics.principal_point_px"),
+            u,
+            0.0,
+            f64::from(i.width_px),
+            "px (inside the image)",
+        );
+        c.range(
+            &f("intrinsics.principal_point_px"),
+            v,
+            0.0,
+            f64::from(i.height_px),
+            "px (inside the image)",
+        );
+    }
     if !c.finite3(&f("pose.position_m"), p.position_m) {
         return false;
+    }
+    for v in p.position_m {
+        c.range(&f("pose.position_m"), v, -WORLD_M, WORLD_M, "m");
     }
     for (name, v) in [
         ("yaw_rad", p.yaw_rad),
@@ -654,7 +726,35 @@ fn optics(
     ] {
         c.range(&f(&format!("pose.{name}")), v, -7.0, 7.0, "rad");
     }
-    let sn = sensor;
+    true
+}
+
+/// A camera's sensor: the upper bounds that keep the renderer's f32 arithmetic finite
+/// (the electrons of a frame and their DN stay far inside f32's range).
+fn sensor_limits(c: &mut Checker, at: &str, sn: &crate::SensorSpec) {
+    for (name, v, max, unit) in [
+        ("full_well_e", sn.full_well_e, 1e8, "e"),
+        ("read_noise_e", sn.read_noise_e, 1e5, "e"),
+        ("gain_dn_per_e", sn.gain_dn_per_e, 1e3, "DN/e"),
+        (
+            "radiance_scale_e_per_s",
+            sn.radiance_scale_e_per_s,
+            1e12,
+            "e/s",
+        ),
+    ] {
+        if v > max {
+            c.fail(
+                &format!("{at}.sensor.{name}"),
+                format!("must be at most {max:e} {unit} (got {})", num(v)),
+            );
+        }
+    }
+}
+
+/// A camera's exposure, response and noise.
+fn sensor_response(c: &mut Checker, at: &str, sn: &crate::SensorSpec, fps: f64) {
+    let f = |name: &str| format!("{at}.{name}");
     c.range(
         &f("sensor.exposure_s"),
         sn.exposure_s,
@@ -683,9 +783,94 @@ fn optics(
             format!("must lie in [1, 64] (got {})", sn.blur_samples),
         );
     }
-    true
 }
 
 fn nalgebra_point(p: [f64; 3]) -> catchbench_camera::Point3<f64> {
     catchbench_camera::Point3::new(p[0], p[1], p[2])
+}
+
+/// Half the side of the world every position must lie in, m (the shipped cell spans
+/// a few metres; far-off positions only lose f32 precision in the renderer).
+const WORLD_M: f64 = 100.0;
+
+/// The longest flight in physics steps (`world.max_flight_s / world.physics_dt_s`): a
+/// million steps of 1 µs is a second of flight, and no throw needs more.
+const MAX_FLIGHT_STEPS: f64 = 1e6;
+
+/// The largest share of its speed that drag may take from the object in one physics
+/// step: the explicit step is stable and accurate only well below 1.
+const MAX_DRAG_PER_STEP: f64 = 0.2;
+
+/// What the physics cannot survive though each value lies in its own range: forces that
+/// blow up (a turbulence exponent of 1e9), energy from nowhere (a negative spin decay),
+/// a drag too strong for the step, endless flights, far-off positions.
+fn survivable(c: &mut Checker, s: &Scene) {
+    let a = &s.air;
+    if let Some(k) = a.spin_decay_coefficient {
+        c.range("air.spin_decay_coefficient", k, 0.0, 1.0, "");
+    }
+    c.range(
+        "air.turbulence_reynolds_ref",
+        a.turbulence_reynolds_ref,
+        1e2,
+        1e8,
+        "",
+    );
+    c.range(
+        "air.turbulence_reynolds_exponent",
+        a.turbulence_reynolds_exponent,
+        0.0,
+        4.0,
+        "(the side force grows as Re^p)",
+    );
+    let l = &s.launcher;
+    for v in l.release_point_m {
+        c.range("launcher.release_point_m", v, -WORLD_M, WORLD_M, "m");
+    }
+    c.range("launcher.release_time_s", l.release_time_s, 0.0, 1e3, "s");
+    c.range("gate.x_m", s.gate.x_m, -WORLD_M, WORLD_M, "m");
+    for v in s.gantry.center_m {
+        c.range("gantry.center_m", v, -WORLD_M, WORLD_M, "m");
+    }
+    let w = &s.world;
+    if w.physics_dt_s > 0.0 && w.max_flight_s / w.physics_dt_s > MAX_FLIGHT_STEPS {
+        c.fail(
+            "world.max_flight_s",
+            format!(
+                "{} s at physics_dt_s = {} s is {:.0} steps; at most {MAX_FLIGHT_STEPS:.0}",
+                w.max_flight_s,
+                w.physics_dt_s,
+                w.max_flight_s / w.physics_dt_s
+            ),
+        );
+    }
+    // Drag's deceleration over one step, at the fastest plausible launch (nominal speed
+    // and c_w plus four standard deviations): dv/v = h * rho * c_w * A * v / (2 m).
+    let o = &s.object;
+    if a.drag && o.mass_kg > 0.0 {
+        let cw = a.drag_coefficient + 4.0 * a.drag_coefficient_sd;
+        let v = l.speed_m_s + 4.0 * l.speed_sd_m_s;
+        let share =
+            w.physics_dt_s * a.density_kg_m3 * cw * o.frontal_area_m2() * v / (2.0 * o.mass_kg);
+        if share > MAX_DRAG_PER_STEP {
+            c.fail(
+                "world.physics_dt_s",
+                format!(
+                    "drag would take {:.0} % of the object's speed in one {} s step (at most {:.0} %): shorten the step, or make the object heavier or smaller",
+                    100.0 * share,
+                    w.physics_dt_s,
+                    100.0 * MAX_DRAG_PER_STEP
+                ),
+            );
+        }
+    }
+}
+
+/// Every range problem of a camera read from a `CAMERA.toml` (intrinsics and pose).
+pub fn validate_camera(cam: &catchbench_camera::Camera) -> Vec<(String, String)> {
+    let mut c = Checker {
+        problems: Vec::new(),
+    };
+    lens(&mut c, "", &cam.intrinsics, &cam.pose);
+    c.problems
 }

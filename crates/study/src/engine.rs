@@ -37,7 +37,9 @@ use crate::csvio::ThrowsReader;
 use crate::error::io_err;
 use crate::manifest::{StudyManifest, StudySpec, sync_dir};
 use crate::row::csv_header;
-use crate::{Shard, StudyError, Summary, SweepPoint, ThrowRow, sweep_points, throw_seed};
+use crate::{
+    Provenance, Shard, StudyError, Summary, SweepPoint, ThrowRow, sweep_points, throw_seed,
+};
 
 /// Runs throws. One worker per thread: it is created on its thread and used only there,
 /// so it may hold state that is neither `Send` nor `Sync` (a GPU context, scratch buffers).
@@ -114,6 +116,11 @@ pub struct RunOptions {
     pub min_sync_interval: Duration,
     /// Write the figures and index.html at the end.
     pub report: bool,
+    /// The code and device of this run, recorded in study.json and summary.json.
+    pub provenance: Provenance,
+    /// On resume, add rows to a study begun by other code or on another device (the
+    /// manifest records it); without it that is a [`StudyError::ResumeMismatch`].
+    pub allow_mixed: bool,
 }
 
 impl Default for RunOptions {
@@ -126,6 +133,8 @@ impl Default for RunOptions {
             reorder_window: None,
             min_sync_interval: Duration::ZERO,
             report: true,
+            provenance: Provenance::default(),
+            allow_mixed: false,
         }
     }
 }
@@ -214,7 +223,7 @@ pub fn run_study(
         points: &points,
     };
     std::fs::create_dir_all(out).map_err(io_err(out))?;
-    let manifest = StudyManifest::new(spec, opts.shard);
+    let manifest = StudyManifest::new(spec, opts.shard, &opts.provenance);
     let csv_path = out.join(THROWS_FILE);
     let keys: Vec<String> = spec.sweeps.iter().map(|s| s.key.clone()).collect();
     let header = csv_header(&keys);
@@ -236,6 +245,7 @@ pub fn run_study(
                 message: format!("it is a different study ({})", diff.join("; ")),
             });
         }
+        admit_run(found, opts, out)?;
         let (valid_len, units) = scan_for_resume(&csv_path, &header, &layout)?;
         let file = OpenOptions::new()
             .write(true)
@@ -268,6 +278,26 @@ pub fn run_study(
         reorder_window: window,
         summary,
     })
+}
+
+/// On resume: this run's provenance must be the study's, or `--allow-mixed` given (then
+/// study.json records it before any row is added).
+fn admit_run(mut found: StudyManifest, opts: &RunOptions, out: &Path) -> Result<(), StudyError> {
+    let before = found.mixed.len();
+    found
+        .admit([&opts.provenance], opts.allow_mixed)
+        .map_err(|diff| StudyError::ResumeMismatch {
+            path: out.to_owned(),
+            message: format!(
+                "its rows were made by other code or on another device ({}); pass \
+                 --allow-mixed to add this run's rows anyway (study.json records it)",
+                diff.join("; ")
+            ),
+        })?;
+    if found.mixed.len() != before {
+        found.write(out)?;
+    }
+    Ok(())
 }
 
 /// Checks an existing throws.csv against the study; returns the byte length of its

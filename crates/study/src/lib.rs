@@ -8,11 +8,13 @@
 //!
 //! A study folder holds:
 //! - `study.json` ([`StudyManifest`]): seed, throws, shard, sweeps, estimators, scene
-//!   digest, code version;
+//!   digest, code version, and the [`Provenance`] of its rows (git commit and dirty flag,
+//!   rustc, the wgpu adapter, backend and driver);
 //! - `throws.csv`: one row per throw × sweep point × estimator ([`ThrowRow`]);
 //! - `throws.parquet` (cargo feature `parquet`): the same rows, typed, written from
 //!   throws.csv when the study, merge or report finishes;
-//! - `summary.json` ([`Summary`]), computed from throws.csv;
+//! - `summary.json` ([`Summary`]), computed from throws.csv, with study.json's format
+//!   and provenance;
 //! - `report/`: `index.html` and the figures.
 
 mod csvio;
@@ -22,6 +24,7 @@ mod manifest;
 mod merge;
 #[cfg(feature = "parquet")]
 mod parquet_out;
+mod provenance;
 pub mod report;
 mod row;
 mod seed;
@@ -34,12 +37,13 @@ pub use engine::{
 };
 pub use error::StudyError;
 pub use manifest::{FORMAT_VERSION, StudyManifest, StudySpec};
-pub use merge::merge;
+pub use merge::{MergeOptions, merge, merge_with};
 /// The parquet crate, for readers of `throws.parquet` (tests, tools).
 #[cfg(feature = "parquet")]
 pub use parquet;
 #[cfg(feature = "parquet")]
 pub use parquet_out::{PARQUET_FILE, write_throws_parquet};
+pub use provenance::{Provenance, UNKNOWN};
 pub use report::{report, summarize_dir, write_passage_scatter};
 pub use row::{CSV_COLUMNS, ThrowRow, csv_header};
 pub use seed::throw_seed;

@@ -7,10 +7,11 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::io_err;
-use crate::{Shard, StudyError, Sweep};
+use crate::{Provenance, Shard, StudyError, Sweep};
 
-/// The version of the study folder layout (throws.csv columns, study.json fields).
-pub const FORMAT_VERSION: u32 = 2;
+/// The version of the study folder layout (throws.csv columns, study.json and
+/// summary.json fields). 3: study.json and summary.json record their provenance.
+pub const FORMAT_VERSION: u32 = 3;
 
 /// What defines a study: two runs with equal specs give byte-identical throws.csv.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -40,14 +41,59 @@ pub struct StudyManifest {
     pub spec: StudySpec,
     /// Which share of it this folder holds ([`Shard::WHOLE`] for a whole or merged study).
     pub shard: Shard,
+    /// The code and the device that made the rows (the first run's, for a study resumed
+    /// or merged with `--allow-mixed`).
+    #[serde(default)]
+    pub provenance: Provenance,
+    /// Other code or devices whose rows `--allow-mixed` let in (none: the rows are all
+    /// of `provenance`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub mixed: Vec<Provenance>,
 }
 
 impl StudyManifest {
-    pub(crate) fn new(spec: &StudySpec, shard: Shard) -> StudyManifest {
+    pub(crate) fn new(spec: &StudySpec, shard: Shard, provenance: &Provenance) -> StudyManifest {
         StudyManifest {
             format: FORMAT_VERSION,
             spec: spec.clone(),
             shard,
+            provenance: provenance.clone(),
+            mixed: Vec::new(),
+        }
+    }
+
+    /// Every provenance the rows have: `provenance`, then `mixed`.
+    pub fn provenances(&self) -> impl Iterator<Item = &Provenance> {
+        std::iter::once(&self.provenance).chain(&self.mixed)
+    }
+
+    /// Lets rows of `others` join this study's: without `allow_mixed`, refuses any of
+    /// other code or another device, returning how they differ (for the message); with
+    /// it, records each new one in `mixed`.
+    pub(crate) fn admit<'a>(
+        &mut self,
+        others: impl IntoIterator<Item = &'a Provenance>,
+        allow_mixed: bool,
+    ) -> Result<(), Vec<String>> {
+        let mut diff = Vec::new();
+        for p in others {
+            let d = self.provenance.differences(p);
+            if d.is_empty() {
+                continue;
+            }
+            for line in d {
+                if !diff.contains(&line) {
+                    diff.push(line);
+                }
+            }
+            if allow_mixed && !self.mixed.contains(p) {
+                self.mixed.push(p.clone());
+            }
+        }
+        if diff.is_empty() || allow_mixed {
+            Ok(())
+        } else {
+            Err(diff)
         }
     }
 
@@ -56,6 +102,11 @@ impl StudyManifest {
         let path = dir.join(crate::MANIFEST_FILE);
         let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
         serde_json::from_str(&text).map_err(|source| StudyError::Json { path, source })
+    }
+
+    /// Reads `dir/study.json` if it is there and readable (for summary.json's provenance).
+    pub(crate) fn read_if_any(dir: &Path) -> Option<StudyManifest> {
+        Self::read(dir).ok()
     }
 
     /// Writes `dir/study.json` durably (temporary file, fsync, rename).

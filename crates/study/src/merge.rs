@@ -10,12 +10,36 @@ use crate::error::io_err;
 use crate::manifest::{StudyManifest, sync_dir};
 use crate::{Shard, StudyError, Summary, throw_seed};
 
+/// How to merge.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MergeOptions {
+    /// Write the report too.
+    pub report: bool,
+    /// Merge shards made by other code or on other devices (study.json's `mixed`
+    /// records them); without it that is a [`StudyError::ShardMismatch`].
+    pub allow_mixed: bool,
+}
+
+/// [`merge_with`] refusing mixed provenance.
+pub fn merge(dirs: &[PathBuf], out: &Path, report: bool) -> Result<Summary, StudyError> {
+    merge_with(
+        dirs,
+        out,
+        MergeOptions {
+            report,
+            allow_mixed: false,
+        },
+    )
+}
+
 /// Merges the shard folders `dirs` (any order) into `out`: study.json (as a whole
 /// study's), throws.csv in throw order, summary.json and, with `report`, the report.
 ///
 /// Every shard K/N of one study must be there exactly once and complete: a missing,
-/// duplicated, foreign or unfinished shard is a [`StudyError::ShardMismatch`].
-pub fn merge(dirs: &[PathBuf], out: &Path, report: bool) -> Result<Summary, StudyError> {
+/// duplicated, foreign or unfinished shard is a [`StudyError::ShardMismatch`], and so
+/// is a shard of other code or another device than the first, unless `allow_mixed`.
+pub fn merge_with(dirs: &[PathBuf], out: &Path, opts: MergeOptions) -> Result<Summary, StudyError> {
+    let report = opts.report;
     let bad = |message: String| StudyError::ShardMismatch { message };
     if dirs.is_empty() {
         return Err(bad("no shard folders given".to_owned()));
@@ -73,6 +97,23 @@ pub fn merge(dirs: &[PathBuf], out: &Path, report: bool) -> Result<Summary, Stud
         return Err(bad(format!("shard {} missing", missing.join(", "))));
     }
     let order: Vec<usize> = by_index.into_iter().flatten().collect();
+    let mut merged = StudyManifest {
+        shard: Shard::WHOLE,
+        ..first.clone()
+    };
+    for &k in &order {
+        merged
+            .admit(manifests[k].provenances(), opts.allow_mixed)
+            .map_err(|diff| {
+                bad(format!(
+                    "{} was made by other code or on another device than {} ({}); pass \
+                     --allow-mixed to merge them anyway (study.json records it)",
+                    dirs[k].display(),
+                    dirs[0].display(),
+                    diff.join("; ")
+                ))
+            })?;
+    }
     let spec = first.spec.clone();
     let points = validate(&spec)?;
     let rows_per_throw = (points.len() * spec.estimators.len()) as u64;
@@ -94,27 +135,39 @@ pub fn merge(dirs: &[PathBuf], out: &Path, report: bool) -> Result<Summary, Stud
             return Err(bad(format!("{} has another header", dirs[k].display())));
         }
     }
-    StudyManifest::new(&spec, Shard::WHOLE).write(out)?;
+    merged.write(out)?;
     let tmp = out.join("throws.csv.tmp");
     let mut w = BufWriter::new(File::create(&tmp).map_err(io_err(&tmp))?);
     w.write_all(header.as_bytes()).map_err(io_err(&tmp))?;
     for i in 0..spec.throws {
         let k = (i % n) as usize;
         let seed = throw_seed(spec.seed, i);
-        for _ in 0..rows_per_throw {
+        for r in 0..rows_per_throw {
             let dir = &dirs[order[k]];
+            let e_count = spec.estimators.len() as u64;
+            let point = points[(r / e_count) as usize].index;
+            let estimator = &spec.estimators[(r % e_count) as usize];
             let line = readers[k].next_line()?.ok_or_else(|| {
                 bad(format!(
                     "shard {k}/{n} ({}) is incomplete: it ends before throw {i} (resume it first)",
                     dir.display()
                 ))
             })?;
-            if line.row.throw != i || line.row.seed != seed {
+            let row = &line.row;
+            if row.throw != i
+                || row.seed != seed
+                || row.sweep_point != point
+                || row.estimator != *estimator
+            {
                 return Err(bad(format!(
-                    "{} line {}: throw {} where throw {i} was expected",
-                    dir.display(),
+                    "{} line {}: throw {} seed {} sweep point {} estimator {} where throw {i} \
+                     seed {seed} sweep point {point} estimator {estimator} was expected",
+                    dir.join(THROWS_FILE).display(),
                     readers[k].line_no(),
-                    line.row.throw
+                    row.throw,
+                    row.seed,
+                    row.sweep_point,
+                    row.estimator
                 )));
             }
             w.write_all(line.raw.as_bytes()).map_err(io_err(&tmp))?;

@@ -14,7 +14,7 @@ use crate::engine::{MANIFEST_FILE, SUMMARY_FILE, THROWS_FILE};
 use crate::error::io_err;
 use crate::manifest::{StudyManifest, write_durably};
 use crate::stats::{GroupAcc, Grouper, Z_95, catch_rate_at, tolerance_grid_m, wilson_interval};
-use crate::{StudyError, Summary};
+use crate::{Provenance, StudyError, Summary};
 
 use plot::{BandCurve, BarSeries};
 
@@ -66,9 +66,34 @@ fn read_groups(dir: &Path) -> Result<(Vec<GroupAcc>, ScatterData), StudyError> {
     Ok((grouper.into_groups(), data))
 }
 
+/// summary.json: the summary, with the folder's format and study.json's provenance.
+#[derive(serde::Serialize)]
+struct SummaryFile<'a> {
+    format: u32,
+    provenance: Provenance,
+    #[serde(skip_serializing_if = "nothing_mixed")]
+    mixed: &'a [Provenance],
+    #[serde(flatten)]
+    summary: &'a Summary,
+}
+
+fn nothing_mixed(mixed: &&[Provenance]) -> bool {
+    mixed.is_empty()
+}
+
 fn write_summary(dir: &Path, summary: &Summary) -> Result<(), StudyError> {
     let path = dir.join(SUMMARY_FILE);
-    let text = serde_json::to_string_pretty(summary).map_err(|source| StudyError::Json {
+    let manifest = StudyManifest::read_if_any(dir);
+    let file = SummaryFile {
+        format: crate::FORMAT_VERSION,
+        provenance: manifest
+            .as_ref()
+            .map(|m| m.provenance.clone())
+            .unwrap_or_default(),
+        mixed: manifest.as_ref().map_or(&[][..], |m| m.mixed.as_slice()),
+        summary,
+    };
+    let text = serde_json::to_string_pretty(&file).map_err(|source| StudyError::Json {
         path: path.clone(),
         source,
     })? + "\n";
