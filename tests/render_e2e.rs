@@ -181,3 +181,47 @@ fn camera_b_strip_shows_the_ball_at_the_sidecars_pixel() {
         d.radius_px
     );
 }
+
+/// Frames do not depend on the backend (issue 16): Mesa's lavapipe (Vulkan) and llvmpipe
+/// (OpenGL) render the same frames byte for byte, so the shards of a study may run on
+/// either. The frames of the issue's report (seed 5: camera A at 0.12 s, the ball near the
+/// image centre, with sensor noise on; camera B's strip at 0.30 s, the ball in it) once
+/// differed in 3 and 4 pixels by 1 DN, from built-ins the two lower differently (see the
+/// top of the shader). Both backends must be installed (tools/setup); a missing one fails.
+#[test]
+fn vulkan_and_gl_render_byte_identical_frames() {
+    let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("render_e2e_backends");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
+    let scene = scene.to_str().unwrap();
+    for (camera, time) in [("a", "0.12"), ("b", "0.30")] {
+        let frame = |backend: &str| {
+            let out = dir.join(format!("{camera}-{backend}.png"));
+            run(&[
+                "render",
+                scene,
+                "--seed",
+                "5",
+                "--camera",
+                camera,
+                "--time",
+                time,
+                "--backend",
+                backend,
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            catchbench_render::read_png_grey(&out).unwrap()
+        };
+        let (vk, w, h) = frame("vulkan");
+        let (gl, w_gl, h_gl) = frame("gl");
+        assert_eq!((w, h), (w_gl, h_gl), "camera {camera}");
+        let differing = vk.iter().zip(&gl).filter(|(a, b)| a != b).count();
+        assert_eq!(
+            differing, 0,
+            "camera {camera} at {time} s: {differing} of {} pixels differ between Vulkan and GL",
+            vk.len()
+        );
+    }
+}

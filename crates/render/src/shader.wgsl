@@ -87,6 +87,33 @@ struct BallGpu {
 @group(0) @binding(3) var<storage, read_write> data: array<f32>;
 @group(0) @binding(4) var<storage, read_write> out_words: array<u32>;
 
+// Vulkan (lavapipe) and OpenGL (llvmpipe) lower the built-ins dot, normalize, mix and
+// asin differently (measured on 65,536 random inputs: a third to a half of the results
+// differ, by an ulp or more; sqrt, inverseSqrt, log, exp, sin, cos, atan2, smoothstep,
+// cross and plain + and * agree bit for bit), which flipped the rounding of a few pixels
+// per frame. These spell them out in the operations both evaluate alike, so the frames
+// are byte-identical on both backends (tests/render_e2e.rs checks it).
+fn dot2(a: vec2<f32>, b: vec2<f32>) -> f32 {
+    return a.x * b.x + a.y * b.y;
+}
+
+fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+fn unit3(v: vec3<f32>) -> vec3<f32> {
+    return v * inverseSqrt(dot3(v, v));
+}
+
+fn mix_f32(a: f32, b: f32, t: f32) -> f32 {
+    return a + (b - a) * t;
+}
+
+// asin(x) for x in [-1, 1], as atan2(x, sqrt(1 - x^2)).
+fn asin_f32(x: f32) -> f32 {
+    return atan2(x, sqrt(max(1.0 - x * x, 0.0)));
+}
+
 fn pcg(v: u32) -> u32 {
     let s = v * 747796405u + 2891336453u;
     let w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
@@ -108,7 +135,7 @@ fn value_noise(p: vec2<f32>, salt: u32) -> f32 {
     let b = hash2(i + 1, j, salt);
     let cc = hash2(i, j + 1, salt);
     let d = hash2(i + 1, j + 1, salt);
-    return mix(mix(a, b, s.x), mix(cc, d, s.x), s.y);
+    return mix_f32(mix_f32(a, b, s.x), mix_f32(cc, d, s.x), s.y);
 }
 
 // Tiles with 1 cm grout, tile-to-tile variation and 5 cm value noise.
@@ -130,7 +157,7 @@ fn plane_albedo(p: vec2<f32>, mat: vec4<f32>, salt: u32) -> f32 {
 }
 
 fn lambert(albedo: f32, n: vec3<f32>) -> f32 {
-    return albedo * (scene.light.w * max(dot(n, scene.light.xyz), 0.0) + scene.shade.x);
+    return albedo * (scene.light.w * max(dot3(n, scene.light.xyz), 0.0) + scene.shade.x);
 }
 
 fn safe_inv(x: f32) -> f32 {
@@ -206,7 +233,7 @@ fn trace_background(fr: FrameParams, d: vec3<f32>) -> Hit {
                 let t = xc / d.x;
                 if (t > 0.0 && t < best_t) {
                     let q = d.yz * t - c.yz;
-                    if (dot(q, q) <= r * r) {
+                    if (dot2(q, q) <= r * r) {
                         best_t = t;
                         best_n = vec3<f32>(-sign(d.x), 0.0, 0.0);
                         best_albedo = scene.disc.z;
@@ -214,10 +241,10 @@ fn trace_background(fr: FrameParams, d: vec3<f32>) -> Hit {
                 }
             }
         }
-        let a = dot(d.yz, d.yz);
+        let a = dot2(d.yz, d.yz);
         if (a > 1e-12) {
-            let bq = dot(d.yz, c.yz);
-            let cq = dot(c.yz, c.yz) - r * r;
+            let bq = dot2(d.yz, c.yz);
+            let cq = dot2(c.yz, c.yz) - r * r;
             let disc = bq * bq - a * cq;
             if (disc >= 0.0) {
                 let t = (bq - sqrt(disc)) / a;
@@ -235,15 +262,15 @@ fn trace_background(fr: FrameParams, d: vec3<f32>) -> Hit {
         let xa = scene.cb_x.xyz;
         let ya = scene.cb_y.xyz;
         let nrm = cross(xa, ya);
-        let denom = dot(d, nrm);
+        let denom = dot3(d, nrm);
         if (abs(denom) > 1e-9) {
             let o = scene.cb_origin.xyz - cam;
-            let t = dot(o, nrm) / denom;
+            let t = dot3(o, nrm) / denom;
             if (t > 0.0 && t < best_t) {
                 let p = d * t - o;
                 let sq = scene.cb_x.w;
-                let a = dot(p, xa) / sq;
-                let b = dot(p, ya) / sq;
+                let a = dot3(p, xa) / sq;
+                let b = dot3(p, ya) / sq;
                 let cols = f32(scene.cb_n.x);
                 let rows = f32(scene.cb_n.y);
                 if (a >= -1.0 && a <= cols + 1.0 && b >= -1.0 && b <= rows + 1.0) {
@@ -279,7 +306,7 @@ fn ball_albedo(body: vec3<f32>) -> f32 {
     let w = f32(scene.counts.y);
     let h = f32(scene.counts.z);
     let lon = atan2(body.y, body.x);
-    let lat = asin(clamp(body.z, -1.0, 1.0));
+    let lat = asin_f32(clamp(body.z, -1.0, 1.0));
     let u = (lon / (2.0 * PI) + 0.5) * w - 0.5;
     let v = (0.5 - lat / PI) * h - 0.5;
     let u0 = floor(u);
@@ -288,9 +315,9 @@ fn ball_albedo(body: vec3<f32>) -> f32 {
     let fv = v - v0;
     let i = i32(u0);
     let j = i32(v0);
-    let top = mix(tex_at(i, j), tex_at(i + 1, j), fu);
-    let bottom = mix(tex_at(i, j + 1), tex_at(i + 1, j + 1), fu);
-    return mix(top, bottom, fv) * scene.shade.w;
+    let top = mix_f32(tex_at(i, j), tex_at(i + 1, j), fu);
+    let bottom = mix_f32(tex_at(i, j + 1), tex_at(i + 1, j + 1), fu);
+    return mix_f32(top, bottom, fv) * scene.shade.w;
 }
 
 fn distort(p: vec2<f32>, k: vec4<f32>, p2: f32) -> vec2<f32> {
@@ -333,7 +360,7 @@ fn mul2(m: vec4<f32>, v: vec2<f32>) -> vec2<f32> {
 }
 
 fn world_dir(fr: FrameParams, n: vec2<f32>) -> vec3<f32> {
-    return normalize(fr.r0.xyz * n.x + fr.r1.xyz * n.y + fr.r2.xyz);
+    return unit3(fr.r0.xyz * n.x + fr.r1.xyz * n.y + fr.r2.xyz);
 }
 
 
@@ -399,7 +426,7 @@ fn background(
         let sx = fr.job.x + p % fr.job.z;
         let sy = fr.job.y + p / fr.job.z;
         let lens = undistort(fr, sx, sy);
-        let cos2 = 1.0 / (1.0 + dot(lens.n0, lens.n0));
+        let cos2 = 1.0 / (1.0 + dot2(lens.n0, lens.n0));
         let at = cache_at(fr, sx, sy);
         let cells = cells_at(fr, sx, sy);
         let f = fr.intr.x;
@@ -468,10 +495,10 @@ fn ball_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
         var dsum = vec3<f32>(0.0);
         for (var i = 0u; i < SUBS; i = i + 1u) {
             let df = dirs[i];
-            let b = dot(df, c);
+            let b = dot3(df, c);
             // Perpendicular offset first (robust in f32 for small balls far away).
             let q = c - b * df;
-            let h2 = radius * radius - dot(q, q);
+            let h2 = radius * radius - dot3(q, q);
             let t = b - sqrt(max(h2, 0.0));
             let cell = i / (FINE * FINE);
             let hit = b > 0.0 && h2 >= 0.0 && t > 0.0 && t < cell_t[cell];
@@ -480,12 +507,12 @@ fn ball_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
             dsum = dsum + select(vec3<f32>(0.0), df, hit);
         }
         // The centroid ray of the covering sub-rays lies inside the ball's cone.
-        let dm = normalize(select(c, dsum, hits > 0u));
-        let b = dot(dm, c);
+        let dm = unit3(select(c, dsum, hits > 0u));
+        let b = dot3(dm, c);
         let q = c - b * dm;
-        let t = b - sqrt(max(radius * radius - dot(q, q), 0.0));
+        let t = b - sqrt(max(radius * radius - dot3(q, q), 0.0));
         let nrm = (dm * t - c) / radius;
-        let body = vec3<f32>(dot(ball.m0.xyz, nrm), dot(ball.m1.xyz, nrm), dot(ball.m2.xyz, nrm));
+        let body = vec3<f32>(dot3(ball.m0.xyz, nrm), dot3(ball.m1.xyz, nrm), dot3(ball.m2.xyz, nrm));
         let shade = lambert(ball_albedo(body), nrm);
         ball_sum = ball_sum + select(0.0, f32(hits) * shade, hits > 0u);
         hits_total = hits_total + hits;
