@@ -400,7 +400,7 @@ fn frame_mutations_are_rejected_naming_the_file_or_decode() {
     let dir = scratch("frames");
     let (pgm, png) = frame_files(&dir);
     let mut t = Tally::default();
-    let mut rng = ChaCha8Rng::seed_from_u64(16_16);
+    let mut rng = ChaCha8Rng::seed_from_u64(0x1616);
     let mut inputs: Vec<(String, Vec<u8>)> = corpus("frames");
     for n in 0..cases(300) {
         let (ext, base) = if n % 2 == 0 {

@@ -219,7 +219,8 @@ fn vulkan_and_gl_render_byte_identical_frames() {
         assert_eq!((w, h), (w_gl, h_gl), "camera {camera}");
         let differing = vk.iter().zip(&gl).filter(|(a, b)| a != b).count();
         assert_eq!(
-            differing, 0,
+            differing,
+            0,
             "camera {camera} at {time} s: {differing} of {} pixels differ between Vulkan and GL",
             vk.len()
         );

@@ -201,17 +201,7 @@ pub fn load_scene_str(
         issues,
     };
     // 1. The file alone: syntax, unknown keys and types, with the file's positions.
-    let tree = DeTable::parse(text).map_err(|e| {
-        let field = e.span().and_then(|s| syntax_context(text, s.start));
-        invalid(vec![file_issue(text, field, &e)])
-    })?;
-    let mut scene: Scene = toml::from_str(text).map_err(|e| {
-        let field = e
-            .span()
-            .and_then(|s| path_at_span(tree.get_ref(), s.start))
-            .or_else(|| missing_field(e.message()));
-        invalid(vec![file_issue(text, field, &e)])
-    })?;
+    let (tree, mut scene) = parse_file::<Scene>(text, path)?;
     // 2. Each override in turn, so that an error names the flag that caused it.
     if !overrides.is_empty() {
         let mut table: toml::Table =
@@ -234,15 +224,59 @@ pub fn load_scene_str(
         }
     }
     // 3. Physical ranges and geometry.
-    let problems = crate::validate::validate(&scene);
-    if !problems.is_empty() {
-        let issues = problems
+    range_issues(
+        text,
+        path,
+        &tree,
+        overrides,
+        crate::validate::validate(&scene),
+    )?;
+    Ok(scene)
+}
+
+/// The file alone, parsed into its spanned tree (for positions) and into `T`: syntax,
+/// unknown keys and wrong types are issues at the file's line and column, with the field.
+fn parse_file<'a, T: serde::de::DeserializeOwned>(
+    text: &'a str,
+    path: &Path,
+) -> Result<(toml::Spanned<DeTable<'a>>, T), SceneError> {
+    let invalid = |issue| SceneError::Invalid {
+        path: path.to_owned(),
+        issues: vec![issue],
+    };
+    let tree = DeTable::parse(text).map_err(|e| {
+        let field = e.span().and_then(|s| syntax_context(text, s.start));
+        invalid(file_issue(text, field, &e))
+    })?;
+    let value = toml::from_str(text).map_err(|e| {
+        let field = e
+            .span()
+            .and_then(|s| path_at_span(tree.get_ref(), s.start))
+            .or_else(|| missing_field(e.message()));
+        invalid(file_issue(text, field, &e))
+    })?;
+    Ok((tree, value))
+}
+
+/// The validation's `(field, message)` problems as issues located in the file (or on
+/// the flag that set the field); none is `Ok`.
+fn range_issues(
+    text: &str,
+    path: &Path,
+    tree: &toml::Spanned<DeTable<'_>>,
+    overrides: &[Override],
+    problems: Vec<(String, String)>,
+) -> Result<(), SceneError> {
+    if problems.is_empty() {
+        return Ok(());
+    }
+    Err(SceneError::Invalid {
+        path: path.to_owned(),
+        issues: problems
             .into_iter()
             .map(|(field, message)| locate(text, tree.get_ref(), overrides, field, message))
-            .collect();
-        return Err(invalid(issues));
-    }
-    Ok(scene)
+            .collect(),
+    })
 }
 
 /// Reads a camera (intrinsics and world pose, as `catchbench calibrate` writes it in
@@ -250,29 +284,14 @@ pub fn load_scene_str(
 /// problems name `path`, the line, the column and the field.
 pub fn load_camera(bytes: &[u8], path: &Path) -> Result<catchbench_camera::Camera, SceneError> {
     let text = scene_text(bytes, path)?;
-    let invalid = |issues| SceneError::Invalid {
-        path: path.to_owned(),
-        issues,
-    };
-    let tree = DeTable::parse(text).map_err(|e| {
-        let field = e.span().and_then(|s| syntax_context(text, s.start));
-        invalid(vec![file_issue(text, field, &e)])
-    })?;
-    let camera: catchbench_camera::Camera = toml::from_str(text).map_err(|e| {
-        let field = e
-            .span()
-            .and_then(|s| path_at_span(tree.get_ref(), s.start))
-            .or_else(|| missing_field(e.message()));
-        invalid(vec![file_issue(text, field, &e)])
-    })?;
-    let problems = crate::validate::validate_camera(&camera);
-    if !problems.is_empty() {
-        let issues = problems
-            .into_iter()
-            .map(|(field, message)| locate(text, tree.get_ref(), &[], field, message))
-            .collect();
-        return Err(invalid(issues));
-    }
+    let (tree, camera) = parse_file::<catchbench_camera::Camera>(text, path)?;
+    range_issues(
+        text,
+        path,
+        &tree,
+        &[],
+        crate::validate::validate_camera(&camera),
+    )?;
     Ok(camera)
 }
 
