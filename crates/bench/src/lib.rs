@@ -12,6 +12,7 @@ pub mod calib_cache;
 mod calibration;
 mod camera_b;
 mod camera_file;
+mod check;
 mod misses;
 mod output;
 mod perf;
@@ -41,6 +42,7 @@ pub use camera_file::{
 };
 /// The frame types camera B's detector takes, for callers without the camera crate.
 pub use catchbench_camera::{Frame, Roi};
+pub use check::dry_run;
 pub use misses::keep_misses;
 pub use output::{
     GANTRY_HEADER, GIF_SLOW_MOTION, OBSERVATIONS_HEADER, TRAJECTORY_HEADER, write_outputs,

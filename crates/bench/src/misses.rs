@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use catchbench_render::Renderer;
-use catchbench_study::{MISSES_DIR, StudyManifest, ThrowRow, first_missed, miss_dir_name};
+use catchbench_study::{
+    MISSES_DIR, Provenance, StudyManifest, ThrowRow, first_missed, miss_dir_name,
+};
 
 use crate::BenchError;
 use crate::output::{write_outputs, write_throw_views};
@@ -24,6 +26,7 @@ pub fn keep_misses(
     estimators: &[String],
     dir: &Path,
     n: usize,
+    provenance: &Provenance,
 ) -> Result<Vec<PathBuf>, BenchError> {
     let units = first_missed(dir, n)?;
     let study_rows = rows_of(dir, &units)?;
@@ -75,7 +78,7 @@ pub fn keep_misses(
         write_throw_views(&outcome, scene, &out)?;
         outcome.frames.clear();
         outcome.background = None;
-        write_outputs(&outcome, &out)?;
+        write_outputs(&outcome, &out, provenance)?;
         written.push(out);
     }
     Ok(written)

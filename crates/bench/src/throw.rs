@@ -217,8 +217,7 @@ pub struct ThrowOutcome {
 pub struct StageTimes {
     /// The device, the flight and the light barriers.
     pub physics_s: f64,
-    /// Rendering camera A's frames, background crops and triggered shot (with camera
-    /// B's strips too when full frames go in one batch).
+    /// Rendering camera A's frames, background crops and triggered shot.
     pub render_a_s: f64,
     /// Rendering camera B's strips and finding the ball in them (the trigger).
     pub render_b_s: f64,
@@ -1007,9 +1006,10 @@ struct Upfront {
     b_frames: Vec<Frame>,
 }
 
-/// Full frames: camera A's background and frames and camera B's strips in one batch.
-/// Window mode: only camera B's strips, as far as its trigger needs (camera A's
-/// windows follow the hints, frame by frame).
+/// Camera B's strips, as far as its trigger needs; then camera A: in full-frame mode its
+/// background and frames in one batch, in window mode nothing yet (its windows follow
+/// the hints, frame by frame). B renders the same frames in both modes, so the records
+/// of a throw do not depend on the mode.
 fn render_upfront(
     renderer: &mut Renderer,
     scene: &Scene,
@@ -1017,13 +1017,13 @@ fn render_upfront(
     shots: &CameraAShots,
     clock: &mut StageTimes,
 ) -> Result<Upfront, BenchError> {
+    let b_frames = match schedule.b {
+        Some(b) if !schedule.b_requests.is_empty() => timed(&mut clock.render_b_s, || {
+            render_until_trigger(renderer, scene, b, &schedule.b_requests)
+        })?,
+        _ => Vec::new(),
+    };
     if schedule.window_half_px.is_some() {
-        let b_frames = match schedule.b {
-            Some(b) if !schedule.b_requests.is_empty() => timed(&mut clock.render_b_s, || {
-                render_until_trigger(renderer, scene, b, &schedule.b_requests)
-            })?,
-            _ => Vec::new(),
-        };
         return Ok(Upfront {
             background: None,
             a_frames: Vec::new(),
@@ -1031,8 +1031,12 @@ fn render_upfront(
         });
     }
     let full = shots.full();
-    let mut requests =
-        vec![shots.request(schedule.t_launch_s, false, schedule.a_background_seed, full)];
+    let mut requests = vec![shots.request(
+        schedule.t_launch_s,
+        false,
+        schedule.a_background_seed,
+        full,
+    )];
     requests.extend(
         schedule
             .a_times_s
@@ -1040,8 +1044,7 @@ fn render_upfront(
             .zip(&schedule.a_frame_seeds)
             .map(|(&t, &s)| shots.request(t, true, s, full)),
     );
-    requests.extend(schedule.b_requests.iter().cloned());
-    let mut frames = timed(&mut clock.render_a_s, || renderer.render(&requests))?;
+    let frames = timed(&mut clock.render_a_s, || renderer.render(&requests))?;
     if frames.len() != requests.len() {
         return Err(BenchError::Scene {
             scene: scene.name.clone(),
@@ -1052,7 +1055,6 @@ fn render_upfront(
             ),
         });
     }
-    let b_frames = frames.split_off(frames.len() - schedule.b_requests.len());
     let mut frames = frames.into_iter();
     let background = frames.next().ok_or_else(|| BenchError::Scene {
         scene: scene.name.clone(),

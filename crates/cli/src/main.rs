@@ -279,6 +279,10 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        /// Merge shards made by different commits or GPU adapters (refused otherwise);
+        /// study.json records it.
+        #[arg(long)]
+        allow_mixed: bool,
     },
     /// (Re)write the figures and index.html of a study directory.
     Report {
@@ -316,6 +320,10 @@ struct StudyArgs {
     /// Continue a killed run in --out.
     #[arg(long)]
     resume: bool,
+    /// With --resume: continue a study begun by another commit or on another GPU
+    /// adapter (refused otherwise); study.json records it.
+    #[arg(long, requires = "resume")]
+    allow_mixed: bool,
     /// wgpu backend: auto, vulkan or gl.
     #[arg(long)]
     backend: Option<String>,
@@ -356,13 +364,10 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
                 error.downcast_ref::<BenchError>(),
                 Some(BenchError::SceneFile(_) | BenchError::Input { .. })
             )
-            || matches!(
-                error.downcast_ref::<catchbench_study::StudyError>(),
-                Some(
-                    catchbench_study::StudyError::BadSweep { .. }
-                        | catchbench_study::StudyError::BadShard { .. }
-                )
-            ) {
+            || error
+                .downcast_ref::<catchbench_study::StudyError>()
+                .is_some_and(study_input_error)
+        {
             2
         } else if matches!(
             error.downcast_ref::<RenderError>(),
@@ -741,8 +746,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             println!("budget: {}", out.join("budget.json").display());
         }
-        Command::Merge { dirs, out } => {
-            let summary = catchbench_study::merge(&dirs, &out, true)?;
+        Command::Merge {
+            dirs,
+            out,
+            allow_mixed,
+        } => {
+            let opts = catchbench_study::MergeOptions {
+                report: true,
+                allow_mixed,
+            };
+            let summary = catchbench_study::merge_with(&dirs, &out, opts)?;
             print_summary(&summary);
             println!(
                 "report:  {}",
@@ -755,6 +768,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Check { scene } => {
             let s = load(&scene)?;
+            catchbench_bench::dry_run(&s).map_err(|e| Failure {
+                status: 2,
+                error: anyhow::anyhow!(
+                    "{}: every value is in range, but {e}",
+                    scene.scene.display()
+                ),
+            })?;
             print!("{}", s.to_toml()?);
             eprintln!("{}: ok", scene.scene.display());
         }
@@ -819,7 +839,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     outcome.frames.clear();
                     outcome.background = None;
                 }
-                write_outputs(&outcome, &dir)
+                write_outputs(&outcome, &dir, &provenance(&ctx))
                     .with_context(|| format!("writing {}", dir.display()))?;
                 eprintln!("wrote {}", dir.display());
             }
@@ -1116,6 +1136,51 @@ fn enforce(
     }
 }
 
+/// Study errors that are bad input (exit 2): a flag, or a study folder, study.json or
+/// throws.csv that does not fit (the message names the file, and the line where
+/// there is one).
+fn study_input_error(e: &catchbench_study::StudyError) -> bool {
+    use catchbench_study::StudyError as E;
+    matches!(
+        e,
+        E::BadSweep { .. }
+            | E::BadShard { .. }
+            | E::BadCsv { .. }
+            | E::Json { .. }
+            | E::OutputExists { .. }
+            | E::ResumeMismatch { .. }
+            | E::ShardMismatch { .. }
+    )
+}
+
+/// Which code and which GPU adapter make this run's results.
+fn provenance(ctx: &GpuContext) -> catchbench_study::Provenance {
+    catchbench_study::Provenance {
+        git_commit: env!("CATCHBENCH_GIT_COMMIT").to_owned(),
+        git_dirty: env!("CATCHBENCH_GIT_DIRTY") == "true",
+        rustc: env!("CATCHBENCH_RUSTC_VERSION").to_owned(),
+        adapter: ctx.info.name.clone(),
+        backend: ctx.backend_name(),
+        driver: ctx.driver(),
+    }
+}
+
+/// An error and its causes as one line, each cause once: many errors here already
+/// print their cause in their own message.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut s = String::new();
+    for cause in e.chain() {
+        let c = cause.to_string();
+        if !s.contains(&c) {
+            if !s.is_empty() {
+                s.push_str(": ");
+            }
+            s.push_str(&c);
+        }
+    }
+    s
+}
+
 fn study(a: StudyArgs) -> Result<(), Failure> {
     use catchbench_study as st;
     if a.throws == 0 {
@@ -1167,6 +1232,7 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
         .map(|s| parse_override(s))
         .collect::<Result<_, _>>()?;
     let ctx = GpuContext::new_blocking(backend(a.backend.as_deref())?)?;
+    let provenance = provenance(&ctx);
     let runner = catchbench_bench::BenchRunner::new(
         ctx,
         &a.scene.scene,
@@ -1190,6 +1256,8 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
         threads,
         shard,
         resume: a.resume,
+        provenance: provenance.clone(),
+        allow_mixed: a.allow_mixed,
         progress: !a.quiet,
         progress_interval: std::time::Duration::from_secs_f64(a.progress_every),
         // With --keep-misses the report waits for the replays, its gallery.
@@ -1208,7 +1276,13 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
         );
     }
     if a.keep_misses > 0 {
-        let kept = catchbench_bench::keep_misses(&runner, &a.estimators, &a.out, a.keep_misses)?;
+        let kept = catchbench_bench::keep_misses(
+            &runner,
+            &a.estimators,
+            &a.out,
+            a.keep_misses,
+            &provenance,
+        )?;
         st::report(&a.out)?;
         if !a.quiet {
             eprintln!(
@@ -1271,7 +1345,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {:#}", f.error);
+            eprintln!("error: {}", one_line(&f.error));
             ExitCode::from(f.status)
         }
     }
