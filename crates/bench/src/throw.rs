@@ -1031,12 +1031,8 @@ fn render_upfront(
         });
     }
     let full = shots.full();
-    let mut requests = vec![shots.request(
-        schedule.t_launch_s,
-        false,
-        schedule.a_background_seed,
-        full,
-    )];
+    let mut requests =
+        vec![shots.request(schedule.t_launch_s, false, schedule.a_background_seed, full)];
     requests.extend(
         schedule
             .a_times_s

@@ -147,7 +147,9 @@ fn the_loop_records_the_trigger_and_the_measured_passage() {
     };
     let out = run_throw(&scene, throw_seed(seed, 0), &mut r, opts).unwrap();
     let rec = out.record().unwrap();
-    assert!(rec.frames_b_rendered >= 5, "{rec:?}");
+    // B renders only until its trigger: the frame before it and the trigger frame at
+    // least (the whole window is rendered in range's experiment, the same trigger).
+    assert!(rec.frames_b_rendered >= 2, "{rec:?}");
     assert!(rec.frames_b_detected >= 1, "{rec:?}");
     assert_eq!(rec.t_trigger_s, o.t_trigger_s);
     assert_eq!(rec.t_pass_meas_s, o.t_pass_meas_s);
@@ -162,6 +164,17 @@ fn the_loop_records_the_trigger_and_the_measured_passage() {
     // B's rows are in the observations, after camera A's, then the shot's.
     let b_rows = out.observations.iter().filter(|o| o.camera == "b").count();
     assert_eq!(b_rows, rec.frames_b_rendered);
+    let last_b = out
+        .observations
+        .iter()
+        .filter(|o| o.camera == "b")
+        .map(|o| o.t_s)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(
+        Some(last_b),
+        rec.t_trigger_s,
+        "the trigger is the last B frame"
+    );
     assert_eq!(
         out.observations
             .iter()
