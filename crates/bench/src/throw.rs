@@ -1094,11 +1094,7 @@ impl<'a> Hinter<'a> {
 
     /// The hint at `t_s` from the `detections` that had arrived by then.
     fn at(&self, t_s: f64, detections: &[PixelObservation]) -> Option<Hint> {
-        let known: Vec<PixelObservation> = detections
-            .iter()
-            .copied()
-            .filter(|d| d.t_s + self.latency_s <= t_s)
-            .collect();
+        let known = arrived_by(detections, t_s, self.latency_s);
         let m = Measurements {
             t_launch_s: self.t_launch_s,
             v0_m_s: self.v0_m_s,
@@ -1115,6 +1111,16 @@ impl<'a> Hinter<'a> {
             center_px: Some(self.camera.project(&c).ok()?),
         })
     }
+}
+
+/// The detections that had arrived by `t_s`: each arrives `latency_s` after its
+/// exposure's mid-time (camera A's processing latency).
+fn arrived_by(detections: &[PixelObservation], t_s: f64, latency_s: f64) -> Vec<PixelObservation> {
+    detections
+        .iter()
+        .copied()
+        .filter(|d| d.t_s + latency_s <= t_s)
+        .collect()
 }
 
 /// What a throw's stages read: the scene, the throw's physics (ground truth, for the
@@ -1403,12 +1409,7 @@ impl ThrowStages<'_> {
     ) -> (Vec<ThrowRecord>, Vec<GantryRow>) {
         let (scene, s) = (self.scene, self.schedule);
         let command_time = s.command_time_s;
-        let usable: Vec<PixelObservation> = tracked
-            .detections
-            .iter()
-            .copied()
-            .filter(|d| d.t_s + s.latency_s <= command_time)
-            .collect();
+        let usable = arrived_by(&tracked.detections, command_time, s.latency_s);
         let m = Measurements {
             t_launch_s: s.t_launch_s,
             v0_m_s: s.v0_measured_m_s,
