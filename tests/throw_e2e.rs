@@ -365,6 +365,53 @@ fn track_runs_on_the_frames(out: &Path) {
         }
     }
     assert!(detected >= 10, "{detected} frames detected:\n{det}");
+    track_runs_with_nothing_but_the_frames(out, &files, &truth, detected);
+}
+
+/// The command as a user types it, with no radius and no camera: each frame's
+/// radius hint is measured from its moving area. Every detection is within 0.5 px of the
+/// truth, and it detects as many frames as the run with the calibrated camera (less
+/// two at most: the frames where the ball only enters the view).
+fn track_runs_with_nothing_but_the_frames(
+    out: &Path,
+    files: &[PathBuf],
+    truth: &[(f64, f64, f64)],
+    detected_with_camera: usize,
+) {
+    let frames = out.join("frames");
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .arg("track")
+        .args(files)
+        .arg("--background")
+        .arg(frames.join("a_background.png"))
+        .arg("--times")
+        .arg(frames.join("times.csv"))
+        .arg("--out")
+        .arg(out.join("track-motion"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let det = std::fs::read_to_string(out.join("track-motion/detections.csv")).unwrap();
+    let mut detected = 0;
+    for l in det.lines().skip(1) {
+        let c: Vec<&str> = l.split(',').collect();
+        if c[2] != "1" {
+            continue;
+        }
+        let t: f64 = c[1].parse().unwrap();
+        let &(_, u, v) = truth
+            .iter()
+            .find(|(tt, _, _)| (tt - t).abs() < 1e-9)
+            .unwrap();
+        let du = c[3].parse::<f64>().unwrap() - u;
+        let dv = c[4].parse::<f64>().unwrap() - v;
+        assert!(du.hypot(dv) < 0.5, "{}: {du}, {dv} px from the truth", c[0]);
+        detected += 1;
+    }
+    assert!(
+        detected + 2 >= detected_with_camera,
+        "{detected} frames detected from the motion alone, {detected_with_camera} with the camera:\n{det}"
+    );
 }
 
 /// Camera A's checkerboard calibration is cached on disk between processes: the first

@@ -37,6 +37,25 @@ pub enum RadiusHint {
         /// The calibrated camera that took the frames.
         camera: Camera,
     },
+    /// Measured in each frame from its pixels alone: the radius of the disc whose area is
+    /// the frame's moving area, the pixels where |frame - background| exceeds the
+    /// tracker's motion threshold (for frames of a camera nothing is known about).
+    FromMotion,
+}
+
+/// The smallest moving area, as a disc's radius, px, that [`RadiusHint::FromMotion`]
+/// takes for a ball: below it the frame counts as showing none (no motion, or noise).
+pub const MIN_MOVING_RADIUS_PX: f64 = 2.0;
+
+/// The radius of the disc of the moving area of `frame` against `background` (the same
+/// size): the pixels where their difference exceeds `threshold_dn`, px.
+pub fn moving_radius_px(frame: &[u8], background: &[u8], threshold_dn: f64) -> f64 {
+    let moving = frame
+        .iter()
+        .zip(background)
+        .filter(|&(&a, &b)| (f64::from(a) - f64::from(b)).abs() > threshold_dn)
+        .count();
+    (moving as f64 / std::f64::consts::PI).sqrt()
 }
 
 /// How `catchbench track` runs.
@@ -389,7 +408,7 @@ pub fn track_frames(
     };
     let mut params = opts.tracker.unwrap_or_else(|| match &opts.radius {
         RadiusHint::Nominal { scene, .. } => crate::setup::tracker_params(scene),
-        RadiusHint::Fixed(_) => TrackerParams::default(),
+        RadiusHint::Fixed(_) | RadiusHint::FromMotion => TrackerParams::default(),
     });
     params.roi_half_size_px = opts.roi_half_px;
     let mut tracker = Tracker::new(width, height, params);
@@ -429,7 +448,22 @@ pub fn track_frames(
                     continue;
                 }
             },
+            RadiusHint::FromMotion => {
+                moving_radius_px(&pixels, &bg.pixels, params.motion_threshold_dn)
+            }
         };
+        if matches!(opts.radius, RadiusHint::FromMotion) && radius_px < MIN_MOVING_RADIUS_PX {
+            // Nothing moved (or only noise): there is no ball to look for.
+            recent.clear();
+            out.source_bits.insert(bits);
+            out.rows.push(TrackRow {
+                frame: file_name(&f.path),
+                t_s: f.t_s,
+                radius_hint_px: radius_px,
+                detection: None,
+            });
+            continue;
+        }
         let hint = Hint {
             radius_px,
             center_px: opts.roi_half_px.and_then(|_| extrapolate(&recent, f.t_s)),

@@ -170,8 +170,11 @@ enum Command {
         /// The background: a frame of the same camera without the ball (PNG or PGM).
         #[arg(long, value_name = "BG")]
         background: PathBuf,
-        /// The ball's radius in the frames, px (a fixed hint for every frame).
-        #[arg(long, required_unless_present = "camera", conflicts_with = "camera")]
+        /// The ball's radius in the frames, px (a fixed hint for every frame). Without it
+        /// and without --camera, each frame's hint is measured from its pixels: the radius
+        /// of the disc of its moving area (|frame - background| above the tracker's motion
+        /// threshold); a frame with less than a 2 px disc of motion shows no ball.
+        #[arg(long, conflicts_with = "camera")]
         radius_px: Option<f64>,
         /// The calibrated camera (a CAMERA.toml with its world pose, or OpenCV/ROS YAML with
         /// the pose of the scene's camera A): with --scene, each
@@ -1021,12 +1024,7 @@ fn track(
                 camera: cam,
             }
         }
-        (None, None) => {
-            return Err(bad_flag(
-                "--radius-px",
-                "give --radius-px R, or --camera CAMERA.toml with --scene SCENE",
-            ));
-        }
+        (None, None) => RadiusHint::FromMotion,
     };
     let times = times.map(catchbench_bench::read_times_csv).transpose()?;
     let (files, not_frames) = catchbench_bench::frame_files(frames, times.as_ref(), background)?;
