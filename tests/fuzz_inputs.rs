@@ -342,8 +342,16 @@ fn times_csv_mutations_are_rejected_with_a_line_or_parse() {
                 let msg = e.to_string();
                 assert_names(&msg, &path);
                 let text_ok = std::str::from_utf8(bytes).is_ok();
+                // The line as `FILE:LINE:` (the user CSV reader's form) or in words.
+                let at_line = msg
+                    .split(&path.display().to_string())
+                    .nth(1)
+                    .is_some_and(|rest| {
+                        rest.strip_prefix(':')
+                            .is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit()))
+                    });
                 assert!(
-                    !text_ok || msg.contains("line ") || msg.contains("empty"),
+                    !text_ok || at_line || msg.contains("line ") || msg.contains("empty"),
                     "no line in: {msg}"
                 );
                 t.add(false);

@@ -1291,7 +1291,12 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
         }
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&outcome.summary)?);
+        // summary.json's very text (with its format and provenance), not a second
+        // serialisation of the summary.
+        let path = a.out.join(st::SUMMARY_FILE);
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        print!("{text}");
     } else {
         print_summary(&outcome.summary);
         println!("summary: {}", a.out.join(st::SUMMARY_FILE).display());
