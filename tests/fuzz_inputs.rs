@@ -1,4 +1,4 @@
-//! Malformed input, fuzzed (issue 16): the scene loader (TOML text and `--set` values),
+//! Malformed input, fuzzed: the scene loader (TOML text and `--set` values),
 //! `CAMERA.toml`, `--times` CSVs and PNG/PGM frames are fed deterministic mutations of
 //! real inputs (ChaCha8, fixed seeds, so a failure replays), plus the committed corpus
 //! under `tests/fuzz-corpus/` (the inputs that once broke something). Each input must be

@@ -1,4 +1,4 @@
-//! No GPU adapter at all (issue 16): with every Vulkan ICD and every EGL vendor hidden
+//! No GPU adapter at all: with every Vulkan ICD and every EGL vendor hidden
 //! from the loaders (environment variables pointing at an empty folder, in a spawned
 //! process), `auto` finds neither backend; the commands that render exit 3 with a
 //! message naming what to install for either, and never hang or panic.

@@ -182,7 +182,7 @@ fn camera_b_strip_shows_the_ball_at_the_sidecars_pixel() {
     );
 }
 
-/// Frames do not depend on the backend (issue 16): Mesa's lavapipe (Vulkan) and llvmpipe
+/// Frames do not depend on the backend: Mesa's lavapipe (Vulkan) and llvmpipe
 /// (OpenGL) render the same frames byte for byte, so the shards of a study may run on
 /// either. The frames of the issue's report (seed 5: camera A at 0.12 s, the ball near the
 /// image centre, with sensor noise on; camera B's strip at 0.30 s, the ball in it) once

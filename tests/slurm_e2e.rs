@@ -1,4 +1,4 @@
-//! `deploy/slurm-study.sh` on a real Slurm (issue 16): the test starts its own
+//! `deploy/slurm-study.sh` on a real Slurm: the test starts its own
 //! slurmctld and slurmd on localhost (a private configuration, state folder and ports;
 //! `auth/none`, so no munge daemon is needed), submits a 4-shard study with a `--set`
 //! value holding spaces, a `MaxArraySize` of 3 (so the script must split the array) and

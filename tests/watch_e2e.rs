@@ -1,4 +1,4 @@
-//! Watching a study and gating on it, through the binary (issue 17):
+//! Watching a study and gating on it, through the binary:
 //!
 //! - off a terminal `study` prints plain progress lines (`--progress-every` shortens
 //!   their interval), `--quiet` silences them, and `--json` prints exactly summary.json

@@ -1,4 +1,4 @@
-//! Calibration from real photographs against OpenCV on the very same files (issue 15).
+//! Calibration from real photographs against OpenCV on the very same files.
 //!
 //! `assets/opencv-left/` holds OpenCV's own sample photographs `left01.jpg` ...
 //! `left09.jpg` (640 x 480 JPEG, a 9 x 6-corner board of 25 mm squares, a wide-angle lens

@@ -1,4 +1,4 @@
-//! throws.csv fuzzed (issue 16): a study's throws.csv mutated (values, lines, bytes,
+//! throws.csv fuzzed: a study's throws.csv mutated (values, lines, bytes,
 //! invalid UTF-8, truncation) and then `--resume`d or merged as a shard must either be
 //! refused with a message that names the file (and the line, for a row that does not
 //! parse), or end as a complete study whose rows are the study's throws in order;

@@ -1,4 +1,4 @@
-//! Provenance (issue 16): study.json and summary.json record the format, the code and
+//! Provenance: study.json and summary.json record the format, the code and
 //! the device; `--resume` and `merge` refuse rows of another commit or adapter, saying
 //! which, unless `allow_mixed`, which study.json then records.
 #![allow(clippy::unwrap_used, clippy::expect_used)]

@@ -1,4 +1,4 @@
-//! Issue 15: a board whose 180° turn looks the same (9 x 7 squares, 8 x 6 inner corners)
+//! Any board a user has, and wide-angle lenses: a board whose 180° turn looks the same (9 x 7 squares, 8 x 6 inner corners)
 //! seen through a wide-angle lens (k1 = −0.25, k2 = 0.06, as OpenCV's sample camera)
 //! must be found and calibrated as well as through a mild one (k1 = −0.05).
 //!
