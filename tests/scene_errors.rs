@@ -196,6 +196,74 @@ fn deadline_after_max_flight() {
 }
 
 #[test]
+fn unknown_gantry_policy() {
+    assert_error(
+        "policy",
+        "[gantry]",
+        "deadline_s",
+        "policy = \"early\"",
+        "gantry.policy",
+    );
+}
+
+/// The nominal throw reaches the gate 3.0 m / (10.07 m/s cos 0.16) = 0.302 s after
+/// release even without air, so a deadline of 0.35 s lies after every passage.
+#[test]
+fn deadline_after_the_passage() {
+    assert_error(
+        "deadline-after-passage",
+        "[gantry]",
+        "deadline_s",
+        "deadline_s = 0.35",
+        "gantry.deadline_s",
+    );
+}
+
+#[test]
+fn last_replan_after_the_passage() {
+    assert_error(
+        "replan-after-passage",
+        "[gantry]",
+        "deadline_s",
+        "replan_until_s = 0.31\ndeadline_s = 0.160",
+        "gantry.replan_until_s",
+    );
+}
+
+/// `readout = "window"` reads out only the tracker's search window: without one it is
+/// an error at the readout's line.
+#[test]
+fn window_readout_without_a_tracker_window() {
+    let (text, _) = edit("[tracker]", "roi_half_size_px", "# no search window");
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let at = lines
+        .iter()
+        .position(|l| l.trim() == "[cameras.a]")
+        .unwrap();
+    lines.insert(at + 1, "readout = \"window\"".to_owned());
+    let path = temp_scene("window-readout", &(lines.join("\n") + "\n"));
+    let out = check(&path, &[]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let loc = format!("{}:{}:", path.display(), at + 2);
+    assert!(stderr.contains(&loc), "expected `{loc}` in:\n{stderr}");
+    assert!(stderr.contains("cameras.a.readout"), "{stderr}");
+    // With the window it is a valid scene.
+    let ok = check(
+        Path::new(&format!(
+            "{}/../../scenes/paper-device-a.toml",
+            env!("CARGO_MANIFEST_DIR")
+        )),
+        &["--set", "cameras.a.readout=\"window\""],
+    );
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+}
+
+#[test]
 fn probability_above_one() {
     assert_error(
         "probability",

@@ -1,7 +1,7 @@
 //! One closed-loop throw.
 
 use catchbench_camera::{Camera, Frame, Point3, Roi};
-use catchbench_control::{AxisLimits, GantryLimits, GantryPlan, GantryState, plan_move};
+use catchbench_control::{AxisLimits, Gantry, GantryLimits, GantryPlan, GantryState, plan_move};
 use catchbench_physics::{
     AirEffects, BarrierReading, BarrierSensor, DeviceAParams, DeviceBParams, Flight, GatePass,
     LightBarrier, ObjectFlightParams, ObjectKind as PhysObjectKind, ObjectParams, Release, State,
@@ -12,10 +12,10 @@ use catchbench_predict::{
     PaperEstimator, PaperParams, PixelObservation, PredictError, Prediction, spatial,
 };
 use catchbench_render::{BallSample, FrameRequest, Renderer, SensorModel};
-use catchbench_scene::Scene;
 use catchbench_scene::{
     CameraBSpec, Device, DeviceASpec, DeviceBSpec, EstimatorKind, LaunchModel, ObjectKind,
 };
+use catchbench_scene::{GantryPolicy, Scene};
 use catchbench_vision::{Detection, Hint, Tracker};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
@@ -104,7 +104,9 @@ pub struct ThrowRecord {
     pub t_launch_s: f64,
     /// Time the ball's centre crossed the gripper plane, s.
     pub t_pass_s: Option<f64>,
-    /// Time the move command was sent, s.
+    /// Time the (last) move command was sent, s: the deadline for the `paper` policy
+    /// (sent or not), the last re-plan for `replan` (when it never moved:
+    /// `gantry.replan_until_s`, else the launch), the launch for `oracle`.
     pub command_time_s: f64,
     /// Predicted crossing time, s.
     pub t_pass_pred_s: Option<f64>,
@@ -129,9 +131,12 @@ pub struct ThrowRecord {
     /// Frames in which the tracker found the ball.
     pub frames_detected: usize,
     /// Whether the true crossing was reachable: inside the workspace, and a time-optimal
-    /// move from home sent at the deadline arrives before the ball.
+    /// move from home sent at the policy's first chance to move arrives before the ball
+    /// (`paper`: the deadline; `replan`: the barrier speed's reading; `oracle`: the
+    /// launch).
     pub in_reach: bool,
-    /// Detections the predictor used (those available before the deadline).
+    /// Detections the predictor used (those available before the deadline; `replan`:
+    /// those of its last estimate).
     pub detections_used: usize,
     /// This throw's drag coefficient.
     pub drag_coefficient_true: f64,
@@ -927,9 +932,12 @@ impl<'a> CameraAShots<'a> {
 struct Schedule<'s> {
     /// Release (the device's trigger), s.
     t_launch_s: f64,
-    /// The deadline: when the gantry is commanded, s.
-    command_time_s: f64,
-    /// Camera A's processing latency: a frame's detection arrives this much later, s.
+    /// The deadline: when the `paper` policy commands the gantry, s.
+    deadline_s: f64,
+    /// The last re-plan the `replan` policy may send, s (none: up to the passage).
+    replan_until_s: Option<f64>,
+    /// Camera A's latency: a frame's detection arrives this much after its exposure's
+    /// mid-time, s.
     latency_s: f64,
     /// The light barriers' speed.
     v0_measured_m_s: Option<f64>,
@@ -956,13 +964,20 @@ struct Schedule<'s> {
 impl<'s> Schedule<'s> {
     fn new(scene: &'s Scene, seed: u64, physics: &PhysicsThrow, opts: ThrowOptions) -> Self {
         let t_launch_s = scene.launcher.release_time_s;
-        let command_time_s = t_launch_s + scene.gantry.deadline_s;
-        let latency_s = scene.predictor.processing_latency_s;
+        let deadline_s = t_launch_s + scene.gantry.deadline_s;
+        let replan_until_s = scene.gantry.replan_until_s.map(|t| t_launch_s + t);
+        let latency_s = detection_latency_s(scene);
         let flight = &physics.flight;
-        let t_end = match (opts.frames_until_pass, flight.gate()) {
-            (true, Some(g)) => g.t_s,
-            (true, None) => flight.states().last().map_or(command_time_s, |s| s.t_s),
-            (false, _) => command_time_s - latency_s,
+        // Frames no stage uses are not rendered (unless asked for until the pass):
+        // those whose detection would arrive after the policy's last command.
+        let last_use_s = match scene.gantry.policy {
+            GantryPolicy::Paper | GantryPolicy::Oracle => Some(deadline_s),
+            GantryPolicy::Replan => replan_until_s,
+        };
+        let t_end = match (opts.frames_until_pass, last_use_s, flight.gate()) {
+            (false, Some(t), _) => t - latency_s,
+            (_, _, Some(g)) => g.t_s,
+            _ => flight.states().last().map_or(deadline_s, |s| s.t_s),
         };
         let a_times_s = frame_times(scene, t_end);
         let (a_background_seed, a_frame_seeds) = camera_a_seeds(seed, a_times_s.len());
@@ -980,7 +995,8 @@ impl<'s> Schedule<'s> {
         };
         Self {
             t_launch_s,
-            command_time_s,
+            deadline_s,
+            replan_until_s,
             latency_s,
             v0_measured_m_s,
             a_times_s,
@@ -1083,7 +1099,7 @@ impl<'a> Hinter<'a> {
             model: paper_estimator(scene),
             camera,
             t_launch_s: l.release_time_s,
-            latency_s: scene.predictor.processing_latency_s,
+            latency_s: detection_latency_s(scene),
             v0_m_s: v0_measured_m_s.or(Some(
                 l.speed_m_s * l.elevation_rad.cos() * l.azimuth_rad.cos(),
             )),
@@ -1095,22 +1111,34 @@ impl<'a> Hinter<'a> {
     /// The hint at `t_s` from the `detections` that had arrived by then.
     fn at(&self, t_s: f64, detections: &[PixelObservation]) -> Option<Hint> {
         let known = arrived_by(detections, t_s, self.latency_s);
-        let m = Measurements {
-            t_launch_s: self.t_launch_s,
-            v0_m_s: self.v0_m_s,
-            detections: &known,
-            barrier_times_s: None,
-        };
-        let p = self
-            .model
-            .expected_position(self.camera, &m, t_s, self.nominal_dir)
-            .ok()?;
-        let c = point(p);
+        let c = point(self.expected_m(t_s, &known)?);
         Some(Hint {
             radius_px: self.camera.apparent_radius_px(&c, self.radius_m).ok()?,
             center_px: Some(self.camera.project(&c).ok()?),
         })
     }
+}
+
+impl Hinter<'_> {
+    /// Where the paper's predictor expects the ball at `t_s` from `known` detections
+    /// (none: along the nominal direction at the barrier speed), m.
+    fn expected_m(&self, t_s: f64, known: &[PixelObservation]) -> Option<[f64; 3]> {
+        let m = Measurements {
+            t_launch_s: self.t_launch_s,
+            v0_m_s: self.v0_m_s,
+            detections: known,
+            barrier_times_s: None,
+        };
+        self.model
+            .expected_position(self.camera, &m, t_s, self.nominal_dir)
+            .ok()
+    }
+}
+
+/// Camera A's latency in the loop, s: from a frame's exposure mid-time until its
+/// detection reaches the predictor.
+pub(crate) fn detection_latency_s(scene: &Scene) -> f64 {
+    scene.predictor.processing_latency_s
 }
 
 /// The detections that had arrived by `t_s`: each arrives `latency_s` after its
@@ -1397,9 +1425,9 @@ impl ThrowStages<'_> {
         Ok(measured.map(|p| [p[1], p[2]]))
     }
 
-    /// At the deadline: the detections that arrived in time, each estimator's
-    /// prediction, the gantry's move, and the verdict when the ball crosses the plane.
-    /// The records come in the order of `estimators`; the gantry trace is the first's.
+    /// The gantry's moves under the scene's policy, for each estimator on the same
+    /// detections, and the verdict when the ball crosses the plane. The records come
+    /// in the order of `estimators`; the gantry trace is the first's.
     fn judge(
         &self,
         clock: &mut StageTimes,
@@ -1408,73 +1436,221 @@ impl ThrowStages<'_> {
         estimators: &[Box<dyn Estimator>],
     ) -> (Vec<ThrowRecord>, Vec<GantryRow>) {
         let (scene, s) = (self.scene, self.schedule);
-        let command_time = s.command_time_s;
-        let usable = arrived_by(&tracked.detections, command_time, s.latency_s);
-        let m = Measurements {
-            t_launch_s: s.t_launch_s,
-            v0_m_s: s.v0_measured_m_s,
-            detections: &usable,
-            barrier_times_s: match self.physics.barriers.measured_times_s {
-                [Some(t1), Some(t2)] => Some([t1, t2]),
-                _ => None,
-            },
-        };
         // Control's time is the rest of this stage once the predictions are taken out.
         let stage_start = std::time::Instant::now();
         let estimators_before = clock.estimators_s;
-        let limits = gantry_limits(scene);
-        let home = GantryState::at_rest(scene.gantry.center_m[0], scene.gantry.center_m[1]);
         let gate = self.physics.flight.gate();
-        let in_reach = gate.is_some_and(|g| {
-            let plan = plan_move(
-                home,
-                g.position_m[1],
-                g.position_m[2],
-                command_time,
-                &limits,
-            );
-            !plan.clamped_y && !plan.clamped_z && plan.arrival_time_s() <= g.t_s
-        });
-        let t_trace_end = gate.map_or(command_time + 0.2, |g| g.t_s.max(command_time) + 0.05);
+        let in_reach = gate.is_some_and(|g| self.reachable(g));
+        let t_trace_end = gate.map_or(s.deadline_s + 0.2, |g| g.t_s.max(s.deadline_s) + 0.05);
         let mut records = Vec::with_capacity(estimators.len());
-        let mut first_plan: Option<Option<GantryPlan>> = None;
+        let mut first_gantry: Option<Option<Gantry>> = None;
         for est in estimators {
-            let prediction: Result<Prediction, PredictError> =
-                if usable.len() < scene.predictor.min_detections {
-                    Err(PredictError::TooFewDetections {
-                        required: scene.predictor.min_detections,
-                        actual: usable.len(),
-                    })
-                } else {
-                    timed(&mut clock.estimators_s, || est.predict(self.cal_cam, &m))
-                };
-            let plan: Option<GantryPlan> = prediction
-                .as_ref()
-                .ok()
-                .map(|p| plan_move(home, p.y_m, p.z_m, command_time, &limits));
-            let mut record = self.record(est.name(), &prediction, plan.as_ref(), passage);
+            let motion = self.move_gantry(clock, est.as_ref(), tracked);
+            let mut record = self.record(
+                est.name(),
+                &motion.prediction,
+                motion.gantry.as_ref(),
+                gate,
+                passage,
+            );
             record.in_reach = in_reach;
             record.frames_rendered = tracked.frames_rendered;
             record.frames_detected = tracked.detections.len();
-            record.detections_used = usable.len();
+            record.detections_used = motion.used;
+            record.command_time_s = motion.command_time_s;
             verdict(
                 &mut record,
-                &prediction,
+                &motion.prediction,
                 gate,
-                plan.as_ref(),
+                motion.gantry.as_ref(),
                 s.v0_measured_m_s,
                 scene,
             );
             records.push(record);
-            if first_plan.is_none() {
-                first_plan = Some(plan);
+            if first_gantry.is_none() {
+                first_gantry = Some(motion.gantry);
             }
         }
-        let plan = first_plan.flatten();
-        let gantry = gantry_trace(plan.as_ref(), home, s.t_launch_s, t_trace_end);
+        let home = self.home();
+        let gantry = gantry_trace(
+            first_gantry.flatten().as_ref(),
+            home,
+            s.t_launch_s,
+            t_trace_end,
+        );
         clock.control_s =
             stage_start.elapsed().as_secs_f64() - (clock.estimators_s - estimators_before);
         (records, gantry)
+    }
+
+    /// The gripper's home, at rest.
+    fn home(&self) -> GantryState {
+        let c = self.scene.gantry.center_m;
+        GantryState::at_rest(c[0], c[1])
+    }
+
+    /// Whether the true passage can be reached: inside the workspace, and a move from
+    /// home at the policy's first chance to move arrives before the ball.
+    fn reachable(&self, g: GatePass) -> bool {
+        let Some(t0) = self.first_chance_s() else {
+            return false;
+        };
+        let limits = gantry_limits(self.scene);
+        let plan = plan_move(self.home(), g.position_m[1], g.position_m[2], t0, &limits);
+        !plan.clamped_y && !plan.clamped_z && plan.arrival_time_s() <= g.t_s
+    }
+
+    /// The earliest the policy may move the gantry, s: `paper` at the deadline,
+    /// `replan` when the barrier speed is read, `oracle` at the launch.
+    fn first_chance_s(&self) -> Option<f64> {
+        let s = self.schedule;
+        match self.scene.gantry.policy {
+            GantryPolicy::Paper => Some(s.deadline_s),
+            GantryPolicy::Replan => self.speed_known_s(),
+            GantryPolicy::Oracle => Some(s.t_launch_s),
+        }
+    }
+
+    /// When the barrier speed is known: the second barrier's timer reading, s.
+    fn speed_known_s(&self) -> Option<f64> {
+        self.schedule.v0_measured_m_s?;
+        self.physics.barriers.measured_times_s[1]
+    }
+
+    /// The measurements an estimator gets: the barrier speed and readings, and the
+    /// `detections`.
+    fn measurements<'d>(&self, detections: &'d [PixelObservation]) -> Measurements<'d> {
+        let s = self.schedule;
+        Measurements {
+            t_launch_s: s.t_launch_s,
+            v0_m_s: s.v0_measured_m_s,
+            detections,
+            barrier_times_s: match self.physics.barriers.measured_times_s {
+                [Some(t1), Some(t2)] => Some([t1, t2]),
+                _ => None,
+            },
+        }
+    }
+
+    /// `est`'s prediction from `detections` (too few: the scene's minimum refused).
+    fn predict_with(
+        &self,
+        clock: &mut StageTimes,
+        est: &dyn Estimator,
+        detections: &[PixelObservation],
+    ) -> Result<Prediction, PredictError> {
+        let required = self.scene.predictor.min_detections;
+        if detections.len() < required {
+            return Err(PredictError::TooFewDetections {
+                required,
+                actual: detections.len(),
+            });
+        }
+        let m = self.measurements(detections);
+        timed(&mut clock.estimators_s, || est.predict(self.cal_cam, &m))
+    }
+
+    /// The gantry's moves for one estimator under the scene's policy.
+    fn move_gantry(
+        &self,
+        clock: &mut StageTimes,
+        est: &dyn Estimator,
+        tracked: &TrackedA,
+    ) -> Motion {
+        match self.scene.gantry.policy {
+            GantryPolicy::Paper => self.at_deadline(clock, est, tracked, false),
+            GantryPolicy::Oracle => self.at_deadline(clock, est, tracked, true),
+            GantryPolicy::Replan => self.replanned(clock, est, tracked),
+        }
+    }
+
+    /// The paper's policy: one prediction from the detections that arrived by the
+    /// deadline, one move from home then. With `to_truth` (the oracle) the gantry moves
+    /// instead at the launch to the true passage; the prediction is kept for the record.
+    fn at_deadline(
+        &self,
+        clock: &mut StageTimes,
+        est: &dyn Estimator,
+        tracked: &TrackedA,
+        to_truth: bool,
+    ) -> Motion {
+        let s = self.schedule;
+        let usable = arrived_by(&tracked.detections, s.deadline_s, s.latency_s);
+        let prediction = self.predict_with(clock, est, &usable);
+        let home = self.home();
+        let mut gantry = Gantry::new(gantry_limits(self.scene), home.y_m, home.z_m, s.t_launch_s);
+        let command = if to_truth {
+            self.physics
+                .flight
+                .gate()
+                .map(|g| (g.position_m[1], g.position_m[2], s.t_launch_s))
+        } else {
+            prediction
+                .as_ref()
+                .ok()
+                .map(|p| (p.y_m, p.z_m, s.deadline_s))
+        };
+        let moved = command.is_some_and(|(y, z, t)| gantry.command(y, z, t).is_ok());
+        Motion {
+            prediction,
+            gantry: moved.then_some(gantry),
+            used: usable.len(),
+            command_time_s: if to_truth { s.t_launch_s } else { s.deadline_s },
+        }
+    }
+
+    /// The re-planning policy: the first move as soon as there is an estimate (for an
+    /// estimator that [`Estimator::moves_on_nominal_first`], when the barrier speed is
+    /// read, to the passage it and the nominal direction give), then a re-plan from the
+    /// gantry's current state with each detection that arrives while the ball is still
+    /// expected ahead (up to `gantry.replan_until_s`, if set). See [`Replan::offer`] for
+    /// when an estimate leaves the move alone.
+    fn replanned(&self, clock: &mut StageTimes, est: &dyn Estimator, tracked: &TrackedA) -> Motion {
+        let s = self.schedule;
+        let home = self.home();
+        let mut gantry = Gantry::new(gantry_limits(self.scene), home.y_m, home.z_m, s.t_launch_s);
+        let last_allowed = s.replan_until_s.unwrap_or(f64::INFINITY);
+        let mut plan = Replan {
+            gantry: &mut gantry,
+            half_tolerance_m: 0.5 * self.scene.gantry.gripper_tolerance_m,
+            last_command_s: None,
+        };
+        let mut expected_pass_s = s.t_expected_s.unwrap_or(f64::INFINITY);
+        if est.moves_on_nominal_first()
+            && let Some((t_b, t_pass)) = self.speed_known_s().zip(s.t_expected_s)
+            && t_b <= last_allowed
+            && let Some(p) = self.hinter.expected_m(t_pass, &[])
+        {
+            plan.offer(p[1], p[2], t_b, t_pass);
+        }
+        let mut prediction = Err(PredictError::TooFewDetections {
+            required: self.scene.predictor.min_detections,
+            actual: 0,
+        });
+        let mut used = 0;
+        for (k, d) in tracked.detections.iter().enumerate() {
+            let t_arrival = d.t_s + s.latency_s;
+            if t_arrival > last_allowed || t_arrival >= expected_pass_s {
+                break;
+            }
+            match self.predict_with(clock, est, &tracked.detections[..=k]) {
+                Ok(p) => {
+                    plan.offer(p.y_m, p.z_m, t_arrival, p.t_g_s);
+                    expected_pass_s = p.t_g_s;
+                    used = k + 1;
+                    prediction = Ok(p);
+                }
+                Err(e) if prediction.is_err() => prediction = Err(e),
+                Err(_) => {}
+            }
+        }
+        let last = plan.last_command_s;
+        Motion {
+            prediction,
+            gantry: last.map(|_| gantry),
+            used,
+            command_time_s: last.or(s.replan_until_s).unwrap_or(s.t_launch_s),
+        }
     }
 
     /// The record of one estimator before the verdict: the throw's truth, what was
@@ -1483,11 +1659,13 @@ impl ThrowStages<'_> {
         &self,
         estimator: &str,
         prediction: &Result<Prediction, PredictError>,
-        plan: Option<&GantryPlan>,
+        gantry: Option<&Gantry>,
+        gate: Option<GatePass>,
         passage: &MeasuredPassage,
     ) -> ThrowRecord {
         let (scene, s, physics) = (self.scene, self.schedule, self.physics);
-        let gate = physics.flight.gate();
+        // The plan in force when the ball crosses (the last one, if it never does).
+        let plan = gantry.map(|g| gate.map_or(g.plan(), |pass| g.plan_at(pass.t_s)));
         let p = prediction.as_ref().ok();
         let meas_err = p
             .zip(passage.pass_meas_m)
@@ -1504,7 +1682,7 @@ impl ThrowStages<'_> {
             barrier_times_s: physics.barriers.measured_times_s,
             t_launch_s: physics.launch.release.t_s,
             t_pass_s: gate.map(|g| g.t_s),
-            command_time_s: s.command_time_s,
+            command_time_s: s.deadline_s,
             t_pass_pred_s: p.map(|p| p.t_g_s),
             pass_true_m: gate.map(|g| g.position_m),
             pass_pred_m: p.map(|p| [scene.gate.x_m, p.y_m, p.z_m]),
@@ -1535,6 +1713,48 @@ impl ThrowStages<'_> {
     }
 }
 
+/// How the gantry moved for one estimator: the prediction the record shows, the plant
+/// with every plan it was given (none when it never moved), the detections of that
+/// prediction, and when the last command was sent.
+struct Motion {
+    prediction: Result<Prediction, PredictError>,
+    gantry: Option<Gantry>,
+    used: usize,
+    command_time_s: f64,
+}
+
+/// A gantry being re-planned.
+struct Replan<'g> {
+    gantry: &'g mut Gantry,
+    half_tolerance_m: f64,
+    /// When the last command was sent (none yet: the gantry has not moved).
+    last_command_s: Option<f64>,
+}
+
+impl Replan<'_> {
+    /// Offers the target `(y_m, z_m)` at `t_s`, for a ball expected at `t_pass_s`. The
+    /// first is sent; a later one is sent when its move arrives before the expected
+    /// passage, and otherwise only when the current target would miss it (farther than
+    /// half the gripper's tolerance on an axis): a correction that cannot be finished
+    /// in time does not set off a catch that was in hand.
+    fn offer(&mut self, y_m: f64, z_m: f64, t_s: f64, t_pass_s: f64) {
+        if self.last_command_s.is_some() {
+            let (ty, tz) = self.gantry.plan().target_m();
+            let holds = (y_m - ty).abs() <= self.half_tolerance_m
+                && (z_m - tz).abs() <= self.half_tolerance_m;
+            let now = self.gantry.state_at(t_s);
+            let arrives =
+                plan_move(now, y_m, z_m, t_s, self.gantry.limits()).arrival_time_s() <= t_pass_s;
+            if holds && !arrives {
+                return;
+            }
+        }
+        if self.gantry.command(y_m, z_m, t_s).is_ok() {
+            self.last_command_s = Some(t_s);
+        }
+    }
+}
+
 /// What camera B and camera A's triggered shot measured of one passage.
 #[derive(Clone, Copy, Debug, Default)]
 struct MeasuredPassage {
@@ -1547,13 +1767,14 @@ struct MeasuredPassage {
     pass_meas_m: Option<[f64; 2]>,
 }
 
-/// Caught when the gripper has arrived and is within +-tolerance/2 on both axes when
-/// the ball's centre crosses the plane; otherwise the first reason that applies.
+/// Caught when the gripper, under the plan in force when the ball's centre crosses the
+/// plane, has arrived and is within +-tolerance/2 on both axes; otherwise the first
+/// reason that applies. A gantry that never moved misses for the reason it did not.
 fn verdict(
     record: &mut ThrowRecord,
     prediction: &Result<Prediction, PredictError>,
     gate: Option<GatePass>,
-    plan: Option<&GantryPlan>,
+    gantry: Option<&Gantry>,
     v0_measured: Option<f64>,
     scene: &Scene,
 ) {
@@ -1562,19 +1783,13 @@ fn verdict(
         record.err_y_m = Some(p.y_m - g.position_m[1]);
         record.err_z_m = Some(p.z_m - g.position_m[2]);
     }
-    let outcome = match (prediction, gate, plan) {
-        _ if v0_measured.is_none() => Err((MissReason::NoSpeed, None)),
-        (Err(PredictError::NoSpeed), _, _) => Err((MissReason::NoSpeed, None)),
-        (Err(e @ PredictError::TooFewDetections { .. }), _, _) => {
-            Err((MissReason::NotDetected, Some(e.to_string())))
-        }
-        (Err(e), _, _) => Err((MissReason::PredictionError, Some(e.to_string()))),
-        (Ok(_), None, _) => Err((
+    let outcome = match (gantry, gate) {
+        (Some(_), None) => Err((
             MissReason::OutOfReach,
             Some("the ball never crossed the gripper plane".to_owned()),
         )),
-        (Ok(_), Some(_), None) => Err((MissReason::PredictionError, None)),
-        (Ok(_), Some(g), Some(plan)) => {
+        (Some(gantry), Some(g)) => {
+            let plan = gantry.plan_at(g.t_s);
             let s = plan.state_at(g.t_s);
             let dy = s.y_m - g.position_m[1];
             let dz = s.z_m - g.position_m[2];
@@ -1589,6 +1804,7 @@ fn verdict(
                 Err((MissReason::PredictionError, None))
             }
         }
+        (None, _) => Err(why_not_moved(prediction, v0_measured)),
     };
     match outcome {
         Ok(()) => record.caught = true,
@@ -1599,9 +1815,26 @@ fn verdict(
     }
 }
 
+/// Why a gantry was never commanded: no barrier speed, too few detections, or the
+/// estimator's error.
+fn why_not_moved(
+    prediction: &Result<Prediction, PredictError>,
+    v0_measured: Option<f64>,
+) -> (MissReason, Option<String>) {
+    match prediction {
+        _ if v0_measured.is_none() => (MissReason::NoSpeed, None),
+        Err(PredictError::NoSpeed) => (MissReason::NoSpeed, None),
+        Err(e @ PredictError::TooFewDetections { .. }) => {
+            (MissReason::NotDetected, Some(e.to_string()))
+        }
+        Err(e) => (MissReason::PredictionError, Some(e.to_string())),
+        Ok(_) => (MissReason::PredictionError, None),
+    }
+}
+
 /// The gantry trace at 1 ms from release to `t_end_s`.
 fn gantry_trace(
-    plan: Option<&GantryPlan>,
+    gantry: Option<&Gantry>,
     home: GantryState,
     t0: f64,
     t_end_s: f64,
@@ -1613,7 +1846,7 @@ fn gantry_trace(
             let t = t0 + i as f64 * TRACE_STEP_S;
             GantryRow {
                 t_s: t,
-                state: plan.map_or(home, |p| p.state_at(t)),
+                state: gantry.map_or(home, |g| g.state_at(t)),
             }
         })
         .collect()

@@ -114,6 +114,14 @@ pub enum ControlError {
         /// Which input.
         what: &'static str,
     },
+    /// A command earlier than the plan in force.
+    #[error("a command at {t_s} s comes before the current plan's start at {plan_start_s} s")]
+    CommandInThePast {
+        /// The command's time, s.
+        t_s: f64,
+        /// When the current plan started, s.
+        plan_start_s: f64,
+    },
 }
 
 /// The gantry's state: position, velocity and acceleration of both axes.
@@ -253,10 +261,16 @@ pub fn try_plan_move(
 }
 
 /// The gantry plant: it follows its current plan and re-plans from its current state
-/// when commanded.
+/// when commanded. It keeps every plan it was given, so its state at any time is that of
+/// the plan in force then (a command later than the ball's passage does not move the
+/// gripper at the passage).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Gantry {
     limits: GantryLimits,
+    /// The plans before the current one, in the order commanded: the first holds the
+    /// start position; each later one starts no earlier than the one before.
+    earlier: Vec<GantryPlan>,
+    /// The last plan commanded.
     plan: GantryPlan,
 }
 
@@ -264,30 +278,60 @@ impl Gantry {
     /// A gantry at rest at `(y_m, z_m)` from time `t_s` on.
     pub fn new(limits: GantryLimits, y_m: f64, z_m: f64, t_s: f64) -> Self {
         let plan = plan_move(GantryState::at_rest(y_m, z_m), y_m, z_m, t_s, &limits);
-        Self { limits, plan }
+        Self {
+            limits,
+            earlier: Vec::new(),
+            plan,
+        }
     }
 
     /// Commands a move to the target at `t_s`, starting from the state the current plan
-    /// has then (so a move in progress is re-planned from its current velocity).
+    /// has then (so a move in progress is re-planned from its current velocity). A
+    /// command before the current plan's start is refused.
     pub fn command(
         &mut self,
         target_y_m: f64,
         target_z_m: f64,
         t_s: f64,
     ) -> Result<&GantryPlan, ControlError> {
-        let now = self.plan.state_at(t_s);
-        self.plan = try_plan_move(now, target_y_m, target_z_m, t_s, &self.limits)?;
+        let current = &self.plan;
+        if t_s < current.start_time_s() {
+            return Err(ControlError::CommandInThePast {
+                t_s,
+                plan_start_s: current.start_time_s(),
+            });
+        }
+        let now = current.state_at(t_s);
+        let plan = try_plan_move(now, target_y_m, target_z_m, t_s, &self.limits)?;
+        self.earlier.push(std::mem::replace(&mut self.plan, plan));
         Ok(&self.plan)
     }
 
-    /// The state at `t_s` under the current plan.
+    /// The state at `t_s`: that of the plan in force then (the last one commanded at or
+    /// before `t_s`; the first before any start).
     pub fn state_at(&self, t_s: f64) -> GantryState {
-        self.plan.state_at(t_s)
+        self.plan_at(t_s).state_at(t_s)
     }
 
-    /// The current plan.
+    /// The plan in force at `t_s`.
+    pub fn plan_at(&self, t_s: f64) -> &GantryPlan {
+        if self.plan.start_time_s() <= t_s {
+            return &self.plan;
+        }
+        let after = self.earlier.partition_point(|p| p.start_time_s() <= t_s);
+        self.earlier
+            .get(after.saturating_sub(1))
+            .unwrap_or(&self.plan)
+    }
+
+    /// The current (last commanded) plan.
     pub fn plan(&self) -> &GantryPlan {
         &self.plan
+    }
+
+    /// How many moves were commanded (the start position's hold not counted).
+    pub fn commands(&self) -> usize {
+        self.earlier.len()
     }
 
     /// The limits.

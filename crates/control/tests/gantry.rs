@@ -162,6 +162,56 @@ fn replanning_from_current_velocity() {
     check_trace(&plan, &lim);
 }
 
+/// The plant keeps every plan: before a re-plan its state is the earlier plan's (a
+/// command sent after a time does not move the gripper at that time), the trace is
+/// continuous in position and velocity across the re-plans, and a command before the
+/// current plan's start is refused.
+#[test]
+fn replans_keep_the_history() {
+    let lim = limits();
+    let mut g = Gantry::new(lim, 0.0, 1.0, 0.0);
+    let first = g.command(0.1, 1.1, 0.02).unwrap().clone();
+    g.command(0.05, 1.12, 0.09).unwrap();
+    g.command(0.06, 1.12, 0.15).unwrap();
+    assert_eq!(g.commands(), 3);
+    // Before the second command the first plan is in force.
+    for t in [0.0, 0.02, 0.05, 0.0899] {
+        assert_eq!(g.state_at(t), first.state_at(t), "t = {t}");
+    }
+    assert_eq!(g.state_at(0.01), GantryState::at_rest(0.0, 1.0));
+    // Continuity across 0.09 and 0.15: the steps of a 0.1 ms sample are bounded by the
+    // limits, as within one plan.
+    let dt = 1e-4;
+    let mut prev = g.state_at(0.0);
+    for i in 1..=4000 {
+        let s = g.state_at(f64::from(i) * dt);
+        assert!(
+            (s.y_m - prev.y_m).abs() <= lim.y.vel_max_m_s * dt + 1e-9,
+            "i = {i}"
+        );
+        assert!(
+            (s.z_m - prev.z_m).abs() <= lim.z.vel_max_m_s * dt + 1e-9,
+            "i = {i}"
+        );
+        assert!(
+            (s.vy_m_s - prev.vy_m_s).abs() <= lim.y.accel_max_m_s2 * dt + 1e-9,
+            "i = {i}"
+        );
+        assert!(
+            (s.vz_m_s - prev.vz_m_s).abs() <= lim.z.accel_max_m_s2 * dt + 1e-9,
+            "i = {i}"
+        );
+        prev = s;
+    }
+    let end = g.state_at(0.4);
+    assert_eq!(
+        (end.y_m, end.z_m, end.vy_m_s, end.vz_m_s),
+        (0.06, 1.12, 0.0, 0.0)
+    );
+    assert!(g.command(0.0, 1.0, 0.1).is_err(), "a command in the past");
+    assert_eq!(g.commands(), 3);
+}
+
 /// Random moves from random moving states: never exceeds a limit, always arrives exactly,
 /// and the duration is the closed form for moves from rest.
 #[test]

@@ -384,6 +384,10 @@ impl Estimator for EkfEstimator {
         "ekf"
     }
 
+    fn moves_on_nominal_first(&self) -> bool {
+        true
+    }
+
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
         self.params.validate()?;
         let v0 = checked_inputs(m, EKF_MIN_DETECTIONS)?;

@@ -125,6 +125,14 @@ pub trait Estimator: Send + Sync {
     fn name(&self) -> &'static str;
     /// Predicts the crossing from the measurements so far, with the calibrated camera.
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError>;
+
+    /// Whether a gantry that starts early may move before this estimator's first
+    /// estimate, to the passage the barrier speed and the nominal direction give (true
+    /// for `lsq` and `ekf`, which start from the barrier speed); false for one whose
+    /// first estimate is its first move (the paper's, from its second detection).
+    fn moves_on_nominal_first(&self) -> bool {
+        false
+    }
 }
 
 /// Checks the launch speed.

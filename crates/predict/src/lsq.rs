@@ -527,6 +527,10 @@ impl Estimator for LsqEstimator {
         "lsq"
     }
 
+    fn moves_on_nominal_first(&self) -> bool {
+        true
+    }
+
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
         let m = &self.anchored(m);
         let (fit, theta) = self.solve(camera, m)?;

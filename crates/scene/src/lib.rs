@@ -15,6 +15,23 @@ pub use load::{
 pub use types::*;
 
 impl Scene {
+    /// From a frame of camera A's exposure mid-time until its detection reaches the
+    /// predictor, s (exposure, readout of the rows read, transfer and tracking).
+    pub fn camera_a_latency_s(&self) -> f64 {
+        self.cameras.a.detection_latency_s(
+            self.tracker.roi_half_size_px,
+            self.predictor.processing_latency_s,
+        )
+    }
+
+    /// The passage expected of the nominal throw without air, s after release: the
+    /// gate's distance over the nominal horizontal speed (drag only delays it).
+    pub fn nominal_passage_lower_bound_s(&self) -> f64 {
+        let l = &self.launcher;
+        let vx = l.speed_m_s * l.elevation_rad.cos() * l.azimuth_rad.cos();
+        (self.gate.x_m - l.release_point_m[0]) / vx
+    }
+
     /// Switches every stochastic source off, giving the nominal throw (`--ideal`).
     ///
     /// Launch scatter, release-time jitter, drag-coefficient scatter, turbulence, barrier

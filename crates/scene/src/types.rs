@@ -313,8 +313,49 @@ pub struct GantrySpec {
     pub gripper_tolerance_m: f64,
     /// Radius of the gripper disc the cameras see, m.
     pub gripper_radius_m: f64,
-    /// Flight time after release at which the move command is sent, s.
+    /// Flight time after release at which the move command is sent (the `"paper"`
+    /// policy), s.
     pub deadline_s: f64,
+    /// When the gantry is commanded: `"paper"` moves once, at the deadline;
+    /// `"replan"` moves as soon as the estimator has an estimate and re-plans with
+    /// every later one; `"oracle"` moves from the launch to the true passage.
+    #[serde(default, skip_serializing_if = "GantryPolicy::is_paper")]
+    pub policy: GantryPolicy,
+    /// `"replan"` only: flight time after release of the last re-plan allowed, s
+    /// (unset: re-plans with every frame that arrives before the passage).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replan_until_s: Option<f64>,
+}
+
+/// When the gantry is commanded (`gantry.policy`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GantryPolicy {
+    /// The paper's: one move from rest at the home, at the deadline (Section V).
+    #[default]
+    Paper,
+    /// The first move as soon as the estimator has an estimate, then a re-plan from the
+    /// gantry's current position and velocity with every later estimate.
+    Replan,
+    /// The bound no estimator can beat: one move, at the launch, to the true passage.
+    Oracle,
+}
+
+impl GantryPolicy {
+    /// The default, left out when a scene is written (so a scene's digest does not
+    /// change by naming it).
+    pub fn is_paper(&self) -> bool {
+        *self == GantryPolicy::Paper
+    }
+
+    /// The name used in scenes and records.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            GantryPolicy::Paper => "paper",
+            GantryPolicy::Replan => "replan",
+            GantryPolicy::Oracle => "oracle",
+        }
+    }
 }
 
 /// Static scenery: floor, back wall, the device's housing and the portal frame.
@@ -448,6 +489,31 @@ pub struct CameraSpec {
     /// with this camera's pose and pixel pitch.
     #[serde(default = "default_calibration")]
     pub calibration: String,
+    /// The rows read out of each frame: `"full"` (the whole sensor) or `"window"` (only
+    /// the tracker's search window, the camera's area of interest). With the exposure
+    /// and `predictor.processing_latency_s` it sets when a frame's detection reaches
+    /// the predictor ([`CameraSpec::detection_latency_s`]).
+    #[serde(default, skip_serializing_if = "Readout::is_full")]
+    pub readout: Readout,
+}
+
+/// Which rows of a frame camera A reads out (`cameras.a.readout`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Readout {
+    /// All rows of the sensor.
+    #[default]
+    Full,
+    /// Only the rows of the tracker's search window (`tracker.roi_half_size_px`).
+    Window,
+}
+
+impl Readout {
+    /// The default, left out when a scene is written (so a scene's digest does not
+    /// change by naming it).
+    pub fn is_full(&self) -> bool {
+        *self == Readout::Full
+    }
 }
 
 fn yes() -> bool {
@@ -465,6 +531,32 @@ impl CameraSpec {
             intrinsics: self.intrinsics,
             pose: self.pose,
         }
+    }
+
+    /// The time one row takes to read out, s: the sensor reads its rows at the rate
+    /// that gives its full-frame rate (1 / (fps x rows); the UI-1220's 24 us at 87 fps
+    /// and 480 rows).
+    pub fn row_time_s(&self) -> f64 {
+        1.0 / (self.fps * f64::from(self.intrinsics.height_px))
+    }
+
+    /// The rows read out of each frame: the whole sensor, or the tracker's window of
+    /// `2 window_half_px` rows (none without a window: then the whole sensor).
+    pub fn rows_read(&self, window_half_px: Option<u32>) -> u32 {
+        let all = self.intrinsics.height_px;
+        match (self.readout, window_half_px) {
+            (Readout::Window, Some(half)) => (2 * half).min(all),
+            _ => all,
+        }
+    }
+
+    /// From a frame's exposure mid-time until its detection reaches the predictor, s:
+    /// the rest of the exposure (global shutter: the readout starts when it ends), the
+    /// rows read at the row time, then `processing_s` of transfer and tracking.
+    pub fn detection_latency_s(&self, window_half_px: Option<u32>, processing_s: f64) -> f64 {
+        0.5 * self.sensor.exposure_s
+            + f64::from(self.rows_read(window_half_px)) * self.row_time_s()
+            + processing_s
     }
 }
 
@@ -559,7 +651,9 @@ pub struct PredictorSpec {
     pub drag_coefficient: f64,
     /// RK4 step of eq. 3 and eq. 13, s.
     pub rk4_step_s: f64,
-    /// Time from a frame's exposure mid-time until its detection reaches the predictor, s.
+    /// From the end of camera A's readout until its detection reaches the predictor
+    /// (what transfer and tracking add after the last row), s. The whole latency adds
+    /// half the exposure and the readout (`CameraSpec::detection_latency_s`).
     pub processing_latency_s: f64,
     /// Detections needed for a prediction.
     pub min_detections: usize,

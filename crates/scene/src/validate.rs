@@ -211,17 +211,7 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
         );
     }
     c.range("gantry.gripper_radius_m", g.gripper_radius_m, 0.0, 0.5, "m");
-    if c.finite("gantry.deadline_s", g.deadline_s)
-        && (g.deadline_s <= 0.0 || g.deadline_s >= s.world.max_flight_s)
-    {
-        c.fail(
-            "gantry.deadline_s",
-            format!(
-                "must lie in (0, world.max_flight_s = {}) s (got {})",
-                s.world.max_flight_s, g.deadline_s
-            ),
-        );
-    }
+    gantry_timing(&mut c, s);
     // Stage.
     c.finite("stage.floor_z_m", s.stage.floor_z_m);
     if c.finite("stage.back_wall_x_m", s.stage.back_wall_x_m)
@@ -347,6 +337,38 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
     c.problems
 }
 
+/// The deadline and the last re-plan lie in the flight and before the passage (that of
+/// the nominal throw without air, which drag only delays).
+fn gantry_timing(c: &mut Checker, s: &Scene) {
+    let g = &s.gantry;
+    let passage = s.nominal_passage_lower_bound_s();
+    for (field, t) in [
+        ("gantry.deadline_s", Some(g.deadline_s)),
+        ("gantry.replan_until_s", g.replan_until_s),
+    ] {
+        let Some(t) = t.filter(|&t| c.finite(field, t)) else {
+            continue;
+        };
+        if t <= 0.0 || t >= s.world.max_flight_s {
+            c.fail(
+                field,
+                format!(
+                    "must lie in (0, world.max_flight_s = {}) s (got {t})",
+                    s.world.max_flight_s
+                ),
+            );
+        } else if passage.is_finite() && passage > 0.0 && t >= passage {
+            c.fail(
+                field,
+                format!(
+                    "{t} s lies after the passage: the nominal throw reaches the gate {} s after release even without air",
+                    num(passage)
+                ),
+            );
+        }
+    }
+}
+
 fn device_a(c: &mut Checker, a: &crate::DeviceASpec) {
     let f = |n: &str| format!("launcher.device_a.{n}");
     c.range(&f("arm_length_m"), a.arm_length_m, 0.01, 3.0, "m");
@@ -466,6 +488,12 @@ fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
                 ),
             );
         }
+    }
+    if cam.readout == crate::Readout::Window && s.tracker.roi_half_size_px.is_none() {
+        c.fail(
+            &f("readout"),
+            "\"window\" reads out only the tracker's search window, and the tracker has none: set tracker.roi_half_size_px or read \"full\"".to_owned(),
+        );
     }
     let p = &cam.pose;
     // Geometry: camera A stands beyond the gate, faces the ball, and sees the release point.

@@ -20,7 +20,11 @@ fn report_files_exist_decode_and_are_referenced() {
     let rdir = dir.join("report");
     let index = std::fs::read_to_string(rdir.join("index.html")).unwrap();
     assert!(index.contains("<table>") && index.contains("catch rate"));
-    let mut stems = vec!["catch_rate_by_sweep".to_owned()];
+    // A numeric sweep (noise.scale = 0.5, 1.0) is also drawn as catch rate against it.
+    let mut stems = vec![
+        "catch_rate_by_sweep".to_owned(),
+        "catch_rate_vs_noise_scale".to_owned(),
+    ];
     for p in 0..2 {
         for e in ["paper", "lsq"] {
             for f in ["fig7a", "fig7b", "fig7c", "tolerance"] {
@@ -53,4 +57,29 @@ fn report_files_exist_decode_and_are_referenced() {
     let index_path = report(&dir).unwrap();
     assert_eq!(index_path, rdir.join("index.html"));
     assert_eq!(read(&dir.join("summary.json")), before);
+}
+
+/// Two numeric sweeps: each is drawn against its values, one line per estimator and
+/// value of the other sweep (2 estimators x 2 values), named in the legend.
+#[test]
+fn numeric_sweeps_are_drawn_against_their_values() {
+    let dir = scratch("report_numeric_sweeps");
+    let o = RunOptions {
+        report: true,
+        ..opts(2)
+    };
+    run_study(&spec(60), &o, &dir, &runner(false)).unwrap();
+    let rdir = dir.join("report");
+    for (stem, other) in [
+        ("catch_rate_vs_noise_scale", "fps=87"),
+        ("catch_rate_vs_camera_a_fps", "scale=0.5"),
+    ] {
+        let svg = std::fs::read_to_string(rdir.join(format!("{stem}.svg"))).unwrap();
+        for e in ["paper", "lsq"] {
+            let name = format!("{e}, {other}");
+            assert!(svg.contains(&name), "{stem}: no line {name}");
+        }
+        // One line per estimator and other value: 4 curves, each with its band.
+        assert!(svg.matches("<polygon").count() >= 4, "{stem}");
+    }
 }

@@ -271,6 +271,56 @@ fn point_label(swept: &BTreeMap<String, String>) -> String {
     }
 }
 
+/// For each swept key whose values are all numbers (and more than one): the catch
+/// rate against it, one curve per estimator and combination of the other swept
+/// values, points in increasing order.
+fn numeric_sweeps(groups: &[crate::stats::GroupSummary]) -> Vec<(String, Vec<BandCurve>)> {
+    let keys: Vec<&String> = groups
+        .first()
+        .map_or(Vec::new(), |g| g.swept.keys().collect());
+    let mut out = Vec::new();
+    for key in keys {
+        let value =
+            |g: &crate::stats::GroupSummary| g.swept.get(key).and_then(|v| v.parse::<f64>().ok());
+        if groups
+            .iter()
+            .any(|g| value(g).is_none_or(|x| !x.is_finite()))
+        {
+            continue;
+        }
+        let mut curves: Vec<BandCurve> = Vec::new();
+        for g in groups {
+            let mut others = g.swept.clone();
+            others.remove(key);
+            let name = if others.is_empty() {
+                g.estimator.clone()
+            } else {
+                format!("{}, {}", g.estimator, point_label(&others))
+            };
+            let point = (
+                value(g).unwrap_or_default(),
+                g.catch_rate,
+                g.catch_rate_ci95[0],
+                g.catch_rate_ci95[1],
+            );
+            match curves.iter_mut().find(|c| c.name == name) {
+                Some(c) => c.points.push(point),
+                None => curves.push(BandCurve {
+                    name,
+                    points: vec![point],
+                }),
+            }
+        }
+        for c in &mut curves {
+            c.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        if curves.iter().any(|c| c.points.len() > 1) {
+            out.push((key.clone(), curves));
+        }
+    }
+    out
+}
+
 fn write_report(dir: &Path) -> Result<(Summary, PathBuf), StudyError> {
     let (groups, data) = read_groups(dir)?;
     let mut curves = Vec::new();
@@ -415,6 +465,17 @@ fn write_report(dir: &Path) -> Result<(Summary, PathBuf), StudyError> {
         figures.push((
             "catch_rate_by_sweep".to_owned(),
             "Catch rate per sweep value, with 95% Wilson intervals".to_owned(),
+        ));
+    }
+    for (key, curves) in numeric_sweeps(&summary.groups) {
+        let stem = format!("catch_rate_vs_{}", stem_part(&key));
+        plot::sweep_curves(&format!("Catch rate vs {key}"), &key, &curves, &[])
+            .save(&rdir, &stem)?;
+        figures.push((
+            stem,
+            format!(
+                "Catch rate against {key}, one line per estimator and other swept value, with 95% Wilson bands (same throws at every value)"
+            ),
         ));
     }
     if estimators.len() > 1 {

@@ -403,7 +403,38 @@ pub(crate) fn rate_curve(
         .iter()
         .flat_map(|c| c.points.last().map(|p| p.0))
         .fold(1.0, f64::max);
-    let a = Axes::new((0.0, x_hi), (0.0, 1.0));
+    band_curves(title, xlabel, (0.0, x_hi), curves, marks)
+}
+
+/// Catch rate against a swept value (its range from the points, with a margin of a
+/// tenth each side), one curve per series with its Wilson band.
+pub(crate) fn sweep_curves(
+    title: &str,
+    xlabel: &str,
+    curves: &[BandCurve],
+    marks: &[(f64, String)],
+) -> Canvas {
+    let xs = curves.iter().flat_map(|c| c.points.iter().map(|p| p.0));
+    let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+        (lo.min(x), hi.max(x))
+    });
+    let (lo, hi) = if lo < hi {
+        (lo, hi)
+    } else {
+        (lo - 1.0, lo + 1.0)
+    };
+    let margin = 0.1 * (hi - lo);
+    band_curves(title, xlabel, (lo - margin, hi + margin), curves, marks)
+}
+
+fn band_curves(
+    title: &str,
+    xlabel: &str,
+    x_range: (f64, f64),
+    curves: &[BandCurve],
+    marks: &[(f64, String)],
+) -> Canvas {
+    let a = Axes::new(x_range, (0.0, 1.0));
     let mut c = Canvas::new(FIG_W, FIG_H);
     frame(&mut c, &a, title, xlabel, "catch rate (%)", None, true);
     let mut entries = Vec::new();
