@@ -240,12 +240,15 @@ fn window_readout_without_a_tracker_window() {
         .iter()
         .position(|l| l.trim() == "[cameras.a]")
         .unwrap();
-    lines.insert(at + 1, "readout = \"window\"".to_owned());
+    let readout = (at..lines.len())
+        .find(|&i| lines[i].starts_with("readout"))
+        .unwrap();
+    lines[readout] = "readout = \"window\"".to_owned();
     let path = temp_scene("window-readout", &(lines.join("\n") + "\n"));
     let out = check(&path, &[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    let loc = format!("{}:{}:", path.display(), at + 2);
+    let loc = format!("{}:{}:", path.display(), readout + 1);
     assert!(stderr.contains(&loc), "expected `{loc}` in:\n{stderr}");
     assert!(stderr.contains("cameras.a.readout"), "{stderr}");
     // With the window it is a valid scene.

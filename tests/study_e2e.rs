@@ -167,7 +167,7 @@ fn budget_pairs_every_source() {
             "barrier timing",
             "pixel noise",
             "calibration error",
-            "latency"
+            "processing latency"
         ]
     );
     let caught = |v: &serde_json::Value| v["caught"].as_i64().unwrap();

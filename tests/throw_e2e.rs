@@ -1,9 +1,9 @@
 //! End-to-end throws of the paper scene through the binary, with every stage real
 //! (rapier, wgpu on lavapipe, the tracker, the paper's predictor, the gantry).
 //!
-//! - With `--ideal` the nominal throw is caught, the prediction is within 5 mm on each
-//!   axis (simple launcher), and the ball crosses the gate where an independent RK4
-//!   integration of the same drag ODE says, to 0.1 mm.
+//! - With `--ideal` the nominal throw is caught, the prediction is within 5 mm
+//!   horizontally and 7 mm vertically (simple launcher), and the ball crosses the gate
+//!   where an independent RK4 integration of the same drag ODE says, to 0.1 mm.
 //! - The gantry trace never exceeds its limits or its workspace.
 //! - The same seed gives the same throw.json, byte for byte.
 
@@ -99,10 +99,16 @@ fn release_state(out: &Path) -> ([f64; 3], [f64; 3]) {
     ([row[1], row[2], row[3]], [row[4], row[5], row[6]])
 }
 
-/// The spine's promise (issue 2), with its simple launcher (no spin): caught, the
-/// paper's estimator within 5 mm on each axis.
+/// The spine's promise, with its simple launcher (no spin): caught, the paper's
+/// estimator within 5 mm horizontally and 7 mm vertically. The vertical bound was 5 mm
+/// while camera A's detections reached the predictor 3 ms after the exposure; with the
+/// latency of its full-frame readout (0.25 + 480 x 24 us + 0.5 = 12.2 ms) the last
+/// frame before the 160 ms deadline is the one at 143 ms, not 154 ms, and the paper's
+/// model extrapolates 11 ms further: -6.3 mm (-5.1 mm with the world's air density in
+/// the model instead of the paper's 1.294, so the rest is eq. 13's own error over the
+/// longer extrapolation). What the physics then gives, with 0.7 mm to spare.
 #[test]
-fn ideal_paper_throw_is_caught_within_5_mm() {
+fn ideal_paper_throw_is_caught_within_5_and_7_mm() {
     let out = out_dir("ideal-simple");
     let r = throw(
         &["--ideal", "--seed", "1", "--set", "launcher.model=simple"],
@@ -112,7 +118,7 @@ fn ideal_paper_throw_is_caught_within_5_mm() {
     assert!(r["miss_reason"].is_null());
     let (ey, ez) = (f(&r["err_y_m"]), f(&r["err_z_m"]));
     assert!(
-        ey.abs() < 5e-3 && ez.abs() < 5e-3,
+        ey.abs() < 5e-3 && ez.abs() < 7e-3,
         "prediction error y {ey} z {ez}"
     );
     // Every output file is there, with its header.
@@ -133,6 +139,73 @@ fn ideal_paper_throw_is_caught_within_5_mm() {
         assert!(text.lines().count() > 10, "{file} is nearly empty");
     }
     assert!(f(&r["frames_detected"]) >= 12.0, "{r:#}");
+}
+
+/// When the gripper first leaves its home in gantry.csv (t_s, y_m, z_m, ...), s after
+/// the trace's start (the scene's release time), at the trace's 1 ms steps.
+fn first_motion_s(out: &Path) -> f64 {
+    let text = std::fs::read_to_string(out.join("gantry.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let home = (rows[0][1], rows[0][2]);
+    rows.iter()
+        .find(|r| (r[1], r[2]) != home)
+        .map_or(f64::INFINITY, |r| r[0] - rows[0][0])
+}
+
+/// Throw 43 of the 1,000-throw study (seed 1) passes 138 mm to the side of the
+/// gantry's centre: 2 sqrt(0.138 m / 15 m/s^2) = 192 ms of travel, more than the
+/// ~140 ms left after the 160 ms deadline. The paper's policy misses it out of reach;
+/// re-planning (the EKF, moving when the barrier speed is read) and the oracle (moving
+/// at the launch, to the true passage: the gripper exactly on it) catch it. Each
+/// policy's gripper first moves when it says it may.
+#[test]
+fn policies_move_when_they_may_and_replanning_reaches_what_the_deadline_cannot() {
+    let seed = "12105408859821572018";
+    let run = |policy: &str| {
+        let out = out_dir(&format!("policy-{policy}"));
+        let r = throw(
+            &[
+                "--seed",
+                seed,
+                "--set",
+                "predictor.estimator=ekf",
+                "--set",
+                "cameras.a.calibration=\"ground_truth\"",
+                "--set",
+                &format!("gantry.policy={policy}"),
+            ],
+            &out,
+        );
+        (r, first_motion_s(&out))
+    };
+    let (paper, moved) = run("paper");
+    assert_eq!(paper["miss_reason"], "out_of_reach", "{paper:#}");
+    assert_eq!(paper["in_reach"], false);
+    assert!(
+        (0.160..0.162).contains(&moved),
+        "paper moved {moved} s after release"
+    );
+    let (replan, moved) = run("replan");
+    assert_eq!(replan["caught"], true, "{replan:#}");
+    assert_eq!(replan["in_reach"], true);
+    // The barrier speed is read when the ball passes the second barrier, 0.3 m out:
+    // ~31 ms after release at ~9.9 m/s.
+    assert!(
+        (0.028..0.036).contains(&moved),
+        "replan moved {moved} s after release"
+    );
+    assert!(f(&replan["command_time_s"]) > f(&paper["command_time_s"]));
+    let (oracle, moved) = run("oracle");
+    assert_eq!(oracle["caught"], true, "{oracle:#}");
+    assert!(
+        (0.0005..0.0015).contains(&moved),
+        "oracle moved {moved} s after release"
+    );
+    assert_eq!(oracle["gripper_err_m"], serde_json::json!([0.0, 0.0]));
 }
 
 /// With device A's spring arm, the ideal throw leaves with the arm's topspin; the

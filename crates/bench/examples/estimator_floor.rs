@@ -83,7 +83,7 @@ fn main() {
         let noise = Normal::new(0.0, sigma_px).expect("sigma");
         let dets: Vec<PixelObservation> = catchbench_bench::frame_times(&scene, t_cmd)
             .into_iter()
-            .filter(|t| t + scene.predictor.processing_latency_s <= t_cmd)
+            .filter(|t| t + scene.camera_a_latency_s() <= t_cmd)
             .filter_map(|t| {
                 let s = p.flight.state_at(t);
                 let [x, y, z] = s.position_m;

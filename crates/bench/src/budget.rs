@@ -78,7 +78,7 @@ pub fn sources(scene: &Scene) -> Vec<Source> {
             off: own(&["cameras.a.calibration=\"ground_truth\""]),
         },
         Source {
-            name: "latency",
+            name: "processing latency",
             off: own(&["predictor.processing_latency_s=0"]),
         },
     ]

@@ -966,7 +966,7 @@ impl<'s> Schedule<'s> {
         let t_launch_s = scene.launcher.release_time_s;
         let deadline_s = t_launch_s + scene.gantry.deadline_s;
         let replan_until_s = scene.gantry.replan_until_s.map(|t| t_launch_s + t);
-        let latency_s = detection_latency_s(scene);
+        let latency_s = scene.camera_a_latency_s();
         let flight = &physics.flight;
         // Frames no stage uses are not rendered (unless asked for until the pass):
         // those whose detection would arrive after the policy's last command.
@@ -1099,7 +1099,7 @@ impl<'a> Hinter<'a> {
             model: paper_estimator(scene),
             camera,
             t_launch_s: l.release_time_s,
-            latency_s: detection_latency_s(scene),
+            latency_s: scene.camera_a_latency_s(),
             v0_m_s: v0_measured_m_s.or(Some(
                 l.speed_m_s * l.elevation_rad.cos() * l.azimuth_rad.cos(),
             )),
@@ -1133,12 +1133,6 @@ impl Hinter<'_> {
             .expected_position(self.camera, &m, t_s, self.nominal_dir)
             .ok()
     }
-}
-
-/// Camera A's latency in the loop, s: from a frame's exposure mid-time until its
-/// detection reaches the predictor.
-pub(crate) fn detection_latency_s(scene: &Scene) -> f64 {
-    scene.predictor.processing_latency_s
 }
 
 /// The detections that had arrived by `t_s`: each arrives `latency_s` after its
@@ -1613,6 +1607,7 @@ impl ThrowStages<'_> {
         let mut plan = Replan {
             gantry: &mut gantry,
             half_tolerance_m: 0.5 * self.scene.gantry.gripper_tolerance_m,
+            margin_s: self.scene.replan_margin_s(),
             last_command_s: None,
         };
         let mut expected_pass_s = s.t_expected_s.unwrap_or(f64::INFINITY);
@@ -1727,24 +1722,26 @@ struct Motion {
 struct Replan<'g> {
     gantry: &'g mut Gantry,
     half_tolerance_m: f64,
+    /// How long before the expected passage a correction must arrive, s.
+    margin_s: f64,
     /// When the last command was sent (none yet: the gantry has not moved).
     last_command_s: Option<f64>,
 }
 
 impl Replan<'_> {
     /// Offers the target `(y_m, z_m)` at `t_s`, for a ball expected at `t_pass_s`. The
-    /// first is sent; a later one is sent when its move arrives before the expected
-    /// passage, and otherwise only when the current target would miss it (farther than
-    /// half the gripper's tolerance on an axis): a correction that cannot be finished
-    /// in time does not set off a catch that was in hand.
+    /// first is sent; a later one is sent when its move arrives `margin_s` before the
+    /// expected passage, and otherwise only when the current target would miss it
+    /// (farther than half the gripper's tolerance on an axis): a correction that may not
+    /// be finished in time does not set off a catch that was in hand.
     fn offer(&mut self, y_m: f64, z_m: f64, t_s: f64, t_pass_s: f64) {
         if self.last_command_s.is_some() {
             let (ty, tz) = self.gantry.plan().target_m();
             let holds = (y_m - ty).abs() <= self.half_tolerance_m
                 && (z_m - tz).abs() <= self.half_tolerance_m;
             let now = self.gantry.state_at(t_s);
-            let arrives =
-                plan_move(now, y_m, z_m, t_s, self.gantry.limits()).arrival_time_s() <= t_pass_s;
+            let arrival_s = plan_move(now, y_m, z_m, t_s, self.gantry.limits()).arrival_time_s();
+            let arrives = arrival_s <= t_pass_s - self.margin_s;
             if holds && !arrives {
                 return;
             }

@@ -36,13 +36,21 @@ fn check_trace(plan: &GantryPlan, lim: &GantryLimits) {
             );
         }
         if let Some(q) = prev {
-            // |dp| <= v_max dt and |dv| <= a_max dt.
-            assert!((s.y_m - q.y_m).abs() <= lim.y.vel_max_m_s * dt + 1e-9);
-            assert!((s.z_m - q.z_m).abs() <= lim.z.vel_max_m_s * dt + 1e-9);
-            assert!((s.vy_m_s - q.vy_m_s).abs() <= lim.y.accel_max_m_s2 * dt + 1e-9);
-            assert!((s.vz_m_s - q.vz_m_s).abs() <= lim.z.accel_max_m_s2 * dt + 1e-9);
+            assert_continuous(&q, &s, dt, lim);
         }
         prev = Some(s);
+    }
+}
+
+/// Between two states `dt` apart: |dp| <= v_max dt and |dv| <= a_max dt on each axis.
+fn assert_continuous(q: &GantryState, s: &GantryState, dt: f64, lim: &GantryLimits) {
+    let axes = [
+        (s.y_m - q.y_m, s.vy_m_s - q.vy_m_s, &lim.y),
+        (s.z_m - q.z_m, s.vz_m_s - q.vz_m_s, &lim.z),
+    ];
+    for (dp, dv, l) in axes {
+        assert!(dp.abs() <= l.vel_max_m_s * dt + 1e-9, "{q:?} -> {s:?}");
+        assert!(dv.abs() <= l.accel_max_m_s2 * dt + 1e-9, "{q:?} -> {s:?}");
     }
 }
 
@@ -185,22 +193,7 @@ fn replans_keep_the_history() {
     let mut prev = g.state_at(0.0);
     for i in 1..=4000 {
         let s = g.state_at(f64::from(i) * dt);
-        assert!(
-            (s.y_m - prev.y_m).abs() <= lim.y.vel_max_m_s * dt + 1e-9,
-            "i = {i}"
-        );
-        assert!(
-            (s.z_m - prev.z_m).abs() <= lim.z.vel_max_m_s * dt + 1e-9,
-            "i = {i}"
-        );
-        assert!(
-            (s.vy_m_s - prev.vy_m_s).abs() <= lim.y.accel_max_m_s2 * dt + 1e-9,
-            "i = {i}"
-        );
-        assert!(
-            (s.vz_m_s - prev.vz_m_s).abs() <= lim.z.accel_max_m_s2 * dt + 1e-9,
-            "i = {i}"
-        );
+        assert_continuous(&prev, &s, dt, &lim);
         prev = s;
     }
     let end = g.state_at(0.4);

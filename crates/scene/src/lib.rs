@@ -24,6 +24,14 @@ impl Scene {
         )
     }
 
+    /// The `"replan"` policy's margin, s: `gantry.replan_margin_s`, else one frame period
+    /// of camera A.
+    pub fn replan_margin_s(&self) -> f64 {
+        self.gantry
+            .replan_margin_s
+            .unwrap_or(1.0 / self.cameras.a.fps)
+    }
+
     /// The passage expected of the nominal throw without air, s after release: the
     /// gate's distance over the nominal horizontal speed (drag only delays it).
     pub fn nominal_passage_lower_bound_s(&self) -> f64 {

@@ -325,6 +325,12 @@ pub struct GantrySpec {
     /// (unset: re-plans with every frame that arrives before the passage).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub replan_until_s: Option<f64>,
+    /// `"replan"` only: a correction to a target that would already catch the ball is
+    /// sent only if it arrives this long before the expected passage, s (unset: one
+    /// frame period of camera A). The passage time is itself an estimate; a
+    /// correction that ends just after the ball turns a catch into a miss.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replan_margin_s: Option<f64>,
 }
 
 /// When the gantry is commanded (`gantry.policy`).

@@ -338,9 +338,19 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
 }
 
 /// The deadline and the last re-plan lie in the flight and before the passage (that of
-/// the nominal throw without air, which drag only delays).
+/// the nominal throw without air, which drag only delays); the re-plan margin is a
+/// time within the flight.
 fn gantry_timing(c: &mut Checker, s: &Scene) {
     let g = &s.gantry;
+    if let Some(m) = g.replan_margin_s {
+        c.range(
+            "gantry.replan_margin_s",
+            m,
+            0.0,
+            s.world.max_flight_s,
+            "s (at most world.max_flight_s)",
+        );
+    }
     let passage = s.nominal_passage_lower_bound_s();
     for (field, t) in [
         ("gantry.deadline_s", Some(g.deadline_s)),
@@ -361,8 +371,7 @@ fn gantry_timing(c: &mut Checker, s: &Scene) {
             c.fail(
                 field,
                 format!(
-                    "{t} s lies after the passage: the nominal throw reaches the gate {} s after release even without air",
-                    num(passage)
+                    "{t} s lies after the passage: the nominal throw reaches the gate {passage:.3} s after release even without air"
                 ),
             );
         }

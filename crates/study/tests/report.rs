@@ -7,16 +7,22 @@ mod common;
 use catchbench_study::{RunOptions, report, run_study};
 use common::*;
 
-#[test]
-fn report_files_exist_decode_and_are_referenced() {
-    let dir = scratch("report_study");
+/// Runs `spec` on the fake runner (2 threads) into a fresh folder `name`, with the report.
+fn study_with_report(name: &str, spec: &catchbench_study::StudySpec) -> std::path::PathBuf {
+    let dir = scratch(name);
     let o = RunOptions {
         report: true,
         ..opts(2)
     };
+    run_study(spec, &o, &dir, &runner(false)).unwrap();
+    dir
+}
+
+#[test]
+fn report_files_exist_decode_and_are_referenced() {
     let mut s = spec(200);
     s.sweeps.truncate(1);
-    run_study(&s, &o, &dir, &runner(false)).unwrap();
+    let dir = study_with_report("report_study", &s);
     let rdir = dir.join("report");
     let index = std::fs::read_to_string(rdir.join("index.html")).unwrap();
     assert!(index.contains("<table>") && index.contains("catch rate"));
@@ -63,12 +69,7 @@ fn report_files_exist_decode_and_are_referenced() {
 /// value of the other sweep (2 estimators x 2 values), named in the legend.
 #[test]
 fn numeric_sweeps_are_drawn_against_their_values() {
-    let dir = scratch("report_numeric_sweeps");
-    let o = RunOptions {
-        report: true,
-        ..opts(2)
-    };
-    run_study(&spec(60), &o, &dir, &runner(false)).unwrap();
+    let dir = study_with_report("report_numeric_sweeps", &spec(60));
     let rdir = dir.join("report");
     for (stem, other) in [
         ("catch_rate_vs_noise_scale", "fps=87"),
