@@ -3,7 +3,8 @@
 //!
 //! Table I gives each sphere's size as "r", but its tennis-ball row says r = 65 while
 //! Section IV-B gives the ball's radius as 32.5 mm: the column is a diameter for the
-//! spheres. We read every sphere's "r" as a diameter (paper-notes.md), so the big sphere
+//! spheres. We read every sphere's "r" as a diameter (the one reading under which the two
+//! agree), so the big sphere
 //! (59) has r = 29.5 mm and the small sphere (35) r = 17.5 mm. The cylinder's r = 30 is
 //! read as printed, a radius ("radius of ... cylinder's face side", Section II-B).
 
@@ -52,10 +53,10 @@ pub struct ObjectParams {
 impl ObjectParams {
     /// Table I's row for `kind`, with the size readings of the module docs.
     ///
-    /// Drag coefficients (at Re ~ 1e4-5e4, subcritical): tennis ball 0.55
-    /// (paper-notes.md); smooth spheres 0.47 (the subcritical sphere plateau); cube 0.8
-    /// and cylinder 0.8, referred to the instantaneous projected area of a tumbling body
-    /// (a tumbling cube's time-averaged c_w on its mean projected area is 0.7-0.9;
+    /// Drag coefficients (at Re ~ 1e4-5e4, subcritical): tennis ball 0.55 (within the
+    /// published 0.507-0.7 for felt balls); smooth spheres 0.47 (the subcritical sphere
+    /// plateau); cube 0.8 and cylinder 0.8, referred to the instantaneous projected area
+    /// of a tumbling body (a tumbling cube's time-averaged c_w on its mean projected area is 0.7-0.9;
     /// a cross-flow cylinder's is ~1.0 and an end-on one ~0.8).
     pub fn table1(kind: ObjectKind) -> Self {
         match kind {

@@ -69,7 +69,7 @@ pub struct RangeSetup {
     pub device: Device,
     /// Gravity (along -Z), m/s^2.
     pub gravity_m_s2: f64,
-    /// Air density, kg/m^3 (real air at 20 C, paper-notes.md).
+    /// Air density, kg/m^3 (real air at 20 C; the paper's 1.294 is air at about 0 C).
     pub density_kg_m3: f64,
     /// SD of the per-throw drag coefficient (absolute; Cross & Lindsey's +-0.024).
     pub drag_coefficient_sd: f64,

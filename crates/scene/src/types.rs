@@ -353,15 +353,6 @@ impl GantryPolicy {
     pub fn is_paper(&self) -> bool {
         *self == GantryPolicy::Paper
     }
-
-    /// The name used in scenes and records.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            GantryPolicy::Paper => "paper",
-            GantryPolicy::Replan => "replan",
-            GantryPolicy::Oracle => "oracle",
-        }
-    }
 }
 
 /// Static scenery: floor, back wall, the device's housing and the portal frame.
