@@ -13,6 +13,7 @@ mod calibration;
 mod camera_b;
 mod camera_file;
 mod check;
+mod measurements;
 mod misses;
 mod output;
 mod perf;
@@ -43,6 +44,11 @@ pub use camera_file::{
 /// The frame types camera B's detector takes, for callers without the camera crate.
 pub use catchbench_camera::{Frame, Roi};
 pub use check::dry_run;
+pub use measurements::{
+    MEASUREMENTS_FILE, SETUP_FILE, SavedDetection, SavedMeasurements, SavedSetup, SavedTruth,
+    TRUTH_FILE, copy_measurement_setup, measurement_sidecars, scene_file, score,
+    write_measurement_setup,
+};
 pub use misses::keep_misses;
 pub use output::{
     GANTRY_HEADER, GIF_SLOW_MOTION, OBSERVATIONS_HEADER, TRAJECTORY_HEADER, write_outputs,
@@ -59,9 +65,9 @@ pub use setup::{render_geometry, sensor_model, tracker_params};
 pub use snapshot::{CameraId, FrameTruth, render_snapshot};
 pub use study::{BenchRunner, report_index, row, scene_digest};
 pub use throw::{
-    GantryRow, MissReason, ObservationRow, PhysicsThrow, StageTimes, ThrowOptions, ThrowOutcome,
-    ThrowRecord, ball_samples, ekf_params, estimator_of, frame_times, physics_throw, run_throw,
-    run_throw_estimators,
+    EstimatorInputs, GantryRow, MissReason, ObservationRow, PhysicsThrow, StageTimes, ThrowOptions,
+    ThrowOutcome, ThrowRecord, ball_samples, ekf_params, estimator_of, frame_times, physics_throw,
+    run_throw, run_throw_estimators,
 };
 
 pub use track::{

@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 
 use catchbench_render::{GpuContext, Renderer};
 use catchbench_scene::{Override, Scene, SceneError, load_scene, parse_override};
-use catchbench_study::{SweepPoint, ThrowRow, ThrowRunner, ThrowWorker};
+use catchbench_study::{SweepPoint, ThrowRow, ThrowRunner, ThrowWorker, UnitOutput};
 
+use crate::measurements::unit_sidecars;
 use crate::registry::EstimatorRegistry;
 use crate::setup::render_geometry;
 use crate::throw::{ThrowOptions, ThrowRecord, run_throw_estimators};
@@ -21,6 +22,9 @@ pub struct BenchRunner {
     scenes: Vec<Scene>,
     /// The estimators a study may name.
     registry: EstimatorRegistry,
+    /// Whether each unit also returns what the estimators saw and the truth
+    /// ([`crate::measurement_sidecars`]).
+    save_measurements: bool,
 }
 
 impl BenchRunner {
@@ -51,6 +55,7 @@ impl BenchRunner {
             ctx,
             scenes,
             registry: EstimatorRegistry::builtin(),
+            save_measurements: false,
         })
     }
 
@@ -62,6 +67,15 @@ impl BenchRunner {
     /// These estimators instead of the built-in ones (`registry` may include them).
     pub fn with_registry(self, registry: EstimatorRegistry) -> Self {
         Self { registry, ..self }
+    }
+
+    /// Each unit also returns its measurements and truth, for the study's
+    /// [`crate::measurement_sidecars`] (`study --save-measurements`).
+    pub fn saving_measurements(self) -> Self {
+        Self {
+            save_measurements: true,
+            ..self
+        }
     }
 
     /// The estimators a study may name.
@@ -105,11 +119,21 @@ impl ThrowRunner for BenchRunner {
 impl ThrowWorker for BenchWorker<'_> {
     fn run(
         &mut self,
-        _index: u64,
+        index: u64,
         seed: u64,
         point: &SweepPoint,
         estimators: &[String],
     ) -> Result<Vec<ThrowRow>, String> {
+        Ok(self.run_unit(index, seed, point, estimators)?.rows)
+    }
+
+    fn run_unit(
+        &mut self,
+        _index: u64,
+        seed: u64,
+        point: &SweepPoint,
+        estimators: &[String],
+    ) -> Result<UnitOutput, String> {
         let scene = self
             .runner
             .scenes
@@ -130,7 +154,15 @@ impl ThrowWorker for BenchWorker<'_> {
         };
         let outcome =
             run_throw_estimators(scene, seed, renderer, opts, &ests).map_err(|e| e.to_string())?;
-        Ok(outcome.records.iter().map(row).collect())
+        let sidecars = if self.runner.save_measurements {
+            unit_sidecars(&outcome)?
+        } else {
+            Vec::new()
+        };
+        Ok(UnitOutput {
+            rows: outcome.records.iter().map(row).collect(),
+            sidecars,
+        })
     }
 }
 

@@ -80,7 +80,7 @@ impl Default for ThrowOptions {
 }
 
 /// The record of one throw (`throw.json`).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct ThrowRecord {
     /// Seed of the throw.
     pub seed: u64,
@@ -215,6 +215,25 @@ pub struct ThrowOutcome {
     /// Where this throw's wall-clock time went (for `catchbench bench`; no record
     /// depends on it).
     pub times: StageTimes,
+    /// What the estimators were given (`study --save-measurements` writes it).
+    pub inputs: EstimatorInputs,
+}
+
+/// What every estimator of a throw was given: the light barriers' readings and speed,
+/// camera A's detections, and when each reached the estimator. The calibrated camera and
+/// the set-up geometry are the set-up's, the same for every throw.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EstimatorInputs {
+    /// The known launch time, s.
+    pub t_launch_s: f64,
+    /// The barrier speed (eq. 2), m/s; none when a barrier did not fire.
+    pub v0_m_s: Option<f64>,
+    /// The two barriers' timer readings, s, when both fired.
+    pub barrier_times_s: Option<[f64; 2]>,
+    /// Camera A's detections in time order (exposure mid-times).
+    pub detections: Vec<PixelObservation>,
+    /// A detection reaches the estimator this long after its exposure mid-time, s.
+    pub latency_s: f64,
 }
 
 /// Wall-clock seconds one throw spent in each stage of the loop.
@@ -613,7 +632,7 @@ pub fn ekf_params(scene: &Scene) -> EkfParams {
     }
 }
 
-fn nominal_direction(scene: &Scene) -> [f64; 3] {
+pub(crate) fn nominal_direction(scene: &Scene) -> [f64; 3] {
     let (el, az) = (scene.launcher.elevation_rad, scene.launcher.azimuth_rad);
     [el.cos() * az.cos(), el.cos() * az.sin(), el.sin()]
 }
@@ -796,6 +815,14 @@ pub fn run_throw_estimators(
     let tracked = throw.track_camera_a(&mut rig, &mut upfront, &mut log)?;
     let passage = throw.measure_passage(&mut rig, upfront.b_frames, &tracked, &mut log)?;
     let (records, gantry) = throw.judge(&mut rig.clock, &tracked, &passage, estimators);
+    let m = throw.measurements(&tracked.detections);
+    let inputs = EstimatorInputs {
+        t_launch_s: m.t_launch_s,
+        v0_m_s: m.v0_m_s,
+        barrier_times_s: m.barrier_times_s,
+        detections: tracked.detections,
+        latency_s: schedule.latency_s,
+    };
     let mut times = rig.clock;
     times.readback_s = rig.renderer.total_timings().readback_s - readback_before;
     Ok(ThrowOutcome {
@@ -806,6 +833,7 @@ pub fn run_throw_estimators(
         frames: log.frames,
         background: upfront.background.filter(|_| opts.keep_frames),
         times,
+        inputs,
     })
 }
 
@@ -1479,8 +1507,7 @@ impl ThrowStages<'_> {
 
     /// The gripper's home, at rest.
     fn home(&self) -> GantryState {
-        let c = self.scene.gantry.center_m;
-        GantryState::at_rest(c[0], c[1])
+        gantry_home(self.scene)
     }
 
     /// Whether the true passage can be reached: inside the workspace, and a move from
@@ -1571,8 +1598,6 @@ impl ThrowStages<'_> {
         let s = self.schedule;
         let usable = arrived_by(&tracked.detections, s.deadline_s, s.latency_s);
         let prediction = self.predict_with(clock, est, &usable);
-        let home = self.home();
-        let mut gantry = Gantry::new(gantry_limits(self.scene), home.y_m, home.z_m, s.t_launch_s);
         let command = if to_truth {
             self.physics
                 .flight
@@ -1584,10 +1609,9 @@ impl ThrowStages<'_> {
                 .ok()
                 .map(|p| (p.y_m, p.z_m, s.deadline_s))
         };
-        let moved = command.is_some_and(|(y, z, t)| gantry.command(y, z, t).is_ok());
         Motion {
             prediction,
-            gantry: moved.then_some(gantry),
+            gantry: one_move(self.scene, s.t_launch_s, command),
             used: usable.len(),
             command_time_s: if to_truth { s.t_launch_s } else { s.deadline_s },
         }
@@ -1708,6 +1732,26 @@ impl ThrowStages<'_> {
     }
 }
 
+/// The gantry's home (the workspace centre), at rest.
+fn gantry_home(scene: &Scene) -> GantryState {
+    let c = scene.gantry.center_m;
+    GantryState::at_rest(c[0], c[1])
+}
+
+/// The gantry after one move from home (at rest there from `t_launch_s`) to `(y, z)`,
+/// commanded at `t`; none when there is no command or it is refused.
+pub(crate) fn one_move(
+    scene: &Scene,
+    t_launch_s: f64,
+    command: Option<(f64, f64, f64)>,
+) -> Option<Gantry> {
+    let home = gantry_home(scene);
+    let mut gantry = Gantry::new(gantry_limits(scene), home.y_m, home.z_m, t_launch_s);
+    let (y, z, t) = command?;
+    gantry.command(y, z, t).ok()?;
+    Some(gantry)
+}
+
 /// How the gantry moved for one estimator: the prediction the record shows, the plant
 /// with every plan it was given (none when it never moved), the detections of that
 /// prediction, and when the last command was sent.
@@ -1767,7 +1811,7 @@ struct MeasuredPassage {
 /// Caught when the gripper, under the plan in force when the ball's centre crosses the
 /// plane, has arrived and is within +-tolerance/2 on both axes; otherwise the first
 /// reason that applies. A gantry that never moved misses for the reason it did not.
-fn verdict(
+pub(crate) fn verdict(
     record: &mut ThrowRecord,
     prediction: &Result<Prediction, PredictError>,
     gate: Option<GatePass>,

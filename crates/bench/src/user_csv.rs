@@ -148,6 +148,18 @@ impl CsvRow<'_> {
             .ok_or_else(|| self.error(format!("no value in column `{column}`")))
     }
 
+    /// The cell of `column` as a finite number, or none when the column is not in the
+    /// file or the cell is empty.
+    pub fn optional_number(&self, column: &str) -> Result<Option<f64>, BenchError> {
+        let present = self
+            .table
+            .columns
+            .get(column)
+            .and_then(|&i| self.record.get(i))
+            .is_some_and(|s| !s.is_empty());
+        present.then(|| self.number(column)).transpose()
+    }
+
     /// The cell of `column` as a finite number.
     pub fn number(&self, column: &str) -> Result<f64, BenchError> {
         let s = self.text(column)?;

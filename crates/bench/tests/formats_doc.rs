@@ -62,7 +62,83 @@ fn formats_doc_matches_the_files() {
                 .map(|c| c.to_string())
                 .collect(),
         ),
+        (
+            "PREDICTIONS.csv",
+            columns("throw,sweep_point,estimator,y_m,z_m"),
+        ),
     ] {
         assert_eq!(documented_columns(&doc, file), want, "{file}");
+    }
+}
+
+/// The fields a value serialises to, sorted (a JSON object's fields have no order).
+fn fields(v: &impl serde::Serialize) -> Vec<String> {
+    match serde_json::to_value(v).unwrap() {
+        serde_json::Value::Object(m) => sorted(m.keys().cloned().collect()),
+        other => panic!("not an object: {other}"),
+    }
+}
+
+fn sorted(mut v: Vec<String>) -> Vec<String> {
+    v.sort();
+    v
+}
+
+#[test]
+fn formats_doc_names_the_saved_measurements_fields() {
+    use catchbench_bench::{SavedMeasurements, SavedSetup, SavedTruth};
+    let doc = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/formats.md"),
+    )
+    .expect("docs/formats.md");
+    let doc = doc.replace("#### `", "### `");
+    let m = SavedMeasurements {
+        throw: 0,
+        seed: 0,
+        sweep_point: 0,
+        t_launch_s: 0.0,
+        v0_m_s: None,
+        barrier_times_s: None,
+        detections: Vec::new(),
+    };
+    let t = SavedTruth {
+        throw: 0,
+        seed: 0,
+        sweep_point: 0,
+        t_pass_s: None,
+        pass_m: None,
+        v0_true_m_s: 0.0,
+        in_reach: false,
+        frames_detected: 0,
+        pass_meas_m: None,
+    };
+    let cam = catchbench_camera::Camera {
+        intrinsics: catchbench_camera::Intrinsics::ueye(0.006),
+        pose: catchbench_camera::Pose {
+            position_m: [0.0; 3],
+            yaw_rad: 0.0,
+            pitch_rad: 0.0,
+            roll_rad: 0.0,
+        },
+    };
+    let s = SavedSetup {
+        sweep_point: 0,
+        swept: Default::default(),
+        scene: String::new(),
+        camera_a: cam,
+        t_launch_s: 0.0,
+        release_point_m: [0.0; 3],
+        nominal_direction: [1.0, 0.0, 0.0],
+        barriers_m: [0.0; 2],
+        gripper_plane_x_m: 0.0,
+        deadline_s: 0.0,
+        min_detections: 0,
+    };
+    for (file, want) in [
+        ("measurements.jsonl", fields(&m)),
+        ("truth.jsonl", fields(&t)),
+        ("setup.json", fields(&s)),
+    ] {
+        assert_eq!(sorted(documented_columns(&doc, file)), want, "{file}");
     }
 }

@@ -287,6 +287,19 @@ enum Command {
         #[arg(long)]
         allow_mixed: bool,
     },
+    /// Score predictions made elsewhere on a study saved with --save-measurements:
+    /// the study's rows with theirs, judged as the built-in estimators' are, into --out
+    /// (throws.csv, summary.json, the report).
+    Score {
+        /// The study directory.
+        dir: PathBuf,
+        /// The predictions: a CSV whose header names throw, estimator, y_m and z_m
+        /// (sweep_point too when the study has several); empty y_m, z_m: no estimate.
+        predictions: PathBuf,
+        /// Output directory (a new study directory).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// (Re)write the figures and index.html of a study directory.
     Report {
         /// Study directory.
@@ -351,6 +364,11 @@ struct StudyArgs {
     /// their throw.png, throw.gif and files into DIR/misses/, shown in the report.
     #[arg(long, value_name = "N", default_value_t = 0)]
     keep_misses: usize,
+    /// Write what the estimators saw, per throw, and the truth into DIR/measurements/
+    /// (measurements.jsonl, truth.jsonl, setup.json with the calibrated camera, the
+    /// resolved scenes), for `catchbench score`.
+    #[arg(long)]
+    save_measurements: bool,
 }
 
 /// An error with the exit status it maps to.
@@ -754,12 +772,39 @@ fn run(cli: Cli) -> Result<(), Failure> {
             out,
             allow_mixed,
         } => {
+            let saved = dirs
+                .first()
+                .is_some_and(|d| d.join(catchbench_bench::MEASUREMENTS_FILE).exists());
             let opts = catchbench_study::MergeOptions {
                 report: true,
                 allow_mixed,
+                sidecars: if saved {
+                    catchbench_bench::measurement_sidecars()
+                } else {
+                    Vec::new()
+                },
             };
             let summary = catchbench_study::merge_with(&dirs, &out, opts)?;
+            if saved {
+                catchbench_bench::copy_measurement_setup(&dirs[0], &out)?;
+            }
             print_summary(&summary);
+            println!(
+                "report:  {}",
+                catchbench_bench::report_index(&out).display()
+            );
+        }
+        Command::Score {
+            dir,
+            predictions,
+            out,
+        } => {
+            let summary = catchbench_bench::score(&dir, &predictions, &out, true)?;
+            print_summary(&summary);
+            println!(
+                "summary: {}",
+                out.join(catchbench_study::SUMMARY_FILE).display()
+            );
             println!(
                 "report:  {}",
                 catchbench_bench::report_index(&out).display()
@@ -1231,6 +1276,17 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
         .collect::<Result<_, _>>()?;
     let ctx = GpuContext::new_blocking(backend(a.backend.as_deref())?)?;
     let provenance = provenance(&ctx);
+    let saved = a.out.join(catchbench_bench::MEASUREMENTS_FILE);
+    if a.resume && !a.save_measurements && saved.exists() {
+        return Err(bad_flag(
+            "--save-measurements",
+            format!(
+                "{} was begun with it ({} exists): give it again to resume",
+                a.out.display(),
+                saved.display()
+            ),
+        ));
+    }
     let runner = catchbench_bench::BenchRunner::new(
         ctx,
         &a.scene.scene,
@@ -1238,6 +1294,11 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
         a.scene.ideal,
         &points,
     )?;
+    let runner = if a.save_measurements {
+        runner.saving_measurements()
+    } else {
+        runner
+    };
     let spec = st::StudySpec {
         seed: a.seed,
         throws: a.throws,
@@ -1260,10 +1321,18 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
         progress_interval: std::time::Duration::from_secs_f64(a.progress_every),
         // With --keep-misses the report waits for the replays, its gallery.
         report: a.keep_misses == 0,
+        sidecars: if a.save_measurements {
+            catchbench_bench::measurement_sidecars()
+        } else {
+            Vec::new()
+        },
         ..st::RunOptions::default()
     };
     let started = std::time::Instant::now();
     let outcome = st::run_study(&spec, &opts, &a.out, &runner)?;
+    if a.save_measurements {
+        catchbench_bench::write_measurement_setup(&runner, &points, &a.out)?;
+    }
     let secs = started.elapsed().as_secs_f64();
     if !a.quiet {
         eprintln!(

@@ -28,7 +28,7 @@ use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, IsTerminal as _, Write as _};
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::sync::{Condvar, Mutex, PoisonError};
 use std::time::{Duration, Instant};
@@ -37,6 +37,7 @@ use crate::csvio::ThrowsReader;
 use crate::error::io_err;
 use crate::manifest::{StudyManifest, StudySpec, sync_dir};
 use crate::row::csv_header;
+use crate::sidecar;
 use crate::{
     Provenance, Shard, StudyError, Summary, SweepPoint, ThrowRow, sweep_points, throw_seed,
 };
@@ -56,6 +57,31 @@ pub trait ThrowWorker {
         point: &SweepPoint,
         estimators: &[String],
     ) -> Result<Vec<ThrowRow>, String>;
+
+    /// [`Self::run`] with the unit's sidecar objects ([`RunOptions::sidecars`]: one JSON
+    /// object per sidecar file, on one line, without the unit's key, which the engine
+    /// writes). The default has none.
+    fn run_unit(
+        &mut self,
+        index: u64,
+        seed: u64,
+        point: &SweepPoint,
+        estimators: &[String],
+    ) -> Result<UnitOutput, String> {
+        Ok(UnitOutput {
+            rows: self.run(index, seed, point, estimators)?,
+            sidecars: Vec::new(),
+        })
+    }
+}
+
+/// What a worker returns for one unit: a row per estimator, and an object per sidecar.
+#[derive(Clone, Debug, Default)]
+pub struct UnitOutput {
+    /// One row per estimator, in the study's order.
+    pub rows: Vec<ThrowRow>,
+    /// One JSON object (one line, without the unit's key) per [`RunOptions::sidecars`].
+    pub sidecars: Vec<String>,
 }
 
 /// Makes one [`ThrowWorker`] per worker thread.
@@ -125,6 +151,11 @@ pub struct RunOptions {
     /// On resume, add rows to a study begun by other code or on another device (the
     /// manifest records it); without it that is a [`StudyError::ResumeMismatch`].
     pub allow_mixed: bool,
+    /// Sidecar files (paths inside the study folder): one line per unit, in unit order
+    /// beside throws.csv, from [`ThrowWorker::run_unit`]; each line starts with its unit's key,
+    /// `{"throw":I,"seed":S,"sweep_point":P,`, then the worker's fields.
+    /// A study begun with sidecars must be resumed with the same ones.
+    pub sidecars: Vec<String>,
 }
 
 impl Default for RunOptions {
@@ -140,6 +171,7 @@ impl Default for RunOptions {
             report: true,
             provenance: Provenance::default(),
             allow_mixed: false,
+            sidecars: Vec::new(),
         }
     }
 }
@@ -234,7 +266,7 @@ pub fn run_study(
     let header = csv_header(&keys);
 
     let exists = csv_path.exists() || out.join(MANIFEST_FILE).exists();
-    let (file, start) = if exists && !opts.resume {
+    let (file, start, sidecars) = if exists && !opts.resume {
         return Err(StudyError::OutputExists {
             path: out.to_owned(),
         });
@@ -251,7 +283,13 @@ pub fn run_study(
             });
         }
         admit_run(found, opts, out)?;
-        let (valid_len, units) = scan_for_resume(&csv_path, &header, &layout)?;
+        let (mut valid_len, mut units) = scan_for_resume(&csv_path, &header, &layout, None)?;
+        let sidecars = resume_sidecars(out, &opts.sidecars, &layout, units)?;
+        if sidecars.units < units {
+            // Killed between a unit's sidecar lines and its rows: run it again.
+            (valid_len, units) =
+                scan_for_resume(&csv_path, &header, &layout, Some(sidecars.units))?;
+        }
         let file = OpenOptions::new()
             .write(true)
             .open(&csv_path)
@@ -262,7 +300,7 @@ pub fn run_study(
             .append(true)
             .open(&csv_path)
             .map_err(io_err(&csv_path))?;
-        (file, units)
+        (file, units, sidecars.files)
     } else {
         manifest.write(out)?;
         let mut file = File::create(&csv_path).map_err(io_err(&csv_path))?;
@@ -270,11 +308,16 @@ pub fn run_study(
             .map_err(io_err(&csv_path))?;
         file.sync_all().map_err(io_err(&csv_path))?;
         sync_dir(&csv_path);
-        (file, 0)
+        (file, 0, create_sidecars(out, &opts.sidecars)?)
     };
 
     let window = opts.reorder_window.unwrap_or(4 * opts.threads).max(1);
-    let (units_run, max_buf) = execute(&layout, opts, window, start, file, &csv_path, runner)?;
+    let files = Outputs {
+        csv: file,
+        csv_path: &csv_path,
+        sidecars,
+    };
+    let (units_run, max_buf) = execute(&layout, opts, window, start, files, runner)?;
     let summary = crate::report::finish_dir(out, opts.report)?;
     Ok(StudyOutcome {
         units_run,
@@ -305,9 +348,97 @@ fn admit_run(mut found: StudyManifest, opts: &RunOptions, out: &Path) -> Result<
     Ok(())
 }
 
+/// The files a run appends to: throws.csv and the sidecars (each with its path).
+struct Outputs<'p> {
+    csv: File,
+    csv_path: &'p Path,
+    sidecars: Vec<(File, PathBuf)>,
+}
+
+/// A fresh study's sidecar files, empty (their folders made).
+fn create_sidecars(out: &Path, names: &[String]) -> Result<Vec<(File, PathBuf)>, StudyError> {
+    names
+        .iter()
+        .map(|name| {
+            let path = out.join(name);
+            if let Some(parent) = path.parent() {
+                std::fs::create_dir_all(parent).map_err(io_err(parent))?;
+            }
+            let file = File::create(&path).map_err(io_err(&path))?;
+            file.sync_all().map_err(io_err(&path))?;
+            sync_dir(&path);
+            Ok((file, path))
+        })
+        .collect()
+}
+
+/// The sidecars of a resumed study, each cut to the units all of them and throws.csv
+/// (`csv_units`) hold complete, and that number of units.
+struct ResumedSidecars {
+    files: Vec<(File, PathBuf)>,
+    units: u64,
+}
+
+fn resume_sidecars(
+    out: &Path,
+    names: &[String],
+    layout: &Layout,
+    csv_units: u64,
+) -> Result<ResumedSidecars, StudyError> {
+    let keys = |n: u64| {
+        (0..n).map(|u| {
+            let (i, seed, p) = layout.unit(u);
+            (i, seed, p.index)
+        })
+    };
+    let mut units = csv_units;
+    for name in names {
+        let path = out.join(name);
+        if !path.exists() {
+            if csv_units == 0 {
+                continue;
+            }
+            return Err(StudyError::ResumeMismatch {
+                path,
+                message: "it is missing: the study was begun without it (resume it as it \
+                          was begun, or start a new study)"
+                    .to_owned(),
+            });
+        }
+        units = units.min(sidecar::scan(&path, keys(csv_units))?.1);
+    }
+    let mut files = Vec::with_capacity(names.len());
+    for name in names {
+        let path = out.join(name);
+        if !path.exists() {
+            files.extend(create_sidecars(out, std::slice::from_ref(name))?);
+            continue;
+        }
+        let (len, _) = sidecar::scan(&path, keys(units))?;
+        let file = OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .map_err(io_err(&path))?;
+        file.set_len(len).map_err(io_err(&path))?;
+        file.sync_all().map_err(io_err(&path))?;
+        let file = OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(io_err(&path))?;
+        files.push((file, path));
+    }
+    Ok(ResumedSidecars { files, units })
+}
+
 /// Checks an existing throws.csv against the study; returns the byte length of its
-/// valid prefix (complete units only) and the number of complete units.
-fn scan_for_resume(path: &Path, header: &str, layout: &Layout) -> Result<(u64, u64), StudyError> {
+/// valid prefix (complete units only, at most `limit` of them) and the number of
+/// complete units.
+fn scan_for_resume(
+    path: &Path,
+    header: &str,
+    layout: &Layout,
+    limit: Option<u64>,
+) -> Result<(u64, u64), StudyError> {
     let mismatch = |message: String| StudyError::ResumeMismatch {
         path: path.to_owned(),
         message,
@@ -329,7 +460,11 @@ fn scan_for_resume(path: &Path, header: &str, layout: &Layout) -> Result<(u64, u
     let total_rows = layout.units() * e_count;
     let mut rows = 0u64;
     let mut valid_len = reader.offset;
+    let limit_rows = limit.map_or(u64::MAX, |l| l * e_count);
     while let Some(line) = reader.next_line()? {
+        if rows >= limit_rows {
+            break;
+        }
         if rows >= total_rows {
             return Err(mismatch(format!(
                 "line {} is past the study's {total_rows} rows",
@@ -365,7 +500,7 @@ struct Claims {
     abort: bool,
 }
 
-type UnitResult = (u64, Result<Vec<ThrowRow>, String>);
+type UnitResult = (u64, Result<UnitOutput, String>);
 
 fn lock(m: &Mutex<Claims>) -> std::sync::MutexGuard<'_, Claims> {
     m.lock().unwrap_or_else(PoisonError::into_inner)
@@ -376,8 +511,7 @@ fn execute(
     opts: &RunOptions,
     window: usize,
     start: u64,
-    file: File,
-    path: &Path,
+    files: Outputs,
     runner: &dyn ThrowRunner,
 ) -> Result<(u64, usize), StudyError> {
     let end = layout.units();
@@ -424,9 +558,10 @@ fn execute(
                         c.next - 1
                     };
                     let (i, seed, point) = layout.unit(u);
-                    let result =
-                        catch_unwind(AssertUnwindSafe(|| worker.run(i, seed, point, estimators)))
-                            .unwrap_or_else(|_| Err("the runner panicked".to_owned()));
+                    let result = catch_unwind(AssertUnwindSafe(|| {
+                        worker.run_unit(i, seed, point, estimators)
+                    }))
+                    .unwrap_or_else(|_| Err("the runner panicked".to_owned()));
                     if tx.send((u, result)).is_err() {
                         return;
                     }
@@ -434,7 +569,7 @@ fn execute(
             });
         }
         drop(tx);
-        let result = write_in_order(layout, opts, start, file, path, rx, &claims, &cv);
+        let result = write_in_order(layout, opts, start, files, rx, &claims, &cv);
         lock(&claims).abort = true;
         cv.notify_all();
         result
@@ -446,16 +581,21 @@ fn write_in_order(
     layout: &Layout,
     opts: &RunOptions,
     start: u64,
-    file: File,
-    path: &Path,
+    files: Outputs,
     rx: mpsc::Receiver<UnitResult>,
     claims: &Mutex<Claims>,
     cv: &Condvar,
 ) -> Result<(u64, usize), StudyError> {
     let end = layout.units();
     let estimators = &layout.spec.estimators;
-    let mut out = BufWriter::new(file);
-    let mut pending: BTreeMap<u64, Vec<ThrowRow>> = BTreeMap::new();
+    let path = files.csv_path;
+    let mut out = BufWriter::new(files.csv);
+    let mut sidecars: Vec<(BufWriter<File>, PathBuf)> = files
+        .sidecars
+        .into_iter()
+        .map(|(f, p)| (BufWriter::new(f), p))
+        .collect();
+    let mut pending: BTreeMap<u64, UnitOutput> = BTreeMap::new();
     let mut next_write = start;
     let mut max_buf = 0usize;
     let mut last_sync = Instant::now();
@@ -478,7 +618,20 @@ fn write_in_order(
         let Ok((u, result)) = rx.recv() else {
             return Err(fail(next_write, "the workers stopped early".to_owned()));
         };
-        let mut rows = result.map_err(|m| fail(u, m))?;
+        let UnitOutput {
+            mut rows,
+            sidecars: objects,
+        } = result.map_err(|m| fail(u, m))?;
+        if objects.len() != sidecars.len() {
+            return Err(fail(
+                u,
+                format!(
+                    "returned {} sidecar entries, expected {}",
+                    objects.len(),
+                    sidecars.len()
+                ),
+            ));
+        }
         if rows.len() != estimators.len()
             || rows.iter().zip(estimators).any(|(r, e)| r.estimator != *e)
         {
@@ -499,11 +652,25 @@ fn write_in_order(
             r.sweep_point = point.index;
             r.swept.clone_from(&point.overrides);
         }
-        pending.insert(u, rows);
+        let objects = objects
+            .iter()
+            .map(|o| sidecar::line(i, seed, point.index, o))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|m| fail(u, m))?;
+        pending.insert(
+            u,
+            UnitOutput {
+                rows,
+                sidecars: objects,
+            },
+        );
         max_buf = max_buf.max(pending.len());
         let before = next_write;
-        while let Some(rows) = pending.remove(&next_write) {
-            for r in &rows {
+        while let Some(unit) = pending.remove(&next_write) {
+            for ((w, p), text) in sidecars.iter_mut().zip(&unit.sidecars) {
+                w.write_all(text.as_bytes()).map_err(io_err(p))?;
+            }
+            for r in &unit.rows {
                 out.write_all(r.to_csv_line().as_bytes())
                     .map_err(io_err(path))?;
             }
@@ -517,17 +684,29 @@ fn write_in_order(
             cv.notify_all();
         }
         if next_write == end || last_sync.elapsed() >= opts.min_sync_interval {
+            // The sidecars first: a unit in throws.csv always has its sidecar lines.
+            sync_sidecars(&mut sidecars)?;
             out.flush().map_err(io_err(path))?;
             out.get_ref().sync_data().map_err(io_err(path))?;
             last_sync = Instant::now();
             progress.update(next_write);
         }
     }
+    sync_sidecars(&mut sidecars)?;
     out.flush().map_err(io_err(path))?;
     out.get_ref().sync_data().map_err(io_err(path))?;
     progress.update(next_write);
     progress.finish();
     Ok((next_write - start, max_buf))
+}
+
+/// Flushes and syncs every sidecar.
+fn sync_sidecars(sidecars: &mut [(BufWriter<File>, PathBuf)]) -> Result<(), StudyError> {
+    for (w, p) in sidecars {
+        w.flush().map_err(io_err(p))?;
+        w.get_ref().sync_data().map_err(io_err(p))?;
+    }
+    Ok(())
 }
 
 /// How progress is shown.

@@ -20,6 +20,7 @@
 mod csvio;
 pub mod engine;
 mod error;
+mod extend;
 mod manifest;
 mod merge;
 #[cfg(feature = "parquet")]
@@ -29,14 +30,16 @@ pub mod report;
 pub mod require;
 mod row;
 mod seed;
+mod sidecar;
 pub mod stats;
 mod sweep;
 
 pub use engine::{
     FnRunner, MANIFEST_FILE, PROGRESS_LINE_EVERY, RunOptions, SUMMARY_FILE, StudyOutcome,
-    THROWS_FILE, ThrowFn, ThrowRunner, ThrowWorker, run_study,
+    THROWS_FILE, ThrowFn, ThrowRunner, ThrowWorker, UnitOutput, run_study,
 };
 pub use error::StudyError;
+pub use extend::with_estimators;
 pub use manifest::{FORMAT_VERSION, StudyManifest, StudySpec};
 pub use merge::{MergeOptions, merge, merge_with};
 /// The parquet crate, for readers of `throws.parquet` (tests, tools).

@@ -177,6 +177,24 @@ pub(crate) fn write_durably(path: &Path, bytes: &[u8]) -> Result<(), StudyError>
     Ok(())
 }
 
+/// Finishes a file written whole under the temporary name `tmp`: flushes and syncs it,
+/// then renames it to `path` (and syncs the folder), so that a kill leaves no partial
+/// `path`.
+pub(crate) fn finish_tmp(
+    w: std::io::BufWriter<std::fs::File>,
+    tmp: &Path,
+    path: &Path,
+) -> Result<(), StudyError> {
+    let f = w.into_inner().map_err(|e| StudyError::Io {
+        path: tmp.to_owned(),
+        source: e.into_error(),
+    })?;
+    f.sync_all().map_err(io_err(tmp))?;
+    std::fs::rename(tmp, path).map_err(io_err(path))?;
+    sync_dir(path);
+    Ok(())
+}
+
 /// fsyncs the folder holding `path`, so a new or renamed file's name is durable too.
 /// Best effort: not every platform lets a folder be opened for syncing.
 pub(crate) fn sync_dir(path: &Path) {

@@ -7,17 +7,20 @@ use std::path::{Path, PathBuf};
 use crate::csvio::ThrowsReader;
 use crate::engine::{MANIFEST_FILE, THROWS_FILE, validate};
 use crate::error::io_err;
-use crate::manifest::{StudyManifest, sync_dir};
+use crate::manifest::{StudyManifest, finish_tmp};
+use crate::sidecar;
 use crate::{Shard, StudyError, Summary, throw_seed};
 
 /// How to merge.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct MergeOptions {
     /// Write the report too.
     pub report: bool,
     /// Merge shards made by other code or on other devices (study.json's `mixed`
     /// records them); without it that is a [`StudyError::ShardMismatch`].
     pub allow_mixed: bool,
+    /// Sidecar files (paths inside each shard folder) to interleave too, as throws.csv.
+    pub sidecars: Vec<String>,
 }
 
 /// [`merge_with`] refusing mixed provenance.
@@ -27,7 +30,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, report: bool) -> Result<Summary, Stud
         out,
         MergeOptions {
             report,
-            allow_mixed: false,
+            ..MergeOptions::default()
         },
     )
 }
@@ -181,12 +184,11 @@ pub fn merge_with(dirs: &[PathBuf], out: &Path, opts: MergeOptions) -> Result<Su
             )));
         }
     }
-    let f = w.into_inner().map_err(|e| StudyError::Io {
-        path: tmp.clone(),
-        source: e.into_error(),
-    })?;
-    f.sync_all().map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, &out_csv).map_err(io_err(&out_csv))?;
-    sync_dir(&out_csv);
+    finish_tmp(w, &tmp, &out_csv)?;
+    let shard_dirs: Vec<&Path> = order.iter().map(|&k| dirs[k].as_path()).collect();
+    for name in &opts.sidecars {
+        let units = sidecar::whole_units(spec.throws, spec.seed, &points);
+        sidecar::merge(name, &shard_dirs, units, out)?;
+    }
     crate::report::finish_dir(out, report)
 }

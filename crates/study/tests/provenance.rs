@@ -127,7 +127,7 @@ fn merge_refuses_shards_of_another_commit_unless_allowed_and_records_it() {
         })
         .collect();
     let strict = MergeOptions::default();
-    let err = merge_with(&dirs, &root.join("m1"), strict).unwrap_err();
+    let err = merge_with(&dirs, &root.join("m1"), strict.clone()).unwrap_err();
     let msg = err.to_string();
     assert!(
         matches!(err, StudyError::ShardMismatch { .. })
