@@ -1,5 +1,5 @@
 //! The range experiment (Section II) through the binary on the committed scenes: the
-//! noise model's defaults reproduce paper-notes.md's reading. Device A with the tennis
+//! noise model's defaults reproduce docs/paper-readings.md's reading. Device A with the tennis
 //! ball spans about 260 mm x 165 mm over 45 throws (within +-25 %), device B is
 //! narrower horizontally than A, and the small sphere scatters least of Table I. (The median is over 20 seeds.)
 

@@ -1,4 +1,4 @@
-//! The noise model's defaults reproduce the reading of Section II in paper-notes.md
+//! The noise model's defaults reproduce the reading of Section II in docs/paper-readings.md
 //! (issue 3; the fit is recorded in docs/noise-model.md):
 //! - device A with the tennis ball, 45 throws, spans about 260 mm horizontally and
 //!   165 mm vertically: within +-25 % on each axis for the default seed (0) and for

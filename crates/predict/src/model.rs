@@ -3,9 +3,9 @@
 use crate::PredictError;
 
 /// The paper's air density, as printed (Section IV-C: "1.294 kg/m^3 at 20 C"); real air
-/// at 20 C is about 1.204 kg/m^3. The mismatch is deliberate (paper-notes.md).
+/// at 20 C is about 1.204 kg/m^3. The mismatch is deliberate (docs/paper-readings.md).
 pub const PAPER_AIR_DENSITY_KG_M3: f64 = 1.294;
-/// Default tennis-ball drag coefficient (paper-notes.md: published values 0.507-0.7).
+/// Default tennis-ball drag coefficient (docs/paper-readings.md: published values 0.51-0.7).
 pub const DEFAULT_DRAG_COEFFICIENT: f64 = 0.55;
 /// Tennis-ball mass (Table I: 56 g), kg.
 pub const TENNIS_BALL_MASS_KG: f64 = 0.056;
@@ -46,7 +46,7 @@ impl Default for FlightModel {
 
 impl FlightModel {
     /// The paper's predictor for the tennis ball: m = 56 g, r = 32.5 mm, rho = 1.294
-    /// (as printed), c_w = 0.55 (paper-notes.md), g = 9.81.
+    /// (as printed), c_w = 0.55 (docs/paper-readings.md), g = 9.81.
     pub fn paper_tennis_ball() -> Self {
         Self {
             mass_kg: TENNIS_BALL_MASS_KG,

@@ -12,7 +12,7 @@
 //!    the focal point in world coordinates, rotating first and then shifting is the
 //!    consistent order.)
 //! 4. Eq. 7-8: the line `x = o + lambda d`, `o = B_CSworld`, `d = L - B_CSworld`.
-//! 5. Eq. 9-12, read per paper-notes.md: the plane `n . x = c` with `n = (1, 0, 0)` and
+//! 5. Eq. 9-12, read as docs/paper-readings.md says: the plane `n . x = c` with `n = (1, 0, 0)` and
 //!    `c = W_x + s(t)`, so `lambda = (c - a_x) / d_x`. `lambda = 1` is the focal point;
 //!    points in front of the camera have `lambda > 1`.
 
