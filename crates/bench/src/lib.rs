@@ -44,10 +44,12 @@ pub use camera_file::{
 /// The frame types camera B's detector takes, for callers without the camera crate.
 pub use catchbench_camera::{Frame, Roi};
 pub use check::dry_run;
+#[cfg(feature = "parquet")]
+pub use measurements::write_measurements_parquet;
 pub use measurements::{
-    MEASUREMENTS_FILE, SETUP_FILE, SavedDetection, SavedMeasurements, SavedSetup, SavedTruth,
-    TRUTH_FILE, copy_measurement_setup, measurement_sidecars, scene_file, score,
-    write_measurement_setup,
+    DETECTIONS_PARQUET, MEASUREMENTS_FILE, MEASUREMENTS_PARQUET, SETUP_FILE, SavedDetection,
+    SavedMeasurements, SavedSetup, SavedTruth, TRUTH_FILE, TRUTH_PARQUET, copy_measurement_setup,
+    measurement_sidecars, scene_file, score, write_measurement_setup,
 };
 pub use misses::keep_misses;
 pub use output::{

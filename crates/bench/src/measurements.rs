@@ -44,6 +44,13 @@ pub fn measurement_sidecars() -> Vec<String> {
     vec![MEASUREMENTS_FILE.to_owned(), TRUTH_FILE.to_owned()]
 }
 
+/// With the cargo feature `parquet`: `measurements.jsonl`'s scalars, one row per unit.
+pub const MEASUREMENTS_PARQUET: &str = "measurements/measurements.parquet";
+/// With the cargo feature `parquet`: `measurements.jsonl`'s detections, one row each.
+pub const DETECTIONS_PARQUET: &str = "measurements/detections.parquet";
+/// With the cargo feature `parquet`: `truth.jsonl`, one row per unit.
+pub const TRUTH_PARQUET: &str = "measurements/truth.parquet";
+
 /// Sweep point `k`'s resolved scene, inside a study folder.
 pub fn scene_file(k: u32) -> String {
     format!("measurements/scene-{k}.toml")
@@ -224,6 +231,16 @@ pub fn write_measurement_setup(
         source,
     })?;
     std::fs::write(&path, text + "\n").map_err(|e| io(&path, e))?;
+    finish_measurements(dir)
+}
+
+/// What follows the JSON Lines once complete: with the cargo feature `parquet`, their
+/// Parquet tables.
+fn finish_measurements(dir: &Path) -> Result<(), BenchError> {
+    #[cfg(feature = "parquet")]
+    write_measurements_parquet(dir)?;
+    #[cfg(not(feature = "parquet"))]
+    let _ = dir;
     Ok(())
 }
 
@@ -249,7 +266,114 @@ pub fn copy_measurement_setup(from: &Path, to: &Path) -> Result<(), BenchError> 
         let (a, b) = (from.join(&s.scene), to.join(&s.scene));
         std::fs::copy(&a, &b).map_err(|e| io(&b, e))?;
     }
+    finish_measurements(to)
+}
+
+/// Writes the Parquet tables of `dir`'s measurements and truth (cargo feature
+/// `parquet`): `measurements.parquet` (per unit), `detections.parquet` (per detection)
+/// and `truth.parquet` (per unit); docs/formats.md lists their columns.
+#[cfg(feature = "parquet")]
+pub fn write_measurements_parquet(dir: &Path) -> Result<(), BenchError> {
+    use catchbench_study::parquet_table::{Cell, Kind, TableWriter};
+    const KEY: [(&str, Kind); 3] = [
+        ("throw", Kind::U64),
+        ("seed", Kind::U64),
+        ("sweep_point", Kind::U32),
+    ];
+    let key = |t: u64, s: u64, p: u32| [Cell::U64(t), Cell::U64(s), Cell::U32(p)];
+    let with_key = |cols: &[(&'static str, Kind)]| -> Vec<(&'static str, Kind)> {
+        KEY.iter().chain(cols).copied().collect()
+    };
+    let count = |n: usize| Cell::U32(u32::try_from(n).unwrap_or(u32::MAX));
+    let mut units = TableWriter::create(
+        &dir.join(MEASUREMENTS_PARQUET),
+        &with_key(&[
+            ("t_launch_s", Kind::F64),
+            ("v0_m_s", Kind::OptF64),
+            ("barrier_t1_s", Kind::OptF64),
+            ("barrier_t2_s", Kind::OptF64),
+            ("detections", Kind::U32),
+        ]),
+    )?;
+    let mut detections = TableWriter::create(
+        &dir.join(DETECTIONS_PARQUET),
+        &with_key(&[
+            ("index", Kind::U32),
+            ("t_s", Kind::F64),
+            ("u_px", Kind::F64),
+            ("v_px", Kind::F64),
+            ("t_arrival_s", Kind::F64),
+        ]),
+    )?;
+    let path = dir.join(MEASUREMENTS_FILE);
+    let mut lines = Lines::<SavedMeasurements>::open(&path)?;
+    while let Some(m) = lines.next_any().map_err(|r| input(&path, r))? {
+        let k = key(m.throw, m.seed, m.sweep_point);
+        let b = m.barrier_times_s;
+        let scalars = [
+            Cell::F64(m.t_launch_s),
+            Cell::OptF64(m.v0_m_s),
+            Cell::OptF64(b.map(|b| b[0])),
+            Cell::OptF64(b.map(|b| b[1])),
+            count(m.detections.len()),
+        ];
+        units.push(&[&k[..], &scalars].concat())?;
+        for (i, d) in m.detections.iter().enumerate() {
+            let cells = [
+                count(i),
+                Cell::F64(d.t_s),
+                Cell::F64(d.u_px),
+                Cell::F64(d.v_px),
+                Cell::F64(d.t_arrival_s),
+            ];
+            detections.push(&[&k[..], &cells].concat())?;
+        }
+    }
+    units.finish()?;
+    detections.finish()?;
+    let mut truth = TableWriter::create(
+        &dir.join(TRUTH_PARQUET),
+        &with_key(&[
+            ("t_pass_s", Kind::OptF64),
+            ("pass_x_m", Kind::OptF64),
+            ("pass_y_m", Kind::OptF64),
+            ("pass_z_m", Kind::OptF64),
+            ("v0_true_m_s", Kind::F64),
+            ("in_reach", Kind::Bool),
+            ("frames_detected", Kind::U32),
+            ("pass_meas_y_m", Kind::OptF64),
+            ("pass_meas_z_m", Kind::OptF64),
+        ]),
+    )?;
+    let path = dir.join(TRUTH_FILE);
+    let mut lines = Lines::<SavedTruth>::open(&path)?;
+    while let Some(t) = lines.next_any().map_err(|r| input(&path, r))? {
+        let pass = |i: usize| Cell::OptF64(t.pass_m.map(|p| p[i]));
+        let meas = |i: usize| Cell::OptF64(t.pass_meas_m.map(|p| p[i]));
+        let cells = [
+            Cell::OptF64(t.t_pass_s),
+            pass(0),
+            pass(1),
+            pass(2),
+            Cell::F64(t.v0_true_m_s),
+            Cell::Bool(t.in_reach),
+            count(t.frames_detected),
+            meas(0),
+            meas(1),
+        ];
+        truth.push(&[&key(t.throw, t.seed, t.sweep_point)[..], &cells].concat())?;
+    }
+    truth.finish()?;
     Ok(())
+}
+
+/// A user-facing error about the file at `path`.
+#[cfg(feature = "parquet")]
+fn input(path: &Path, reason: String) -> BenchError {
+    BenchError::Input {
+        what: path.display().to_string(),
+        reason,
+    }
 }
 
 /// A prediction made elsewhere: the passage [y, z] at the gripper plane, or none.
@@ -461,8 +585,8 @@ impl<T: for<'de> Deserialize<'de> + Keyed> Lines<T> {
         })
     }
 
-    /// The next line, which must be unit (throw, sweep point).
-    fn next_of(&mut self, throw: u64, point: u32) -> Result<T, String> {
+    /// The next line, if any.
+    fn next_any(&mut self) -> Result<Option<T>, String> {
         let mut text = String::new();
         self.line += 1;
         let at = format!("{}:{}", self.path.display(), self.line);
@@ -471,11 +595,19 @@ impl<T: for<'de> Deserialize<'de> + Keyed> Lines<T> {
             .read_line(&mut text)
             .map_err(|e| format!("{at}: {e}"))?;
         if n == 0 {
-            return Err(format!(
-                "{at}: ends before throw {throw} sweep point {point}"
-            ));
+            return Ok(None);
         }
-        let v: T = serde_json::from_str(&text).map_err(|e| format!("{at}: {e}"))?;
+        serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|e| format!("{at}: {e}"))
+    }
+
+    /// The next line, which must be unit (throw, sweep point).
+    fn next_of(&mut self, throw: u64, point: u32) -> Result<T, String> {
+        let at = format!("{}:{}", self.path.display(), self.line + 1);
+        let v = self
+            .next_any()?
+            .ok_or_else(|| format!("{at}: ends before throw {throw} sweep point {point}"))?;
         if v.key() != (throw, point) {
             let (t, p) = v.key();
             return Err(format!(

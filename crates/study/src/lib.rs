@@ -25,6 +25,8 @@ mod manifest;
 mod merge;
 #[cfg(feature = "parquet")]
 mod parquet_out;
+#[cfg(feature = "parquet")]
+pub mod parquet_table;
 mod provenance;
 pub mod report;
 pub mod require;
