@@ -9,7 +9,8 @@
 //! - `--keep-misses N` replays the first N missed throws: their rows are the study's,
 //!   each has throw.png and throw.gif (camera A's annotated frames, one per frame the
 //!   prediction saw), and the report shows them;
-//! - `throw --out` writes throw.png and throw.gif, and the PNG frames only with --frames.
+//! - `throw --out` writes throw.png and throw.gif, and the PNG frames only with --frames;
+//! - a build without the `rerun` feature refuses `--rerun` and `--rerun-misses` by name.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -162,6 +163,35 @@ fn bad_requirements_name_the_flag() {
         assert_eq!(o.status.code(), Some(2), "{cond}: {stderr}");
         assert!(stderr.contains("--require"), "{cond}: {stderr}");
     }
+}
+
+/// A build without the cargo feature `rerun` refuses its flags by name before any throw
+/// (with it, tools/check-rerun reads a recording back with Rerun's own reader).
+#[test]
+#[cfg(not(feature = "rerun"))]
+fn rerun_flags_without_the_feature_name_it() {
+    let rrd = dir("no-rerun").join("t.rrd");
+    let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
+        .arg("throw")
+        .arg(scene())
+        .arg("--rerun")
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    let stderr = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--rerun") && stderr.contains("--features rerun"),
+        "{stderr}"
+    );
+    assert!(!rrd.exists());
+    let o = study(
+        &dir("no-rerun-misses"),
+        &["--keep-misses", "1", "--rerun-misses", "x"],
+    );
+    let stderr = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("--rerun-misses"), "{stderr}");
 }
 
 /// The number of frames in a GIF, and whether any shows a green (annotation) pixel.

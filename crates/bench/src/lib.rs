@@ -19,6 +19,8 @@ mod output;
 mod perf;
 mod range;
 mod registry;
+#[cfg(feature = "rerun")]
+mod rerun_log;
 mod rng;
 mod setup;
 mod snapshot;
@@ -62,6 +64,8 @@ pub use range::{
     Passage, RangeSummary, range_experiment, write_range,
 };
 pub use registry::{EstimatorFactory, EstimatorRegistry};
+#[cfg(feature = "rerun")]
+pub use rerun_log::{RERUN_TIMELINE, write_rerun};
 pub use rng::{Stream, stream, throw_seed};
 pub use setup::{render_geometry, sensor_model, tracker_params};
 pub use snapshot::{CameraId, FrameTruth, render_snapshot};

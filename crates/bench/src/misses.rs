@@ -16,7 +16,8 @@ use crate::throw::{ThrowOptions, run_throw_estimators};
 
 /// Replays the first `n` units of the study in `dir` in which an estimator missed, and
 /// writes each one's files (throw.json, the CSVs, throw.png/svg, throw.gif) into
-/// `dir/misses/throw_TTTTTT_pP/`; returns those folders.
+/// `dir/misses/throw_TTTTTT_pP/`; returns those folders. With `rerun_dir` (cargo
+/// feature `rerun`) each one's Rerun recording goes there too, as `throw_TTTTTT_pP.rrd`.
 ///
 /// A replay renders full frames (the study renders only the tracker's windows, which
 /// gives the same detections) and must give the study's very rows: it is checked, and
@@ -27,6 +28,7 @@ pub fn keep_misses(
     dir: &Path,
     n: usize,
     provenance: &Provenance,
+    rerun_dir: Option<&Path>,
 ) -> Result<Vec<PathBuf>, BenchError> {
     let units = first_missed(dir, n)?;
     let study_rows = rows_of(dir, &units)?;
@@ -76,12 +78,51 @@ pub fn keep_misses(
         }
         let out = dir.join(MISSES_DIR).join(miss_dir_name(throw, point));
         write_throw_views(&outcome, scene, &out)?;
+        if let Some(rr) = rerun_dir {
+            record_miss(rr, &miss_dir_name(throw, point), scene, &outcome, runner)?;
+        }
         outcome.frames.clear();
         outcome.background = None;
         write_outputs(&outcome, &out, provenance)?;
         written.push(out);
     }
     Ok(written)
+}
+
+/// Writes `dir/NAME.rrd`, the miss's Rerun recording.
+#[cfg(feature = "rerun")]
+fn record_miss(
+    dir: &Path,
+    name: &str,
+    scene: &catchbench_scene::Scene,
+    outcome: &crate::ThrowOutcome,
+    runner: &BenchRunner,
+) -> Result<(), BenchError> {
+    std::fs::create_dir_all(dir).map_err(|source| BenchError::Io {
+        path: dir.to_owned(),
+        source,
+    })?;
+    crate::rerun_log::write_rerun(
+        &dir.join(format!("{name}.rrd")),
+        scene,
+        outcome,
+        runner.context(),
+    )
+}
+
+/// Without the `rerun` feature there is no recording to write.
+#[cfg(not(feature = "rerun"))]
+fn record_miss(
+    dir: &Path,
+    _name: &str,
+    _scene: &catchbench_scene::Scene,
+    _outcome: &crate::ThrowOutcome,
+    _runner: &BenchRunner,
+) -> Result<(), BenchError> {
+    Err(BenchError::Input {
+        what: dir.display().to_string(),
+        reason: "this build has no Rerun support (cargo feature `rerun`)".to_owned(),
+    })
 }
 
 /// The rows of throws.csv that belong to `units` (throw, seed, sweep point).

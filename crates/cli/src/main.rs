@@ -76,6 +76,11 @@ enum Command {
         /// Also write the rendered frames as PNG (needs --out).
         #[arg(long)]
         frames: bool,
+        /// Write a Rerun recording of the throw (the flight, true and estimated, the
+        /// gantry, camera A's and B's frames with the detections, the prediction over
+        /// time with its 1-sigma band, the verdict). Needs the cargo feature `rerun`.
+        #[arg(long, value_name = "FILE.rrd")]
+        rerun: Option<PathBuf>,
         /// wgpu backend: auto, vulkan or gl (default: $CATCHBENCH_WGPU_BACKEND or auto).
         #[arg(long)]
         backend: Option<String>,
@@ -369,6 +374,10 @@ struct StudyArgs {
     /// resolved scenes), for `catchbench score`.
     #[arg(long)]
     save_measurements: bool,
+    /// With --keep-misses N: also write each kept miss's Rerun recording into DIR
+    /// (throw_TTTTTT_pP.rrd). Needs the cargo feature `rerun`.
+    #[arg(long, value_name = "DIR")]
+    rerun_misses: Option<PathBuf>,
 }
 
 /// An error with the exit status it maps to.
@@ -831,9 +840,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
             seed,
             out,
             frames,
+            rerun,
             backend: backend_flag,
             ..
         } => {
+            if rerun.is_some() {
+                needs_rerun("--rerun")?;
+            }
             let s = load(&scene)?;
             if frames && out.is_none() {
                 return Err(Failure {
@@ -849,11 +862,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 seed,
                 &mut renderer,
                 ThrowOptions {
-                    keep_frames: out.is_some(),
+                    keep_frames: out.is_some() || rerun.is_some(),
                     // Without --out only the tracker's windows are rendered: the same
                     // records and detections (the window is an exact crop), much sooner;
-                    // throw.gif and --frames want whole frames.
-                    render_roi: out.is_none(),
+                    // throw.gif, --frames and the Rerun recording want whole frames.
+                    render_roi: out.is_none() && rerun.is_none(),
                     ..ThrowOptions::default()
                 },
             )?;
@@ -880,6 +893,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 r.frames_detected,
                 r.frames_rendered
             );
+            #[cfg(feature = "rerun")]
+            if let Some(path) = &rerun {
+                catchbench_bench::write_rerun(path, &s, &outcome, &ctx)
+                    .with_context(|| format!("writing {}", path.display()))?;
+                eprintln!("wrote {}", path.display());
+            }
             if let Some(dir) = out {
                 write_throw_views(&outcome, &s, &dir)
                     .with_context(|| format!("writing {}", dir.display()))?;
@@ -1248,6 +1267,15 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
         ));
     }
     let reqs = requirements(&a.require, &a.estimators)?;
+    if a.rerun_misses.is_some() {
+        needs_rerun("--rerun-misses")?;
+        if a.keep_misses == 0 {
+            return Err(bad_flag(
+                "--rerun-misses",
+                "needs --keep-misses N: the misses it records",
+            ));
+        }
+    }
     let sweeps = a
         .sweep
         .iter()
@@ -1349,6 +1377,7 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
             &a.out,
             a.keep_misses,
             &provenance,
+            a.rerun_misses.as_deref(),
         )?;
         st::report(&a.out)?;
         if !a.quiet {
@@ -1375,6 +1404,19 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
         );
     }
     enforce(&reqs, &outcome.summary)
+}
+
+/// Refuses `flag` in a build without the cargo feature `rerun`.
+fn needs_rerun(flag: &str) -> Result<(), Failure> {
+    if cfg!(feature = "rerun") {
+        Ok(())
+    } else {
+        Err(bad_flag(
+            flag,
+            "this catchbench was built without Rerun support: build it with \
+             `cargo build --release -p catchbench --features rerun`",
+        ))
+    }
 }
 
 /// One line per sweep point and estimator: the numbers a person reads first.
