@@ -111,7 +111,7 @@ pub struct SavedTruth {
     pub v0_true_m_s: f64,
     /// Whether the passage could be reached under the scene's policy.
     pub in_reach: bool,
-    /// Camera A's detections (all of them, also those after the deadline).
+    /// Camera A's frames with a detection (throws.csv's `frames_detected`).
     pub frames_detected: usize,
     /// The passage as measured the paper's way (camera B triggers camera A), [y, z], m.
     pub pass_meas_m: Option<[f64; 2]>,
