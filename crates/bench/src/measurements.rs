@@ -28,7 +28,9 @@ use serde::{Deserialize, Serialize};
 use crate::BenchError;
 use crate::calibration::camera_a_for_loop;
 use crate::study::{BenchRunner, row, scene_digest};
-use crate::throw::{ThrowOutcome, ThrowRecord, nominal_direction, one_move, verdict};
+use crate::throw::{
+    ThrowOutcome, ThrowRecord, measured_error, nominal_direction, one_move, verdict,
+};
 use crate::user_csv::UserCsv;
 
 /// The per-unit measurements, inside a study folder.
@@ -663,9 +665,7 @@ fn judged(
     let command = prediction.as_ref().ok().map(|p| (p.y_m, p.z_m, deadline_s));
     let gantry = one_move(scene, m.t_launch_s, command);
     let p = prediction.as_ref().ok();
-    let meas_err = p
-        .zip(truth.pass_meas_m)
-        .map(|(p, [y, z])| [p.y_m - y, p.z_m - z]);
+    let meas_err = measured_error(p, truth.pass_meas_m);
     let mut record = ThrowRecord {
         estimator: estimator.to_owned(),
         v0_true_m_s: truth.v0_true_m_s,

@@ -1625,8 +1625,7 @@ impl ThrowStages<'_> {
     /// when an estimate leaves the move alone.
     fn replanned(&self, clock: &mut StageTimes, est: &dyn Estimator, tracked: &TrackedA) -> Motion {
         let s = self.schedule;
-        let home = self.home();
-        let mut gantry = Gantry::new(gantry_limits(self.scene), home.y_m, home.z_m, s.t_launch_s);
+        let mut gantry = gantry_at_home(self.scene, s.t_launch_s);
         let last_allowed = s.replan_until_s.unwrap_or(f64::INFINITY);
         let mut plan = Replan {
             gantry: &mut gantry,
@@ -1686,9 +1685,7 @@ impl ThrowStages<'_> {
         // The plan in force when the ball crosses (the last one, if it never does).
         let plan = gantry.map(|g| gate.map_or(g.plan(), |pass| g.plan_at(pass.t_s)));
         let p = prediction.as_ref().ok();
-        let meas_err = p
-            .zip(passage.pass_meas_m)
-            .map(|(p, [y, z])| [p.y_m - y, p.z_m - z]);
+        let meas_err = measured_error(p, passage.pass_meas_m);
         ThrowRecord {
             seed: self.seed,
             scene: scene.name.clone(),
@@ -1738,6 +1735,20 @@ fn gantry_home(scene: &Scene) -> GantryState {
     GantryState::at_rest(c[0], c[1])
 }
 
+/// The gantry under the scene's limits, at rest at home from `t_launch_s`.
+fn gantry_at_home(scene: &Scene, t_launch_s: f64) -> Gantry {
+    let home = gantry_home(scene);
+    Gantry::new(gantry_limits(scene), home.y_m, home.z_m, t_launch_s)
+}
+
+/// Predicted minus measured passage [y, z] (how the paper scored), when both exist.
+pub(crate) fn measured_error(
+    p: Option<&Prediction>,
+    pass_meas_m: Option<[f64; 2]>,
+) -> Option<[f64; 2]> {
+    p.zip(pass_meas_m).map(|(p, [y, z])| [p.y_m - y, p.z_m - z])
+}
+
 /// The gantry after one move from home (at rest there from `t_launch_s`) to `(y, z)`,
 /// commanded at `t`; none when there is no command or it is refused.
 pub(crate) fn one_move(
@@ -1745,8 +1756,7 @@ pub(crate) fn one_move(
     t_launch_s: f64,
     command: Option<(f64, f64, f64)>,
 ) -> Option<Gantry> {
-    let home = gantry_home(scene);
-    let mut gantry = Gantry::new(gantry_limits(scene), home.y_m, home.z_m, t_launch_s);
+    let mut gantry = gantry_at_home(scene, t_launch_s);
     let (y, z, t) = command?;
     gantry.command(y, z, t).ok()?;
     Some(gantry)

@@ -140,24 +140,26 @@ impl CsvRow<'_> {
     /// The cell of `column` (a column [`UserCsv::read`] required); an error if the record
     /// is too short to hold it or it is empty.
     pub fn text(&self, column: &str) -> Result<&str, BenchError> {
+        self.cell(column)
+            .ok_or_else(|| self.error(format!("no value in column `{column}`")))
+    }
+
+    /// The non-empty cell of `column`, if the file has the column and the record the cell.
+    fn cell(&self, column: &str) -> Option<&str> {
         self.table
             .columns
             .get(column)
             .and_then(|&i| self.record.get(i))
             .filter(|s| !s.is_empty())
-            .ok_or_else(|| self.error(format!("no value in column `{column}`")))
     }
 
     /// The cell of `column` as a finite number, or none when the column is not in the
     /// file or the cell is empty.
     pub fn optional_number(&self, column: &str) -> Result<Option<f64>, BenchError> {
-        let present = self
-            .table
-            .columns
-            .get(column)
-            .and_then(|&i| self.record.get(i))
-            .is_some_and(|s| !s.is_empty());
-        present.then(|| self.number(column)).transpose()
+        self.cell(column)
+            .is_some()
+            .then(|| self.number(column))
+            .transpose()
     }
 
     /// The cell of `column` as a finite number.

@@ -290,16 +290,7 @@ pub fn run_study(
             (valid_len, units) =
                 scan_for_resume(&csv_path, &header, &layout, Some(sidecars.units))?;
         }
-        let file = OpenOptions::new()
-            .write(true)
-            .open(&csv_path)
-            .map_err(io_err(&csv_path))?;
-        file.set_len(valid_len).map_err(io_err(&csv_path))?;
-        file.sync_all().map_err(io_err(&csv_path))?;
-        let file = OpenOptions::new()
-            .append(true)
-            .open(&csv_path)
-            .map_err(io_err(&csv_path))?;
+        let file = cut_for_append(&csv_path, valid_len)?;
         (file, units, sidecars.files)
     } else {
         manifest.write(out)?;
@@ -391,11 +382,13 @@ fn resume_sidecars(
             (i, seed, p.index)
         })
     };
-    let mut units = csv_units;
+    // Each existing sidecar's (byte length, units) of its complete prefix.
+    let mut scans = Vec::with_capacity(names.len());
     for name in names {
         let path = out.join(name);
         if !path.exists() {
             if csv_units == 0 {
+                scans.push(None);
                 continue;
             }
             return Err(StudyError::ResumeMismatch {
@@ -405,29 +398,43 @@ fn resume_sidecars(
                     .to_owned(),
             });
         }
-        units = units.min(sidecar::scan(&path, keys(csv_units))?.1);
+        scans.push(Some(sidecar::scan(&path, keys(csv_units))?));
     }
+    let units = scans
+        .iter()
+        .flatten()
+        .map(|s| s.1)
+        .fold(csv_units, u64::min);
     let mut files = Vec::with_capacity(names.len());
-    for name in names {
+    for (name, scan) in names.iter().zip(scans) {
         let path = out.join(name);
-        if !path.exists() {
+        let Some((len, held)) = scan else {
             files.extend(create_sidecars(out, std::slice::from_ref(name))?);
             continue;
-        }
-        let (len, _) = sidecar::scan(&path, keys(units))?;
-        let file = OpenOptions::new()
-            .write(true)
-            .open(&path)
-            .map_err(io_err(&path))?;
-        file.set_len(len).map_err(io_err(&path))?;
-        file.sync_all().map_err(io_err(&path))?;
-        let file = OpenOptions::new()
-            .append(true)
-            .open(&path)
-            .map_err(io_err(&path))?;
-        files.push((file, path));
+        };
+        // Scanned again only when another file holds fewer units than this one.
+        let len = if held == units {
+            len
+        } else {
+            sidecar::scan(&path, keys(units))?.0
+        };
+        files.push((cut_for_append(&path, len)?, path));
     }
     Ok(ResumedSidecars { files, units })
+}
+
+/// Cuts the file at `path` to its first `len` bytes (synced) and opens it for appending.
+fn cut_for_append(path: &Path, len: u64) -> Result<File, StudyError> {
+    let file = OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(io_err(path))?;
+    file.set_len(len).map_err(io_err(path))?;
+    file.sync_all().map_err(io_err(path))?;
+    OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(io_err(path))
 }
 
 /// Checks an existing throws.csv against the study; returns the byte length of its
