@@ -58,6 +58,13 @@ fn assert_located(err: &SceneError, path: &Path, text: &[u8], overrides: &[Overr
                             "line {line} column {column} is not in the {lines}-line file: {msg}"
                         );
                     }
+                    // The corpus's scenes are whole: none inherits from a base.
+                    Location::Base { path: base, .. } => {
+                        panic!(
+                            "an issue in a base {} of a whole scene: {msg}",
+                            base.display()
+                        )
+                    }
                     Location::Flag { raw } => {
                         assert!(overrides.iter().any(|o| &o.raw == raw), "{msg}");
                     }

@@ -4,6 +4,7 @@
 //! range is a [`SceneError`] that names the file, line, column and dotted field path
 //! (or the `--set` flag that introduced it). Nothing here panics on any input.
 
+mod inherit;
 mod load;
 mod types;
 mod validate;

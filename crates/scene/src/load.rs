@@ -18,6 +18,8 @@ pub struct Override {
     pub value: toml::Value,
     /// The flag as the user wrote it, for error messages.
     pub raw: String,
+    /// Where the value was set: the flag, or a line of a scene that inherits (`base`).
+    pub location: Location,
 }
 
 /// Parses the argument of `--set` (`dotted.path=value`).
@@ -42,6 +44,9 @@ pub fn parse_override(raw: &str) -> Result<Override, SceneError> {
         path: path.to_owned(),
         value: parsed,
         raw: raw.to_owned(),
+        location: Location::Flag {
+            raw: raw.to_owned(),
+        },
     })
 }
 
@@ -61,6 +66,18 @@ pub struct SceneIssue {
 pub enum Location {
     /// A position in the scene file (1-based), with the offending line's text.
     File {
+        /// Line, 1-based.
+        line: usize,
+        /// Column, 1-based, in characters.
+        column: usize,
+        /// The line's text.
+        text: String,
+    },
+    /// A position in a scene that the scene file inherits from (its `base`, or the
+    /// base's base), 1-based like [`Location::File`].
+    Base {
+        /// The base scene file.
+        path: PathBuf,
         /// Line, 1-based.
         line: usize,
         /// Column, 1-based, in characters.
@@ -124,16 +141,28 @@ fn render_issues(path: &Path, issues: &[SceneIssue]) -> String {
             .as_deref()
             .map(|f| format!("field `{f}`: "))
             .unwrap_or_default();
+        let at_line = |file: &Path, line: &usize, column: &usize, text: &str| {
+            format!(
+                "{}:{line}:{column}: {field}{}\n  {line:>4} | {text}\n       | {:>width$}",
+                file.display(),
+                issue.message,
+                "^",
+                width = column
+            )
+        };
         let _ = match &issue.location {
             Location::File { line, column, text } => fmt::write(
                 &mut out,
-                format_args!(
-                    "{}:{line}:{column}: {field}{}\n  {line:>4} | {text}\n       | {:>width$}",
-                    path.display(),
-                    issue.message,
-                    "^",
-                    width = column
-                ),
+                format_args!("{}", at_line(path, line, column, text)),
+            ),
+            Location::Base {
+                path: base,
+                line,
+                column,
+                text,
+            } => fmt::write(
+                &mut out,
+                format_args!("{}", at_line(base, line, column, text)),
             ),
             Location::Flag { raw } => fmt::write(
                 &mut out,
@@ -160,7 +189,7 @@ pub fn load_scene(path: &Path, overrides: &[Override]) -> Result<Scene, SceneErr
 
 /// The file's bytes as text; invalid UTF-8 is an issue at the first bad byte's line and
 /// column (counted in the characters before it), with that line's valid beginning.
-fn scene_text<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a str, SceneError> {
+pub(crate) fn scene_text<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a str, SceneError> {
     std::str::from_utf8(bytes).map_err(|e| {
         let good = e.valid_up_to();
         // The prefix is valid UTF-8 by construction; the bad line's text is shown up to
@@ -200,38 +229,72 @@ pub fn load_scene_str(
         path: path.to_owned(),
         issues,
     };
-    // 1. The file alone: syntax, unknown keys and types, with the file's positions.
-    let (tree, mut scene) = parse_file::<Scene>(text, path)?;
-    // 2. Each override in turn, so that an error names the flag that caused it.
-    if !overrides.is_empty() {
-        let mut table: toml::Table =
-            toml::from_str(text).map_err(|e| invalid(vec![file_issue(text, None, &e)]))?;
-        for o in overrides {
-            set_path(&mut table, &o.path, o.value.clone()).map_err(|message| {
+    // 0. The chain of `base` files, from the whole scene at its end to this file.
+    let crate::inherit::Chain { root, layers } = crate::inherit::base_chain(text, path)?;
+    let root_text = root.text.as_str();
+    // 1. The whole scene alone: syntax, unknown keys and types, with its positions.
+    let (tree, mut scene) = parse_file::<Scene>(root_text, &root.path)?;
+    // 2. Each inheriting file's values, then each flag, in turn, so that an error names
+    //    the line or the flag that caused it.
+    let mut all = Vec::new();
+    for layer in &layers {
+        all.extend(crate::inherit::layer_values(layer, path)?);
+    }
+    all.extend_from_slice(overrides);
+    if !all.is_empty() {
+        let mut table: toml::Table = toml::from_str(root_text)
+            .map_err(|e| invalid(vec![file_issue(root_text, None, &e)]))?;
+        for o in &all {
+            let blame = |message| {
                 invalid(vec![SceneIssue {
                     field: Some(o.path.clone()),
                     message,
-                    location: Location::Flag { raw: o.raw.clone() },
+                    location: o.location.clone(),
                 }])
-            })?;
-            scene = Scene::deserialize_from(&table).map_err(|message| {
-                invalid(vec![SceneIssue {
-                    field: Some(o.path.clone()),
-                    message,
-                    location: Location::Flag { raw: o.raw.clone() },
-                }])
-            })?;
+            };
+            set_path(&mut table, &o.path, o.value.clone()).map_err(blame)?;
+            scene = Scene::deserialize_from(&table).map_err(blame)?;
         }
     }
     // 3. Physical ranges and geometry.
-    range_issues(
-        text,
-        path,
-        &tree,
-        overrides,
-        crate::validate::validate(&scene),
-    )?;
+    let source = Source {
+        text: root_text,
+        path: &root.path,
+        tree: &tree,
+        scene_path: path,
+    };
+    range_issues(&source, &all, crate::validate::validate(&scene))?;
     Ok(scene)
+}
+
+/// The file that positions are looked up in: the whole scene at the end of the `base`
+/// chain (the scene file itself when it has no `base`).
+struct Source<'s, 'a> {
+    text: &'s str,
+    path: &'s Path,
+    tree: &'s toml::Spanned<DeTable<'a>>,
+    /// The scene file named by the user, whose positions are [`Location::File`].
+    scene_path: &'s Path,
+}
+
+impl Source<'_, '_> {
+    fn position(&self, offset: usize) -> Location {
+        in_file(self.path, self.scene_path, self.text, offset)
+    }
+}
+
+/// The position of `offset` in `text`: a [`Location::File`] in the scene file itself,
+/// a [`Location::Base`] in a file it inherits from.
+pub(crate) fn in_file(file: &Path, scene_path: &Path, text: &str, offset: usize) -> Location {
+    match position(text, offset) {
+        Location::File { line, column, text } if file != scene_path => Location::Base {
+            path: file.to_owned(),
+            line,
+            column,
+            text,
+        },
+        other => other,
+    }
 }
 
 /// The file alone, parsed into its spanned tree (for positions) and into `T`: syntax,
@@ -261,9 +324,7 @@ fn parse_file<'a, T: serde::de::DeserializeOwned>(
 /// The validation's `(field, message)` problems as issues located in the file (or on
 /// the flag that set the field); none is `Ok`.
 fn range_issues(
-    text: &str,
-    path: &Path,
-    tree: &toml::Spanned<DeTable<'_>>,
+    source: &Source<'_, '_>,
     overrides: &[Override],
     problems: Vec<(String, String)>,
 ) -> Result<(), SceneError> {
@@ -271,10 +332,10 @@ fn range_issues(
         return Ok(());
     }
     Err(SceneError::Invalid {
-        path: path.to_owned(),
+        path: source.scene_path.to_owned(),
         issues: problems
             .into_iter()
-            .map(|(field, message)| locate(text, tree.get_ref(), overrides, field, message))
+            .map(|(field, message)| locate(source, overrides, field, message))
             .collect(),
     })
 }
@@ -285,13 +346,13 @@ fn range_issues(
 pub fn load_camera(bytes: &[u8], path: &Path) -> Result<catchbench_camera::Camera, SceneError> {
     let text = scene_text(bytes, path)?;
     let (tree, camera) = parse_file::<catchbench_camera::Camera>(text, path)?;
-    range_issues(
+    let source = Source {
         text,
         path,
-        &tree,
-        &[],
-        crate::validate::validate_camera(&camera),
-    )?;
+        tree: &tree,
+        scene_path: path,
+    };
+    range_issues(&source, &[], crate::validate::validate_camera(&camera))?;
     Ok(camera)
 }
 
@@ -303,7 +364,11 @@ impl Scene {
 }
 
 /// Sets `value` at a dotted path, refusing to replace a table by a scalar.
-fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), String> {
+pub(crate) fn set_path(
+    table: &mut toml::Table,
+    path: &str,
+    value: toml::Value,
+) -> Result<(), String> {
     let mut keys: Vec<&str> = path.split('.').map(str::trim).collect();
     let last = keys.pop().ok_or_else(|| "empty field path".to_owned())?;
     let mut cur = table;
@@ -323,8 +388,7 @@ fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(
 }
 
 fn locate(
-    text: &str,
-    tree: &DeTable<'_>,
+    source: &Source<'_, '_>,
     overrides: &[Override],
     field: String,
     message: String,
@@ -338,11 +402,11 @@ fn locate(
         return SceneIssue {
             field: Some(field),
             message,
-            location: Location::Flag { raw: o.raw.clone() },
+            location: o.location.clone(),
         };
     }
-    let location = span_of_path(tree, &field)
-        .map(|start| position(text, start))
+    let location = span_of_path(source.tree.get_ref(), &field)
+        .map(|start| source.position(start))
         .unwrap_or(Location::Whole);
     SceneIssue {
         field: Some(field),
@@ -351,7 +415,7 @@ fn locate(
     }
 }
 
-fn file_issue(text: &str, field: Option<String>, e: &toml::de::Error) -> SceneIssue {
+pub(crate) fn file_issue(text: &str, field: Option<String>, e: &toml::de::Error) -> SceneIssue {
     SceneIssue {
         field,
         message: e.message().trim().to_owned(),
@@ -384,7 +448,7 @@ fn position(text: &str, offset: usize) -> Location {
 }
 
 /// For a syntax error (no tree to walk): the enclosing `[table]` header and the line's key.
-fn syntax_context(text: &str, offset: usize) -> Option<String> {
+pub(crate) fn syntax_context(text: &str, offset: usize) -> Option<String> {
     let before = text.get(..offset.min(text.len()))?;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
     let line = text.get(line_start..)?.lines().next().unwrap_or("");
@@ -469,7 +533,7 @@ fn walk_value(value: &DeValue<'_>, offset: usize, path: &mut Vec<String>) {
 }
 
 /// Byte offset of the value at a dotted path (array indices allowed), if the file has it.
-fn span_of_path(table: &DeTable<'_>, dotted: &str) -> Option<usize> {
+pub(crate) fn span_of_path(table: &DeTable<'_>, dotted: &str) -> Option<usize> {
     let mut keys = dotted.split('.');
     let first = keys.next()?;
     let (_, mut cur) = table.iter().find(|(k, _)| k.get_ref().as_ref() == first)?;
