@@ -2,11 +2,14 @@
 //! from throws.csv alone, so that they are the same for any threads, shards or resume.
 
 mod canvas;
+mod fit_fig;
 mod font;
 mod plot;
 mod throw_fig;
 
 pub use throw_fig::{ThrowFigure, write_throw_figure};
+
+pub use fit_fig::write_fit_figures;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -321,6 +324,9 @@ fn numeric_sweeps(groups: &[crate::stats::GroupSummary]) -> Vec<(String, Vec<Ban
     out
 }
 
+/// The most curves one figure holds (its palette's colours).
+const MAX_CURVES: usize = canvas::PALETTE.len();
+
 fn write_report(dir: &Path) -> Result<(Summary, PathBuf), StudyError> {
     let (groups, data) = read_groups(dir)?;
     let mut curves = Vec::new();
@@ -466,6 +472,36 @@ fn write_report(dir: &Path) -> Result<(Summary, PathBuf), StudyError> {
             "catch_rate_by_sweep".to_owned(),
             "Catch rate per sweep value, with 95% Wilson intervals".to_owned(),
         ));
+    }
+    // The tolerance curves of every sweep point on one figure, per estimator: which
+    // gripper each configuration needs (a fitted scene beside the first-principles one).
+    if points.len() > 1 && points.len() <= MAX_CURVES {
+        for e in &estimators {
+            let point_curves: Vec<BandCurve> = summary
+                .groups
+                .iter()
+                .zip(&curves)
+                .filter(|(g, _)| g.estimator == *e)
+                .map(|(g, c)| BandCurve {
+                    name: point_label(&g.swept),
+                    points: c.clone(),
+                })
+                .collect();
+            let stem = format!("tolerance_by_sweep_{}", stem_part(e));
+            plot::rate_curve(
+                &format!("Catch rate vs gripper tolerance per sweep value ({e})"),
+                "gripper tolerance, full width (mm)",
+                &point_curves,
+                &[],
+            )
+            .save(&rdir, &stem)?;
+            figures.push((
+                stem,
+                format!(
+                    "Catch rate against gripper tolerance ({e}), one curve per sweep value with its 95% Wilson band (same throws at every value)"
+                ),
+            ));
+        }
     }
     for (key, curves) in numeric_sweeps(&summary.groups) {
         let stem = format!("catch_rate_vs_{}", stem_part(&key));
