@@ -325,6 +325,40 @@ fn camera_toml_mutations_are_rejected_with_a_position_or_are_a_camera() {
 }
 
 #[test]
+fn observation_mutations_are_rejected_with_a_position_or_check_out() {
+    // `catchbench fit`'s OBS.toml, read with the scene's strictness.
+    use catchbench_study::fit::{Observed, Statistic, check_observed};
+    let dir = scratch("observed");
+    let base = std::fs::read_to_string(repo("scenes/observed/section-v.toml")).unwrap();
+    let mut t = Tally::default();
+    let mut rng = ChaCha8Rng::seed_from_u64(181818);
+    for n in 0..cases(300) {
+        let bytes = mutate(&mut rng, &base);
+        let path = dir.join(format!("OBS{n}.toml"));
+        std::fs::write(&path, &bytes).unwrap();
+        match no_panic("load_checked::<Observed>", &bytes, || {
+            catchbench_scene::load_checked::<Observed>(&bytes, &path, check_observed)
+        }) {
+            Err(e) => {
+                assert_names(&e.to_string(), &path);
+                assert_located(&e, &path, &bytes, &[]);
+                t.add(false);
+            }
+            Ok(o) => {
+                // What loads is what the fit can use: known statistics, counts within n.
+                for x in &o.observation {
+                    assert!(Statistic::parse(&x.statistic).is_some(), "{x:?}");
+                    assert!(x.k.or(x.k_max).is_none_or(|k| k <= x.n), "{x:?}");
+                }
+                t.add(true);
+            }
+        }
+    }
+    t.print("OBS.toml");
+    assert!(t.rejected > 0 && t.accepted > 0, "{t:?}");
+}
+
+#[test]
 fn times_csv_mutations_are_rejected_with_a_line_or_parse() {
     let dir = scratch("times");
     let base: String = std::iter::once("file,t_s".to_owned())

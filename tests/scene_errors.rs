@@ -91,6 +91,35 @@ fn the_paper_scenes_are_valid() {
     }
 }
 
+/// Every scene the repository ships (the Table I ones and the fitted one inherit from a
+/// paper scene) loads, validates and flies its dry run.
+#[test]
+fn every_shipped_scene_is_valid() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let mut scenes = Vec::new();
+    let mut dirs = vec![root.clone()];
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() && p.file_name().is_some_and(|n| n != "observed") {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                scenes.push(p);
+            }
+        }
+    }
+    assert!(scenes.len() >= 9, "{scenes:?}");
+    for p in &scenes {
+        let out = check(p, &[]);
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            p.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
 #[test]
 fn syntax_error() {
     assert_error("syntax", "[object]", "mass_kg", "mass_kg 0.056", "object");

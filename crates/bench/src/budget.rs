@@ -49,7 +49,7 @@ pub fn sources(scene: &Scene) -> Vec<Source> {
         ],
     };
     let own = |v: &[&str]| v.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>();
-    vec![
+    let mut sources = vec![
         Source {
             name: "launch scatter",
             off: own(&launch),
@@ -81,7 +81,15 @@ pub fn sources(scene: &Scene) -> Vec<Source> {
             name: "processing latency",
             off: own(&["predictor.processing_latency_s=0"]),
         },
-    ]
+    ];
+    // The real images' centre error exists only where a scene sets it (a fitted one).
+    if scene.tracker.centre_noise_px.is_some_and(|sd| sd > 0.0) {
+        sources.push(Source {
+            name: "centre error",
+            off: own(&["tracker.centre_noise_px=0"]),
+        });
+    }
+    sources
 }
 
 /// A paired comparison of catches: this configuration against a reference.

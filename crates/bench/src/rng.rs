@@ -21,6 +21,8 @@ pub enum Stream {
     Tracker = 5,
     /// Camera B's sensor noise seeds, and those of camera A's triggered shot.
     SensorB = 6,
+    /// The error added to camera A's detected centres (`tracker.centre_noise_px`).
+    CentreNoise = 7,
 }
 
 /// The generator of one stream of one throw.

@@ -977,6 +977,9 @@ struct Schedule<'s> {
     a_frame_seeds: Vec<u64>,
     /// Camera A's tracker: one seed per frame (its random subset of edge points).
     a_tracker_seeds: Vec<u64>,
+    /// The error added to each of camera A's detected centres, px [u, v], then the
+    /// triggered shot's (`tracker.centre_noise_px`; none: no error).
+    a_centre_noise_px: Option<Vec<[f64; 2]>>,
     /// Half the tracker's window, px, when only the windows are rendered.
     window_half_px: Option<u32>,
     /// Camera B, when it observes the passage.
@@ -1011,6 +1014,7 @@ impl<'s> Schedule<'s> {
         let (a_background_seed, a_frame_seeds) = camera_a_seeds(seed, a_times_s.len());
         let mut tracker_rng = stream(seed, Stream::Tracker);
         let a_tracker_seeds = a_times_s.iter().map(|_| tracker_rng.random()).collect();
+        let a_centre_noise_px = centre_noise(scene, seed, a_times_s.len() + 1);
         let v0_measured_m_s = physics.barriers.speed_m_s(scene.barriers.spacing_m);
         let b = scene.cameras.b.as_ref().filter(|b| b.observe_passage);
         let b_seeds = BSeeds::new(seed);
@@ -1031,12 +1035,38 @@ impl<'s> Schedule<'s> {
             a_background_seed,
             a_frame_seeds,
             a_tracker_seeds,
+            a_centre_noise_px,
             window_half_px: scene.tracker.roi_half_size_px.filter(|_| opts.render_roi),
             b,
             b_seeds,
             t_expected_s,
             b_requests,
         }
+    }
+}
+
+/// `n` draws of the error on a detected centre (`tracker.centre_noise_px`), px [u, v]:
+/// one per camera A frame and one for the triggered shot, from their own stream.
+fn centre_noise(scene: &Scene, seed: u64, n: usize) -> Option<Vec<[f64; 2]>> {
+    let sd = scene.tracker.centre_noise_px.filter(|&sd| sd > 0.0)?;
+    let mut rng = stream(seed, Stream::CentreNoise);
+    let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
+    Some((0..n).map(|_| [sd * normal(), sd * normal()]).collect())
+}
+
+impl Schedule<'_> {
+    /// Detection `k` (camera A's frame k; the triggered shot after the last frame) with
+    /// the centre error a real image adds.
+    fn with_centre_noise(&self, k: usize, d: Option<Detection>) -> Option<Detection> {
+        let d = d?;
+        let Some(e) = self.a_centre_noise_px.as_ref().and_then(|n| n.get(k)) else {
+            return Some(d);
+        };
+        Some(Detection {
+            u_px: d.u_px + e[0],
+            v_px: d.v_px + e[1],
+            ..d
+        })
     }
 }
 
@@ -1243,6 +1273,7 @@ impl ThrowStages<'_> {
                 })?,
                 None => None,
             };
+            let detection = s.with_centre_noise(k, detection);
             log.observations.push(self.a_row(t, detection.as_ref()));
             if let Some(d) = detection {
                 tracked.detections.push(PixelObservation {
@@ -1428,6 +1459,7 @@ impl ThrowStages<'_> {
         let d = timed(&mut rig.clock.tracker_s, || {
             rig.tracker.detect(&frame, &bg, h, s.b_seeds.shot_tracker())
         })?;
+        let d = s.with_centre_noise(s.a_times_s.len(), d);
         let measured = d.and_then(|d| {
             spatial::spatial_position(self.cal_cam, d.u_px, d.v_px, self.scene.gate.x_m).ok()
         });

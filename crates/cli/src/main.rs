@@ -12,6 +12,8 @@ use catchbench_render::{BackendChoice, GpuContext, RenderError, Renderer};
 use catchbench_scene::{Override, Scene, SceneError, load_scene, parse_override};
 use clap::{Args, Parser, Subcommand};
 
+mod fit;
+
 #[derive(Parser, Debug)]
 #[command(
     name = "catchbench",
@@ -94,6 +96,10 @@ enum Command {
     },
     /// Run a Monte Carlo study of closed-loop throws, with summary and report.
     Study(StudyArgs),
+    /// Fit scene parameters to what a real set-up measured: a grid study on common
+    /// random numbers, the binomial likelihood of the observed counts, profile
+    /// intervals, the held-out checks; writes the fitted scene (docs/fit.md).
+    Fit(fit::FitArgs),
     /// Render one camera frame of a throw at a sim time, with its ground truth as F.json.
     Render {
         #[command(flatten)]
@@ -439,6 +445,7 @@ fn backend(flag: Option<&str>) -> Result<BackendChoice, Failure> {
 fn run(cli: Cli) -> Result<(), Failure> {
     if let Command::Throw { cache, .. }
     | Command::Study(StudyArgs { cache, .. })
+    | Command::Fit(fit::FitArgs { cache, .. })
     | Command::Range { cache, .. }
     | Command::Bench { cache, .. }
     | Command::Budget { cache, .. } = &cli.command
@@ -446,7 +453,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
         cache.configure();
     }
     match cli.command {
-        Command::Study(args) => study(args)?,
+        Command::Study(args) => {
+            study(args)?;
+        }
+        Command::Fit(args) => fit::fit(args)?,
         Command::Render {
             scene,
             camera,
@@ -1206,6 +1216,7 @@ fn study_input_error(e: &catchbench_study::StudyError) -> bool {
     matches!(
         e,
         E::BadSweep { .. }
+            | E::BadFit { .. }
             | E::BadShard { .. }
             | E::BadCsv { .. }
             | E::Json { .. }
@@ -1243,7 +1254,8 @@ fn one_line(e: &anyhow::Error) -> String {
     s
 }
 
-fn study(a: StudyArgs) -> Result<(), Failure> {
+/// `catchbench study`; returns the throw units this run ran (not those resumed).
+fn study(a: StudyArgs) -> Result<u64, Failure> {
     use catchbench_study as st;
     if a.throws == 0 {
         return Err(bad_flag("--throws", "must be at least 1"));
@@ -1403,7 +1415,8 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
             catchbench_bench::report_index(&a.out).display()
         );
     }
-    enforce(&reqs, &outcome.summary)
+    enforce(&reqs, &outcome.summary)?;
+    Ok(outcome.units_run)
 }
 
 /// Refuses `flag` in a build without the cargo feature `rerun`.

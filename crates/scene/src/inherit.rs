@@ -93,17 +93,7 @@ pub(crate) fn base_chain(text: &str, path: &Path) -> Result<Chain, SceneError> {
 
 /// The values an inheriting file sets, as overrides blamed on their lines.
 pub(crate) fn layer_values(layer: &Layer, scene_path: &Path) -> Result<Vec<Override>, SceneError> {
-    let invalid = |e: toml::de::Error| {
-        let offset = e.span().map_or(0, |s| s.start);
-        let field = syntax_context(&layer.text, offset);
-        issue_at(
-            layer,
-            scene_path,
-            offset,
-            field,
-            e.message().trim().to_owned(),
-        )
-    };
+    let invalid = |e: toml::de::Error| toml_issue(layer, scene_path, &e);
     let tree = DeTable::parse(&layer.text).map_err(invalid)?;
     let table: toml::Table = toml::from_str(&layer.text).map_err(invalid)?;
     let mut leaves = Vec::new();
@@ -160,17 +150,7 @@ struct Base {
 
 /// The file's `base`, if it has one: it must be a string.
 fn base_of(layer: &Layer, scene_path: &Path) -> Result<Option<Base>, SceneError> {
-    let tree = DeTable::parse(&layer.text).map_err(|e| {
-        let offset = e.span().map_or(0, |s| s.start);
-        let field = syntax_context(&layer.text, offset);
-        issue_at(
-            layer,
-            scene_path,
-            offset,
-            field,
-            e.message().trim().to_owned(),
-        )
-    })?;
+    let tree = DeTable::parse(&layer.text).map_err(|e| toml_issue(layer, scene_path, &e))?;
     let Some((_, value)) = tree.get_ref().iter().find(|(k, _)| k.get_ref() == "base") else {
         return Ok(None);
     };
@@ -190,6 +170,19 @@ fn base_of(layer: &Layer, scene_path: &Path) -> Result<Option<Base>, SceneError>
                 .to_owned(),
         )),
     }
+}
+
+/// A TOML error of one file of the chain, at its position, with the field around it.
+fn toml_issue(layer: &Layer, scene_path: &Path, e: &toml::de::Error) -> SceneError {
+    let offset = e.span().map_or(0, |s| s.start);
+    let field = syntax_context(&layer.text, offset);
+    issue_at(
+        layer,
+        scene_path,
+        offset,
+        field,
+        e.message().trim().to_owned(),
+    )
 }
 
 /// An issue at a byte offset of one file of the chain.

@@ -10,8 +10,8 @@ mod types;
 mod validate;
 
 pub use load::{
-    Location, Override, SceneError, SceneIssue, load_camera, load_scene, load_scene_str,
-    parse_override,
+    Location, Override, SceneError, SceneIssue, load_camera, load_checked, load_scene,
+    load_scene_str, parse_override,
 };
 pub use types::*;
 
@@ -67,6 +67,7 @@ impl Scene {
         self.barriers.timer_jitter_sd_s = 0.0;
         self.barriers.fault_probability = 0.0;
         self.cameras.a.sensor.noise = false;
+        self.tracker.centre_noise_px = None;
         if let Some(b) = self.cameras.b.as_mut() {
             b.sensor.noise = false;
         }

@@ -344,16 +344,27 @@ fn range_issues(
 /// `CAMERA.toml`) from `bytes`, with the scene's strictness: syntax, type and range
 /// problems name `path`, the line, the column and the field.
 pub fn load_camera(bytes: &[u8], path: &Path) -> Result<catchbench_camera::Camera, SceneError> {
+    load_checked(bytes, path, crate::validate::validate_camera)
+}
+
+/// Reads any TOML file of type `T` with the scene's strictness: syntax, unknown keys and
+/// wrong types, then `check`'s `(dotted field, message)` problems (array items by index,
+/// `observation.2.k`), each named with the file, line, column and field.
+pub fn load_checked<T: serde::de::DeserializeOwned>(
+    bytes: &[u8],
+    path: &Path,
+    check: impl Fn(&T) -> Vec<(String, String)>,
+) -> Result<T, SceneError> {
     let text = scene_text(bytes, path)?;
-    let (tree, camera) = parse_file::<catchbench_camera::Camera>(text, path)?;
+    let (tree, value) = parse_file::<T>(text, path)?;
     let source = Source {
         text,
         path,
         tree: &tree,
         scene_path: path,
     };
-    range_issues(&source, &[], crate::validate::validate_camera(&camera))?;
-    Ok(camera)
+    range_issues(&source, &[], check(&value))?;
+    Ok(value)
 }
 
 impl Scene {

@@ -620,6 +620,15 @@ pub struct TrackerSpec {
     pub roi_half_size_px: Option<u32>,
     /// Confidence below which a frame is reported as "no ball".
     pub min_confidence: f64,
+    /// SD of a Gaussian error added to each detected centre, per axis, px (none: no
+    /// error added). What the rendered frames lack and real images have: a real ball's
+    /// fuzzy felt edge, its shading and seam, and the lighting's highlights move the
+    /// fitted circle off the ball's centre, differently from frame to frame. The bench's
+    /// frames have a crisp edge, so its tracker is more precise than a real one (0.13 px
+    /// RMS, docs/tracker-vs-hough.md); a fit to measured throws (`catchbench fit`) sets
+    /// this. Drawn from its own random stream.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre_noise_px: Option<f64>,
 }
 
 /// Which estimator turns observations into the interception point.

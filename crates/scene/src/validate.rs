@@ -297,6 +297,10 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
         1.0,
         "",
     );
+    if let Some(sd) = s.tracker.centre_noise_px {
+        // Beyond a few pixels it is no longer an error of the centre but a wrong ball.
+        c.range("tracker.centre_noise_px", sd, 0.0, 5.0, "px");
+    }
     if s.tracker.roi_half_size_px == Some(0) {
         c.fail("tracker.roi_half_size_px", "must be > 0".to_owned());
     }

@@ -69,6 +69,12 @@ pub enum StudyError {
         /// What differs.
         message: String,
     },
+    /// `catchbench fit` cannot fit these observations with these parameters.
+    #[error("cannot fit: {message}")]
+    BadFit {
+        /// Why.
+        message: String,
+    },
     /// The shards given to `merge` do not make up one study.
     #[error("cannot merge: {message}")]
     ShardMismatch {

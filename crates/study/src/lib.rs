@@ -21,6 +21,7 @@ mod csvio;
 pub mod engine;
 mod error;
 mod extend;
+pub mod fit;
 mod manifest;
 mod merge;
 #[cfg(feature = "parquet")]

@@ -478,16 +478,45 @@ pub(crate) fn grouped_bars(
     categories: &[String],
     series: &[BarSeries],
 ) -> Canvas {
-    let a = Axes::new((-0.6, categories.len() as f64 - 0.4), (0.0, 1.15));
+    let scale = BarScale {
+        label: "rate (%)",
+        top: 1.15,
+        percent: true,
+        interval: "95% CI (Wilson)",
+    };
+    grouped_bars_on(title, xlabel, categories, series, &scale)
+}
+
+/// The value axis of a bar chart.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BarScale<'a> {
+    pub label: &'a str,
+    /// The axis' top (its bottom is 0).
+    pub top: f64,
+    /// Values are rates, labelled in %.
+    pub percent: bool,
+    /// What the error bars are, for the legend.
+    pub interval: &'a str,
+}
+
+/// Grouped bars from 0 on `scale`, with error bars.
+pub(crate) fn grouped_bars_on(
+    title: &str,
+    xlabel: &str,
+    categories: &[String],
+    series: &[BarSeries],
+    scale: &BarScale<'_>,
+) -> Canvas {
+    let a = Axes::new((-0.6, categories.len() as f64 - 0.4), (0.0, scale.top));
     let mut c = Canvas::new(FIG_W, FIG_H);
     frame(
         &mut c,
         &a,
         title,
         xlabel,
-        "rate (%)",
+        scale.label,
         Some(categories),
-        true,
+        scale.percent,
     );
     let ns = series.len().max(1) as f64;
     let group_w = 0.8;
@@ -509,7 +538,7 @@ pub(crate) fn grouped_bars(
         }
         entries.push((Mark::Box(col, 0.85), ser.name.clone()));
     }
-    entries.push((Mark::Line(Rgb::BLACK), "95% CI (Wilson)".to_owned()));
+    entries.push((Mark::Line(Rgb::BLACK), scale.interval.to_owned()));
     legend(&mut c, &a, &entries);
     c
 }
