@@ -231,3 +231,75 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("--save-measurements"), "{err}");
 }
+
+/// Camera A's faults, as the estimators see them: with `timestamp_jitter_sd_s` the saved
+/// detections carry the PC's stamps, off the exposure times by about that SD; with
+/// `drop_probability` fewer frames are detected, about that share fewer.
+#[test]
+fn camera_a_faults_are_what_the_estimators_see() {
+    let saved = |name: &str, set: &str| -> Vec<SavedMeasurements> {
+        let d = dir(name);
+        study(&d, &["--threads", "2", "--set", set]);
+        jsonl(&d.join(MEASUREMENTS_FILE))
+    };
+    let clean = saved("faults-clean", "cameras.a.timestamp_jitter_sd_s=0");
+    let jittered = saved("faults-jitter", "cameras.a.timestamp_jitter_sd_s=0.001");
+    let dropped = saved("faults-drop", "cameras.a.drop_probability=0.3");
+    let mut diffs = Vec::new();
+    for (c, j) in clean.iter().zip(&jittered) {
+        assert_eq!(c.throw, j.throw);
+        // The frames are exposed at the same times (1 / 87 s apart): pair each stamp
+        // with the nearest clean exposure time.
+        for d in &j.detections {
+            let nearest = c
+                .detections
+                .iter()
+                .map(|e| d.t_s - e.t_s)
+                .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+                .unwrap();
+            diffs.push(nearest);
+        }
+    }
+    assert!(diffs.len() >= 20, "{} detections", diffs.len());
+    let rms = (diffs.iter().map(|d| d * d).sum::<f64>() / diffs.len() as f64).sqrt();
+    assert!((0.0006..0.0016).contains(&rms), "stamp error RMS {rms} s");
+    let count = |v: &[SavedMeasurements]| v.iter().map(|m| m.detections.len()).sum::<usize>();
+    let kept = count(&dropped) as f64 / count(&clean) as f64;
+    assert!(
+        (0.5..0.9).contains(&kept),
+        "{kept} of the detections kept at 30 % lost"
+    );
+    // A late barrier edge: the saved barrier times are the clean ones, or 1 ms later
+    // (the timer's tick aside), never anything else.
+    let late = {
+        let d = dir("faults-late");
+        study(
+            &d,
+            &[
+                "--set",
+                "barriers.late_edge_probability=0.5",
+                "--set",
+                "barriers.late_edge_s=0.001",
+            ],
+        );
+        jsonl::<SavedMeasurements>(&d.join(MEASUREMENTS_FILE))
+    };
+    let mut shifted = 0;
+    for (c, l) in clean.iter().zip(&late) {
+        let (Some(tc), Some(tl)) = (c.barrier_times_s, l.barrier_times_s) else {
+            panic!("a barrier did not fire");
+        };
+        for (a, b) in tc.iter().zip(&tl) {
+            let d = b - a;
+            assert!(
+                d.abs() < 2e-6 || (d - 0.001).abs() < 2e-6,
+                "shifted by {d} s"
+            );
+            shifted += usize::from(d > 1e-4);
+        }
+    }
+    assert!(
+        (1..8).contains(&shifted),
+        "{shifted} of 8 edges late at p = 0.5"
+    );
+}

@@ -82,12 +82,38 @@ pub fn sources(scene: &Scene) -> Vec<Source> {
             off: own(&["predictor.processing_latency_s=0"]),
         },
     ];
-    // The real images' centre error exists only where a scene sets it (a fitted one).
-    if scene.tracker.centre_noise_px.is_some_and(|sd| sd > 0.0) {
-        sources.push(Source {
-            name: "centre error",
-            off: own(&["tracker.centre_noise_px=0"]),
-        });
+    // The real images' centre error and camera A's faults exist only where a scene sets
+    // them (a fitted one, a fault study).
+    let set = |v: Option<f64>| v.is_some_and(|x| x > 0.0);
+    let optional = [
+        (
+            "centre error",
+            set(scene.tracker.centre_noise_px),
+            "tracker.centre_noise_px=0",
+        ),
+        (
+            "dropped frames",
+            set(scene.cameras.a.drop_probability),
+            "cameras.a.drop_probability=0",
+        ),
+        (
+            "timestamp jitter",
+            set(scene.cameras.a.timestamp_jitter_sd_s),
+            "cameras.a.timestamp_jitter_sd_s=0",
+        ),
+        (
+            "late barrier edges",
+            set(scene.barriers.late_edge_probability),
+            "barriers.late_edge_probability=0",
+        ),
+    ];
+    for (name, on, off) in optional {
+        if on {
+            sources.push(Source {
+                name,
+                off: own(&[off]),
+            });
+        }
     }
     sources
 }

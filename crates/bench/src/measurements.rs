@@ -61,7 +61,8 @@ pub fn scene_file(k: u32) -> String {
 /// One detection as the estimators got it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SavedDetection {
-    /// Exposure mid-time, s.
+    /// The frame's time as the PC stamped it, s: its exposure mid-time, off by the
+    /// scene's `cameras.a.timestamp_jitter_sd_s` where it has one.
     pub t_s: f64,
     /// Column of the ball's centre, px.
     pub u_px: f64,

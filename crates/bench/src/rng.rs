@@ -23,6 +23,12 @@ pub enum Stream {
     SensorB = 6,
     /// The error added to camera A's detected centres (`tracker.centre_noise_px`).
     CentreNoise = 7,
+    /// Which of camera A's frames are lost on the way to the PC (`drop_probability`).
+    FrameDrop = 8,
+    /// The error of the PC's timestamps of camera A's frames (`timestamp_jitter_sd_s`).
+    TimestampJitter = 9,
+    /// Which light-barrier edges come late (`barriers.late_edge_probability`).
+    LateEdge = 10,
 }
 
 /// The generator of one stream of one throw.

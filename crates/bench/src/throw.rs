@@ -547,6 +547,8 @@ fn barrier_sensor(scene: &Scene) -> BarrierSensor {
         timer_resolution_s: b.timer_resolution_s,
         timer_jitter_sd_s: b.timer_jitter_sd_s,
         fault_probability: b.fault_probability,
+        late_edge_probability: b.late_edge_probability.unwrap_or(0.0),
+        late_edge_s: b.late_edge_s.unwrap_or(0.0),
     }
 }
 
@@ -725,6 +727,7 @@ pub fn physics_throw(scene: &Scene, seed: u64) -> Result<PhysicsThrow, BenchErro
         &flight,
         scene.object.bounding_radius_m(),
         &mut stream(seed, Stream::Barriers),
+        &mut stream(seed, Stream::LateEdge),
     );
     Ok(PhysicsThrow {
         launch,
@@ -980,6 +983,9 @@ struct Schedule<'s> {
     /// The error added to each of camera A's detected centres, px [u, v], then the
     /// triggered shot's (`tracker.centre_noise_px`; none: no error).
     a_centre_noise_px: Option<Vec<[f64; 2]>>,
+    /// Camera A's faults, frame by frame (`cameras.a.drop_probability`,
+    /// `timestamp_jitter_sd_s`).
+    a_faults: FrameFaults,
     /// Half the tracker's window, px, when only the windows are rendered.
     window_half_px: Option<u32>,
     /// Camera B, when it observes the passage.
@@ -1015,6 +1021,7 @@ impl<'s> Schedule<'s> {
         let mut tracker_rng = stream(seed, Stream::Tracker);
         let a_tracker_seeds = a_times_s.iter().map(|_| tracker_rng.random()).collect();
         let a_centre_noise_px = centre_noise(scene, seed, a_times_s.len() + 1);
+        let a_faults = FrameFaults::draw(&scene.cameras.a, seed, a_times_s.len());
         let v0_measured_m_s = physics.barriers.speed_m_s(scene.barriers.spacing_m);
         let b = scene.cameras.b.as_ref().filter(|b| b.observe_passage);
         let b_seeds = BSeeds::new(seed);
@@ -1036,6 +1043,7 @@ impl<'s> Schedule<'s> {
             a_frame_seeds,
             a_tracker_seeds,
             a_centre_noise_px,
+            a_faults,
             window_half_px: scene.tracker.roi_half_size_px.filter(|_| opts.render_roi),
             b,
             b_seeds,
@@ -1052,6 +1060,52 @@ fn centre_noise(scene: &Scene, seed: u64, n: usize) -> Option<Vec<[f64; 2]>> {
     let mut rng = stream(seed, Stream::CentreNoise);
     let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
     Some((0..n).map(|_| [sd * normal(), sd * normal()]).collect())
+}
+
+/// Camera A's faults, drawn for every frame of a throw from their own streams.
+#[derive(Debug, Default)]
+struct FrameFaults {
+    /// Whether frame k is lost before it reaches the PC (empty: none is).
+    dropped: Vec<bool>,
+    /// The PC's timestamp error of frame k, s (empty: none).
+    stamp_error_s: Vec<f64>,
+}
+
+impl FrameFaults {
+    fn draw(cam: &catchbench_scene::CameraSpec, seed: u64, n: usize) -> Self {
+        let dropped = match cam.drop_probability.filter(|&p| p > 0.0) {
+            Some(p) => {
+                let mut rng = stream(seed, Stream::FrameDrop);
+                (0..n).map(|_| rng.random::<f64>() < p).collect()
+            }
+            None => Vec::new(),
+        };
+        let stamp_error_s = match cam.timestamp_jitter_sd_s.filter(|&sd| sd > 0.0) {
+            Some(sd) => {
+                let mut rng = stream(seed, Stream::TimestampJitter);
+                (0..n)
+                    .map(|_| {
+                        let n: f64 = StandardNormal.sample(&mut rng);
+                        sd * n
+                    })
+                    .collect()
+            }
+            None => Vec::new(),
+        };
+        Self {
+            dropped,
+            stamp_error_s,
+        }
+    }
+
+    fn is_dropped(&self, k: usize) -> bool {
+        self.dropped.get(k).copied().unwrap_or(false)
+    }
+
+    /// The time the PC stamps on frame k, exposed at `t_s`.
+    fn stamped(&self, k: usize, t_s: f64) -> f64 {
+        t_s + self.stamp_error_s.get(k).copied().unwrap_or(0.0)
+    }
 }
 
 impl Schedule<'_> {
@@ -1236,6 +1290,8 @@ struct ThrowLog {
 struct TrackedA {
     detections: Vec<PixelObservation>,
     frames_rendered: usize,
+    /// Frames lost on the way to the PC (`cameras.a.drop_probability`).
+    dropped: usize,
 }
 
 impl ThrowStages<'_> {
@@ -1251,6 +1307,7 @@ impl ThrowStages<'_> {
         let mut tracked = TrackedA {
             detections: Vec::new(),
             frames_rendered: 0,
+            dropped: 0,
         };
         let frames = s
             .a_times_s
@@ -1258,6 +1315,12 @@ impl ThrowStages<'_> {
             .zip(&s.a_frame_seeds)
             .zip(&s.a_tracker_seeds);
         for (k, ((&t, &frame_seed), &tracker_seed)) in frames.enumerate() {
+            if s.a_faults.is_dropped(k) {
+                // Lost on the way to the PC: the tracker never sees it.
+                log.observations.push(self.a_row(t, None));
+                tracked.dropped += 1;
+                continue;
+            }
             let hint = timed(&mut rig.clock.estimators_s, || {
                 self.hinter.at(t, &tracked.detections)
             });
@@ -1277,7 +1340,7 @@ impl ThrowStages<'_> {
             log.observations.push(self.a_row(t, detection.as_ref()));
             if let Some(d) = detection {
                 tracked.detections.push(PixelObservation {
-                    t_s: t,
+                    t_s: s.a_faults.stamped(k, t),
                     u_px: d.u_px,
                     v_px: d.v_px,
                 });
@@ -1520,6 +1583,13 @@ impl ThrowStages<'_> {
                 s.v0_measured_m_s,
                 scene,
             );
+            if record.miss_reason == Some(MissReason::NotDetected) && tracked.dropped > 0 {
+                let lost = format!("{} frames lost on the way to the PC", tracked.dropped);
+                record.miss_detail = Some(match record.miss_detail.take() {
+                    Some(d) => format!("{d} ({lost})"),
+                    None => lost,
+                });
+            }
             records.push(record);
             if first_gantry.is_none() {
                 first_gantry = Some(motion.gantry);

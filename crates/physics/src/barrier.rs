@@ -71,18 +71,26 @@ pub struct BarrierSensor {
     pub timer_jitter_sd_s: f64,
     /// Probability that a barrier does not fire.
     pub fault_probability: f64,
+    /// Probability that a barrier's edge comes late (a slow receiver, a dusty window
+    /// that the beam must be cut further for), each barrier on its own.
+    pub late_edge_probability: f64,
+    /// How late such an edge comes, s.
+    pub late_edge_s: f64,
 }
 
 /// Bisection steps that locate an interruption within a physics step (2^-40 of h).
 const CROSSING_BISECTIONS: usize = 40;
 
 impl BarrierSensor {
-    /// Reads the barriers over a flight.
-    pub fn read<R: Rng + ?Sized>(
+    /// Reads the barriers over a flight: faults and jitter from `rng`, late edges from
+    /// `late_rng` (drawn only when they can happen, so that switching them on changes
+    /// no other draw).
+    pub fn read<R: Rng + ?Sized, L: Rng + ?Sized>(
         &self,
         flight: &Flight,
         radius_m: f64,
         rng: &mut R,
+        late_rng: &mut L,
     ) -> BarrierReading {
         let mut true_times = [None, None];
         for (i, b) in self.barriers.iter().enumerate() {
@@ -94,8 +102,15 @@ impl BarrierSensor {
             // Draw in a fixed order, whatever happens, to keep the streams aligned.
             let fault = rng.random::<f64>() < self.fault_probability;
             let j = jitter.map_or(0.0, |n| n.sample(rng));
+            let late = if self.late_edge_probability > 0.0
+                && late_rng.random::<f64>() < self.late_edge_probability
+            {
+                self.late_edge_s
+            } else {
+                0.0
+            };
             measured[i] = match true_times[i] {
-                Some(t) if !fault => Some(quantise(t + j, self.timer_resolution_s)),
+                Some(t) if !fault => Some(quantise(t + j + late, self.timer_resolution_s)),
                 _ => None,
             };
         }

@@ -66,8 +66,11 @@ impl Scene {
         self.air.turbulence = false;
         self.barriers.timer_jitter_sd_s = 0.0;
         self.barriers.fault_probability = 0.0;
+        self.barriers.late_edge_probability = None;
         self.cameras.a.sensor.noise = false;
         self.tracker.centre_noise_px = None;
+        self.cameras.a.drop_probability = None;
+        self.cameras.a.timestamp_jitter_sd_s = None;
         if let Some(b) = self.cameras.b.as_mut() {
             b.sensor.noise = false;
         }

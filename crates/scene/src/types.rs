@@ -283,6 +283,13 @@ pub struct BarrierSpec {
     pub timer_jitter_sd_s: f64,
     /// Probability that a barrier fails to fire on a throw.
     pub fault_probability: f64,
+    /// Fault: the probability that a barrier's edge comes late (a slow receiver, a
+    /// dusty window), each barrier on its own (none: never); `late_edge_s` says how late.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub late_edge_probability: Option<f64>,
+    /// How late a late edge comes, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub late_edge_s: Option<f64>,
 }
 
 /// The measurement plane: the gantry portal / gripper plane.
@@ -492,6 +499,16 @@ pub struct CameraSpec {
     /// the predictor ([`CameraSpec::detection_latency_s`]).
     #[serde(default, skip_serializing_if = "Readout::is_full")]
     pub readout: Readout,
+    /// Fault: the probability that a frame never reaches the PC (a USB transfer lost, the
+    /// driver's buffer overrun), each frame on its own (none: no frame is lost). A lost
+    /// frame is a missing measurement: the tracker never sees it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drop_probability: Option<f64>,
+    /// Fault: SD of the error of the PC's timestamp of a frame against its exposure
+    /// mid-time, s (the PC's clock read on arrival, not the camera's; none: exact). The
+    /// estimators take the detection at the stamped time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timestamp_jitter_sd_s: Option<f64>,
 }
 
 /// Which rows of a frame camera A reads out (`cameras.a.readout`).

@@ -179,6 +179,19 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
         1.0,
         "",
     );
+    if let Some(p) = b.late_edge_probability {
+        c.range("barriers.late_edge_probability", p, 0.0, 1.0, "");
+        if p > 0.0 && b.late_edge_s.is_none() {
+            c.fail(
+                "barriers.late_edge_probability",
+                "needs barriers.late_edge_s: how late a late edge comes".to_owned(),
+            );
+        }
+    }
+    if let Some(d) = b.late_edge_s {
+        // Longer than the 10 ms between the barriers it is no longer an edge, late.
+        c.range("barriers.late_edge_s", d, 0.0, 0.005, "s");
+    }
     let last_barrier_x = l.release_point_m[0] + b.first_after_release_m + b.spacing_m;
     if c.finite("gate.x_m", s.gate.x_m) && s.gate.x_m <= last_barrier_x {
         c.fail(
@@ -479,6 +492,13 @@ fn device_b(c: &mut Checker, b: &crate::DeviceBSpec) {
 }
 
 fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
+    if let Some(p) = cam.drop_probability {
+        c.range(&format!("{at}.drop_probability"), p, 0.0, 1.0, "");
+    }
+    if let Some(sd) = cam.timestamp_jitter_sd_s {
+        // Kept well under a frame interval, so that the stamps keep the frames' order.
+        c.range(&format!("{at}.timestamp_jitter_sd_s"), sd, 0.0, 0.002, "s");
+    }
     let f = |name: &str| format!("{at}.{name}");
     c.range(&f("fps"), cam.fps, 0.1, 10_000.0, "frames/s");
     c.range(
