@@ -539,3 +539,71 @@ fn calibration_is_cached_between_processes_and_a_corrupt_cache_is_rewritten() {
     assert_eq!(files(), written);
     assert_eq!(std::fs::read_to_string(&written[0]).unwrap(), text);
 }
+
+/// camera A's true centres (`u_true_px`, `v_true_px`) and detections of a throw.
+fn camera_a_centres(out: &Path) -> Vec<[f64; 4]> {
+    let csv = std::fs::read_to_string(out.join("observations.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (cam, ut, vt, u) = (
+        col("camera"),
+        col("u_true_px"),
+        col("v_true_px"),
+        col("u_px"),
+    );
+    lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|c| c[cam] == "a" && !c[ut].is_empty() && !c[u].is_empty())
+        .map(|c| {
+            let p = |i: usize| c[i].parse::<f64>().unwrap();
+            [p(ut), p(vt), p(u), p(col("v_px"))]
+        })
+        .collect()
+}
+
+/// A camera bumped after calibration (`cameras.a.bump_deg`) takes its frames from the
+/// bumped pose: a yaw of 0.5° moves every true centre and every detection by about
+/// f / pitch × tan(0.5°) = 11.6 px sideways, and the estimators, which keep the
+/// calibrated camera, do not know it.
+#[test]
+fn a_bumped_camera_sees_the_ball_where_its_new_pose_puts_it() {
+    let gt = "cameras.a.calibration=\"ground_truth\"";
+    let (a, b) = (out_dir("unbumped"), out_dir("bumped"));
+    throw(&["--seed", "6", "--set", gt], &a);
+    throw(
+        &[
+            "--seed",
+            "6",
+            "--set",
+            gt,
+            "--set",
+            "cameras.a.bump_deg=[0.5, 0.0, 0.0]",
+        ],
+        &b,
+    );
+    let (ca, cb) = (camera_a_centres(&a), camera_a_centres(&b));
+    assert!(
+        ca.len() >= 8 && ca.len() == cb.len(),
+        "{} {}",
+        ca.len(),
+        cb.len()
+    );
+    let expected = 0.008 / 6.0e-6 * 0.5f64.to_radians().tan();
+    for (p, q) in ca.iter().zip(&cb) {
+        let du = (q[0] - p[0]).abs();
+        assert!(
+            (du - expected).abs() < 0.15 * expected,
+            "true centre moved {du} px"
+        );
+        assert!(
+            (q[1] - p[1]).abs() < 0.2 * expected,
+            "and {} px up",
+            q[1] - p[1]
+        );
+        assert!(
+            ((q[2] - p[2]).abs() - du).abs() < 1.0,
+            "the detection did not follow"
+        );
+    }
+}

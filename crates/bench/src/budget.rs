@@ -85,33 +85,48 @@ pub fn sources(scene: &Scene) -> Vec<Source> {
     // The real images' centre error and camera A's faults exist only where a scene sets
     // them (a fitted one, a fault study).
     let set = |v: Option<f64>| v.is_some_and(|x| x > 0.0);
-    let optional = [
+    let a = &scene.cameras.a;
+    let bumped = a.bump_deg.is_some_and(|d| d != [0.0; 3])
+        || a.bump_mm.is_some_and(|d| d != [0.0; 3])
+        || set(a.bump_sd_deg)
+        || set(a.bump_sd_mm);
+    let optional: [(&'static str, bool, &[&str]); 5] = [
         (
             "centre error",
             set(scene.tracker.centre_noise_px),
-            "tracker.centre_noise_px=0",
+            &["tracker.centre_noise_px=0"],
         ),
         (
             "dropped frames",
-            set(scene.cameras.a.drop_probability),
-            "cameras.a.drop_probability=0",
+            set(a.drop_probability),
+            &["cameras.a.drop_probability=0"],
         ),
         (
             "timestamp jitter",
-            set(scene.cameras.a.timestamp_jitter_sd_s),
-            "cameras.a.timestamp_jitter_sd_s=0",
+            set(a.timestamp_jitter_sd_s),
+            &["cameras.a.timestamp_jitter_sd_s=0"],
+        ),
+        (
+            "camera bumped",
+            bumped,
+            &[
+                "cameras.a.bump_deg=[0.0, 0.0, 0.0]",
+                "cameras.a.bump_mm=[0.0, 0.0, 0.0]",
+                "cameras.a.bump_sd_deg=0",
+                "cameras.a.bump_sd_mm=0",
+            ],
         ),
         (
             "late barrier edges",
             set(scene.barriers.late_edge_probability),
-            "barriers.late_edge_probability=0",
+            &["barriers.late_edge_probability=0"],
         ),
     ];
     for (name, on, off) in optional {
         if on {
             sources.push(Source {
                 name,
-                off: own(&[off]),
+                off: own(off),
             });
         }
     }

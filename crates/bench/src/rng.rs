@@ -29,6 +29,8 @@ pub enum Stream {
     TimestampJitter = 9,
     /// Which light-barrier edges come late (`barriers.late_edge_probability`).
     LateEdge = 10,
+    /// Camera A's pose bumped after calibration, drawn per throw (`bump_sd_deg`, `_mm`).
+    CameraBump = 11,
 }
 
 /// The generator of one stream of one throw.

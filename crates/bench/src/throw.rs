@@ -793,7 +793,8 @@ pub fn run_throw_estimators(
     let readback_before = renderer.total_timings().readback_s;
     let physics = timed(&mut clock.physics_s, || physics_throw(scene, seed))?;
     let schedule = Schedule::new(scene, seed, &physics, opts);
-    let shots = CameraAShots::new(scene, &physics.flight, Some(gripper_home(scene)));
+    let shots = CameraAShots::new(scene, &physics.flight, Some(gripper_home(scene)))
+        .seen_from(bumped_pose(&scene.cameras.a, seed));
     let mut upfront = render_upfront(renderer, scene, &schedule, &shots, &mut clock)?;
     // The calibrated camera (Section IV-A), never the renderer's ground truth.
     let cal_cam: Camera = camera_a_for_loop(scene, renderer.context())?;
@@ -908,6 +909,13 @@ impl<'a> CameraAShots<'a> {
             flight,
             gripper_center_m,
         }
+    }
+
+    /// The same shots from another pose of the camera (a camera bumped after its
+    /// calibration).
+    pub(crate) fn seen_from(mut self, pose: catchbench_camera::Pose) -> Self {
+        self.camera.pose = pose;
+        self
     }
 
     /// The sensor's size, px.
@@ -1051,6 +1059,34 @@ impl<'s> Schedule<'s> {
             b_requests,
         }
     }
+}
+
+/// Camera A's true pose in throw `seed`: the scene's, bumped after the calibration by the
+/// known offset (`bump_deg`, `bump_mm`) and a per-throw draw (`bump_sd_deg`, `_mm`).
+fn bumped_pose(cam: &catchbench_scene::CameraSpec, seed: u64) -> catchbench_camera::Pose {
+    let mut pose = cam.pose;
+    let [dyaw, dpitch, droll] = cam.bump_deg.unwrap_or([0.0; 3]);
+    let mut shift_mm = cam.bump_mm.unwrap_or([0.0; 3]);
+    let mut angles_deg = [dyaw, dpitch, droll];
+    let sd_deg = cam.bump_sd_deg.filter(|&v| v > 0.0);
+    let sd_mm = cam.bump_sd_mm.filter(|&v| v > 0.0);
+    if sd_deg.is_some() || sd_mm.is_some() {
+        let mut rng = stream(seed, Stream::CameraBump);
+        let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
+        // Always six draws, in a fixed order, whichever SD is set.
+        let draws: [f64; 6] = std::array::from_fn(|_| normal());
+        for i in 0..3 {
+            angles_deg[i] += sd_deg.unwrap_or(0.0) * draws[i];
+            shift_mm[i] += sd_mm.unwrap_or(0.0) * draws[3 + i];
+        }
+    }
+    pose.yaw_rad += angles_deg[0].to_radians();
+    pose.pitch_rad += angles_deg[1].to_radians();
+    pose.roll_rad += angles_deg[2].to_radians();
+    for (p, d) in pose.position_m.iter_mut().zip(shift_mm) {
+        *p += d * 1e-3;
+    }
+    pose
 }
 
 /// `n` draws of the error on a detected centre (`tracker.centre_noise_px`), px [u, v]:

@@ -71,6 +71,10 @@ impl Scene {
         self.tracker.centre_noise_px = None;
         self.cameras.a.drop_probability = None;
         self.cameras.a.timestamp_jitter_sd_s = None;
+        self.cameras.a.bump_sd_deg = None;
+        self.cameras.a.bump_sd_mm = None;
+        self.cameras.a.bump_deg = None;
+        self.cameras.a.bump_mm = None;
         if let Some(b) = self.cameras.b.as_mut() {
             b.sensor.noise = false;
         }

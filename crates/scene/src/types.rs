@@ -509,6 +509,21 @@ pub struct CameraSpec {
     /// estimators take the detection at the stamped time.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timestamp_jitter_sd_s: Option<f64>,
+    /// Fault: the camera bumped after its calibration, by a known offset of its pose:
+    /// [yaw, pitch, roll] in degrees (none: not bumped). The frames are taken from the
+    /// bumped pose; the tracker and the estimators keep the calibrated camera.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bump_deg: Option<[f64; 3]>,
+    /// The bump's shift of the camera's position, [x, y, z] in mm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bump_mm: Option<[f64; 3]>,
+    /// Fault: a bump drawn anew for every throw (a camera on a stand that the throws
+    /// shake), SD of each angle of `bump_deg`, degrees, added to the known offset.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bump_sd_deg: Option<f64>,
+    /// SD of each coordinate of a throw's drawn shift, mm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bump_sd_mm: Option<f64>,
 }
 
 /// Which rows of a frame camera A reads out (`cameras.a.readout`).

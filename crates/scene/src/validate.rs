@@ -495,6 +495,19 @@ fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
     if let Some(p) = cam.drop_probability {
         c.range(&format!("{at}.drop_probability"), p, 0.0, 1.0, "");
     }
+    for (i, v) in cam.bump_deg.iter().flatten().enumerate() {
+        // A bump of more than a few degrees moves the gate out of the frame.
+        c.range(&format!("{at}.bump_deg.{i}"), *v, -5.0, 5.0, "degrees");
+    }
+    for (i, v) in cam.bump_mm.iter().flatten().enumerate() {
+        c.range(&format!("{at}.bump_mm.{i}"), *v, -100.0, 100.0, "mm");
+    }
+    if let Some(sd) = cam.bump_sd_deg {
+        c.range(&format!("{at}.bump_sd_deg"), sd, 0.0, 2.0, "degrees");
+    }
+    if let Some(sd) = cam.bump_sd_mm {
+        c.range(&format!("{at}.bump_sd_mm"), sd, 0.0, 50.0, "mm");
+    }
     if let Some(sd) = cam.timestamp_jitter_sd_s {
         // Kept well under a frame interval, so that the stamps keep the frames' order.
         c.range(&format!("{at}.timestamp_jitter_sd_s"), sd, 0.0, 0.002, "s");
