@@ -126,6 +126,11 @@ fn bad_study_flags_name_the_flag() {
         (vec!["--sweep", "gantry.deadline_s"], "--sweep"),
         (vec!["--estimators", "kalman"], "--estimators"),
         (vec!["--shard", "5/4"], "shard"),
+        // A swept value the scene refuses names the sweep, not a --set of its own.
+        (
+            vec!["--sweep", "cameras.a.fps=0,87"],
+            "(--sweep) cameras.a.fps=0",
+        ),
     ] {
         let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
             .arg("study")

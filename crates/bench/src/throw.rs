@@ -988,12 +988,9 @@ struct Schedule<'s> {
     a_frame_seeds: Vec<u64>,
     /// Camera A's tracker: one seed per frame (its random subset of edge points).
     a_tracker_seeds: Vec<u64>,
-    /// The error added to each of camera A's detected centres, px [u, v], then the
-    /// triggered shot's (`tracker.centre_noise_px`; none: no error).
-    a_centre_noise_px: Option<Vec<[f64; 2]>>,
-    /// Camera A's faults, frame by frame (`cameras.a.drop_probability`,
-    /// `timestamp_jitter_sd_s`).
-    a_faults: FrameFaults,
+    /// What happens to camera A's frames on their way to the estimators: lost frames,
+    /// timestamp errors, the centre error of real images.
+    a_errors: FrameErrors,
     /// Half the tracker's window, px, when only the windows are rendered.
     window_half_px: Option<u32>,
     /// Camera B, when it observes the passage.
@@ -1028,8 +1025,7 @@ impl<'s> Schedule<'s> {
         let (a_background_seed, a_frame_seeds) = camera_a_seeds(seed, a_times_s.len());
         let mut tracker_rng = stream(seed, Stream::Tracker);
         let a_tracker_seeds = a_times_s.iter().map(|_| tracker_rng.random()).collect();
-        let a_centre_noise_px = centre_noise(scene, seed, a_times_s.len() + 1);
-        let a_faults = FrameFaults::draw(&scene.cameras.a, seed, a_times_s.len());
+        let a_errors = FrameErrors::draw(scene, seed, a_times_s.len());
         let v0_measured_m_s = physics.barriers.speed_m_s(scene.barriers.spacing_m);
         let b = scene.cameras.b.as_ref().filter(|b| b.observe_passage);
         let b_seeds = BSeeds::new(seed);
@@ -1050,8 +1046,7 @@ impl<'s> Schedule<'s> {
             a_background_seed,
             a_frame_seeds,
             a_tracker_seeds,
-            a_centre_noise_px,
-            a_faults,
+            a_errors,
             window_half_px: scene.tracker.roi_half_size_px.filter(|_| opts.render_roi),
             b,
             b_seeds,
@@ -1089,48 +1084,64 @@ fn bumped_pose(cam: &catchbench_scene::CameraSpec, seed: u64) -> catchbench_came
     pose
 }
 
-/// `n` draws of the error on a detected centre (`tracker.centre_noise_px`), px [u, v]:
-/// one per camera A frame and one for the triggered shot, from their own stream.
-fn centre_noise(scene: &Scene, seed: u64, n: usize) -> Option<Vec<[f64; 2]>> {
-    let sd = scene.tracker.centre_noise_px.filter(|&sd| sd > 0.0)?;
-    let mut rng = stream(seed, Stream::CentreNoise);
-    let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
-    Some((0..n).map(|_| [sd * normal(), sd * normal()]).collect())
-}
-
-/// Camera A's faults, drawn for every frame of a throw from their own streams.
+/// What happens to camera A's frames between the sensor and the estimators, drawn for
+/// every frame of a throw, each from its own stream, and only where the scene sets it
+/// (an empty list: it never happens).
 #[derive(Debug, Default)]
-struct FrameFaults {
-    /// Whether frame k is lost before it reaches the PC (empty: none is).
+struct FrameErrors {
+    /// Whether frame k is lost before it reaches the PC (`cameras.a.drop_probability`).
     dropped: Vec<bool>,
-    /// The PC's timestamp error of frame k, s (empty: none).
+    /// The PC's timestamp error of frame k, s (`cameras.a.timestamp_jitter_sd_s`).
     stamp_error_s: Vec<f64>,
+    /// The error a real image adds to detection k's centre, px [u, v]
+    /// (`tracker.centre_noise_px`): one per frame, then the triggered shot's.
+    centre_error_px: Vec<[f64; 2]>,
 }
 
-impl FrameFaults {
-    fn draw(cam: &catchbench_scene::CameraSpec, seed: u64, n: usize) -> Self {
-        let dropped = match cam.drop_probability.filter(|&p| p > 0.0) {
-            Some(p) => {
-                let mut rng = stream(seed, Stream::FrameDrop);
-                (0..n).map(|_| rng.random::<f64>() < p).collect()
-            }
-            None => Vec::new(),
-        };
-        let stamp_error_s = match cam.timestamp_jitter_sd_s.filter(|&sd| sd > 0.0) {
-            Some(sd) => {
-                let mut rng = stream(seed, Stream::TimestampJitter);
-                (0..n)
-                    .map(|_| {
-                        let n: f64 = StandardNormal.sample(&mut rng);
-                        sd * n
-                    })
-                    .collect()
-            }
-            None => Vec::new(),
-        };
+/// `n` draws of `draw(value, rng)` from stream `which` of throw `seed` when `value` is
+/// set and positive; none otherwise.
+fn per_frame<T>(
+    value: Option<f64>,
+    seed: u64,
+    which: Stream,
+    n: usize,
+    mut draw: impl FnMut(f64, &mut rand_chacha::ChaCha8Rng) -> T,
+) -> Vec<T> {
+    match value.filter(|&v| v > 0.0) {
+        Some(v) => {
+            let mut rng = stream(seed, which);
+            (0..n).map(|_| draw(v, &mut rng)).collect()
+        }
+        None => Vec::new(),
+    }
+}
+
+impl FrameErrors {
+    fn draw(scene: &Scene, seed: u64, frames: usize) -> Self {
+        let a = &scene.cameras.a;
+        let normal = |rng: &mut rand_chacha::ChaCha8Rng| -> f64 { StandardNormal.sample(rng) };
         Self {
-            dropped,
-            stamp_error_s,
+            dropped: per_frame(
+                a.drop_probability,
+                seed,
+                Stream::FrameDrop,
+                frames,
+                |p, r| r.random::<f64>() < p,
+            ),
+            stamp_error_s: per_frame(
+                a.timestamp_jitter_sd_s,
+                seed,
+                Stream::TimestampJitter,
+                frames,
+                |sd, r| sd * normal(r),
+            ),
+            centre_error_px: per_frame(
+                scene.tracker.centre_noise_px,
+                seed,
+                Stream::CentreNoise,
+                frames + 1,
+                |sd, r| [sd * normal(r), sd * normal(r)],
+            ),
         }
     }
 
@@ -1142,14 +1153,12 @@ impl FrameFaults {
     fn stamped(&self, k: usize, t_s: f64) -> f64 {
         t_s + self.stamp_error_s.get(k).copied().unwrap_or(0.0)
     }
-}
 
-impl Schedule<'_> {
     /// Detection `k` (camera A's frame k; the triggered shot after the last frame) with
     /// the centre error a real image adds.
-    fn with_centre_noise(&self, k: usize, d: Option<Detection>) -> Option<Detection> {
+    fn with_centre_error(&self, k: usize, d: Option<Detection>) -> Option<Detection> {
         let d = d?;
-        let Some(e) = self.a_centre_noise_px.as_ref().and_then(|n| n.get(k)) else {
+        let Some(e) = self.centre_error_px.get(k) else {
             return Some(d);
         };
         Some(Detection {
@@ -1351,7 +1360,7 @@ impl ThrowStages<'_> {
             .zip(&s.a_frame_seeds)
             .zip(&s.a_tracker_seeds);
         for (k, ((&t, &frame_seed), &tracker_seed)) in frames.enumerate() {
-            if s.a_faults.is_dropped(k) {
+            if s.a_errors.is_dropped(k) {
                 // Lost on the way to the PC: the tracker never sees it.
                 log.observations.push(self.a_row(t, None));
                 tracked.dropped += 1;
@@ -1372,11 +1381,11 @@ impl ThrowStages<'_> {
                 })?,
                 None => None,
             };
-            let detection = s.with_centre_noise(k, detection);
+            let detection = s.a_errors.with_centre_error(k, detection);
             log.observations.push(self.a_row(t, detection.as_ref()));
             if let Some(d) = detection {
                 tracked.detections.push(PixelObservation {
-                    t_s: s.a_faults.stamped(k, t),
+                    t_s: s.a_errors.stamped(k, t),
                     u_px: d.u_px,
                     v_px: d.v_px,
                 });
@@ -1558,7 +1567,7 @@ impl ThrowStages<'_> {
         let d = timed(&mut rig.clock.tracker_s, || {
             rig.tracker.detect(&frame, &bg, h, s.b_seeds.shot_tracker())
         })?;
-        let d = s.with_centre_noise(s.a_times_s.len(), d);
+        let d = s.a_errors.with_centre_error(s.a_times_s.len(), d);
         let measured = d.and_then(|d| {
             spatial::spatial_position(self.cal_cam, d.u_px, d.v_px, self.scene.gate.x_m).ok()
         });

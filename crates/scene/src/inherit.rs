@@ -99,7 +99,7 @@ pub(crate) fn layer_values(layer: &Layer, scene_path: &Path) -> Result<Vec<Overr
     let mut leaves = Vec::new();
     // A file that names the object's kind describes the part whole: a cube inherits no
     // shell wall from a tennis ball. Its `[object]` replaces the base's.
-    let mut rest = table.clone();
+    let mut rest = table;
     if rest.get("object").and_then(|o| o.get("kind")).is_some()
         && let Some(object) = rest.remove("object")
     {
@@ -121,7 +121,7 @@ pub(crate) fn layer_values(layer: &Layer, scene_path: &Path) -> Result<Vec<Overr
                 raw: format!("{path}={value}"),
                 path,
                 value,
-                location,
+                origin: Some(location),
             }
         })
         .collect())

@@ -18,8 +18,17 @@ pub struct Override {
     pub value: toml::Value,
     /// The flag as the user wrote it, for error messages.
     pub raw: String,
-    /// Where the value was set: the flag, or a line of a scene that inherits (`base`).
-    pub location: Location,
+    /// Where a scene that inherits (`base`) set the value; none: the flag `raw`.
+    pub origin: Option<Location>,
+}
+
+impl Override {
+    /// Where the value was set: its line in a scene file, else its flag.
+    pub fn location(&self) -> Location {
+        self.origin.clone().unwrap_or_else(|| Location::Flag {
+            raw: self.raw.clone(),
+        })
+    }
 }
 
 /// Parses the argument of `--set` (`dotted.path=value`).
@@ -44,9 +53,7 @@ pub fn parse_override(raw: &str) -> Result<Override, SceneError> {
         path: path.to_owned(),
         value: parsed,
         raw: raw.to_owned(),
-        location: Location::Flag {
-            raw: raw.to_owned(),
-        },
+        origin: None,
     })
 }
 
@@ -249,7 +256,7 @@ pub fn load_scene_str(
                 invalid(vec![SceneIssue {
                     field: Some(o.path.clone()),
                     message,
-                    location: o.location.clone(),
+                    location: o.location(),
                 }])
             };
             set_path(&mut table, &o.path, o.value.clone()).map_err(blame)?;
@@ -413,7 +420,7 @@ fn locate(
         return SceneIssue {
             field: Some(field),
             message,
-            location: o.location.clone(),
+            location: o.location(),
         };
     }
     let location = span_of_path(source.tree.get_ref(), &field)

@@ -357,6 +357,13 @@ impl GridData {
 
 /// Fits the parameters of `sweeps` (the grid) to `observed` on the study in `study`.
 pub fn fit(study: &Path, observed: &Observed, sweeps: &[Sweep]) -> Result<FitResult, StudyError> {
+    // Observations that did not come through the strict loader are checked here, so
+    // that no count above its n reaches the binomial.
+    if let Some((field, message)) = check_observed(observed).into_iter().next() {
+        return Err(StudyError::BadFit {
+            message: format!("{field}: {message}"),
+        });
+    }
     let data = read_grid(study)?;
     let points = crate::sweep_points(sweeps)?;
     let fitted: Vec<&Observation> = observed
