@@ -607,3 +607,92 @@ fn a_bumped_camera_sees_the_ball_where_its_new_pose_puts_it() {
         );
     }
 }
+
+/// The mean grey level of a frame's top-left 64 × 64 pixels (the wall beside the gate,
+/// which the ball never crosses in the paper scene's view).
+fn corner_level(path: &Path) -> f64 {
+    let img = image::open(path).unwrap().to_luma8();
+    let sum: u64 = (0..64)
+        .flat_map(|y| (0..64).map(move |x| (x, y)))
+        .map(|(x, y)| u64::from(img.get_pixel(x, y).0[0]))
+        .sum();
+    sum as f64 / 4096.0
+}
+
+/// A step of the lighting (`cameras.a.light_step_probability = 1`, gain 0.5) halves the
+/// light in every frame exposed after the step's time, which throw.json records; the
+/// background frame, taken before the throw, and the frames before the step keep the old
+/// level. The black level (5 DN) is not light: the signal above it halves.
+#[test]
+fn a_lighting_step_halves_the_light_from_its_time_on() {
+    let out = out_dir("light-step");
+    let v = throw(
+        &[
+            "--seed",
+            "4",
+            "--frames",
+            "--set",
+            "cameras.a.calibration=\"ground_truth\"",
+            "--set",
+            "cameras.b.observe_passage=false",
+            "--set",
+            "cameras.a.light_step_probability=1",
+            "--set",
+            "cameras.a.light_step_gain=0.5",
+        ],
+        &out,
+    );
+    let t_step = f(&v["fault_events"]["light_step_s"]);
+    let frames = out.join("frames");
+    let black = 5.0;
+    let before = corner_level(&frames.join("a_background.png")) - black;
+    assert!(before > 20.0, "the wall is lit: {before} DN");
+    let times = std::fs::read_to_string(frames.join("times.csv")).unwrap();
+    let exposure_s = 0.5e-3;
+    let (mut seen_before, mut seen_after) = (0, 0);
+    for line in times.lines().skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        if c[1] != "a" {
+            continue;
+        }
+        let t: f64 = c[2].parse().unwrap();
+        let level = corner_level(&frames.join(c[0])) - black;
+        if t + exposure_s < t_step {
+            seen_before += 1;
+            assert!(
+                (level - before).abs() < 0.3,
+                "{t} s: {level} against {before}"
+            );
+        } else if t - exposure_s > t_step {
+            seen_after += 1;
+            let ratio = level / before;
+            assert!((ratio - 0.5).abs() < 0.03, "{t} s: light {ratio} of before");
+        }
+    }
+    assert!(
+        seen_before > 0 && seen_after > 0,
+        "{seen_before} {seen_after}"
+    );
+}
+
+/// A miss is blamed on a fault event when the same throw without it is caught: with
+/// nearly every frame of camera A lost (`drop_probability = 0.97`), throw 4 of the paper
+/// scene, which is caught without losses, misses as `frames_lost`, the mechanism in its
+/// detail.
+#[test]
+fn a_miss_the_lost_frames_caused_is_theirs() {
+    let gt = "cameras.a.calibration=\"ground_truth\"";
+    let b_off = "cameras.b.observe_passage=false";
+    let common = ["--seed", "4", "--set", gt, "--set", b_off];
+    let clean = throw(&common, &out_dir("drops-none"));
+    assert_eq!(clean["caught"], true);
+    assert!(clean.get("fault_events").is_none(), "no events, no field");
+    let mut args = common.to_vec();
+    args.extend(["--set", "cameras.a.drop_probability=0.97"]);
+    let lossy = throw(&args, &out_dir("drops-most"));
+    assert_eq!(lossy["caught"], false);
+    assert_eq!(lossy["miss_reason"], "frames_lost");
+    assert!(f(&lossy["fault_events"]["frames_lost"]) > 20.0);
+    let detail = lossy["miss_detail"].as_str().unwrap();
+    assert!(detail.contains("not_detected"), "{detail}");
+}

@@ -90,7 +90,11 @@ pub fn sources(scene: &Scene) -> Vec<Source> {
         || a.bump_mm.is_some_and(|d| d != [0.0; 3])
         || set(a.bump_sd_deg)
         || set(a.bump_sd_mm);
-    let optional: [(&'static str, bool, &[&str]); 5] = [
+    let lit = set(a.light_step_probability)
+        && (a.light_step_gain.is_some_and(|g| g != 1.0)
+            || a.light_step_offset_dn.is_some_and(|d| d != 0.0))
+        || set(a.light_flicker_amplitude);
+    let optional: [(&'static str, bool, &[&str]); 6] = [
         (
             "centre error",
             set(scene.tracker.centre_noise_px),
@@ -114,6 +118,14 @@ pub fn sources(scene: &Scene) -> Vec<Source> {
                 "cameras.a.bump_mm=[0.0, 0.0, 0.0]",
                 "cameras.a.bump_sd_deg=0",
                 "cameras.a.bump_sd_mm=0",
+            ],
+        ),
+        (
+            "lighting",
+            lit,
+            &[
+                "cameras.a.light_step_probability=0",
+                "cameras.a.light_flicker_amplitude=0",
             ],
         ),
         (
@@ -347,4 +359,45 @@ pub fn run_budget(
     let p = out.join("budget.json");
     std::fs::write(&p, json + "\n").map_err(|source| BenchError::Io { path: p, source })?;
     Ok(budget)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> Scene {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes/paper-device-a.toml");
+        catchbench_scene::load_scene(&path, &[]).expect("the paper scene")
+    }
+
+    fn named<'a>(sources: &'a [Source], name: &str) -> Option<&'a Source> {
+        sources.iter().find(|s| s.name == name)
+    }
+
+    /// The lighting is a source only where a scene sets a step that changes the light or
+    /// the level, or a flicker; switching it off names both fields.
+    #[test]
+    fn the_lighting_is_a_source_where_the_scene_sets_one() {
+        let mut scene = paper();
+        assert!(named(&sources(&scene), "lighting").is_none());
+        scene.cameras.a.light_step_probability = Some(0.1);
+        assert!(
+            named(&sources(&scene), "lighting").is_none(),
+            "a step of nothing"
+        );
+        scene.cameras.a.light_step_gain = Some(0.7);
+        let all = sources(&scene);
+        let lighting = named(&all, "lighting").expect("a step of the light");
+        assert_eq!(
+            lighting.off,
+            [
+                "cameras.a.light_step_probability=0",
+                "cameras.a.light_flicker_amplitude=0"
+            ]
+        );
+        let mut flicker = paper();
+        flicker.cameras.a.light_flicker_amplitude = Some(0.3);
+        assert!(named(&sources(&flicker), "lighting").is_some());
+    }
 }

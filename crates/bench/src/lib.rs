@@ -13,6 +13,7 @@ mod calibration;
 mod camera_b;
 mod camera_file;
 mod check;
+mod faults;
 mod measurements;
 mod misses;
 mod output;
@@ -46,6 +47,7 @@ pub use camera_file::{
 /// The frame types camera B's detector takes, for callers without the camera crate.
 pub use catchbench_camera::{Frame, Roi};
 pub use check::dry_run;
+pub use faults::FaultEvents;
 #[cfg(feature = "parquet")]
 pub use measurements::write_measurements_parquet;
 pub use measurements::{

@@ -31,6 +31,9 @@ pub enum Stream {
     LateEdge = 10,
     /// Camera A's pose bumped after calibration, drawn per throw (`bump_sd_deg`, `_mm`).
     CameraBump = 11,
+    /// Camera A's lighting: whether and when it steps, the flicker's phase
+    /// (`light_step_probability`, `light_flicker_amplitude`).
+    Lighting = 12,
 }
 
 /// The generator of one stream of one throw.

@@ -27,6 +27,7 @@ use crate::camera_b::{
     BSeeds, PlaneLine, b_frame_times, b_requests, detect_b, expected_passage_s, find_trigger,
     render_until_trigger, widen_until_trigger,
 };
+use crate::faults::{FaultEvents, Lighting, blame_fault_events};
 use crate::rng::{Stream, stream};
 use crate::setup::{sensor_model, tracker_params};
 
@@ -42,6 +43,15 @@ pub enum MissReason {
     NotDetected,
     /// A light barrier did not fire: no launch speed.
     NoSpeed,
+    /// Camera A's frames were lost on the way to the PC, and the same throw without the
+    /// losses is caught (`cameras.a.drop_probability`).
+    FramesLost,
+    /// A light barrier's edge came late, and the same throw without it is caught
+    /// (`barriers.late_edge_probability`).
+    LateBarrierEdge,
+    /// The lighting stepped during the throw, and the same throw without the step is
+    /// caught (`cameras.a.light_step_probability`).
+    LightingChange,
 }
 
 impl MissReason {
@@ -52,6 +62,9 @@ impl MissReason {
             MissReason::OutOfReach => "out_of_reach",
             MissReason::NotDetected => "not_detected",
             MissReason::NoSpeed => "no_speed",
+            MissReason::FramesLost => "frames_lost",
+            MissReason::LateBarrierEdge => "late_barrier_edge",
+            MissReason::LightingChange => "lighting_change",
         }
     }
 }
@@ -162,6 +175,10 @@ pub struct ThrowRecord {
     pub err_meas_y_m: Option<f64>,
     /// Predicted minus measured crossing, vertical, m.
     pub err_meas_z_m: Option<f64>,
+    /// The fault events of the throw (frames lost, late barrier edges, the lighting's
+    /// step); left out of throw.json when there were none.
+    #[serde(skip_serializing_if = "FaultEvents::is_none")]
+    pub fault_events: FaultEvents,
 }
 
 /// One row of `observations.csv`.
@@ -781,6 +798,10 @@ fn tracker_window(center: [f64; 2], half_px: u32, width: u32, height: u32) -> Op
 /// predictor's hints; camera B's trigger and camera A's triggered shot (the measured
 /// passage); and, at the deadline, each estimator's prediction, the gantry's move and
 /// the verdict.
+///
+/// A miss in a throw where a fault event happened (frames lost, a late barrier edge, a
+/// step of the lighting) is blamed on the first event without which the same throw is
+/// caught: that throw is run again for the missing estimator (`faults`).
 pub fn run_throw_estimators(
     scene: &Scene,
     seed: u64,
@@ -788,13 +809,36 @@ pub fn run_throw_estimators(
     opts: ThrowOptions,
     estimators: &[Box<dyn Estimator>],
 ) -> Result<ThrowOutcome, BenchError> {
+    let (mut outcome, events) = run_closed_loop(scene, seed, renderer, opts, estimators)?;
+    let rerun_opts = ThrowOptions {
+        keep_frames: false,
+        ..opts
+    };
+    blame_fault_events(scene, &events, &mut outcome.records, |without, i| {
+        let one = std::slice::from_ref(&estimators[i]);
+        let (again, _) = run_closed_loop(without, seed, renderer, rerun_opts, one)?;
+        Ok::<bool, BenchError>(again.records.first().is_some_and(|r| r.caught))
+    })?;
+    Ok(outcome)
+}
+
+/// One closed-loop throw, and the fault events that happened in it.
+fn run_closed_loop(
+    scene: &Scene,
+    seed: u64,
+    renderer: &mut Renderer,
+    opts: ThrowOptions,
+    estimators: &[Box<dyn Estimator>],
+) -> Result<(ThrowOutcome, FaultEvents), BenchError> {
     check_throwable(scene, estimators)?;
     let mut clock = StageTimes::default();
     let readback_before = renderer.total_timings().readback_s;
     let physics = timed(&mut clock.physics_s, || physics_throw(scene, seed))?;
     let schedule = Schedule::new(scene, seed, &physics, opts);
+    let lighting = Lighting::draw(scene, seed);
     let shots = CameraAShots::new(scene, &physics.flight, Some(gripper_home(scene)))
-        .seen_from(bumped_pose(&scene.cameras.a, seed));
+        .seen_from(bumped_pose(&scene.cameras.a, seed))
+        .lit_by(lighting);
     let mut upfront = render_upfront(renderer, scene, &schedule, &shots, &mut clock)?;
     // The calibrated camera (Section IV-A), never the renderer's ground truth.
     let cal_cam: Camera = camera_a_for_loop(scene, renderer.context())?;
@@ -818,7 +862,7 @@ pub fn run_throw_estimators(
     let mut log = ThrowLog::default();
     let tracked = throw.track_camera_a(&mut rig, &mut upfront, &mut log)?;
     let passage = throw.measure_passage(&mut rig, upfront.b_frames, &tracked, &mut log)?;
-    let (records, gantry) = throw.judge(&mut rig.clock, &tracked, &passage, estimators);
+    let (mut records, gantry) = throw.judge(&mut rig.clock, &tracked, &passage, estimators);
     let m = throw.measurements(&tracked.detections);
     let inputs = EstimatorInputs {
         t_launch_s: m.t_launch_s,
@@ -829,7 +873,18 @@ pub fn run_throw_estimators(
     };
     let mut times = rig.clock;
     times.readback_s = rig.renderer.total_timings().readback_s - readback_before;
-    Ok(ThrowOutcome {
+    let last_frame_s = schedule.a_times_s.last().copied();
+    let events = FaultEvents {
+        frames_lost: tracked.dropped,
+        late_edges: physics.barriers.late_edges.iter().filter(|&&l| l).count(),
+        light_step_s: lighting
+            .step_time_s()
+            .filter(|&t| last_frame_s.is_some_and(|last| t < last)),
+    };
+    for r in &mut records {
+        r.fault_events = events;
+    }
+    let outcome = ThrowOutcome {
         records,
         trajectory: physics.flight.states().to_vec(),
         observations: log.observations,
@@ -838,7 +893,8 @@ pub fn run_throw_estimators(
         background: upfront.background.filter(|_| opts.keep_frames),
         times,
         inputs,
-    })
+    };
+    Ok((outcome, events))
 }
 
 /// Refuses what the loop cannot run: no estimator, or an object the renderer and the
@@ -892,6 +948,7 @@ pub(crate) struct CameraAShots<'a> {
     blur_samples: u32,
     flight: &'a Flight,
     gripper_center_m: Option<[f64; 3]>,
+    lighting: Lighting,
 }
 
 impl<'a> CameraAShots<'a> {
@@ -908,7 +965,14 @@ impl<'a> CameraAShots<'a> {
             blur_samples: a.sensor.blur_samples,
             flight,
             gripper_center_m,
+            lighting: Lighting::default(),
         }
+    }
+
+    /// The same shots under a throw's lighting (a step, a flicker).
+    pub(crate) fn lit_by(mut self, lighting: Lighting) -> Self {
+        self.lighting = lighting;
+        self
     }
 
     /// The same shots from another pose of the camera (a camera bumped after its
@@ -950,7 +1014,7 @@ impl<'a> CameraAShots<'a> {
                 Vec::new()
             },
             gripper_center_m: self.gripper_center_m,
-            sensor: self.sensor,
+            sensor: self.lighting.expose(self.sensor, t_s),
             noise_seed,
         }
     }
@@ -1872,6 +1936,7 @@ impl ThrowStages<'_> {
             pass_meas_z_m: passage.pass_meas_m.map(|p| p[1]),
             err_meas_y_m: meas_err.map(|e| e[0]),
             err_meas_z_m: meas_err.map(|e| e[1]),
+            fault_events: FaultEvents::default(),
         }
     }
 }

@@ -48,6 +48,9 @@ pub struct BarrierReading {
     pub true_times_s: [Option<f64>; 2],
     /// Timer readings (jittered, quantised), s; `None` if the barrier did not fire.
     pub measured_times_s: [Option<f64>; 2],
+    /// Whether each barrier's edge came late (`late_edge_probability`): the truth, for
+    /// the referee; the electronics do not know it.
+    pub late_edges: [bool; 2],
 }
 
 impl BarrierReading {
@@ -98,6 +101,7 @@ impl BarrierSensor {
         }
         let jitter = Normal::new(0.0, self.timer_jitter_sd_s.max(0.0)).ok();
         let mut measured = [None, None];
+        let mut late_edges = [false; 2];
         for i in 0..2 {
             // Draw in a fixed order, whatever happens, to keep the streams aligned.
             let fault = rng.random::<f64>() < self.fault_probability;
@@ -113,10 +117,12 @@ impl BarrierSensor {
                 Some(t) if !fault => Some(quantise(t + j + late, self.timer_resolution_s)),
                 _ => None,
             };
+            late_edges[i] = late > 0.0 && measured[i].is_some();
         }
         BarrierReading {
             true_times_s: true_times,
             measured_times_s: measured,
+            late_edges,
         }
     }
 }

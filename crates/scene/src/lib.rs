@@ -75,6 +75,8 @@ impl Scene {
         self.cameras.a.bump_sd_mm = None;
         self.cameras.a.bump_deg = None;
         self.cameras.a.bump_mm = None;
+        self.cameras.a.light_step_probability = None;
+        self.cameras.a.light_flicker_amplitude = None;
         if let Some(b) = self.cameras.b.as_mut() {
             b.sensor.noise = false;
         }

@@ -524,6 +524,27 @@ pub struct CameraSpec {
     /// SD of each coordinate of a throw's drawn shift, mm.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bump_sd_mm: Option<f64>,
+    /// Fault: the probability that the lighting changes during a throw (a lamp switched
+    /// or dimmed, a door opened, someone passing behind the gate), each throw on its own
+    /// (none: never). The change is a step at a time drawn uniformly between release
+    /// and the nominal passage; the background frame, taken before the throw, keeps
+    /// the old lighting.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light_step_probability: Option<f64>,
+    /// The step's factor on the scene's light from then on (none: 1, unchanged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light_step_gain: Option<f64>,
+    /// The step's change of every pixel's level from then on, DN (stray light; none: 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light_step_offset_dn: Option<f64>,
+    /// Fault: a lamp's flicker on mains power, the relative amplitude of the light's
+    /// modulation (none: steady light), at `light_flicker_hz`, its phase drawn per throw.
+    /// Each frame gets the light averaged over its exposure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light_flicker_amplitude: Option<f64>,
+    /// The flicker's frequency, Hz (none: 100, twice the 50 Hz mains).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light_flicker_hz: Option<f64>,
 }
 
 /// Which rows of a frame camera A reads out (`cameras.a.readout`).

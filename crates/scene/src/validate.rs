@@ -491,6 +491,27 @@ fn device_b(c: &mut Checker, b: &crate::DeviceBSpec) {
     c.range(&f("dt_s"), b.dt_s, 1e-6, 1e-2, "s");
 }
 
+/// Camera A's lighting faults: a step of the light or of the level, and a flicker.
+fn lighting(c: &mut Checker, at: &str, cam: &crate::CameraSpec) {
+    let f = |name: &str| format!("{at}.{name}");
+    if let Some(p) = cam.light_step_probability {
+        c.range(&f("light_step_probability"), p, 0.0, 1.0, "");
+    }
+    if let Some(g) = cam.light_step_gain {
+        // From a lamp dimmed to a tenth to one ten times as bright.
+        c.range(&f("light_step_gain"), g, 0.1, 10.0, "");
+    }
+    if let Some(d) = cam.light_step_offset_dn {
+        c.range(&f("light_step_offset_dn"), d, -255.0, 255.0, "DN");
+    }
+    if let Some(a) = cam.light_flicker_amplitude {
+        c.range(&f("light_flicker_amplitude"), a, 0.0, 1.0, "");
+    }
+    if let Some(hz) = cam.light_flicker_hz {
+        c.range(&f("light_flicker_hz"), hz, 1.0, 10_000.0, "Hz");
+    }
+}
+
 fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
     if let Some(p) = cam.drop_probability {
         c.range(&format!("{at}.drop_probability"), p, 0.0, 1.0, "");
@@ -508,6 +529,7 @@ fn camera(c: &mut Checker, at: &str, cam: &crate::CameraSpec, s: &Scene) {
     if let Some(sd) = cam.bump_sd_mm {
         c.range(&format!("{at}.bump_sd_mm"), sd, 0.0, 50.0, "mm");
     }
+    lighting(c, at, cam);
     if let Some(sd) = cam.timestamp_jitter_sd_s {
         // Kept well under a frame interval, so that the stamps keep the frames' order.
         c.range(&format!("{at}.timestamp_jitter_sd_s"), sd, 0.0, 0.002, "s");
