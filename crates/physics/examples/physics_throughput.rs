@@ -8,8 +8,8 @@
 use std::time::Instant;
 
 use catchbench_physics::{
-    AirEffects, Device, DeviceAParams, ObjectFlightParams, ObjectParams, RangeSetup,
-    launch_device_a, simulate_object_flight, throw_through_gate,
+    AirEffects, DeviceAParams, DeviceBParams, ObjectFlightParams, ObjectParams, Release,
+    launch_device_a, launch_device_b, simulate_object_flight,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -57,21 +57,34 @@ fn main() {
             err * 1e3
         );
     }
-    for (name, dev) in [
-        ("A", Device::a(ObjectParams::tennis_ball())),
-        ("B", Device::b(ObjectParams::tennis_ball())),
-    ] {
-        let setup = RangeSetup::new(dev);
+    type Launch = fn(&mut ChaCha8Rng) -> Option<Release>;
+    let devices: [(&str, Launch); 2] = [
+        ("A", |rng| {
+            launch_device_a(&DeviceAParams::default(), rng).ok()
+        }),
+        ("B", |rng| {
+            launch_device_b(&DeviceBParams::default(), rng).ok()
+        }),
+    ];
+    for (name, launch) in devices {
         let n = 500;
         let t0 = Instant::now();
         for i in 0..n {
-            std::hint::black_box(throw_through_gate(&setup, i).ok());
+            let mut rng = ChaCha8Rng::seed_from_u64(i);
+            let flight = launch(&mut rng).map(|release| {
+                let p = ObjectFlightParams {
+                    release,
+                    ..params(1e-3, AirEffects::default())
+                };
+                simulate_object_flight(&p, &mut rng).ok()
+            });
+            std::hint::black_box(flight);
         }
         let rate = n as f64 / t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         for i in 0..n {
             let mut rng = ChaCha8Rng::seed_from_u64(i);
-            std::hint::black_box(dev.launch(&mut rng).ok());
+            std::hint::black_box(launch(&mut rng));
         }
         let dev_rate = n as f64 / t1.elapsed().as_secs_f64();
         println!(

@@ -22,7 +22,6 @@ mod device_b;
 mod flight;
 mod object;
 mod object_flight;
-mod range;
 
 pub use air::{
     AIR_VISCOSITY_PA_S, AirModel, Turbulence, TurbulenceModel, drag_force, lift_coefficient,
@@ -35,10 +34,6 @@ pub use flight::{Flight, FlightParams, GatePass, State, Termination, simulate_fl
 pub use object::{ObjectKind, ObjectParams, TENNIS_WALL_M};
 pub use object_flight::{
     AirEffects, DEFAULT_SPIN_DECAY, ObjectFlightParams, Release, aero_force, simulate_object_flight,
-};
-pub use range::{
-    AIR_STREAM, Device, LAUNCH_STREAM, Passage, RangeResult, RangeSetup, range_experiment, ranges,
-    throw_through_gate,
 };
 
 /// Errors of the physics stage.
