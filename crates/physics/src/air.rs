@@ -1,31 +1,9 @@
-//! The air: quadratic drag (eq. 3-4, applied in 3-D) and a turbulent side force.
+//! The air: a turbulent side force and Magnus lift (the quadratic drag of eq. 3-4, applied
+//! in 3-D on the object's frontal area, is in `object_flight::aero_force`).
 
 use nalgebra::Vector3;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
-
-/// Quadratic drag and the object's frontal area.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AirModel {
-    /// Air density, kg/m^3.
-    pub density_kg_m3: f64,
-    /// Drag coefficient c_w of this throw.
-    pub drag_coefficient: f64,
-    /// Frontal area A, m^2.
-    pub frontal_area_m2: f64,
-}
-
-impl AirModel {
-    /// The k of eq. 4: c_w * rho * A / 2, in kg/m.
-    pub fn k(&self) -> f64 {
-        0.5 * self.drag_coefficient * self.density_kg_m3 * self.frontal_area_m2
-    }
-}
-
-/// Drag force F = -k |v| v (the 3-D form of eq. 3), N.
-pub fn drag_force(air: &AirModel, v: &Vector3<f64>) -> Vector3<f64> {
-    -air.k() * v.norm() * v
-}
 
 /// A turbulent side force: an Ornstein-Uhlenbeck coefficient vector `c` (two components
 /// perpendicular to the velocity) times the dynamic pressure and the frontal area.
@@ -68,11 +46,6 @@ impl Turbulence {
     /// The current coefficients along the two axes perpendicular to the velocity.
     pub fn coefficients(&self) -> [f64; 2] {
         self.state
-    }
-
-    /// The side force for velocity `v`, N.
-    pub fn force(&self, air: &AirModel, v: &Vector3<f64>) -> Vector3<f64> {
-        side_force(self.state, air.density_kg_m3, air.frontal_area_m2, v)
     }
 }
 

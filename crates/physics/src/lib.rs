@@ -23,14 +23,11 @@ mod flight;
 mod object;
 mod object_flight;
 
-pub use air::{
-    AIR_VISCOSITY_PA_S, AirModel, Turbulence, TurbulenceModel, drag_force, lift_coefficient,
-    magnus_force,
-};
+pub use air::{AIR_VISCOSITY_PA_S, Turbulence, TurbulenceModel, lift_coefficient, magnus_force};
 pub use barrier::{BarrierReading, BarrierSensor, LightBarrier};
 pub use device_a::{DeviceAParams, launch_device_a};
 pub use device_b::{DeviceBParams, launch_device_b};
-pub use flight::{Flight, FlightParams, GatePass, State, Termination, simulate_flight};
+pub use flight::{Flight, GatePass, State, Termination};
 pub use object::{ObjectKind, ObjectParams, TENNIS_WALL_M};
 pub use object_flight::{
     AirEffects, DEFAULT_SPIN_DECAY, ObjectFlightParams, Release, aero_force, simulate_object_flight,

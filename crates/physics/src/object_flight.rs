@@ -1,7 +1,9 @@
 //! The flight of any Table I object: drag on its orientation-dependent frontal area,
 //! Magnus lift from its spin, a Reynolds-scaled turbulent side force and a spin-decay
-//! torque, each switchable on its own. Integrated as [`crate::simulate_flight`] is
-//! (leapfrog start, forces reset each step, de-staggered velocities, Hermite crossing).
+//! torque, each switchable on its own. The one flight integrator, as the crate's
+//! documentation describes it (leapfrog start, forces reset each step, de-staggered
+//! velocities, Hermite crossing); tests/flight_accuracy.rs and object_flight_accuracy.rs
+//! hold it to an independent RK4 and to the closed-form parabola.
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use rand::Rng;

@@ -1,55 +1,69 @@
-//! The rapier flight must match an independent high-accuracy integration of the same
-//! ODE (gravity plus 3-D quadratic drag, dv/dt = g - k/m |v| v): within 0.1 mm at the
-//! gate 3 m away (issue 2 and 3). A drag-free throw must land on the closed-form
-//! parabola to 1e-6 mm: with the leapfrog start, symplectic Euler is exact for
-//! constant acceleration.
+//! The rapier flight (`simulate_object_flight`, the one flight integrator) must match an
+//! independent high-accuracy integration of the same ODE (gravity plus 3-D quadratic
+//! drag, dv/dt = g - k/m |v| v): within 0.1 mm at the gate 3 m away. A drag-free throw
+//! must land on the closed-form parabola to 1e-6 mm: with the leapfrog start, symplectic
+//! Euler is exact for constant acceleration.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
-use catchbench_physics::{AirModel, Flight, FlightParams, Termination, simulate_flight};
+use catchbench_physics::{
+    AirEffects, Flight, ObjectFlightParams, ObjectParams, Release, Termination,
+    simulate_object_flight,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-fn params(drag: bool, dt_s: f64) -> FlightParams {
-    FlightParams {
+/// The tennis ball (56 g, r = 32.5 mm: a sphere, so its frontal area is pi r^2 in any
+/// orientation), drag on or off, no lift, no turbulence.
+fn params(drag: bool, dt_s: f64) -> ObjectFlightParams {
+    ObjectFlightParams {
         gravity_m_s2: 9.81,
         dt_s,
         max_flight_s: 1.0,
-        mass_kg: 0.056,
-        radius_m: 0.0325,
-        air: AirModel {
-            density_kg_m3: 1.204,
-            drag_coefficient: 0.55,
-            frontal_area_m2: std::f64::consts::PI * 0.0325 * 0.0325,
+        object: ObjectParams::tennis_ball(),
+        density_kg_m3: 1.204,
+        drag_coefficient: 0.55,
+        effects: AirEffects {
+            drag,
+            magnus: false,
+            turbulence: None,
+            spin_decay: None,
         },
-        drag,
-        turbulence: None,
-        release_point_m: [0.0, 0.0, 1.0],
-        release_time_s: 0.0,
-        launch_velocity_m_s: [9.88, 0.35, 1.52],
-        launch_spin_rad_s: [0.0; 3],
+        release: Release {
+            t_s: 0.0,
+            position_m: [0.0, 0.0, 1.0],
+            velocity_m_s: [9.88, 0.35, 1.52],
+            spin_rad_s: [0.0; 3],
+            rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
+        },
         gate_x_m: 3.0,
         floor_z_m: 0.0,
         after_gate_s: 0.01,
     }
 }
 
-fn fly(p: &FlightParams) -> Flight {
+fn fly(p: &ObjectFlightParams) -> Flight {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    simulate_flight(p, &mut rng).unwrap()
+    simulate_object_flight(p, &mut rng).unwrap()
 }
 
 /// Classical RK4 of the same ODE at a tiny step, independent of the world's code.
-fn reference_gate(p: &FlightParams, h: f64) -> (f64, [f64; 3]) {
-    let k = if p.drag { p.air.k() / p.mass_kg } else { 0.0 };
+fn reference_gate(p: &ObjectFlightParams, h: f64) -> (f64, [f64; 3]) {
+    let r = p.object.radius_m;
+    let area = std::f64::consts::PI * r * r;
+    let k = if p.effects.drag {
+        0.5 * p.density_kg_m3 * p.drag_coefficient * area / p.object.mass_kg
+    } else {
+        0.0
+    };
     let g = p.gravity_m_s2;
     let acc = |v: [f64; 3]| {
         let s = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         [-k * s * v[0], -k * s * v[1], -g - k * s * v[2]]
     };
-    let mut x = p.release_point_m;
-    let mut v = p.launch_velocity_m_s;
-    let mut t = p.release_time_s;
+    let mut x = p.release.position_m;
+    let mut v = p.release.velocity_m_s;
+    let mut t = p.release.t_s;
     loop {
         let add =
             |a: [f64; 3], b: [f64; 3], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
@@ -90,7 +104,7 @@ fn drag_free_flight_is_the_closed_form_parabola() {
     assert_eq!(flight.termination(), Termination::PassedGate);
     for s in flight.states().iter().step_by(17) {
         let t = s.t_s;
-        let [vx, vy, vz] = p.launch_velocity_m_s;
+        let [vx, vy, vz] = p.release.velocity_m_s;
         let expect = [vx * t, vy * t, 1.0 + vz * t - 0.5 * 9.81 * t * t];
         for k in 0..3 {
             assert!(
@@ -103,7 +117,7 @@ fn drag_free_flight_is_the_closed_form_parabola() {
         assert!((s.velocity_m_s[2] - (vz - 9.81 * t)).abs() < 1e-9);
     }
     let gate = flight.gate().unwrap();
-    let t_gate = 3.0 / p.launch_velocity_m_s[0];
+    let t_gate = 3.0 / p.release.velocity_m_s[0];
     assert!((gate.t_s - t_gate).abs() < 1e-9, "{} vs {t_gate}", gate.t_s);
 }
 
@@ -143,8 +157,8 @@ fn invalid_parameters_are_errors_not_panics() {
     let mut p = params(true, 1e-3);
     p.dt_s = 0.0;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    assert!(simulate_flight(&p, &mut rng).is_err());
+    assert!(simulate_object_flight(&p, &mut rng).is_err());
     let mut p = params(true, 1e-3);
-    p.launch_velocity_m_s[0] = f64::NAN;
-    assert!(simulate_flight(&p, &mut rng).is_err());
+    p.release.velocity_m_s[0] = f64::NAN;
+    assert!(simulate_object_flight(&p, &mut rng).is_err());
 }

@@ -4,13 +4,11 @@
 //! (spin decay off, so omega is constant and the reference integrates
 //! dv/dt = g - k/m |v| v + 1/2 rho A C_L(S)/m |v| (omega_hat x v) with Stepanek's
 //! C_L(S) = S / (2.022 S + 0.981), written out here independently of the library).
-//! Also: `simulate_object_flight` with drag only agrees with the old `simulate_flight`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
 use catchbench_physics::{
-    AirEffects, AirModel, FlightParams, ObjectFlightParams, ObjectParams, PhysicsError, Release,
-    simulate_flight, simulate_object_flight,
+    AirEffects, ObjectFlightParams, ObjectParams, PhysicsError, Release, simulate_object_flight,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -126,38 +124,6 @@ fn magnus_flight_matches_an_independent_rk4_at_the_gate_to_0_1_mm() {
     let none = reference_gate(&params(1e-3, [0.0, 33.6, 0.0], false), 1e-5).1[2];
     eprintln!("topspin drop {:.1} mm", (none - lift) * 1e3);
     assert!(none - lift > 5e-3);
-}
-
-#[test]
-fn drag_only_object_flight_agrees_with_simulate_flight() {
-    let p = params(1e-3, [0.0; 3], false);
-    let old = FlightParams {
-        gravity_m_s2: 9.81,
-        dt_s: 1e-3,
-        max_flight_s: 1.0,
-        mass_kg: 0.056,
-        radius_m: 0.0325,
-        air: AirModel {
-            density_kg_m3: 1.204,
-            drag_coefficient: 0.55,
-            frontal_area_m2: std::f64::consts::PI * 0.0325 * 0.0325,
-        },
-        drag: true,
-        turbulence: None,
-        release_point_m: [0.0, 0.0, 1.0],
-        release_time_s: 0.0,
-        launch_velocity_m_s: [9.88, 0.35, 1.52],
-        launch_spin_rad_s: [0.0; 3],
-        gate_x_m: 3.0,
-        floor_z_m: 0.0,
-        after_gate_s: 0.01,
-    };
-    let a = simulate_object_flight(&p, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
-    let b = simulate_flight(&old, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
-    let (ga, gb) = (a.gate().unwrap(), b.gate().unwrap());
-    for k in 0..3 {
-        assert!((ga.position_m[k] - gb.position_m[k]).abs() < 1e-9);
-    }
 }
 
 /// rapier clamps a step's rotation to pi/4 (|omega| <= pi / (4 h)): at 5 ms a 163 rad/s
