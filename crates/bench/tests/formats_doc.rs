@@ -1,74 +1,58 @@
 //! docs/formats.md documents every CSV the binary writes: each of its column tables must
 //! name the columns the code writes, in their order, so that the page cannot drift from
-//! the files (a column added, dropped or moved without the page fails here).
+//! the files (a column added, dropped or moved without the page fails here); throws.csv's
+//! types and units, too.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::Path;
 
-/// The first-column names (between backticks) of the table under the `### \`FILE\``
-/// heading of docs/formats.md.
-fn documented_columns(doc: &str, file: &str) -> Vec<String> {
+/// The table rows (lines starting with `` | ` ``) under the `### \`FILE\`` heading of
+/// docs/formats.md.
+fn table_rows<'a>(doc: &'a str, file: &str) -> Vec<&'a str> {
     let heading = format!("### `{file}`");
     let start = doc
         .find(&heading)
         .unwrap_or_else(|| panic!("docs/formats.md has no section {heading}"));
     let section = &doc[start + heading.len()..];
     let section = &section[..section.find("\n#").unwrap_or(section.len())];
-    section
-        .lines()
-        .filter(|l| l.starts_with("| `"))
+    section.lines().filter(|l| l.starts_with("| `")).collect()
+}
+
+/// The first-column names (between backticks) of the table under the `### \`FILE\``
+/// heading of docs/formats.md.
+fn documented_columns(doc: &str, file: &str) -> Vec<String> {
+    table_rows(doc, file)
+        .into_iter()
         .map(|l| l[3..].split('`').next().unwrap().to_owned())
         .collect()
 }
 
-fn columns(header: &str) -> Vec<String> {
-    header.split(',').map(str::to_owned).collect()
+/// The name, type and unit cells of that table's rows (the name without its backticks).
+fn documented_typed_columns(doc: &str, file: &str) -> Vec<[String; 3]> {
+    table_rows(doc, file)
+        .into_iter()
+        .map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            [cells[1].trim_matches('`'), cells[2], cells[3]].map(str::to_owned)
+        })
+        .collect()
 }
 
 #[test]
-fn formats_doc_matches_the_files() {
+fn formats_doc_gives_the_throws_columns_types_and_units() {
     let doc = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/formats.md"),
     )
     .expect("docs/formats.md");
-    let passages = format!(
-        "{},{}",
-        catchbench_bench::PASSAGES_HEADER,
-        catchbench_bench::PASSAGES_OBSERVED_HEADER
-    );
-    let detections = catchbench_bench::detections_csv(&[]);
-    let throws: Vec<String> = catchbench_study::CSV_COLUMNS
+    let want: Vec<[String; 3]> = catchbench_study::COLUMNS
         .iter()
-        .map(|c| (*c).to_owned())
+        .map(|c| {
+            let unit = c.unit.unwrap_or_default().to_owned();
+            [c.name.to_owned(), c.type_name(), unit]
+        })
         .collect();
-    for (file, want) in [
-        (
-            "trajectory.csv",
-            columns(catchbench_bench::TRAJECTORY_HEADER),
-        ),
-        (
-            "observations.csv",
-            columns(catchbench_bench::OBSERVATIONS_HEADER),
-        ),
-        ("gantry.csv", columns(catchbench_bench::GANTRY_HEADER)),
-        ("throws.csv", throws),
-        ("passages.csv", columns(&passages)),
-        ("detections.csv", columns(detections.trim_end())),
-        (
-            "world_views.csv",
-            catchbench_bench::WORLD_VIEWS_COLUMNS
-                .iter()
-                .map(|c| c.to_string())
-                .collect(),
-        ),
-        (
-            "PREDICTIONS.csv",
-            columns("throw,sweep_point,estimator,y_m,z_m"),
-        ),
-    ] {
-        assert_eq!(documented_columns(&doc, file), want, "{file}");
-    }
+    assert_eq!(documented_typed_columns(&doc, "throws.csv"), want);
 }
 
 /// The fields a value serialises to, sorted (a JSON object's fields have no order).

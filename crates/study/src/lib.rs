@@ -56,7 +56,7 @@ pub use report::{
     write_passage_scatter, write_throw_figure,
 };
 pub use require::{Judgement, Requirement, judge};
-pub use row::{CSV_COLUMNS, ThrowRow, csv_header};
+pub use row::{COLUMNS, CSV_COLUMNS, Column, ColumnKind, ColumnValue, ThrowRow, csv_header};
 pub use seed::throw_seed;
 pub use stats::{GroupSummary, Summary, summarize, wilson_interval};
 pub use sweep::{Shard, Sweep, SweepPoint, parse_sweep, sweep_points};

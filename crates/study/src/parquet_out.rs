@@ -7,8 +7,9 @@
 //! finite number, else STRING), the second writes row groups of [`ROWS_PER_GROUP`] rows.
 //! Memory stays flat in the number of throws.
 //!
-//! Columns: those of [`CSV_COLUMNS`] in their order, then one per swept key. Unsigned
-//! integers carry Parquet's unsigned INTEGER annotation; an empty CSV cell is a null.
+//! Columns: those of [`COLUMNS`] in their order, typed by their [`ColumnKind`], then one
+//! per swept key. Unsigned integers carry Parquet's unsigned INTEGER annotation; an empty
+//! CSV cell is a null.
 //! The file is written uncompressed (no codec crates in the build) and its bytes depend
 //! only on throws.csv.
 
@@ -25,6 +26,7 @@ use parquet::schema::types::Type;
 
 use crate::csvio::ThrowsReader;
 use crate::error::io_err;
+use crate::row::{COLUMNS, ColumnKind, ColumnValue};
 use crate::{StudyError, THROWS_FILE, ThrowRow};
 
 /// The file name, next to throws.csv.
@@ -33,119 +35,121 @@ pub const PARQUET_FILE: &str = "throws.parquet";
 /// Rows per row group: about 0.5 MB of column buffers.
 const ROWS_PER_GROUP: usize = 4_096;
 
-/// One swept column's values in the current row group.
-enum Swept {
-    Number(Vec<f64>, Vec<i16>),
-    Text(Vec<ByteArray>, Vec<i16>),
+/// One column's values in the current row group, by Parquet's physical type.
+enum Values {
+    I64(Vec<i64>),
+    I32(Vec<i32>),
+    Bytes(Vec<ByteArray>),
+    Bool(Vec<bool>),
+    Double(Vec<f64>),
 }
 
-/// The current row group's columns (optional ones keep their definition levels).
-#[derive(Default)]
+/// One column of the current row group; an optional one keeps its definition levels.
+struct Col {
+    values: Values,
+    defs: Option<Vec<i16>>,
+}
+
+impl Col {
+    fn new(kind: ColumnKind, optional: bool) -> Col {
+        let values = match kind {
+            ColumnKind::U64 => Values::I64(Vec::new()),
+            ColumnKind::U32 => Values::I32(Vec::new()),
+            ColumnKind::Str => Values::Bytes(Vec::new()),
+            ColumnKind::Bool => Values::Bool(Vec::new()),
+            ColumnKind::F64 => Values::Double(Vec::new()),
+        };
+        Col {
+            values,
+            defs: optional.then(Vec::new),
+        }
+    }
+
+    /// Adds a cell (`None`: a null); false when it does not fit the column.
+    fn push(&mut self, cell: Option<ColumnValue<'_>>) -> bool {
+        match &mut self.defs {
+            Some(d) => d.push(i16::from(cell.is_some())),
+            None if cell.is_none() => return false,
+            None => {}
+        }
+        // Parquet stores UINT_64 in INT64's bits (and UINT_32 in INT32's); readers that
+        // honour the annotation read the unsigned value back.
+        match (&mut self.values, cell) {
+            (_, None) => {}
+            (Values::I64(v), Some(ColumnValue::U64(x))) => v.push(x as i64),
+            (Values::I32(v), Some(ColumnValue::U32(x))) => v.push(x as i32),
+            (Values::Bytes(v), Some(ColumnValue::Str(x))) => v.push(ByteArray::from(x)),
+            (Values::Bool(v), Some(ColumnValue::Bool(x))) => v.push(x),
+            (Values::Double(v), Some(ColumnValue::F64(x))) => v.push(x),
+            _ => return false,
+        }
+        true
+    }
+
+    /// Writes the values, and the levels of an optional column, into `col`.
+    fn write(&self, col: &mut SerializedColumnWriter<'_>) -> parquet::errors::Result<()> {
+        let defs = self.defs.as_deref();
+        match &self.values {
+            Values::I64(v) => col.typed::<Int64Type>().write_batch(v, defs, None),
+            Values::I32(v) => col.typed::<Int32Type>().write_batch(v, defs, None),
+            Values::Bytes(v) => col.typed::<ByteArrayType>().write_batch(v, defs, None),
+            Values::Bool(v) => col.typed::<BoolType>().write_batch(v, defs, None),
+            Values::Double(v) => col.typed::<DoubleType>().write_batch(v, defs, None),
+        }
+        .map(drop)
+    }
+}
+
+/// A column of the file: its name, its kind and whether it is optional.
+type FileColumn<'a> = (&'a str, ColumnKind, bool);
+
+/// The file's columns: [`COLUMNS`], then one per swept key, an optional double where
+/// `numeric`, else optional text.
+fn file_columns<'a>(keys: &'a [String], numeric: &[bool]) -> Vec<FileColumn<'a>> {
+    let fixed = COLUMNS.iter().map(|c| (c.name, c.kind(), c.optional()));
+    let swept = keys.iter().zip(numeric).map(|(key, &n)| {
+        let kind = if n { ColumnKind::F64 } else { ColumnKind::Str };
+        (key.as_str(), kind, true)
+    });
+    fixed.chain(swept).collect()
+}
+
+/// The current row group: one [`Col`] per file column.
 struct Group {
-    throw: Vec<i64>,
-    seed: Vec<i64>,
-    sweep_point: Vec<i32>,
-    estimator: Vec<ByteArray>,
-    caught: Vec<bool>,
-    miss_reason: (Vec<ByteArray>, Vec<i16>),
-    /// err_y, err_z, pass_y, pass_z, pred_y, pred_z.
-    metres: [(Vec<f64>, Vec<i16>); 6],
-    v0_true: Vec<f64>,
-    v0_measured: (Vec<f64>, Vec<i16>),
-    frames_detected: Vec<i32>,
-    gripper: [(Vec<f64>, Vec<i16>); 2],
-    in_reach: Vec<bool>,
-    /// pass_meas_y, pass_meas_z, err_meas_y, err_meas_z.
-    measured: [(Vec<f64>, Vec<i16>); 4],
-    swept: Vec<Swept>,
+    cols: Vec<Col>,
+    /// The swept columns' kinds ([`ColumnKind::F64`] or [`ColumnKind::Str`]).
+    swept: Vec<ColumnKind>,
     rows: usize,
 }
 
-fn push_opt<T>(col: &mut (Vec<T>, Vec<i16>), v: Option<T>) {
-    match v {
-        Some(v) => {
-            col.0.push(v);
-            col.1.push(1);
+impl Group {
+    fn new(columns: &[FileColumn<'_>]) -> Group {
+        Group {
+            cols: columns.iter().map(|&(_, k, o)| Col::new(k, o)).collect(),
+            swept: columns[COLUMNS.len()..].iter().map(|c| c.1).collect(),
+            rows: 0,
         }
-        None => col.1.push(0),
+    }
+
+    /// Adds a row; false when it does not fit the columns.
+    fn push(&mut self, r: &ThrowRow) -> bool {
+        let fixed = COLUMNS.iter().map(|c| c.value(r));
+        let swept = (r.swept.iter().zip(&self.swept)).map(|((_, v), &k)| swept_value(v, k));
+        let cells: Vec<Option<ColumnValue<'_>>> = fixed.chain(swept).collect();
+        if cells.len() != self.cols.len() {
+            return false;
+        }
+        self.rows += 1;
+        self.cols.iter_mut().zip(cells).all(|(c, v)| c.push(v))
     }
 }
 
-impl Group {
-    fn new(numeric: &[bool]) -> Group {
-        Group {
-            swept: numeric
-                .iter()
-                .map(|&n| {
-                    if n {
-                        Swept::Number(Vec::new(), Vec::new())
-                    } else {
-                        Swept::Text(Vec::new(), Vec::new())
-                    }
-                })
-                .collect(),
-            ..Group::default()
-        }
-    }
-
-    fn push(&mut self, r: &ThrowRow) {
-        // Parquet stores UINT_64 in INT64's bits; readers that honour the annotation
-        // read the u64 back.
-        self.throw.push(r.throw as i64);
-        self.seed.push(r.seed as i64);
-        self.sweep_point.push(r.sweep_point as i32);
-        self.estimator.push(ByteArray::from(r.estimator.as_str()));
-        self.caught.push(r.caught);
-        push_opt(
-            &mut self.miss_reason,
-            r.miss_reason.as_deref().map(ByteArray::from),
-        );
-        let metres = [
-            r.err_y_m, r.err_z_m, r.pass_y_m, r.pass_z_m, r.pred_y_m, r.pred_z_m,
-        ];
-        for (col, v) in self.metres.iter_mut().zip(metres) {
-            push_opt(col, v);
-        }
-        self.v0_true.push(r.v0_true_m_s);
-        push_opt(&mut self.v0_measured, r.v0_measured_m_s);
-        self.frames_detected.push(r.frames_detected as i32);
-        for (col, v) in self
-            .gripper
-            .iter_mut()
-            .zip([r.gripper_err_y_m, r.gripper_err_z_m])
-        {
-            push_opt(col, v);
-        }
-        self.in_reach.push(r.in_reach);
-        let measured = [
-            r.pass_meas_y_m,
-            r.pass_meas_z_m,
-            r.err_meas_y_m,
-            r.err_meas_z_m,
-        ];
-        for (col, v) in self.measured.iter_mut().zip(measured) {
-            push_opt(col, v);
-        }
-        for (col, (_, value)) in self.swept.iter_mut().zip(&r.swept) {
-            match col {
-                Swept::Number(v, d) => match parse_number(value) {
-                    Some(x) => {
-                        v.push(x);
-                        d.push(1);
-                    }
-                    None => d.push(0),
-                },
-                Swept::Text(v, d) => {
-                    if value.is_empty() {
-                        d.push(0);
-                    } else {
-                        v.push(ByteArray::from(value.as_str()));
-                        d.push(1);
-                    }
-                }
-            }
-        }
-        self.rows += 1;
+/// A swept value as a cell of its column's kind: a number in a number column (the first
+/// pass made sure every value there is one), else its text; empty is a null.
+fn swept_value(s: &str, kind: ColumnKind) -> Option<ColumnValue<'_>> {
+    match kind {
+        ColumnKind::F64 => parse_number(s).map(ColumnValue::F64),
+        _ => (!s.is_empty()).then_some(ColumnValue::Str(s)),
     }
 }
 
@@ -153,12 +157,27 @@ fn parse_number(s: &str) -> Option<f64> {
     s.parse::<f64>().ok().filter(|x| x.is_finite())
 }
 
-fn primitive(
-    name: &str,
-    physical: Physical,
-    logical: Option<LogicalType>,
-    optional: bool,
-) -> parquet::errors::Result<Arc<Type>> {
+/// The file's schema: `columns` from [`file_columns`], in their order.
+fn schema(columns: &[FileColumn<'_>]) -> parquet::errors::Result<Type> {
+    let fields = columns
+        .iter()
+        .map(|&(name, kind, optional)| primitive(name, kind, optional))
+        .collect::<parquet::errors::Result<Vec<_>>>()?;
+    Type::group_type_builder("throw_row")
+        .with_fields(fields)
+        .build()
+}
+
+/// One column's type: whole numbers carry the unsigned INTEGER annotation, text STRING.
+fn primitive(name: &str, kind: ColumnKind, optional: bool) -> parquet::errors::Result<Arc<Type>> {
+    let unsigned = |bits| Some(LogicalType::integer(bits, false));
+    let (physical, logical) = match kind {
+        ColumnKind::U64 => (Physical::INT64, unsigned(64)),
+        ColumnKind::U32 => (Physical::INT32, unsigned(32)),
+        ColumnKind::Str => (Physical::BYTE_ARRAY, Some(LogicalType::String)),
+        ColumnKind::Bool => (Physical::BOOLEAN, None),
+        ColumnKind::F64 => (Physical::DOUBLE, None),
+    };
     let repetition = if optional {
         Repetition::OPTIONAL
     } else {
@@ -169,63 +188,6 @@ fn primitive(
         .with_logical_type(logical)
         .build()
         .map(Arc::new)
-}
-
-fn schema(keys: &[String], numeric: &[bool]) -> parquet::errors::Result<Type> {
-    let unsigned = |bits| Some(LogicalType::integer(bits, false));
-    let double = |name: &str, optional| primitive(name, Physical::DOUBLE, None, optional);
-    let mut fields = vec![
-        primitive("throw", Physical::INT64, unsigned(64), false)?,
-        primitive("seed", Physical::INT64, unsigned(64), false)?,
-        primitive("sweep_point", Physical::INT32, unsigned(32), false)?,
-        primitive(
-            "estimator",
-            Physical::BYTE_ARRAY,
-            Some(LogicalType::String),
-            false,
-        )?,
-        primitive("caught", Physical::BOOLEAN, None, false)?,
-        primitive(
-            "miss_reason",
-            Physical::BYTE_ARRAY,
-            Some(LogicalType::String),
-            true,
-        )?,
-    ];
-    for name in [
-        "err_y_m", "err_z_m", "pass_y_m", "pass_z_m", "pred_y_m", "pred_z_m",
-    ] {
-        fields.push(double(name, true)?);
-    }
-    fields.push(double("v0_true_m_s", false)?);
-    fields.push(double("v0_measured_m_s", true)?);
-    fields.push(primitive(
-        "frames_detected",
-        Physical::INT32,
-        unsigned(32),
-        false,
-    )?);
-    fields.push(double("gripper_err_y_m", true)?);
-    fields.push(double("gripper_err_z_m", true)?);
-    fields.push(primitive("in_reach", Physical::BOOLEAN, None, false)?);
-    for name in [
-        "pass_meas_y_m",
-        "pass_meas_z_m",
-        "err_meas_y_m",
-        "err_meas_z_m",
-    ] {
-        fields.push(double(name, true)?);
-    }
-    for (key, &n) in keys.iter().zip(numeric) {
-        fields.push(if n {
-            double(key, true)?
-        } else {
-            primitive(key, Physical::BYTE_ARRAY, Some(LogicalType::String), true)?
-        });
-    }
-    Type::group_type_builder("throw_row")
-        .with_fields(fields)
-        .build()
 }
 
 /// Writes `dir/throws.parquet` from `dir/throws.csv`; returns its path.
@@ -250,7 +212,8 @@ pub fn write_throws_parquet(dir: &Path) -> Result<std::path::PathBuf, StudyError
     }
 
     // Pass 2: the rows, a row group at a time.
-    let schema = Arc::new(schema(&keys, &numeric).map_err(pq_err)?);
+    let columns = file_columns(&keys, &numeric);
+    let schema = Arc::new(schema(&columns).map_err(pq_err)?);
     let props = Arc::new(
         WriterProperties::builder()
             .set_created_by(format!("catchbench {}", env!("CARGO_PKG_VERSION")))
@@ -261,12 +224,17 @@ pub fn write_throws_parquet(dir: &Path) -> Result<std::path::PathBuf, StudyError
     let mut writer =
         SerializedFileWriter::new(BufWriter::new(file), schema, props).map_err(pq_err)?;
     let mut reader = ThrowsReader::open(&csv)?;
-    let mut group = Group::new(&numeric);
+    let mut group = Group::new(&columns);
     while let Some(line) = reader.next_line()? {
-        group.push(&line.row);
+        if !group.push(&line.row) {
+            return Err(pq_err(parquet::errors::ParquetError::General(format!(
+                "line {} does not fit the columns",
+                reader.line_no()
+            ))));
+        }
         if group.rows == ROWS_PER_GROUP {
             write_group(&mut writer, &group).map_err(pq_err)?;
-            group = Group::new(&numeric);
+            group = Group::new(&columns);
         }
     }
     if group.rows > 0 {
@@ -282,107 +250,20 @@ pub fn write_throws_parquet(dir: &Path) -> Result<std::path::PathBuf, StudyError
     Ok(out)
 }
 
+/// Writes `g` as one row group, its columns in the schema's order.
 fn write_group(
     writer: &mut SerializedFileWriter<BufWriter<File>>,
     g: &Group,
 ) -> parquet::errors::Result<()> {
     let mut rg = writer.next_row_group()?;
-    let mut n = 0usize;
-    let mut next =
-        |rg: &mut parquet::file::writer::SerializedRowGroupWriter<'_, _>,
-         write: &mut dyn FnMut(&mut SerializedColumnWriter<'_>) -> parquet::errors::Result<()>|
-         -> parquet::errors::Result<()> {
-            let Some(mut col) = rg.next_column()? else {
-                return Err(parquet::errors::ParquetError::General(format!(
-                    "the schema has fewer columns than the writer ({n})"
-                )));
-            };
-            write(&mut col)?;
-            n += 1;
-            col.close()
+    for (n, c) in g.cols.iter().enumerate() {
+        let Some(mut col) = rg.next_column()? else {
+            return Err(parquet::errors::ParquetError::General(format!(
+                "the schema has fewer columns than the writer ({n})"
+            )));
         };
-    next(&mut rg, &mut |c| {
-        c.typed::<Int64Type>()
-            .write_batch(&g.throw, None, None)
-            .map(drop)
-    })?;
-    next(&mut rg, &mut |c| {
-        c.typed::<Int64Type>()
-            .write_batch(&g.seed, None, None)
-            .map(drop)
-    })?;
-    next(&mut rg, &mut |c| {
-        c.typed::<Int32Type>()
-            .write_batch(&g.sweep_point, None, None)
-            .map(drop)
-    })?;
-    next(&mut rg, &mut |c| {
-        c.typed::<ByteArrayType>()
-            .write_batch(&g.estimator, None, None)
-            .map(drop)
-    })?;
-    next(&mut rg, &mut |c| {
-        c.typed::<BoolType>()
-            .write_batch(&g.caught, None, None)
-            .map(drop)
-    })?;
-    next(&mut rg, &mut |c| {
-        c.typed::<ByteArrayType>()
-            .write_batch(&g.miss_reason.0, Some(&g.miss_reason.1), None)
-            .map(drop)
-    })?;
-    for (v, d) in &g.metres {
-        next(&mut rg, &mut |c| {
-            c.typed::<DoubleType>()
-                .write_batch(v, Some(d), None)
-                .map(drop)
-        })?;
-    }
-    next(&mut rg, &mut |c| {
-        c.typed::<DoubleType>()
-            .write_batch(&g.v0_true, None, None)
-            .map(drop)
-    })?;
-    next(&mut rg, &mut |c| {
-        c.typed::<DoubleType>()
-            .write_batch(&g.v0_measured.0, Some(&g.v0_measured.1), None)
-            .map(drop)
-    })?;
-    next(&mut rg, &mut |c| {
-        c.typed::<Int32Type>()
-            .write_batch(&g.frames_detected, None, None)
-            .map(drop)
-    })?;
-    for (v, d) in &g.gripper {
-        next(&mut rg, &mut |c| {
-            c.typed::<DoubleType>()
-                .write_batch(v, Some(d), None)
-                .map(drop)
-        })?;
-    }
-    next(&mut rg, &mut |c| {
-        c.typed::<BoolType>()
-            .write_batch(&g.in_reach, None, None)
-            .map(drop)
-    })?;
-    for (v, d) in &g.measured {
-        next(&mut rg, &mut |c| {
-            c.typed::<DoubleType>()
-                .write_batch(v, Some(d), None)
-                .map(drop)
-        })?;
-    }
-    for s in &g.swept {
-        next(&mut rg, &mut |c| match s {
-            Swept::Number(v, d) => c
-                .typed::<DoubleType>()
-                .write_batch(v, Some(d), None)
-                .map(drop),
-            Swept::Text(v, d) => c
-                .typed::<ByteArrayType>()
-                .write_batch(v, Some(d), None)
-                .map(drop),
-        })?;
+        c.write(&mut col)?;
+        col.close()?;
     }
     rg.close().map(drop)
 }

@@ -2,31 +2,318 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The fixed columns of `throws.csv`; one column per swept key follows them.
-pub const CSV_COLUMNS: [&str; 22] = [
-    "throw",
-    "seed",
-    "sweep_point",
-    "estimator",
-    "caught",
-    "miss_reason",
-    "err_y_m",
-    "err_z_m",
-    "pass_y_m",
-    "pass_z_m",
-    "pred_y_m",
-    "pred_z_m",
-    "v0_true_m_s",
-    "v0_measured_m_s",
-    "frames_detected",
-    "gripper_err_y_m",
-    "gripper_err_z_m",
-    "in_reach",
-    "pass_meas_y_m",
-    "pass_meas_z_m",
-    "err_meas_y_m",
-    "err_meas_z_m",
+/// Makes the [`Column`] of a [`ThrowRow`] field, named like the field; the literal is the
+/// unit the name ends with.
+macro_rules! column {
+    ($field:ident) => {
+        column!(@ $field, None)
+    };
+    ($field:ident, $unit:literal) => {
+        column!(@ $field, Some($unit))
+    };
+    (@ $field:ident, $unit:expr) => {
+        Column {
+            name: stringify!($field),
+            unit: $unit,
+            field: &At(|r| &r.$field, |r| &mut r.$field),
+        }
+    };
+}
+
+/// The fixed columns of `throws.csv`, in their order; one column per swept key follows
+/// them. The one place that lists them: the CSV writer and reader and the Parquet
+/// writer all go by it. A column's type is its field's (u64, u32, `String`, bool or f64,
+/// or an `Option` of one: an empty cell). A new column is a [`ThrowRow`] field, a line
+/// here and a row of docs/formats.md (its test compares names, types and units).
+pub const COLUMNS: &[Column] = &[
+    column!(throw),
+    column!(seed),
+    column!(sweep_point),
+    column!(estimator),
+    column!(caught),
+    column!(miss_reason),
+    column!(err_y_m, "m"),
+    column!(err_z_m, "m"),
+    column!(pass_y_m, "m"),
+    column!(pass_z_m, "m"),
+    column!(pred_y_m, "m"),
+    column!(pred_z_m, "m"),
+    column!(v0_true_m_s, "m/s"),
+    column!(v0_measured_m_s, "m/s"),
+    column!(frames_detected),
+    column!(gripper_err_y_m, "m"),
+    column!(gripper_err_z_m, "m"),
+    column!(in_reach),
+    column!(pass_meas_y_m, "m"),
+    column!(pass_meas_z_m, "m"),
+    column!(err_meas_y_m, "m"),
+    column!(err_meas_z_m, "m"),
 ];
+
+/// The names of [`COLUMNS`], in their order.
+pub const CSV_COLUMNS: [&str; COLUMNS.len()] = column_names();
+
+const fn column_names() -> [&'static str; COLUMNS.len()] {
+    let mut names = [""; COLUMNS.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = COLUMNS[i].name;
+        i += 1;
+    }
+    names
+}
+
+/// The value type of a fixed column (optional or not: [`Column::optional`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColumnKind {
+    /// A whole number, u64.
+    U64,
+    /// A whole number, u32.
+    U32,
+    /// Text (quoted in the CSV where it must be).
+    Str,
+    /// `true` or `false`.
+    Bool,
+    /// A float, in Rust's shortest round-trip form.
+    F64,
+}
+
+impl ColumnKind {
+    /// The name docs/formats.md gives the type.
+    pub fn name(self) -> &'static str {
+        match self {
+            ColumnKind::U64 => "u64",
+            ColumnKind::U32 => "u32",
+            ColumnKind::Str => "str",
+            ColumnKind::Bool => "bool",
+            ColumnKind::F64 => "f64",
+        }
+    }
+}
+
+/// One cell's value, of its column's [`ColumnKind`], borrowed from its row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ColumnValue<'a> {
+    /// Of [`ColumnKind::U64`].
+    U64(u64),
+    /// Of [`ColumnKind::U32`].
+    U32(u32),
+    /// Of [`ColumnKind::Str`].
+    Str(&'a str),
+    /// Of [`ColumnKind::Bool`].
+    Bool(bool),
+    /// Of [`ColumnKind::F64`].
+    F64(f64),
+}
+
+/// One fixed column of throws.csv: its name, its unit and the [`ThrowRow`] field it holds.
+#[derive(Clone, Copy)]
+pub struct Column {
+    /// The header's name.
+    pub name: &'static str,
+    /// The unit the name ends with (`m`: `_m`, `m/s`: `_m_s`), if it carries one.
+    pub unit: Option<&'static str>,
+    field: &'static dyn Field,
+}
+
+impl std::fmt::Debug for Column {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Column")
+            .field("name", &self.name)
+            .field("unit", &self.unit)
+            .field("kind", &self.kind())
+            .field("optional", &self.optional())
+            .finish()
+    }
+}
+
+impl Column {
+    /// The value type.
+    pub fn kind(&self) -> ColumnKind {
+        self.field.kind()
+    }
+
+    /// Whether a cell may be empty (`None` in the row, null in Parquet).
+    pub fn optional(&self) -> bool {
+        self.field.optional()
+    }
+
+    /// The type as docs/formats.md writes it: `f64`, or `f64?` where optional.
+    pub fn type_name(&self) -> String {
+        let mark = if self.optional() { "?" } else { "" };
+        format!("{}{mark}", self.kind().name())
+    }
+
+    /// The row's value in this column; `None` for an empty optional cell.
+    pub fn value<'a>(&self, row: &'a ThrowRow) -> Option<ColumnValue<'a>> {
+        self.field.value(row)
+    }
+
+    /// The row's CSV field in this column.
+    fn csv(&self, row: &ThrowRow) -> String {
+        self.field.csv(row)
+    }
+
+    /// Sets the row's field from its CSV text; the error names the column.
+    fn read(&self, row: &mut ThrowRow, text: &str) -> Result<(), String> {
+        self.field.read(row, text, self.name)
+    }
+}
+
+/// A column's field of [`ThrowRow`], whatever its type.
+trait Field {
+    fn kind(&self) -> ColumnKind;
+    fn optional(&self) -> bool;
+    fn value<'a>(&self, row: &'a ThrowRow) -> Option<ColumnValue<'a>>;
+    fn csv(&self, row: &ThrowRow) -> String;
+    fn read(&self, row: &mut ThrowRow, text: &str, name: &str) -> Result<(), String>;
+}
+
+/// A field of [`ThrowRow`] of type `T`: how to reach it, to read and to write.
+struct At<T>(fn(&ThrowRow) -> &T, fn(&mut ThrowRow) -> &mut T);
+
+impl<T: Cell + 'static> Field for At<T> {
+    fn kind(&self) -> ColumnKind {
+        T::KIND
+    }
+
+    fn optional(&self) -> bool {
+        T::OPTIONAL
+    }
+
+    fn value<'a>(&self, row: &'a ThrowRow) -> Option<ColumnValue<'a>> {
+        (self.0)(row).value()
+    }
+
+    fn csv(&self, row: &ThrowRow) -> String {
+        (self.0)(row).csv()
+    }
+
+    fn read(&self, row: &mut ThrowRow, text: &str, name: &str) -> Result<(), String> {
+        *(self.1)(row) = T::parse(text, name)?;
+        Ok(())
+    }
+}
+
+/// A type a fixed column holds: its [`ColumnKind`], its CSV text and how that text is read.
+trait Cell: Sized {
+    const KIND: ColumnKind;
+    /// Whether an empty cell is `None` (`Option<T>`).
+    const OPTIONAL: bool = false;
+    fn value(&self) -> Option<ColumnValue<'_>>;
+    fn csv(&self) -> String;
+    /// Reads a field; `name`, the column's, goes into the error.
+    fn parse(text: &str, name: &str) -> Result<Self, String>;
+}
+
+impl Cell for u64 {
+    const KIND: ColumnKind = ColumnKind::U64;
+
+    fn value(&self) -> Option<ColumnValue<'_>> {
+        Some(ColumnValue::U64(*self))
+    }
+
+    fn csv(&self) -> String {
+        self.to_string()
+    }
+
+    fn parse(text: &str, name: &str) -> Result<u64, String> {
+        text.parse()
+            .map_err(|_| format!("{name}: `{text}` is not a whole number"))
+    }
+}
+
+impl Cell for u32 {
+    const KIND: ColumnKind = ColumnKind::U32;
+
+    fn value(&self) -> Option<ColumnValue<'_>> {
+        Some(ColumnValue::U32(*self))
+    }
+
+    fn csv(&self) -> String {
+        self.to_string()
+    }
+
+    fn parse(text: &str, name: &str) -> Result<u32, String> {
+        u32::try_from(u64::parse(text, name)?).map_err(|_| format!("{name}: too large"))
+    }
+}
+
+impl Cell for String {
+    const KIND: ColumnKind = ColumnKind::Str;
+
+    fn value(&self) -> Option<ColumnValue<'_>> {
+        Some(ColumnValue::Str(self))
+    }
+
+    fn csv(&self) -> String {
+        quote(self)
+    }
+
+    fn parse(text: &str, _: &str) -> Result<String, String> {
+        Ok(text.to_owned())
+    }
+}
+
+impl Cell for bool {
+    const KIND: ColumnKind = ColumnKind::Bool;
+
+    fn value(&self) -> Option<ColumnValue<'_>> {
+        Some(ColumnValue::Bool(*self))
+    }
+
+    fn csv(&self) -> String {
+        self.to_string()
+    }
+
+    fn parse(text: &str, name: &str) -> Result<bool, String> {
+        match text {
+            "true" => Ok(true),
+            "false" => Ok(false),
+            other => Err(format!("{name}: `{other}` is not true or false")),
+        }
+    }
+}
+
+impl Cell for f64 {
+    const KIND: ColumnKind = ColumnKind::F64;
+
+    fn value(&self) -> Option<ColumnValue<'_>> {
+        Some(ColumnValue::F64(*self))
+    }
+
+    /// Rust's shortest round-trip form.
+    fn csv(&self) -> String {
+        format!("{self}")
+    }
+
+    fn parse(text: &str, name: &str) -> Result<f64, String> {
+        text.parse()
+            .map_err(|_| format!("{name}: `{text}` is not a number"))
+    }
+}
+
+/// An optional cell: empty for `None`.
+impl<T: Cell> Cell for Option<T> {
+    const KIND: ColumnKind = T::KIND;
+    const OPTIONAL: bool = true;
+
+    fn value(&self) -> Option<ColumnValue<'_>> {
+        self.as_ref().and_then(T::value)
+    }
+
+    fn csv(&self) -> String {
+        self.as_ref().map_or_else(String::new, T::csv)
+    }
+
+    fn parse(text: &str, name: &str) -> Result<Option<T>, String> {
+        if text.is_empty() {
+            Ok(None)
+        } else {
+            T::parse(text, name).map(Some)
+        }
+    }
+}
 
 /// One row of throws.csv: one throw × sweep point × estimator.
 ///
@@ -44,7 +331,9 @@ pub struct ThrowRow {
     pub estimator: String,
     /// Whether the gripper caught the object.
     pub caught: bool,
-    /// Why not: `prediction_error`, `out_of_reach`, `not_detected`, `no_speed`.
+    /// Why not: `prediction_error`, `out_of_reach`, `not_detected`, `no_speed`, or a fault
+    /// event's `frames_lost`, `late_barrier_edge`, `lighting_change` (the bench's
+    /// `MissReason`; docs/formats.md).
     pub miss_reason: Option<String>,
     /// Predicted minus true passage position, horizontal (m).
     pub err_y_m: Option<f64>,
@@ -99,37 +388,10 @@ fn quote(s: &str) -> String {
     }
 }
 
-fn opt_f(v: Option<f64>) -> String {
-    v.map_or_else(String::new, |x| format!("{x}"))
-}
-
 impl ThrowRow {
     /// The row as one CSV line (with its `\n`); floats in Rust's shortest round-trip form.
     pub fn to_csv_line(&self) -> String {
-        let mut f: Vec<String> = vec![
-            self.throw.to_string(),
-            self.seed.to_string(),
-            self.sweep_point.to_string(),
-            quote(&self.estimator),
-            self.caught.to_string(),
-            self.miss_reason.as_deref().map_or_else(String::new, quote),
-            opt_f(self.err_y_m),
-            opt_f(self.err_z_m),
-            opt_f(self.pass_y_m),
-            opt_f(self.pass_z_m),
-            opt_f(self.pred_y_m),
-            opt_f(self.pred_z_m),
-            format!("{}", self.v0_true_m_s),
-            opt_f(self.v0_measured_m_s),
-            self.frames_detected.to_string(),
-            opt_f(self.gripper_err_y_m),
-            opt_f(self.gripper_err_z_m),
-            self.in_reach.to_string(),
-            opt_f(self.pass_meas_y_m),
-            opt_f(self.pass_meas_z_m),
-            opt_f(self.err_meas_y_m),
-            opt_f(self.err_meas_z_m),
-        ];
+        let mut f: Vec<String> = COLUMNS.iter().map(|c| c.csv(self)).collect();
         f.extend(self.swept.iter().map(|(_, v)| quote(v)));
         f.join(",") + "\n"
     }
@@ -138,67 +400,22 @@ impl ThrowRow {
     /// `swept_keys` names the extra columns.
     pub fn from_csv_line(line: &str, swept_keys: &[String]) -> Result<ThrowRow, String> {
         let fields = split_csv(line)?;
-        let want = CSV_COLUMNS.len() + swept_keys.len();
+        let want = COLUMNS.len() + swept_keys.len();
         if fields.len() != want {
             return Err(format!("{} fields, expected {want}", fields.len()));
         }
-        let col = |i: usize| CSV_COLUMNS[i];
-        let int = |i: usize| -> Result<u64, String> {
-            fields[i]
-                .parse()
-                .map_err(|_| format!("{}: `{}` is not a whole number", col(i), fields[i]))
-        };
-        let float = |i: usize| -> Result<f64, String> {
-            fields[i]
-                .parse()
-                .map_err(|_| format!("{}: `{}` is not a number", col(i), fields[i]))
-        };
-        let opt = |i: usize| -> Result<Option<f64>, String> {
-            if fields[i].is_empty() {
-                Ok(None)
-            } else {
-                float(i).map(Some)
-            }
-        };
-        let boolean = |i: usize| -> Result<bool, String> {
-            match fields[i].as_str() {
-                "true" => Ok(true),
-                "false" => Ok(false),
-                other => Err(format!("{}: `{other}` is not true or false", col(i))),
-            }
-        };
-        let small = |i: usize| -> Result<u32, String> {
-            u32::try_from(int(i)?).map_err(|_| format!("{}: too large", col(i)))
-        };
-        Ok(ThrowRow {
-            throw: int(0)?,
-            seed: int(1)?,
-            sweep_point: small(2)?,
-            estimator: fields[3].clone(),
-            caught: boolean(4)?,
-            miss_reason: (!fields[5].is_empty()).then(|| fields[5].clone()),
-            err_y_m: opt(6)?,
-            err_z_m: opt(7)?,
-            pass_y_m: opt(8)?,
-            pass_z_m: opt(9)?,
-            pred_y_m: opt(10)?,
-            pred_z_m: opt(11)?,
-            v0_true_m_s: float(12)?,
-            v0_measured_m_s: opt(13)?,
-            frames_detected: small(14)?,
-            gripper_err_y_m: opt(15)?,
-            gripper_err_z_m: opt(16)?,
-            in_reach: boolean(17)?,
-            pass_meas_y_m: opt(18)?,
-            pass_meas_z_m: opt(19)?,
-            err_meas_y_m: opt(20)?,
-            err_meas_z_m: opt(21)?,
+        let mut row = ThrowRow {
             swept: swept_keys
                 .iter()
                 .cloned()
-                .zip(fields[CSV_COLUMNS.len()..].iter().cloned())
+                .zip(fields[COLUMNS.len()..].iter().cloned())
                 .collect(),
-        })
+            ..ThrowRow::default()
+        };
+        for (column, text) in COLUMNS.iter().zip(&fields) {
+            column.read(&mut row, text)?;
+        }
+        Ok(row)
     }
 }
 
@@ -238,6 +455,46 @@ pub(crate) fn split_csv(line: &str) -> Result<Vec<String>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_unit_is_the_end_of_its_column_name() {
+        for c in COLUMNS {
+            match c.unit {
+                Some(unit) => {
+                    let suffix = format!("_{}", unit.replace('/', "_"));
+                    assert!(c.name.ends_with(&suffix), "{} in {unit}", c.name);
+                }
+                None => assert!(
+                    !c.name.ends_with("_m") && !c.name.ends_with("_s"),
+                    "{}",
+                    c.name
+                ),
+            }
+        }
+    }
+
+    #[test]
+    fn a_bad_field_is_named_in_the_error() {
+        let line = |at: usize, text: &str| {
+            let mut f: Vec<String> = ThrowRow::default()
+                .to_csv_line()
+                .trim_end()
+                .split(',')
+                .map(str::to_owned)
+                .collect();
+            f[at] = text.to_owned();
+            ThrowRow::from_csv_line(&f.join(","), &[]).unwrap_err()
+        };
+        assert_eq!(line(0, "-1"), "throw: `-1` is not a whole number");
+        assert_eq!(line(2, "4294967296"), "sweep_point: too large");
+        assert_eq!(line(4, "yes"), "caught: `yes` is not true or false");
+        assert_eq!(line(12, ""), "v0_true_m_s: `` is not a number");
+        assert_eq!(line(13, "x"), "v0_measured_m_s: `x` is not a number");
+        assert_eq!(
+            ThrowRow::from_csv_line("1,2", &[]).unwrap_err(),
+            format!("2 fields, expected {}", COLUMNS.len())
+        );
+    }
 
     #[test]
     fn csv_round_trip_keeps_every_field() {

@@ -10,7 +10,7 @@ use std::fs::File;
 
 use catchbench_study::parquet::file::reader::{FileReader, SerializedFileReader};
 use catchbench_study::parquet::record::Field;
-use catchbench_study::{CSV_COLUMNS, PARQUET_FILE, ThrowRow, run_study};
+use catchbench_study::{COLUMNS, CSV_COLUMNS, ColumnValue, PARQUET_FILE, ThrowRow, run_study};
 use common::*;
 
 fn opt_f64(f: &Field) -> Option<f64> {
@@ -18,6 +18,19 @@ fn opt_f64(f: &Field) -> Option<f64> {
         Field::Double(x) => Some(*x),
         Field::Null => None,
         other => panic!("expected a double or null, got {other:?}"),
+    }
+}
+
+/// The Parquet field a fixed column's cell should read back as: unsigned whole numbers,
+/// text, booleans, doubles; an empty cell a null.
+fn field(cell: Option<ColumnValue<'_>>) -> Field {
+    match cell {
+        Some(ColumnValue::U64(x)) => Field::ULong(x),
+        Some(ColumnValue::U32(x)) => Field::UInt(x),
+        Some(ColumnValue::Str(s)) => Field::Str(s.to_owned()),
+        Some(ColumnValue::Bool(b)) => Field::Bool(b),
+        Some(ColumnValue::F64(x)) => Field::Double(x),
+        None => Field::Null,
     }
 }
 
@@ -60,45 +73,13 @@ fn parquet_rows_equal_the_csv_rows_for_any_thread_count() {
     for (row, want) in reader.get_row_iter(None).unwrap().zip(&csv_rows) {
         let row = row.unwrap();
         let f: Vec<&Field> = row.get_column_iter().map(|(_, f)| f).collect();
-        assert_eq!(f[0], &Field::ULong(want.throw));
-        assert_eq!(f[1], &Field::ULong(want.seed));
-        assert_eq!(f[2], &Field::UInt(want.sweep_point));
-        assert_eq!(f[3], &Field::Str(want.estimator.clone()));
-        assert_eq!(f[4], &Field::Bool(want.caught));
-        match (&want.miss_reason, f[5]) {
-            (Some(m), Field::Str(s)) => assert_eq!(m, s),
-            (None, Field::Null) => {}
-            (w, got) => panic!("miss_reason {w:?} vs {got:?}"),
-        }
-        let metres = [
-            want.err_y_m,
-            want.err_z_m,
-            want.pass_y_m,
-            want.pass_z_m,
-            want.pred_y_m,
-            want.pred_z_m,
-        ];
-        for (k, w) in metres.iter().enumerate() {
-            assert_eq!(opt_f64(f[6 + k]), *w, "column {}", header[6 + k]);
-        }
-        assert_eq!(f[12], &Field::Double(want.v0_true_m_s));
-        assert_eq!(opt_f64(f[13]), want.v0_measured_m_s);
-        assert_eq!(f[14], &Field::UInt(want.frames_detected));
-        assert_eq!(opt_f64(f[15]), want.gripper_err_y_m);
-        assert_eq!(opt_f64(f[16]), want.gripper_err_z_m);
-        assert_eq!(f[17], &Field::Bool(want.in_reach));
-        let measured = [
-            want.pass_meas_y_m,
-            want.pass_meas_z_m,
-            want.err_meas_y_m,
-            want.err_meas_z_m,
-        ];
-        for (k, w) in measured.iter().enumerate() {
-            assert_eq!(opt_f64(f[18 + k]), *w, "column {}", header[18 + k]);
+        for (k, c) in COLUMNS.iter().enumerate() {
+            assert_eq!(f[k], &field(c.value(want)), "column {}", c.name);
         }
         // The swept values are numbers, so they are typed as doubles.
         for (k, (_, v)) in want.swept.iter().enumerate() {
-            assert_eq!(opt_f64(f[22 + k]), Some(v.parse::<f64>().unwrap()));
+            let at = COLUMNS.len() + k;
+            assert_eq!(opt_f64(f[at]), Some(v.parse::<f64>().unwrap()));
         }
         n += 1;
     }
