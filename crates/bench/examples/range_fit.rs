@@ -11,6 +11,7 @@ use std::path::Path;
 
 use catchbench_bench::range_experiment;
 use catchbench_scene::{load_scene, parse_override};
+use catchbench_study::stats::quantile_sorted;
 
 const SCENES: [&str; 6] = [
     "a-tennis-ball",
@@ -21,14 +22,10 @@ const SCENES: [&str; 6] = [
     "b-cylinder",
 ];
 
+/// The median: the study's 0.5-quantile of the sorted spans.
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
+    quantile_sorted(&v, 0.5).expect("spans")
 }
 
 fn main() {

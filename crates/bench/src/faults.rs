@@ -208,16 +208,13 @@ mod tests {
         Lighting { step, flicker }
     }
 
-    const SENSOR: SensorModel = SensorModel {
-        exposure_s: 1e-3,
-        full_well_e: 10_000.0,
-        read_noise_e: 12.0,
-        gain_dn_per_e: 0.025,
-        black_level_dn: 5.0,
-        radiance_scale: 1.6e7,
-        vignetting: 0.0,
-        noise: true,
-    };
+    /// The default sensor with a 1 ms exposure.
+    fn sensor() -> SensorModel {
+        SensorModel {
+            exposure_s: 1e-3,
+            ..SensorModel::default()
+        }
+    }
 
     fn missed(reason: MissReason) -> ThrowRecord {
         ThrowRecord {
@@ -271,7 +268,7 @@ mod tests {
 
     #[test]
     fn steady_light_leaves_the_sensor_as_it_is() {
-        assert_eq!(Lighting::default().expose(SENSOR, 0.1), SENSOR);
+        assert_eq!(Lighting::default().expose(sensor(), 0.1), sensor());
     }
 
     #[test]
@@ -283,13 +280,13 @@ mod tests {
         };
         let l = lit(Some(step), None);
         // A quarter of the 1 ms exposure after the step: light 0.75 + 0.25 * 0.5.
-        let s = l.expose(SENSOR, 0.1);
-        assert!((s.radiance_scale / SENSOR.radiance_scale - 0.875).abs() < 1e-12);
+        let s = l.expose(sensor(), 0.1);
+        assert!((s.radiance_scale / sensor().radiance_scale - 0.875).abs() < 1e-12);
         assert!((s.black_level_dn - (5.0 + 0.25 * 8.0)).abs() < 1e-12);
         // Wholly before and wholly after.
-        assert_eq!(l.expose(SENSOR, 0.09), SENSOR);
-        let after = l.expose(SENSOR, 0.11);
-        assert!((after.radiance_scale / SENSOR.radiance_scale - 0.5).abs() < 1e-12);
+        assert_eq!(l.expose(sensor(), 0.09), sensor());
+        let after = l.expose(sensor(), 0.11);
+        assert!((after.radiance_scale / sensor().radiance_scale - 0.5).abs() < 1e-12);
         assert!((after.black_level_dn - 13.0).abs() < 1e-12);
     }
 
@@ -304,7 +301,7 @@ mod tests {
         };
         let l = lit(None, Some(f));
         for t in [0.0, 0.0013, 0.0042, 0.1337] {
-            let got = l.expose(SENSOR, t).radiance_scale / SENSOR.radiance_scale;
+            let got = l.expose(sensor(), t).radiance_scale / sensor().radiance_scale;
             let n = 10_000;
             let sum: f64 = (0..n)
                 .map(|k| {

@@ -16,6 +16,7 @@ use std::path::Path;
 
 use catchbench_bench::range_experiment;
 use catchbench_scene::{Scene, load_scene};
+use catchbench_study::stats::quantile_sorted;
 
 fn table1(name: &str) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -36,14 +37,10 @@ fn spans(scene: &Scene, seeds: u64) -> (Vec<f64>, Vec<f64>) {
     (ry, rz)
 }
 
+/// The median: the study's 0.5-quantile of the sorted spans.
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
+    quantile_sorted(&v, 0.5).expect("spans")
 }
 
 fn within(x: f64, target: f64) -> bool {
