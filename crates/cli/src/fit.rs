@@ -9,7 +9,8 @@ use catchbench_study::fit::{FitResult, Observed, Role, check_observed};
 use catchbench_study::{Sweep, parse_sweep};
 use clap::Args;
 
-use super::{CacheArgs, Failure, SceneArgs, StudyArgs, bad_flag};
+use crate::common::{CacheArgs, Failure, SceneArgs, bad_flag};
+use crate::study::StudyArgs;
 
 /// `catchbench fit`'s flags.
 #[derive(Args, Debug)]
@@ -255,7 +256,7 @@ pub(crate) fn fit(a: FitArgs) -> Result<(), Failure> {
         );
     }
     let started = std::time::Instant::now();
-    let units_run = super::study(StudyArgs {
+    let units_run = crate::study::run(StudyArgs {
         scene: grid_scene(&a.scene)?,
         throws: a.throws,
         out: study_dir.clone(),

@@ -1,0 +1,243 @@
+//! `catchbench calibrate`: camera A from rendered checkerboard views (Section IV-A), or
+//! any camera from photographs of a board (`--images`), written as CAMERA.toml, OpenCV's
+//! YAML or ROS's camera_info.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use catchbench_render::GpuContext;
+use catchbench_scene::Scene;
+use clap::Args;
+
+use crate::common::{Failure, SceneArgs, backend, bad_flag, load};
+
+/// `catchbench calibrate`'s flags.
+#[derive(Args, Debug)]
+pub(crate) struct CalibrateArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Where to write the calibrated camera; point `cameras.a.calibration` at it.
+    /// `.yml`/`.yaml`: OpenCV's FileStorage YAML (camera_matrix,
+    /// distortion_coefficients, image_width, image_height); else CAMERA.toml.
+    #[arg(long)]
+    out: PathBuf,
+    /// Format of --out: toml, opencv or ros (ROS's camera_info YAML). Default: by the
+    /// extension of --out.
+    #[arg(long, value_name = "FORMAT")]
+    format: Option<String>,
+    /// Calibrate from these images (PNG, JPEG or PGM, 8- or 16-bit, all of one size,
+    /// any camera) instead of rendered views; a directory stands for its .png, .pgm
+    /// and .jpg files, sorted by name. Each image left out is named with the reason.
+    #[arg(long, num_args = 1.., value_name = "DIR|FILES")]
+    images: Vec<PathBuf>,
+    /// With --images: the sensor's pixel pitch, um. Without it the camera is written
+    /// in pixels (all that projection needs).
+    #[arg(long, value_name = "UM", requires = "images")]
+    pixel_pitch_um: Option<f64>,
+    /// With --images: the board's inner corners, COLSxROWS (default 9x6, the rendered
+    /// procedure's 10 x 7-square board).
+    #[arg(long, value_name = "COLSxROWS", requires = "images")]
+    board: Option<String>,
+    /// With --images: the side of a square, mm (default 60).
+    #[arg(long, requires = "images")]
+    square_mm: Option<f64>,
+    /// With --images: CSV of the views whose board lay at a measured world pose
+    /// (`file,origin_x_m,origin_y_m,origin_z_m,x_axis_x,...,y_axis_z`: the outer corner
+    /// of black square (0, 0) and the board's x and y axes in the world frame); they
+    /// anchor the camera's world pose. Without it only the intrinsics are written.
+    #[arg(long, value_name = "CSV", requires = "images")]
+    world_views: Option<PathBuf>,
+    /// Also write the rendered views to DIR (view_NN.png, and world_views.csv for the
+    /// views at known world poses), for `--images DIR --world-views DIR/world_views.csv`.
+    #[arg(long, value_name = "DIR", conflicts_with = "images")]
+    save_views: Option<PathBuf>,
+    /// wgpu backend: auto, vulkan or gl.
+    #[arg(long)]
+    backend: Option<String>,
+}
+
+/// Runs `catchbench calibrate`.
+pub(crate) fn run(args: CalibrateArgs) -> Result<(), Failure> {
+    let CalibrateArgs {
+        scene,
+        out,
+        format,
+        images,
+        pixel_pitch_um,
+        board,
+        square_mm,
+        world_views,
+        save_views,
+        backend: backend_flag,
+    } = args;
+    let s = load(&scene)?;
+    let format = catchbench_bench::CameraFormat::choose(format.as_deref(), &out)
+        .map_err(|e| bad_flag("--format", e))?;
+    if images.is_empty() {
+        calibrate_rendered(
+            &s,
+            &out,
+            format,
+            save_views.as_deref(),
+            backend_flag.as_deref(),
+        )?;
+    } else {
+        let mut spec = catchbench_bench::BoardSpec::default();
+        if let Some(b) = &board {
+            (spec.inner_cols, spec.inner_rows) =
+                catchbench_bench::BoardSpec::parse_size(b).map_err(|e| bad_flag("--board", e))?;
+        }
+        if let Some(mm) = square_mm {
+            if !(mm.is_finite() && mm > 0.0) {
+                return Err(bad_flag("--square-mm", format!("{mm}: must be > 0 mm")));
+            }
+            spec.square_m = mm * 1e-3;
+        }
+        let r = catchbench_bench::calibrate_from_images(
+            &s,
+            &images,
+            &spec,
+            world_views.as_deref(),
+            pixel_pitch_um.map(|um| um * 1e-6),
+        )?;
+        calibrate_images(&s, &r, format, &out)?;
+    }
+    Ok(())
+}
+
+/// `calibrate` from rendered views: writes CAMERA.toml and prints the errors against the
+/// ground truth.
+fn calibrate_rendered(
+    s: &Scene,
+    out: &std::path::Path,
+    format: catchbench_bench::CameraFormat,
+    save_views: Option<&std::path::Path>,
+    backend_flag: Option<&str>,
+) -> Result<(), Failure> {
+    let ctx = GpuContext::new_blocking(backend(backend_flag)?)?;
+    let (cal, r) = catchbench_bench::calibrate_camera_a_with(s, &ctx, save_views)?;
+    if cal.camera().is_none() {
+        return Err(anyhow::anyhow!("the calibration gave no world pose").into());
+    }
+    let text = catchbench_bench::camera_file_text(
+        &cal,
+        true,
+        format,
+        &format!(
+            "Camera A of {}, calibrated by `catchbench calibrate` from {} rendered checkerboard views.\n\
+             RMS reprojection {:.4} px.",
+            s.name, r.views, r.rms_px
+        ),
+    )?;
+    std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
+    println!(
+        "{} views: RMS reprojection {:.3} px; against the ground truth: corners {:.3} px RMS, \
+         focal length {:+.3} px, principal point ({:+.3}, {:+.3}) px, position {:.3} mm, \
+         yaw/pitch/roll {:.4}/{:.4}/{:.4} deg",
+        r.views,
+        r.rms_px,
+        r.corner_rms_px,
+        r.focal_error_px,
+        r.principal_point_error_px[0],
+        r.principal_point_error_px[1],
+        1e3 * r.position_error_m,
+        r.angle_errors_deg[0],
+        r.angle_errors_deg[1],
+        r.angle_errors_deg[2]
+    );
+    if let Some(d) = save_views {
+        eprintln!("wrote the views to {}", d.display());
+    }
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+/// `calibrate --images`: writes the camera file (intrinsics only without world views)
+/// and prints the fit, and the differences from the scene's camera A when the images are
+/// its size.
+fn calibrate_images(
+    s: &Scene,
+    r: &catchbench_bench::ImageCalibration,
+    format: catchbench_bench::CameraFormat,
+    out: &std::path::Path,
+) -> Result<(), Failure> {
+    for (_, why) in &r.skipped {
+        eprintln!("warning: skipped: {why}");
+    }
+    let cal = &r.calibration;
+    let (w, h) = r.image_size_px;
+    let text = catchbench_bench::camera_file_text(
+        cal,
+        r.pixel_pitch_m.is_some(),
+        format,
+        &format!(
+            "Calibrated by `catchbench calibrate --images` from {} images of {w}x{h} px \
+             ({} at known world poses).\nRMS reprojection {:.4} px.",
+            r.used.len(),
+            r.world_views.len(),
+            cal.rms_px
+        ),
+    )?;
+    std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
+    let vs = |d: &catchbench_bench::CameraDifference| {
+        format!(
+            " ({:+.3} px against the scene's camera A; principal point ({:+.3}, {:+.3}) px off)",
+            d.focal_error_px, d.principal_point_error_px[0], d.principal_point_error_px[1]
+        )
+    };
+    let pose = match &cal.pose {
+        Some(p) => {
+            let against = match r
+                .vs_scene
+                .and_then(|d| d.position_error_m.zip(d.angle_errors_deg))
+            {
+                Some((dp, a)) => format!(
+                    "; against the scene's camera A: position {:.3} mm, angles \
+                     {:.4}/{:.4}/{:.4} deg",
+                    1e3 * dp,
+                    a[0],
+                    a[1],
+                    a[2]
+                ),
+                None => String::new(),
+            };
+            format!(
+                "position ({:.4}, {:.4}, {:.4}) m, yaw/pitch/roll {:.4}/{:.4}/{:.4} deg{against}",
+                p.position_m[0],
+                p.position_m[1],
+                p.position_m[2],
+                p.yaw_rad.to_degrees(),
+                p.pitch_rad.to_degrees(),
+                p.roll_rad.to_degrees(),
+            )
+        }
+        None => "world pose unknown (no --world-views view): intrinsics only".to_owned(),
+    };
+    let [cx, cy] = cal.intrinsics.principal_point();
+    let d = &cal.intrinsics.distortion;
+    println!(
+        "{} of {} images ({} skipped, {} at known world poses), {w}x{h} px: RMS reprojection \
+         {:.3} px; focal length {:.3} px{}; principal point ({cx:.3}, {cy:.3}) px; k1 {:.4}, \
+         k2 {:.4}, k3 {:.4}, p1 {:.5}, p2 {:.5}; {pose}",
+        r.used.len(),
+        r.used.len() + r.skipped.len(),
+        r.skipped.len(),
+        r.world_views.len(),
+        cal.rms_px,
+        cal.intrinsics.focal_px(),
+        r.vs_scene.as_ref().map(vs).unwrap_or_default(),
+        d.k1,
+        d.k2,
+        d.k3,
+        d.p1,
+        d.p2,
+    );
+    if s.cameras.a.intrinsics.width_px != w || s.cameras.a.intrinsics.height_px != h {
+        eprintln!(
+            "note: the images are {w}x{h} px, the scene's camera A is {}x{} px",
+            s.cameras.a.intrinsics.width_px, s.cameras.a.intrinsics.height_px
+        );
+    }
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
