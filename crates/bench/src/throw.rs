@@ -13,7 +13,7 @@ use catchbench_predict::{
 };
 use catchbench_render::{BallSample, FrameRequest, Renderer, SensorModel};
 use catchbench_scene::{
-    CameraBSpec, Device, DeviceASpec, DeviceBSpec, EstimatorKind, LaunchModel, ObjectKind,
+    CameraBSpec, Device, DeviceA, DeviceB, EstimatorKind, LaunchModel, ObjectKind,
 };
 use catchbench_scene::{GantryPolicy, Scene};
 use catchbench_vision::{Detection, Hint, Tracker};
@@ -365,49 +365,23 @@ fn air_effects(scene: &Scene) -> AirEffects {
     }
 }
 
-fn device_a_params(scene: &Scene, d: &DeviceASpec, trigger_time_s: f64) -> DeviceAParams {
+fn device_a_params(scene: &Scene, d: &DeviceA, trigger_time_s: f64) -> DeviceAParams {
     DeviceAParams {
         object: object_params(scene),
         release_point_m: scene.launcher.release_point_m,
         trigger_time_s,
         gravity_m_s2: scene.world.gravity_m_s2,
-        arm_length_m: d.arm_length_m,
-        arm_bar_length_m: d.arm_bar_length_m,
-        arm_mass_kg: d.arm_mass_kg,
-        release_elevation_rad: d.release_elevation_rad,
-        sweep_rad: d.sweep_rad,
-        spring_stiffness_n_m_rad: d.spring_stiffness_n_m_rad,
-        spring_preload_rad: d.spring_preload_rad,
-        bearing_friction_n_m: d.bearing_friction_n_m,
-        stop_overtravel_rad: d.stop_overtravel_rad,
-        spring_energy_sd_rel: d.spring_energy_sd_rel,
-        release_timing_sd_s: d.release_timing_sd_s,
-        lateral_wobble_sd_rad: d.lateral_wobble_sd_rad,
-        dt_s: d.dt_s,
+        device: *d,
     }
 }
 
-fn device_b_params(scene: &Scene, d: &DeviceBSpec, trigger_time_s: f64) -> DeviceBParams {
+fn device_b_params(scene: &Scene, d: &DeviceB, trigger_time_s: f64) -> DeviceBParams {
     DeviceBParams {
         object: object_params(scene),
         release_point_m: scene.launcher.release_point_m,
         trigger_time_s,
         gravity_m_s2: scene.world.gravity_m_s2,
-        rail_elevation_rad: d.rail_elevation_rad,
-        ram_mass_kg: d.ram_mass_kg,
-        spring_stiffness_n_m: d.spring_stiffness_n_m,
-        spring_compression_m: d.spring_compression_m,
-        stroke_m: d.stroke_m,
-        rail_run_out_m: d.rail_run_out_m,
-        ram_face_radius_m: d.ram_face_radius_m,
-        ram_face_friction: d.ram_face_friction,
-        rail_friction: d.rail_friction,
-        latch_delay_s: d.latch_delay_s,
-        latch_jitter_sd_s: d.latch_jitter_sd_s,
-        spring_energy_sd_rel: d.spring_energy_sd_rel,
-        ram_face_offset_sd_m: d.ram_face_offset_sd_m,
-        rail_play_sd_rad: d.rail_play_sd_rad,
-        dt_s: d.dt_s,
+        device: *d,
     }
 }
 
@@ -421,23 +395,18 @@ fn run_device<R: rand::Rng + ?Sized>(
     let l = &scene.launcher;
     Ok(match (l.device, l.device_a, l.device_b) {
         (Device::A, Some(d), _) => {
-            let mut p = device_a_params(scene, &d, trigger_time_s);
-            if nominal {
-                p.spring_energy_sd_rel = 0.0;
-                p.release_timing_sd_s = 0.0;
-                p.lateral_wobble_sd_rad = 0.0;
-            }
-            Some(launch_device_a(&p, rng)?)
+            let d = if nominal { d.without_scatter() } else { d };
+            Some(launch_device_a(
+                &device_a_params(scene, &d, trigger_time_s),
+                rng,
+            )?)
         }
         (Device::B, _, Some(d)) => {
-            let mut p = device_b_params(scene, &d, trigger_time_s);
-            if nominal {
-                p.latch_jitter_sd_s = 0.0;
-                p.spring_energy_sd_rel = 0.0;
-                p.ram_face_offset_sd_m = 0.0;
-                p.rail_play_sd_rad = 0.0;
-            }
-            Some(launch_device_b(&p, rng)?)
+            let d = if nominal { d.without_scatter() } else { d };
+            Some(launch_device_b(
+                &device_b_params(scene, &d, trigger_time_s),
+                rng,
+            )?)
         }
         _ => None,
     })

@@ -42,17 +42,15 @@ const ARM_HALF_WIDTH_M: f64 = 0.01;
 /// Longest simulated swing before the device is declared stalled, s.
 const MAX_SWING_S: f64 = 1.0;
 
-/// Device A: geometry, spring and scatter. SI units throughout.
+/// Device A: a torsion-spring arm, as a scene writes it under `[launcher.device_a]`: the device's own
+/// geometry, spring and scatter. SI units throughout.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DeviceAParams {
-    /// The object in the cup.
-    pub object: ObjectParams,
-    /// The cup centre at the nominal release (the acceleration endpoint), m.
-    pub release_point_m: [f64; 3],
-    /// When the latch lets the arm go, s.
-    pub trigger_time_s: f64,
-    /// Gravity (along -Z), m/s^2.
-    pub gravity_m_s2: f64,
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct DeviceA {
     /// Pivot to cup centre, m.
     pub arm_length_m: f64,
     /// Length of the arm bar from the pivot, m.
@@ -83,15 +81,24 @@ pub struct DeviceAParams {
     pub dt_s: f64,
 }
 
-impl Default for DeviceAParams {
+impl DeviceA {
+    /// The same device with every scatter source off (`--ideal`, and the nominal
+    /// trigger-to-release time).
+    pub fn without_scatter(self) -> Self {
+        Self {
+            spring_energy_sd_rel: 0.0,
+            release_timing_sd_s: 0.0,
+            lateral_wobble_sd_rad: 0.0,
+            ..self
+        }
+    }
+}
+
+impl Default for DeviceA {
     /// A 0.3 m arm that throws a tennis ball at ~10 m/s, 0.16 rad up; scatter fitted
     /// in docs/noise-model.md.
     fn default() -> Self {
         Self {
-            object: ObjectParams::tennis_ball(),
-            release_point_m: [0.0, 0.0, 1.0],
-            trigger_time_s: 0.0,
-            gravity_m_s2: 9.81,
             arm_length_m: 0.30,
             arm_bar_length_m: 0.34,
             arm_mass_kg: 0.15,
@@ -109,26 +116,54 @@ impl Default for DeviceAParams {
     }
 }
 
+/// Device A: a torsion-spring arm throwing an object: where and when, and the device itself.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeviceAParams {
+    /// The object in the cup.
+    pub object: ObjectParams,
+    /// The cup centre at the nominal release (the acceleration endpoint), m.
+    pub release_point_m: [f64; 3],
+    /// When the latch lets the arm go, s.
+    pub trigger_time_s: f64,
+    /// Gravity (along -Z), m/s^2.
+    pub gravity_m_s2: f64,
+    /// The device: geometry, spring and scatter.
+    pub device: DeviceA,
+}
+
+impl Default for DeviceAParams {
+    fn default() -> Self {
+        Self {
+            object: ObjectParams::tennis_ball(),
+            release_point_m: [0.0, 0.0, 1.0],
+            trigger_time_s: 0.0,
+            gravity_m_s2: 9.81,
+            device: DeviceA::default(),
+        }
+    }
+}
+
 /// The nominal stop angle (arm leaning back by the elevation).
 fn theta_stop(p: &DeviceAParams) -> f64 {
-    -p.release_elevation_rad
+    -p.device.release_elevation_rad
 }
 
 impl DeviceAParams {
     /// Moment of inertia of arm plus object about the pivot axis (Y), kg m^2.
     pub fn inertia_about_pivot_kg_m2(&self) -> f64 {
-        let l = self.arm_bar_length_m;
+        let l = self.device.arm_bar_length_m;
         let w = 2.0 * ARM_HALF_WIDTH_M;
-        let bar = self.arm_mass_kg * (w * w + l * l) / 12.0 + self.arm_mass_kg * (0.5 * l).powi(2);
+        let bar = self.device.arm_mass_kg * (w * w + l * l) / 12.0
+            + self.device.arm_mass_kg * (0.5 * l).powi(2);
         let [_, iy, _] = self.object.principal_inertia_kg_m2();
-        bar + self.object.mass_kg * self.arm_length_m.powi(2) + iy
+        bar + self.object.mass_kg * self.device.arm_length_m.powi(2) + iy
     }
 
     /// Spring energy released from the cocked angle to the nominal stop, J.
     pub fn spring_energy_j(&self) -> f64 {
-        let t0 = self.spring_preload_rad;
-        let t1 = t0 + self.sweep_rad;
-        0.5 * self.spring_stiffness_n_m_rad * (t1 * t1 - t0 * t0)
+        let t0 = self.device.spring_preload_rad;
+        let t1 = t0 + self.device.sweep_rad;
+        0.5 * self.device.spring_stiffness_n_m_rad * (t1 * t1 - t0 * t0)
     }
 
     /// The energy balance at the nominal stop: spring energy minus the arm's and the
@@ -136,32 +171,35 @@ impl DeviceAParams {
     /// 1/2 I omega^2 of arm plus object. Returns the object's speed omega L, m/s.
     pub fn nominal_release_speed_m_s(&self) -> f64 {
         let ts = theta_stop(self);
-        let t0 = ts - self.sweep_rad;
-        let lever = self.arm_mass_kg * 0.5 * self.arm_bar_length_m
-            + self.object.mass_kg * self.arm_length_m;
+        let t0 = ts - self.device.sweep_rad;
+        let lever = self.device.arm_mass_kg * 0.5 * self.device.arm_bar_length_m
+            + self.object.mass_kg * self.device.arm_length_m;
         let rise = lever * self.gravity_m_s2 * (ts.cos() - t0.cos());
-        let friction = self.bearing_friction_n_m * self.sweep_rad;
+        let friction = self.device.bearing_friction_n_m * self.device.sweep_rad;
         let ke = (self.spring_energy_j() - rise - friction).max(0.0);
-        (2.0 * ke / self.inertia_about_pivot_kg_m2()).sqrt() * self.arm_length_m
+        (2.0 * ke / self.inertia_about_pivot_kg_m2()).sqrt() * self.device.arm_length_m
     }
 
     fn validate(&self) -> Result<(), PhysicsError> {
         self.object.validate()?;
         let positive = [
-            ("arm_length_m", self.arm_length_m),
-            ("arm_bar_length_m", self.arm_bar_length_m),
-            ("arm_mass_kg", self.arm_mass_kg),
-            ("sweep_rad", self.sweep_rad),
-            ("spring_stiffness_n_m_rad", self.spring_stiffness_n_m_rad),
-            ("stop_overtravel_rad", self.stop_overtravel_rad),
-            ("dt_s", self.dt_s),
+            ("arm_length_m", self.device.arm_length_m),
+            ("arm_bar_length_m", self.device.arm_bar_length_m),
+            ("arm_mass_kg", self.device.arm_mass_kg),
+            ("sweep_rad", self.device.sweep_rad),
+            (
+                "spring_stiffness_n_m_rad",
+                self.device.spring_stiffness_n_m_rad,
+            ),
+            ("stop_overtravel_rad", self.device.stop_overtravel_rad),
+            ("dt_s", self.device.dt_s),
         ];
         let non_negative = [
-            ("spring_preload_rad", self.spring_preload_rad),
-            ("bearing_friction_n_m", self.bearing_friction_n_m),
-            ("spring_energy_sd_rel", self.spring_energy_sd_rel),
-            ("release_timing_sd_s", self.release_timing_sd_s),
-            ("lateral_wobble_sd_rad", self.lateral_wobble_sd_rad),
+            ("spring_preload_rad", self.device.spring_preload_rad),
+            ("bearing_friction_n_m", self.device.bearing_friction_n_m),
+            ("spring_energy_sd_rel", self.device.spring_energy_sd_rel),
+            ("release_timing_sd_s", self.device.release_timing_sd_s),
+            ("lateral_wobble_sd_rad", self.device.lateral_wobble_sd_rad),
             ("gravity_m_s2", self.gravity_m_s2),
         ];
         for (name, v) in positive {
@@ -180,7 +218,7 @@ impl DeviceAParams {
                 });
             }
         }
-        if self.arm_length_m > self.arm_bar_length_m {
+        if self.device.arm_length_m > self.device.arm_bar_length_m {
             return Err(PhysicsError::InvalidParameter {
                 name: "arm_length_m",
                 reason: "the cup must sit on the bar (arm_length_m <= arm_bar_length_m)".into(),
@@ -209,20 +247,20 @@ pub fn launch_device_a<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<Release, PhysicsError> {
     p.validate()?;
-    let eps = gauss(rng) * p.spring_energy_sd_rel;
-    let dt_release = gauss(rng) * p.release_timing_sd_s;
-    let yaw = gauss(rng) * p.lateral_wobble_sd_rad;
+    let eps = gauss(rng) * p.device.spring_energy_sd_rel;
+    let dt_release = gauss(rng) * p.device.release_timing_sd_s;
+    let yaw = gauss(rng) * p.device.lateral_wobble_sd_rad;
 
     let ts = theta_stop(p);
-    let t_cocked = ts - p.sweep_rad;
-    let theta_free = ts + p.spring_preload_rad;
-    let k = p.spring_stiffness_n_m_rad * (1.0 + eps).max(0.0);
+    let t_cocked = ts - p.device.sweep_rad;
+    let theta_free = ts + p.device.spring_preload_rad;
+    let k = p.device.spring_stiffness_n_m_rad * (1.0 + eps).max(0.0);
     let release = Vector3::from(p.release_point_m);
-    let pivot = release - Vector3::new(ts.sin(), 0.0, ts.cos()) * p.arm_length_m;
+    let pivot = release - Vector3::new(ts.sin(), 0.0, ts.cos()) * p.device.arm_length_m;
 
     let mut world = PhysicsWorld::new();
     world.gravity = Vector::new(0.0, 0.0, -p.gravity_m_s2);
-    world.integration_parameters.dt = p.dt_s;
+    world.integration_parameters.dt = p.device.dt_s;
     let pivot_g = Vector::new(pivot.x, pivot.y, pivot.z);
     let base = world.insert_body(RigidBodyBuilder::fixed().translation(pivot_g));
     let arm = world.insert_body(
@@ -233,33 +271,33 @@ pub fn launch_device_a<R: Rng + ?Sized>(
             ))
             .can_sleep(false),
     );
-    let half = 0.5 * p.arm_bar_length_m;
+    let half = 0.5 * p.device.arm_bar_length_m;
     world.insert_collider(
         ColliderBuilder::cuboid(ARM_HALF_WIDTH_M, ARM_HALF_WIDTH_M, half)
             .translation(Vector::new(0.0, 0.0, half))
-            .mass(p.arm_mass_kg),
+            .mass(p.device.arm_mass_kg),
         Some(arm),
     );
     world.insert_collider(
         p.object
             .collider_builder()
-            .translation(Vector::new(0.0, 0.0, p.arm_length_m)),
+            .translation(Vector::new(0.0, 0.0, p.device.arm_length_m)),
         Some(arm),
     );
     world.insert_impulse_joint(
         base,
         arm,
         RevoluteJointBuilder::new(Vector::Y)
-            .limits([t_cocked - 0.5, ts + p.stop_overtravel_rad])
+            .limits([t_cocked - 0.5, ts + p.device.stop_overtravel_rad])
             .build(),
     );
 
     // (t, theta, omega) at every step; the release is interpolated between two of them.
     let mut history: Vec<(f64, f64, f64)> = Vec::with_capacity(1024);
     let mut t_pass: Option<f64> = None;
-    let max_steps = (MAX_SWING_S / p.dt_s).ceil() as usize;
+    let max_steps = (MAX_SWING_S / p.device.dt_s).ceil() as usize;
     for n in 0..max_steps {
-        let t = n as f64 * p.dt_s;
+        let t = n as f64 * p.device.dt_s;
         let Some(rb) = world.bodies.get_mut(arm) else {
             return Err(PhysicsError::NonFinite { t_s: t });
         };
@@ -282,7 +320,7 @@ pub fn launch_device_a<R: Rng + ?Sized>(
             break;
         }
         let friction = if omega > 0.0 {
-            p.bearing_friction_n_m
+            p.device.bearing_friction_n_m
         } else {
             0.0
         };
@@ -301,8 +339,8 @@ pub fn launch_device_a<R: Rng + ?Sized>(
 
     // The cup's state on the rigid arm, then the yaw of the arm's plane about the
     // vertical through the pivot.
-    let r = Vector3::new(theta.sin(), 0.0, theta.cos()) * p.arm_length_m;
-    let v = Vector3::new(theta.cos(), 0.0, -theta.sin()) * (omega * p.arm_length_m);
+    let r = Vector3::new(theta.sin(), 0.0, theta.cos()) * p.device.arm_length_m;
+    let v = Vector3::new(theta.cos(), 0.0, -theta.sin()) * (omega * p.device.arm_length_m);
     let w = Vector3::new(0.0, omega, 0.0);
     let q_yaw = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
     let q_arm = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), theta);

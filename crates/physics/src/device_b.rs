@@ -47,18 +47,15 @@ const RAIL_BEHIND_M: f64 = 0.05;
 /// Gap left between ram face and object at rest, m (avoids an initial overlap).
 const REST_GAP_M: f64 = 1.0e-5;
 
-/// Device B: geometry, spring, latch and scatter. SI units throughout.
+/// Device B: a spring ram on a guide rail, as a scene writes it under `[launcher.device_b]`: the device's own
+/// geometry, spring and scatter. SI units throughout.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DeviceBParams {
-    /// The object on the rail.
-    pub object: ObjectParams,
-    /// The end of the rail (the acceleration endpoint), where the object's centre
-    /// leaves it, m.
-    pub release_point_m: [f64; 3],
-    /// When the solenoid's current is cut, s.
-    pub trigger_time_s: f64,
-    /// Gravity (along -Z), m/s^2.
-    pub gravity_m_s2: f64,
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct DeviceB {
     /// Inclination of the rail above the horizontal, rad.
     pub rail_elevation_rad: f64,
     /// Ram mass (moving parts of ram and spring), kg.
@@ -92,15 +89,25 @@ pub struct DeviceBParams {
     pub dt_s: f64,
 }
 
-impl Default for DeviceBParams {
+impl DeviceB {
+    /// The same device with every scatter source off (`--ideal`, and the nominal
+    /// trigger-to-release time).
+    pub fn without_scatter(self) -> Self {
+        Self {
+            latch_jitter_sd_s: 0.0,
+            spring_energy_sd_rel: 0.0,
+            ram_face_offset_sd_m: 0.0,
+            rail_play_sd_rad: 0.0,
+            ..self
+        }
+    }
+}
+
+impl Default for DeviceB {
     /// A 100 mm-stroke ram that throws a tennis ball at ~10 m/s, 0.16 rad up; scatter
     /// fitted in docs/noise-model.md.
     fn default() -> Self {
         Self {
-            object: ObjectParams::tennis_ball(),
-            release_point_m: [0.0, 0.0, 1.0],
-            trigger_time_s: 0.0,
-            gravity_m_s2: 9.81,
             rail_elevation_rad: 0.16,
             ram_mass_kg: 0.10,
             spring_stiffness_n_m: 790.0,
@@ -120,12 +127,40 @@ impl Default for DeviceBParams {
     }
 }
 
+/// Device B: a spring ram on a guide rail throwing an object: where and when, and the device itself.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeviceBParams {
+    /// The object on the rail.
+    pub object: ObjectParams,
+    /// The end of the rail (the acceleration endpoint), where the object's centre
+    /// leaves it, m.
+    pub release_point_m: [f64; 3],
+    /// When the solenoid's current is cut, s.
+    pub trigger_time_s: f64,
+    /// Gravity (along -Z), m/s^2.
+    pub gravity_m_s2: f64,
+    /// The device: geometry, spring and scatter.
+    pub device: DeviceB,
+}
+
+impl Default for DeviceBParams {
+    fn default() -> Self {
+        Self {
+            object: ObjectParams::tennis_ball(),
+            release_point_m: [0.0, 0.0, 1.0],
+            trigger_time_s: 0.0,
+            gravity_m_s2: 9.81,
+            device: DeviceB::default(),
+        }
+    }
+}
+
 impl DeviceBParams {
     /// Spring energy released over the stroke, J.
     pub fn spring_energy_j(&self) -> f64 {
-        let x0 = self.spring_compression_m;
-        let x1 = x0 - self.stroke_m;
-        0.5 * self.spring_stiffness_n_m * (x0 * x0 - x1 * x1)
+        let x0 = self.device.spring_compression_m;
+        let x1 = x0 - self.device.stroke_m;
+        0.5 * self.device.spring_stiffness_n_m * (x0 * x0 - x1 * x1)
     }
 
     /// The energy balance of a centred push: the spring energy, less the rise of ram
@@ -133,35 +168,38 @@ impl DeviceBParams {
     /// is the kinetic energy 1/2 (m_ram + m) v^2 at the end stop; the object then runs
     /// out to the rail's end against gravity and friction. Returns its speed there, m/s.
     pub fn nominal_release_speed_m_s(&self) -> f64 {
-        let (s, c) = self.rail_elevation_rad.sin_cos();
+        let (s, c) = self.device.rail_elevation_rad.sin_cos();
         let g = self.gravity_m_s2;
         let m = self.object.mass_kg;
-        let mt = self.ram_mass_kg + m;
-        let losses = mt * g * s * self.stroke_m + self.rail_friction * m * g * c * self.stroke_m;
+        let mt = self.device.ram_mass_kg + m;
+        let losses = mt * g * s * self.device.stroke_m
+            + self.device.rail_friction * m * g * c * self.device.stroke_m;
         let v2 = 2.0 * (self.spring_energy_j() - losses).max(0.0) / mt;
-        let decel = g * s + self.rail_friction * g * c;
-        (v2 - 2.0 * decel * self.rail_run_out_m).max(0.0).sqrt()
+        let decel = g * s + self.device.rail_friction * g * c;
+        (v2 - 2.0 * decel * self.device.rail_run_out_m)
+            .max(0.0)
+            .sqrt()
     }
 
     fn validate(&self) -> Result<(), PhysicsError> {
         self.object.validate()?;
         let positive = [
-            ("ram_mass_kg", self.ram_mass_kg),
-            ("spring_stiffness_n_m", self.spring_stiffness_n_m),
-            ("spring_compression_m", self.spring_compression_m),
-            ("stroke_m", self.stroke_m),
-            ("ram_face_radius_m", self.ram_face_radius_m),
-            ("dt_s", self.dt_s),
+            ("ram_mass_kg", self.device.ram_mass_kg),
+            ("spring_stiffness_n_m", self.device.spring_stiffness_n_m),
+            ("spring_compression_m", self.device.spring_compression_m),
+            ("stroke_m", self.device.stroke_m),
+            ("ram_face_radius_m", self.device.ram_face_radius_m),
+            ("dt_s", self.device.dt_s),
         ];
         let non_negative = [
-            ("rail_run_out_m", self.rail_run_out_m),
-            ("ram_face_friction", self.ram_face_friction),
-            ("rail_friction", self.rail_friction),
-            ("latch_delay_s", self.latch_delay_s),
-            ("latch_jitter_sd_s", self.latch_jitter_sd_s),
-            ("spring_energy_sd_rel", self.spring_energy_sd_rel),
-            ("ram_face_offset_sd_m", self.ram_face_offset_sd_m),
-            ("rail_play_sd_rad", self.rail_play_sd_rad),
+            ("rail_run_out_m", self.device.rail_run_out_m),
+            ("ram_face_friction", self.device.ram_face_friction),
+            ("rail_friction", self.device.rail_friction),
+            ("latch_delay_s", self.device.latch_delay_s),
+            ("latch_jitter_sd_s", self.device.latch_jitter_sd_s),
+            ("spring_energy_sd_rel", self.device.spring_energy_sd_rel),
+            ("ram_face_offset_sd_m", self.device.ram_face_offset_sd_m),
+            ("rail_play_sd_rad", self.device.rail_play_sd_rad),
             ("gravity_m_s2", self.gravity_m_s2),
         ];
         for (name, v) in positive {
@@ -180,7 +218,7 @@ impl DeviceBParams {
                 });
             }
         }
-        if self.stroke_m > self.spring_compression_m {
+        if self.device.stroke_m > self.device.spring_compression_m {
             return Err(PhysicsError::InvalidParameter {
                 name: "stroke_m",
                 reason: "the spring must still push at the end stop (stroke <= compression)".into(),
@@ -234,23 +272,23 @@ pub fn launch_device_b<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<Release, PhysicsError> {
     p.validate()?;
-    let eps = gauss(rng) * p.spring_energy_sd_rel;
-    let latch = (p.latch_delay_s + gauss(rng) * p.latch_jitter_sd_s).max(0.0);
-    let dy = gauss(rng) * p.ram_face_offset_sd_m;
-    let dz = gauss(rng) * p.ram_face_offset_sd_m;
-    let yaw = gauss(rng) * p.rail_play_sd_rad;
+    let eps = gauss(rng) * p.device.spring_energy_sd_rel;
+    let latch = (p.device.latch_delay_s + gauss(rng) * p.device.latch_jitter_sd_s).max(0.0);
+    let dy = gauss(rng) * p.device.ram_face_offset_sd_m;
+    let dz = gauss(rng) * p.device.ram_face_offset_sd_m;
+    let yaw = gauss(rng) * p.device.rail_play_sd_rad;
 
     let o = &p.object;
-    let (se, ce) = p.rail_elevation_rad.sin_cos();
+    let (se, ce) = p.device.rail_elevation_rad.sin_cos();
     let g = p.gravity_m_s2;
-    let k = p.spring_stiffness_n_m * (1.0 + eps).max(0.0);
-    let x_obj = contact_distance_m(o, p.ram_face_radius_m, dy, dz) + REST_GAP_M;
-    let x_exit = x_obj + p.stroke_m + p.rail_run_out_m;
+    let k = p.device.spring_stiffness_n_m * (1.0 + eps).max(0.0);
+    let x_obj = contact_distance_m(o, p.device.ram_face_radius_m, dy, dz) + REST_GAP_M;
+    let x_exit = x_obj + p.device.stroke_m + p.device.rail_run_out_m;
 
     let mut world = PhysicsWorld::new();
     // Gravity in the rail's frame.
     world.gravity = Vector::new(-g * se, 0.0, -g * ce);
-    world.integration_parameters.dt = p.dt_s;
+    world.integration_parameters.dt = p.device.dt_s;
 
     let ground = world.insert_body(RigidBodyBuilder::fixed());
     let floor_start = x_obj - RAIL_BEHIND_M;
@@ -263,7 +301,7 @@ pub fn launch_device_b<R: Rng + ?Sized>(
                 0.0,
                 floor_top - RAIL_HALF_THICKNESS_M,
             ))
-            .friction(p.rail_friction)
+            .friction(p.device.rail_friction)
             .friction_combine_rule(CoefficientCombineRule::Min)
             .collision_groups(InteractionGroups::new(
                 RAIL,
@@ -275,10 +313,10 @@ pub fn launch_device_b<R: Rng + ?Sized>(
 
     let ram = world.insert_body(RigidBodyBuilder::dynamic().can_sleep(false));
     world.insert_collider(
-        ColliderBuilder::ball(p.ram_face_radius_m)
-            .translation(Vector::new(-p.ram_face_radius_m, dy, dz))
-            .mass(p.ram_mass_kg)
-            .friction(p.ram_face_friction)
+        ColliderBuilder::ball(p.device.ram_face_radius_m)
+            .translation(Vector::new(-p.device.ram_face_radius_m, dy, dz))
+            .mass(p.device.ram_mass_kg)
+            .friction(p.device.ram_face_friction)
             .friction_combine_rule(CoefficientCombineRule::Min)
             .collision_groups(InteractionGroups::new(
                 RAM,
@@ -291,7 +329,7 @@ pub fn launch_device_b<R: Rng + ?Sized>(
         ground,
         ram,
         PrismaticJointBuilder::new(Vector::X)
-            .limits([0.0, p.stroke_m])
+            .limits([0.0, p.device.stroke_m])
             .build(),
     );
 
@@ -302,7 +340,7 @@ pub fn launch_device_b<R: Rng + ?Sized>(
     );
     world.insert_collider(
         o.collider_builder()
-            .friction(p.ram_face_friction.max(p.rail_friction))
+            .friction(p.device.ram_face_friction.max(p.device.rail_friction))
             .friction_combine_rule(CoefficientCombineRule::Min)
             .collision_groups(InteractionGroups::new(
                 OBJECT,
@@ -320,11 +358,11 @@ pub fn launch_device_b<R: Rng + ?Sized>(
             .build(),
     );
 
-    let max_steps = (MAX_PUSH_S / p.dt_s).ceil() as usize;
+    let max_steps = (MAX_PUSH_S / p.device.dt_s).ceil() as usize;
     let mut prev: Option<(f64, Vector, Vector, Vector, rapier3d_f64::math::Rotation)> = None;
     let mut out = None;
     for n in 0..max_steps {
-        let t = n as f64 * p.dt_s;
+        let t = n as f64 * p.device.dt_s;
         let Some(rb) = world.bodies.get(obj) else {
             return Err(PhysicsError::NonFinite { t_s: t });
         };
@@ -353,7 +391,7 @@ pub fn launch_device_b<R: Rng + ?Sized>(
         prev = Some((t, x, v, w, q));
         if let Some(rb) = world.bodies.get_mut(ram) {
             let travel = rb.translation().x;
-            let force = k * (p.spring_compression_m - travel).max(0.0);
+            let force = k * (p.device.spring_compression_m - travel).max(0.0);
             rb.reset_forces(false);
             rb.add_force(Vector::new(force, 0.0, 0.0), true);
         }
@@ -367,7 +405,7 @@ pub fn launch_device_b<R: Rng + ?Sized>(
     };
 
     // Rail frame -> world: the rail's incline about Y, then the rail play's yaw.
-    let q_rail = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -p.rail_elevation_rad);
+    let q_rail = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -p.device.rail_elevation_rad);
     let q_yaw = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
     let to_world = q_yaw * q_rail;
     let rel = Vector3::new(x.x - x_exit, x.y, x.z);

@@ -25,8 +25,8 @@ mod object_flight;
 
 pub use air::{AIR_VISCOSITY_PA_S, Turbulence, TurbulenceModel, lift_coefficient, magnus_force};
 pub use barrier::{BarrierReading, BarrierSensor, LightBarrier};
-pub use device_a::{DeviceAParams, launch_device_a};
-pub use device_b::{DeviceBParams, launch_device_b};
+pub use device_a::{DeviceA, DeviceAParams, launch_device_a};
+pub use device_b::{DeviceB, DeviceBParams, launch_device_b};
 pub use flight::{Flight, GatePass, State, Termination};
 pub use object::{ObjectKind, ObjectParams, TENNIS_WALL_M};
 pub use object_flight::{

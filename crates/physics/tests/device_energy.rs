@@ -14,7 +14,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use catchbench_physics::{
-    DeviceAParams, DeviceBParams, ObjectKind, ObjectParams, launch_device_a, launch_device_b,
+    DeviceA, DeviceAParams, DeviceB, DeviceBParams, ObjectKind, ObjectParams, launch_device_a,
+    launch_device_b,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -26,9 +27,7 @@ fn speed(v: [f64; 3]) -> f64 {
 #[test]
 fn device_a_speed_follows_from_the_torsion_spring_energy() {
     let quiet = DeviceAParams {
-        spring_energy_sd_rel: 0.0,
-        release_timing_sd_s: 0.0,
-        lateral_wobble_sd_rad: 0.0,
+        device: DeviceA::default().without_scatter(),
         ..DeviceAParams::default()
     };
     let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -39,10 +38,10 @@ fn device_a_speed_follows_from_the_torsion_spring_energy() {
     // Released at the stop with the nominal elevation, spinning with the arm.
     let el = r.velocity_m_s[2].atan2(r.velocity_m_s[0]);
     assert!(
-        (el - quiet.release_elevation_rad).abs() < 1e-3,
+        (el - quiet.device.release_elevation_rad).abs() < 1e-3,
         "elevation {el}"
     );
-    assert!((r.spin_rad_s[1] - v / quiet.arm_length_m).abs() < 1e-6 * v);
+    assert!((r.spin_rad_s[1] - v / quiet.device.arm_length_m).abs() < 1e-6 * v);
     for (a, b) in r.position_m.iter().zip(quiet.release_point_m) {
         assert!((a - b).abs() < 1e-3, "release point {:?}", r.position_m);
     }
@@ -65,10 +64,7 @@ fn device_b_speed_follows_from_the_linear_spring_energy() {
     for kind in [ObjectKind::TennisBall, ObjectKind::SmallSphere] {
         let quiet = DeviceBParams {
             object: ObjectParams::table1(kind),
-            spring_energy_sd_rel: 0.0,
-            latch_jitter_sd_s: 0.0,
-            ram_face_offset_sd_m: 0.0,
-            rail_play_sd_rad: 0.0,
+            device: DeviceB::default().without_scatter(),
             ..DeviceBParams::default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -80,10 +76,10 @@ fn device_b_speed_follows_from_the_linear_spring_energy() {
         assert!(r.velocity_m_s[1].abs() < 1e-6);
         let el = r.velocity_m_s[2].atan2(r.velocity_m_s[0]);
         assert!(
-            (el - quiet.rail_elevation_rad).abs() < 2e-3,
+            (el - quiet.device.rail_elevation_rad).abs() < 2e-3,
             "elevation {el}"
         );
-        assert!(r.t_s > quiet.latch_delay_s);
+        assert!(r.t_s > quiet.device.latch_delay_s);
     }
     let p = DeviceBParams::default();
     let n = 30;
@@ -105,12 +101,18 @@ fn launches_are_deterministic_and_bad_parameters_are_errors() {
     let b = launch_device_b(&p, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
     assert_eq!(a, b);
     let bad = DeviceAParams {
-        dt_s: 0.0,
+        device: DeviceA {
+            dt_s: 0.0,
+            ..DeviceA::default()
+        },
         ..DeviceAParams::default()
     };
     assert!(launch_device_a(&bad, &mut ChaCha8Rng::seed_from_u64(3)).is_err());
     let bad = DeviceBParams {
-        stroke_m: 0.2,
+        device: DeviceB {
+            stroke_m: 0.2,
+            ..DeviceB::default()
+        },
         ..DeviceBParams::default()
     };
     assert!(launch_device_b(&bad, &mut ChaCha8Rng::seed_from_u64(3)).is_err());
@@ -122,10 +124,10 @@ fn launches_are_deterministic_and_bad_parameters_are_errors() {
 #[test]
 fn device_a_at_the_scenes_step_still_follows_its_energy() {
     let quiet = DeviceAParams {
-        spring_energy_sd_rel: 0.0,
-        release_timing_sd_s: 0.0,
-        lateral_wobble_sd_rad: 0.0,
-        dt_s: 2e-3,
+        device: DeviceA {
+            dt_s: 2e-3,
+            ..DeviceA::default().without_scatter()
+        },
         ..DeviceAParams::default()
     };
     let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -140,11 +142,10 @@ fn device_a_at_the_scenes_step_still_follows_its_energy() {
 #[test]
 fn device_b_at_the_scenes_step_still_follows_its_energy() {
     let quiet = DeviceBParams {
-        spring_energy_sd_rel: 0.0,
-        latch_jitter_sd_s: 0.0,
-        ram_face_offset_sd_m: 0.0,
-        rail_play_sd_rad: 0.0,
-        dt_s: 2e-4,
+        device: DeviceB {
+            dt_s: 2e-4,
+            ..DeviceB::default().without_scatter()
+        },
         ..DeviceBParams::default()
     };
     let mut rng = ChaCha8Rng::seed_from_u64(7);

@@ -9,6 +9,9 @@ mod load;
 mod types;
 mod validate;
 
+/// The devices' own parameters (the physics stage's), as `[launcher.device_a]` and
+/// `[launcher.device_b]` write them.
+pub use catchbench_physics::{DeviceA, DeviceB};
 pub use load::{
     Location, Override, SceneError, SceneIssue, load_camera, load_checked, load_scene,
     load_scene_str, parse_override,
@@ -51,17 +54,8 @@ impl Scene {
         l.elevation_sd_rad = 0.0;
         l.azimuth_sd_rad = 0.0;
         l.release_time_sd_s = 0.0;
-        if let Some(a) = l.device_a.as_mut() {
-            a.spring_energy_sd_rel = 0.0;
-            a.release_timing_sd_s = 0.0;
-            a.lateral_wobble_sd_rad = 0.0;
-        }
-        if let Some(b) = l.device_b.as_mut() {
-            b.latch_jitter_sd_s = 0.0;
-            b.spring_energy_sd_rel = 0.0;
-            b.ram_face_offset_sd_m = 0.0;
-            b.rail_play_sd_rad = 0.0;
-        }
+        l.device_a = l.device_a.map(DeviceA::without_scatter);
+        l.device_b = l.device_b.map(DeviceB::without_scatter);
         self.air.drag_coefficient_sd = 0.0;
         self.air.turbulence = false;
         self.barriers.timer_jitter_sd_s = 0.0;

@@ -3,6 +3,7 @@
 //! Each scene file under `scenes/` gives the source of every value beside it.
 
 use catchbench_camera::{Camera, Intrinsics, Pose};
+use catchbench_physics::{DeviceA, DeviceB};
 use serde::{Deserialize, Serialize};
 
 /// A whole scene: one throwing set-up, its sensors, the gantry and the algorithms' settings.
@@ -195,78 +196,10 @@ pub struct LauncherSpec {
     pub release_time_sd_s: f64,
     /// Device A's mechanism (used when `device = "a"` and `model = "spring"`).
     #[serde(default)]
-    pub device_a: Option<DeviceASpec>,
+    pub device_a: Option<DeviceA>,
     /// Device B's mechanism (used when `device = "b"` and `model = "spring"`).
     #[serde(default)]
-    pub device_b: Option<DeviceBSpec>,
-}
-
-/// Device A: a torsion-spring arm on a revolute joint with a hard stop (Section II-A).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DeviceASpec {
-    /// Pivot to cup centre, m.
-    pub arm_length_m: f64,
-    /// Length of the arm bar from the pivot, m.
-    pub arm_bar_length_m: f64,
-    /// Mass of the arm bar and cup, kg.
-    pub arm_mass_kg: f64,
-    /// Elevation of the release velocity at the nominal stop, rad.
-    pub release_elevation_rad: f64,
-    /// Swing from cocked to the nominal stop, rad.
-    pub sweep_rad: f64,
-    /// Torsion spring stiffness, N m/rad.
-    pub spring_stiffness_n_m_rad: f64,
-    /// Wind-up left at the nominal stop (preload), rad.
-    pub spring_preload_rad: f64,
-    /// Bearing friction torque, N m.
-    pub bearing_friction_n_m: f64,
-    /// Hard stop beyond the nominal release angle, rad.
-    pub stop_overtravel_rad: f64,
-    /// Relative SD of the spring energy.
-    pub spring_energy_sd_rel: f64,
-    /// SD of the release instant (cup friction, bumper contact), s.
-    pub release_timing_sd_s: f64,
-    /// SD of the yaw of the arm's plane at release, rad.
-    pub lateral_wobble_sd_rad: f64,
-    /// Physics step of the swing, s.
-    pub dt_s: f64,
-}
-
-/// Device B: a spring ram on a guide rail, held by a solenoid latch (Section II-A).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DeviceBSpec {
-    /// Elevation of the rail, rad.
-    pub rail_elevation_rad: f64,
-    /// Ram mass, kg.
-    pub ram_mass_kg: f64,
-    /// Spring stiffness, N/m.
-    pub spring_stiffness_n_m: f64,
-    /// Spring compression when latched, m.
-    pub spring_compression_m: f64,
-    /// Ram stroke to the end stop, m.
-    pub stroke_m: f64,
-    /// Rail length beyond the end stop, m.
-    pub rail_run_out_m: f64,
-    /// Radius of the crowned ram face, m.
-    pub ram_face_radius_m: f64,
-    /// Friction coefficient of the ram face.
-    pub ram_face_friction: f64,
-    /// Friction coefficient of the rail.
-    pub rail_friction: f64,
-    /// Delay of the solenoid latch after the trigger, s.
-    pub latch_delay_s: f64,
-    /// SD of that delay, s.
-    pub latch_jitter_sd_s: f64,
-    /// Relative SD of the spring energy.
-    pub spring_energy_sd_rel: f64,
-    /// SD of the ram face's off-centre offset, m.
-    pub ram_face_offset_sd_m: f64,
-    /// SD of the sideways angle from the rail's play, rad.
-    pub rail_play_sd_rad: f64,
-    /// Physics step of the ram, s.
-    pub dt_s: f64,
+    pub device_b: Option<DeviceB>,
 }
 
 /// The two light barriers that measure v0 (eq. 2).

@@ -395,7 +395,7 @@ fn gantry_timing(c: &mut Checker, s: &Scene) {
     }
 }
 
-fn device_a(c: &mut Checker, a: &crate::DeviceASpec) {
+fn device_a(c: &mut Checker, a: &crate::DeviceA) {
     let f = |n: &str| format!("launcher.device_a.{n}");
     c.range(&f("arm_length_m"), a.arm_length_m, 0.01, 3.0, "m");
     c.range(
@@ -448,7 +448,7 @@ fn device_a(c: &mut Checker, a: &crate::DeviceASpec) {
     c.range(&f("dt_s"), a.dt_s, 1e-6, 1e-2, "s");
 }
 
-fn device_b(c: &mut Checker, b: &crate::DeviceBSpec) {
+fn device_b(c: &mut Checker, b: &crate::DeviceB) {
     let f = |n: &str| format!("launcher.device_b.{n}");
     c.range(
         &f("rail_elevation_rad"),
