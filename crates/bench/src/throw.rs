@@ -4,17 +4,15 @@ use catchbench_camera::{Camera, Frame, Point3, Roi};
 use catchbench_control::{AxisLimits, Gantry, GantryLimits, GantryPlan, GantryState, plan_move};
 use catchbench_physics::{
     AirEffects, BarrierReading, BarrierSensor, DeviceAParams, DeviceBParams, Flight, GatePass,
-    LightBarrier, ObjectFlightParams, ObjectKind as PhysObjectKind, ObjectParams, Release, State,
-    TurbulenceModel, launch_device_a, launch_device_b, simulate_object_flight,
+    LightBarrier, ObjectFlightParams, ObjectParams, Release, State, TurbulenceModel,
+    launch_device_a, launch_device_b, simulate_object_flight,
 };
 use catchbench_predict::{
     EkfEstimator, EkfParams, Estimator, FlightModel, LsqEstimator, LsqParams, Measurements,
     PaperEstimator, PaperParams, PixelObservation, PredictError, Prediction, spatial,
 };
 use catchbench_render::{BallSample, FrameRequest, Renderer, SensorModel};
-use catchbench_scene::{
-    CameraBSpec, Device, DeviceA, DeviceB, EstimatorKind, LaunchModel, ObjectKind,
-};
+use catchbench_scene::{CameraBSpec, Device, DeviceA, DeviceB, EstimatorKind, LaunchModel};
 use catchbench_scene::{GantryPolicy, Scene};
 use catchbench_vision::{Detection, Hint, Tracker};
 use rand::RngExt;
@@ -334,13 +332,7 @@ fn gauss<R: rand::Rng + ?Sized>(rng: &mut R, sd: f64) -> f64 {
 pub(crate) fn object_params(scene: &Scene) -> ObjectParams {
     let o = &scene.object;
     ObjectParams {
-        kind: match o.kind {
-            ObjectKind::TennisBall => PhysObjectKind::TennisBall,
-            ObjectKind::BigSphere => PhysObjectKind::BigSphere,
-            ObjectKind::SmallSphere => PhysObjectKind::SmallSphere,
-            ObjectKind::Cube => PhysObjectKind::Cube,
-            ObjectKind::Cylinder => PhysObjectKind::Cylinder,
-        },
+        kind: o.kind,
         mass_kg: o.mass_kg,
         radius_m: o.radius_m,
         length_m: o.length_m,

@@ -13,8 +13,13 @@ use rapier3d_f64::prelude::{Collider, ColliderBuilder, MassProperties};
 
 use crate::PhysicsError;
 
-/// Which object of Table I.
+/// Which object of Table I (a scene names it in snake_case: `tennis_ball`, ...).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum ObjectKind {
     /// Tennis ball: a thick rubber shell with felt (r 32.5 mm, 56 g).
     TennisBall,
@@ -26,6 +31,16 @@ pub enum ObjectKind {
     Cube,
     /// Cylinder, solid (length 88 mm, radius 30 mm, 49 g).
     Cylinder,
+}
+
+impl ObjectKind {
+    /// Spheres look the same from every side; only they can be rendered and tracked.
+    pub fn is_sphere(self) -> bool {
+        matches!(
+            self,
+            ObjectKind::TennisBall | ObjectKind::BigSphere | ObjectKind::SmallSphere
+        )
+    }
 }
 
 /// Wall thickness of a tennis ball's rubber core plus felt, m. ITF balls have a ~3.2 mm
@@ -110,10 +125,7 @@ impl ObjectParams {
 
     /// Whether the object is a sphere (its frontal area does not depend on orientation).
     pub fn is_sphere(&self) -> bool {
-        matches!(
-            self.kind,
-            ObjectKind::TennisBall | ObjectKind::BigSphere | ObjectKind::SmallSphere
-        )
+        self.kind.is_sphere()
     }
 
     /// Checks sizes and mass.

@@ -10,8 +10,8 @@ mod types;
 mod validate;
 
 /// The devices' own parameters (the physics stage's), as `[launcher.device_a]` and
-/// `[launcher.device_b]` write them.
-pub use catchbench_physics::{DeviceA, DeviceB};
+/// `[launcher.device_b]` write them, and the physics stage's Table I objects.
+pub use catchbench_physics::{DeviceA, DeviceB, ObjectKind};
 pub use load::{
     Location, Override, SceneError, SceneIssue, load_camera, load_checked, load_scene,
     load_scene_str, parse_override,

@@ -3,7 +3,7 @@
 //! Each scene file under `scenes/` gives the source of every value beside it.
 
 use catchbench_camera::{Camera, Intrinsics, Pose};
-use catchbench_physics::{DeviceA, DeviceB};
+use catchbench_physics::{DeviceA, DeviceB, ObjectKind};
 use serde::{Deserialize, Serialize};
 
 /// A whole scene: one throwing set-up, its sensors, the gantry and the algorithms' settings.
@@ -46,32 +46,6 @@ pub struct WorldSpec {
     pub physics_dt_s: f64,
     /// Longest flight simulated before the throw is declared lost, s.
     pub max_flight_s: f64,
-}
-
-/// The objects of Table I.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ObjectKind {
-    /// Tennis ball (a hollow rubber shell).
-    TennisBall,
-    /// Table I's big sphere (solid).
-    BigSphere,
-    /// Table I's small sphere (solid).
-    SmallSphere,
-    /// Table I's cube.
-    Cube,
-    /// Table I's cylinder.
-    Cylinder,
-}
-
-impl ObjectKind {
-    /// Spheres look the same from every side; only they can be rendered and tracked.
-    pub fn is_sphere(self) -> bool {
-        matches!(
-            self,
-            ObjectKind::TennisBall | ObjectKind::BigSphere | ObjectKind::SmallSphere
-        )
-    }
 }
 
 /// The thrown object (Table I).
