@@ -1,6 +1,8 @@
-//! Malformed scenes must give exit status 2 and a message naming the file, the line and
-//! column, and the dotted field (issue 2). Each case edits one line of the paper scene
-//! and checks that the error points at that very line.
+//! Scenes through the binary: `catchbench check` accepts every shipped scene, and a bad
+//! scene file, a missing one, a bad `--set` or an unknown flag gives exit status 2 and a
+//! message naming it. The cases that edit one line of the paper scene and check that
+//! the error points at that very line run on `load_scene_str`, without the binary, in
+//! crates/scene/tests/errors.rs.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
@@ -47,30 +49,6 @@ fn edit(section: &str, prefix: &str, new: &str) -> (String, usize) {
         .unwrap_or_else(|| panic!("no line {prefix} after {section}"));
     lines[i] = new.to_owned();
     (lines.join("\n") + "\n", i + 1)
-}
-
-/// Asserts status 2 and a message `path:line:col: ... field` on stderr.
-fn assert_error(name: &str, section: &str, prefix: &str, new: &str, field: &str) {
-    let (text, line) = edit(section, prefix, new);
-    let path = temp_scene(name, &text);
-    let out = check(&path, &[]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{name}: status {:?}, stderr:\n{stderr}",
-        out.status
-    );
-    let loc = format!("{}:{line}:", path.display());
-    assert!(
-        stderr.contains(&loc),
-        "{name}: expected `{loc}` in:\n{stderr}"
-    );
-    assert!(
-        stderr.contains(field),
-        "{name}: expected field `{field}` in:\n{stderr}"
-    );
-    assert!(!stderr.contains("panicked"), "{name}: panicked:\n{stderr}");
 }
 
 #[test]
@@ -120,145 +98,6 @@ fn every_shipped_scene_is_valid() {
     }
 }
 
-#[test]
-fn syntax_error() {
-    assert_error("syntax", "[object]", "mass_kg", "mass_kg 0.056", "object");
-}
-
-#[test]
-fn unknown_top_level_key() {
-    assert_error(
-        "unknown_top",
-        "[world]",
-        "max_flight_s",
-        "max_flight_time = 0.6",
-        "world.max_flight_time",
-    );
-}
-
-#[test]
-fn unknown_nested_key() {
-    assert_error(
-        "unknown_nested",
-        "[cameras.a.intrinsics]",
-        "focal_length_m",
-        "focal_lenght_m = 0.008",
-        "focal_lenght_m",
-    );
-}
-
-#[test]
-fn wrong_type() {
-    assert_error(
-        "wrong_type",
-        "[cameras.a]",
-        "fps",
-        "fps = \"fast\"",
-        "cameras.a.fps",
-    );
-}
-
-#[test]
-fn negative_mass() {
-    assert_error(
-        "negative_mass",
-        "[object]",
-        "mass_kg",
-        "mass_kg = -0.056",
-        "object.mass_kg",
-    );
-}
-
-#[test]
-fn zero_fps() {
-    assert_error(
-        "zero_fps",
-        "[cameras.a]",
-        "fps",
-        "fps = 0.0",
-        "cameras.a.fps",
-    );
-}
-
-#[test]
-fn camera_behind_the_gate() {
-    assert_error(
-        "camera_behind",
-        "[cameras.a.pose]",
-        "position_m",
-        "position_m = [2.0, 0.0, 1.4]",
-        "cameras.a.pose.position_m",
-    );
-}
-
-#[test]
-fn camera_facing_away() {
-    assert_error(
-        "facing_away",
-        "[cameras.a.pose]",
-        "yaw_rad",
-        "yaw_rad = 0.0",
-        "cameras.a.pose",
-    );
-}
-
-#[test]
-fn tolerance_larger_than_workspace() {
-    assert_error(
-        "tolerance",
-        "[gantry]",
-        "gripper_tolerance_m",
-        "gripper_tolerance_m = 0.5",
-        "gantry.gripper_tolerance_m",
-    );
-}
-
-#[test]
-fn deadline_after_max_flight() {
-    assert_error(
-        "deadline",
-        "[gantry]",
-        "deadline_s",
-        "deadline_s = 0.9",
-        "gantry.deadline_s",
-    );
-}
-
-#[test]
-fn unknown_gantry_policy() {
-    assert_error(
-        "policy",
-        "[gantry]",
-        "deadline_s",
-        "policy = \"early\"",
-        "gantry.policy",
-    );
-}
-
-/// The nominal throw reaches the gate 3.0 m / (10.07 m/s cos 0.16) = 0.302 s after
-/// release even without air, so a deadline of 0.35 s lies after every passage.
-#[test]
-fn deadline_after_the_passage() {
-    assert_error(
-        "deadline-after-passage",
-        "[gantry]",
-        "deadline_s",
-        "deadline_s = 0.35",
-        "gantry.deadline_s",
-    );
-}
-
-#[test]
-fn last_replan_after_the_passage() {
-    assert_error(
-        "replan-after-passage",
-        "[gantry]",
-        "deadline_s",
-        "replan_until_s = 0.31\ndeadline_s = 0.160",
-        "gantry.replan_until_s",
-    );
-}
-
 /// `readout = "window"` reads out only the tracker's search window: without one it is
 /// an error at the readout's line.
 #[test]
@@ -292,50 +131,6 @@ fn window_readout_without_a_tracker_window() {
         ok.status.success(),
         "{}",
         String::from_utf8_lossy(&ok.stderr)
-    );
-}
-
-#[test]
-fn probability_above_one() {
-    assert_error(
-        "probability",
-        "[barriers]",
-        "fault_probability",
-        "fault_probability = 1.5",
-        "barriers.fault_probability",
-    );
-}
-
-#[test]
-fn unknown_enum_variant() {
-    assert_error(
-        "variant",
-        "[tracker]",
-        "vote",
-        "vote = \"three_sided\"",
-        "tracker.vote",
-    );
-}
-
-#[test]
-fn zero_physics_step() {
-    assert_error(
-        "dt",
-        "[world]",
-        "physics_dt_s",
-        "physics_dt_s = 0.0",
-        "world.physics_dt_s",
-    );
-}
-
-#[test]
-fn integer_where_a_count_is_negative() {
-    assert_error(
-        "negative_count",
-        "[cameras.a.intrinsics]",
-        "width_px",
-        "width_px = -752",
-        "cameras.a.intrinsics.width_px",
     );
 }
 
@@ -426,113 +221,6 @@ fn unknown_cli_flag_names_the_flag() {
 }
 
 // Camera B (issue 4): the same strictness as camera A, plus its ROI and its geometry.
-
-#[test]
-fn camera_b_zero_fps() {
-    assert_error(
-        "b_zero_fps",
-        "[cameras.b]",
-        "fps",
-        "fps = 0.0",
-        "cameras.b.fps",
-    );
-}
-
-#[test]
-fn camera_b_unknown_key() {
-    assert_error(
-        "b_unknown_key",
-        "[cameras.b]",
-        "fps",
-        "fps_hz = 215.0",
-        "cameras.b.fps_hz",
-    );
-}
-
-#[test]
-fn camera_b_wrong_type() {
-    assert_error(
-        "b_wrong_type",
-        "[cameras.b]",
-        "observe_passage",
-        "observe_passage = \"yes\"",
-        "cameras.b.observe_passage",
-    );
-}
-
-#[test]
-fn camera_b_roi_leaves_the_sensor() {
-    assert_error(
-        "b_roi_rows",
-        "[cameras.b]",
-        "roi",
-        "roi = { x_px = 0, y_px = 400, width_px = 752, height_px = 128 }",
-        "cameras.b.roi.height_px",
-    );
-    assert_error(
-        "b_roi_columns",
-        "[cameras.b]",
-        "roi",
-        "roi = { x_px = 10, y_px = 176, width_px = 752, height_px = 128 }",
-        "cameras.b.roi.width_px",
-    );
-}
-
-#[test]
-fn camera_b_roi_misses_the_plane() {
-    assert_error(
-        "b_roi_misses",
-        "[cameras.b]",
-        "roi",
-        "roi = { x_px = 0, y_px = 0, width_px = 752, height_px = 64 }",
-        "cameras.b.roi",
-    );
-}
-
-#[test]
-fn camera_b_empty_roi() {
-    assert_error(
-        "b_roi_empty",
-        "[cameras.b]",
-        "roi",
-        "roi = { x_px = 0, y_px = 176, width_px = 752, height_px = 0 }",
-        "cameras.b.roi.height_px",
-    );
-}
-
-#[test]
-fn camera_b_off_the_gate_plane() {
-    assert_error(
-        "b_off_plane",
-        "[cameras.b.pose]",
-        "position_m",
-        "position_m = [3.2, -0.37, 1.0]",
-        "cameras.b.pose.position_m",
-    );
-}
-
-#[test]
-fn camera_b_facing_away() {
-    assert_error(
-        "b_facing_away",
-        "[cameras.b.pose]",
-        "yaw_rad",
-        "yaw_rad = -1.5707963267948966",
-        "cameras.b.pose.yaw_rad",
-    );
-}
-
-#[test]
-fn camera_b_exposure_longer_than_its_frame() {
-    // 5 ms is shorter than camera A's 11.5 ms frame, longer than B's 4.65 ms.
-    assert_error(
-        "b_exposure",
-        "[cameras.b.sensor]",
-        "exposure_s",
-        "exposure_s = 0.005",
-        "cameras.b.sensor.exposure_s",
-    );
-}
 
 /// Scene files written before camera B existed still load: `[cameras.b]` is optional.
 #[test]
