@@ -13,15 +13,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::Path;
-use std::process::Command;
 
-fn catchbench(args: &[&std::ffi::OsStr]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_catchbench"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
+mod common;
+use common::catchbench;
 fn camera(path: &Path) -> toml::Table {
     std::fs::read_to_string(path).unwrap().parse().unwrap()
 }

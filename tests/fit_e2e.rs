@@ -9,30 +9,11 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn scene() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml")
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("fit_e2e")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
+mod common;
+use common::{catchbench, made_dir, paper_scene};
 const GT: &str = "cameras.a.calibration=\"ground_truth\"";
-
-fn catchbench(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_catchbench"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 fn text(o: &Output) -> String {
     format!(
         "{}\n{}",
@@ -72,7 +53,7 @@ fn fit_ground_truth(d: &Path, params: &str, grid: &str, throws: &str, out: &Path
     let obs = observations(d, 3);
     catchbench(&[
         "fit",
-        s(&scene()),
+        s(&paper_scene()),
         "--set",
         GT,
         "--observed",
@@ -93,7 +74,7 @@ fn fit_ground_truth(d: &Path, params: &str, grid: &str, throws: &str, out: &Path
 
 #[test]
 fn the_fit_maximises_the_binomial_likelihood_of_the_counts_on_common_throws() {
-    let d = dir("fit");
+    let d = made_dir("fit_e2e", "fit");
     let out = d.join("fitted.toml");
     let o = fit_ground_truth(&d, "tracker.centre_noise_px=0:0.8", "3", "8", &out);
     assert!(o.status.success(), "{}", text(&o));
@@ -151,7 +132,7 @@ fn the_fit_maximises_the_binomial_likelihood_of_the_counts_on_common_throws() {
     assert!(fitted.status.success(), "{}", text(&fitted));
     let expected = catchbench(&[
         "check",
-        s(&scene()),
+        s(&paper_scene()),
         "--set",
         GT,
         "--set",
@@ -183,13 +164,13 @@ fn refused(args: &[String], work: &Path, needles: &[&str]) {
 
 #[test]
 fn bad_observations_and_ranges_are_refused_before_any_throw() {
-    let d = dir("bad");
+    let d = made_dir("fit_e2e", "bad");
     let out = d.join("fitted.toml");
     let work = d.join("fitted.fit");
     let run = |obs: &Path, params: &str| {
         vec![
             "fit".to_owned(),
-            s(&scene()).to_owned(),
+            s(&paper_scene()).to_owned(),
             "--observed".to_owned(),
             s(obs).to_owned(),
             "--params".to_owned(),
@@ -231,7 +212,7 @@ fn bad_observations_and_ranges_are_refused_before_any_throw() {
 #[test]
 fn a_parameter_that_cannot_move_an_observation_is_refused() {
     // The gripper's size changes what is caught, never the estimator's error.
-    let d = dir("unmoved");
+    let d = made_dir("fit_e2e", "unmoved");
     let out = d.join("fitted.toml");
     let o = fit_ground_truth(&d, "gantry.gripper_tolerance_m=0.02:0.04", "2", "3", &out);
     let t = text(&o);
@@ -262,12 +243,12 @@ fn detections(throw_dir: &Path) -> Vec<(f64, f64, f64)> {
 
 #[test]
 fn the_centre_noise_moves_the_detections_by_its_sd() {
-    let d = dir("noise");
+    let d = made_dir("fit_e2e", "noise");
     let throw = |name: &str, sd: &str| {
         let out = d.join(name);
         let o = catchbench(&[
             "throw",
-            s(&scene()),
+            s(&paper_scene()),
             "--seed",
             "4",
             "--set",

@@ -15,7 +15,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use catchbench_scene::{Location, Override, SceneError, load_scene, parse_override};
 use rand::{RngExt, SeedableRng};
@@ -25,21 +25,8 @@ use rand_chacha::ChaCha8Rng;
 mod mutate;
 use mutate::{NASTY, Tally, cases, corpus, guarded, mutate, no_panic, pick, scaled};
 
-fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("fuzz_inputs")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
+mod common;
+use common::{catchbench, made_dir, repo};
 /// A rejected scene must point at a line and column of the file (or the flag).
 fn assert_located(err: &SceneError, path: &Path, text: &[u8], overrides: &[Override]) {
     let msg = err.to_string();
@@ -154,7 +141,7 @@ const SCENES: [&str; 2] = ["scenes/paper-device-a.toml", "scenes/paper-device-b.
 
 #[test]
 fn scene_text_mutations_are_rejected_with_a_position_or_fly() {
-    let dir = scratch("scene");
+    let dir = made_dir("fuzz_inputs", "scene");
     let mut t = Tally::default();
     let mut failures = Vec::new();
     for (name, bytes) in corpus("scene") {
@@ -201,7 +188,7 @@ fn scalar_paths(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::
 
 #[test]
 fn set_overrides_are_rejected_naming_the_flag_or_fly() {
-    let dir = scratch("set");
+    let dir = made_dir("fuzz_inputs", "set");
     let mut t = Tally::default();
     let mut failures = Vec::new();
     let mut rng = ChaCha8Rng::seed_from_u64(1616);
@@ -282,7 +269,7 @@ fn assert_names(msg: &str, path: &Path) {
 
 #[test]
 fn camera_toml_mutations_are_rejected_with_a_position_or_are_a_camera() {
-    let dir = scratch("camera");
+    let dir = made_dir("fuzz_inputs", "camera");
     let scene = load_scene(&repo(SCENES[0]), &[]).unwrap();
     let base = toml::to_string_pretty(&scene.cameras.a.camera()).unwrap();
     let mut t = Tally::default();
@@ -328,7 +315,7 @@ fn camera_toml_mutations_are_rejected_with_a_position_or_are_a_camera() {
 fn observation_mutations_are_rejected_with_a_position_or_check_out() {
     // `catchbench fit`'s OBS.toml, read with the scene's strictness.
     use catchbench_study::fit::{Observed, Statistic, check_observed};
-    let dir = scratch("observed");
+    let dir = made_dir("fuzz_inputs", "observed");
     let base = std::fs::read_to_string(repo("scenes/observed/section-v.toml")).unwrap();
     let mut t = Tally::default();
     let mut rng = ChaCha8Rng::seed_from_u64(181818);
@@ -360,7 +347,7 @@ fn observation_mutations_are_rejected_with_a_position_or_check_out() {
 
 #[test]
 fn times_csv_mutations_are_rejected_with_a_line_or_parse() {
-    let dir = scratch("times");
+    let dir = made_dir("fuzz_inputs", "times");
     let base: String = std::iter::once("file,t_s".to_owned())
         .chain((0..12).map(|i| format!("a_{i:04}.png,{}", 0.1 + f64::from(i) / 87.0)))
         .collect::<Vec<_>>()
@@ -446,7 +433,7 @@ fn mutate_bytes(rng: &mut ChaCha8Rng, base: &[u8]) -> Vec<u8> {
 
 #[test]
 fn frame_mutations_are_rejected_naming_the_file_or_decode() {
-    let dir = scratch("frames");
+    let dir = made_dir("fuzz_inputs", "frames");
     let (pgm, png) = frame_files(&dir);
     let mut t = Tally::default();
     let mut rng = ChaCha8Rng::seed_from_u64(0x1616);
@@ -476,19 +463,11 @@ fn frame_mutations_are_rejected_naming_the_file_or_decode() {
     t.print("PNG/PGM frames");
     assert!(t.rejected > 0 && t.accepted > 0, "{t:?}");
 }
-
-fn catchbench(args: &[&std::ffi::OsStr]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_catchbench"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 /// End to end: a scene with invalid UTF-8, a bad `--set`, a bad CAMERA.toml and a bad
 /// `--times` CSV exit 2 with the file and position; the UTF-8 message is said once.
 #[test]
 fn malformed_inputs_exit_2_naming_file_and_position() {
-    let dir = scratch("e2e");
+    let dir = made_dir("fuzz_inputs", "e2e");
     let text = std::fs::read_to_string(repo(SCENES[0])).unwrap();
     // Invalid UTF-8 in a comment of line 3, after 2 characters.
     let mut lines: Vec<Vec<u8>> = text.lines().map(|l| l.as_bytes().to_vec()).collect();

@@ -17,18 +17,8 @@ use catchbench_bench::{
 use catchbench_predict::{Measurements, PixelObservation};
 use catchbench_scene::{EstimatorKind, load_scene};
 
-fn scene() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml")
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("score_e2e")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
+mod common;
+use common::{fresh_dir, paper_scene};
 fn catchbench(args: &[&str], paths: &[&Path]) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_catchbench"));
     c.args(args);
@@ -63,7 +53,7 @@ fn study(out: &Path, extra: &[&str]) {
     let mut args = vec!["study"];
     args.extend(extra);
     args.extend(STUDY);
-    let s = scene();
+    let s = paper_scene();
     ok(&catchbench(&args, &[out, &s]), "study");
 }
 
@@ -101,7 +91,7 @@ fn jsonl<T: serde::de::DeserializeOwned>(p: &Path) -> Vec<T> {
 
 #[test]
 fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop() {
-    let one = dir("single");
+    let one = fresh_dir("score_e2e", "single");
     study(&one, &["--threads", "2"]);
     let measured: Vec<SavedMeasurements> = jsonl(&one.join(MEASUREMENTS_FILE));
     let truth: Vec<SavedTruth> = jsonl(&one.join(TRUTH_FILE));
@@ -160,7 +150,7 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
     }
     let pred_path = one.join("pred.csv");
     std::fs::write(&pred_path, &pred).unwrap();
-    let scored = dir("scored");
+    let scored = fresh_dir("score_e2e", "scored");
     ok(
         &catchbench(&["score"], &[&one, &pred_path, Path::new("--out"), &scored]),
         "score",
@@ -185,7 +175,7 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
 
     // A throw without a prediction is named, and nothing is written.
     std::fs::write(&pred_path, "throw,estimator,y_m,z_m\n0,mine,0.1,1.0\n").unwrap();
-    let bad = dir("scored_bad");
+    let bad = fresh_dir("score_e2e", "scored_bad");
     let o = catchbench(&["score"], &[&one, &pred_path, Path::new("--out"), &bad]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
@@ -193,7 +183,7 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
     assert!(!bad.join("throws.csv").exists());
 
     // Two shards merged: the single run's measurement files, byte for byte.
-    let root = dir("shards");
+    let root = fresh_dir("score_e2e", "shards");
     let shards: Vec<PathBuf> = (0..2).map(|k| root.join(format!("s{k}"))).collect();
     for (k, s) in shards.iter().enumerate() {
         study(s, &["--shard", &format!("{k}/2"), "--threads", "1"]);
@@ -225,7 +215,7 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
             "--resume",
             "--out",
         ],
-        &[&one, &scene()],
+        &[&one, &paper_scene()],
     );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
@@ -238,7 +228,7 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
 #[test]
 fn camera_a_faults_are_what_the_estimators_see() {
     let saved = |name: &str, set: &str| -> Vec<SavedMeasurements> {
-        let d = dir(name);
+        let d = fresh_dir("score_e2e", name);
         study(&d, &["--threads", "2", "--set", set]);
         jsonl(&d.join(MEASUREMENTS_FILE))
     };
@@ -272,7 +262,7 @@ fn camera_a_faults_are_what_the_estimators_see() {
     // A late barrier edge: the saved barrier times are the clean ones, or 1 ms later
     // (the timer's tick aside), never anything else.
     let late = {
-        let d = dir("faults-late");
+        let d = fresh_dir("score_e2e", "faults-late");
         study(
             &d,
             &[

@@ -7,24 +7,14 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod common;
+use common::{fresh_dir, paper_scene};
+
 const THROWS: &str = "6";
-
-fn scene() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml")
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("study_e2e")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
 fn study(out: &Path, extra: &[&str]) {
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("study")
-        .arg(scene())
+        .arg(paper_scene())
         .args([
             "--throws",
             THROWS,
@@ -52,14 +42,14 @@ fn read(d: &Path, f: &str) -> Vec<u8> {
 
 #[test]
 fn threads_shards_and_resume_give_the_same_bytes() {
-    let one = dir("threads1");
+    let one = fresh_dir("study_e2e", "threads1");
     study(&one, &["--threads", "1"]);
     let csv = String::from_utf8(read(&one, "throws.csv")).unwrap();
     // 6 throws x 2 estimators, plus the header.
     assert_eq!(csv.lines().count(), 13, "{csv}");
     assert!(one.join("report/index.html").exists());
 
-    let two = dir("threads2");
+    let two = fresh_dir("study_e2e", "threads2");
     study(&two, &["--threads", "2"]);
     for f in ["throws.csv", "summary.json", "study.json"] {
         assert_eq!(
@@ -70,7 +60,9 @@ fn threads_shards_and_resume_give_the_same_bytes() {
     }
 
     // Four shards as four processes, then merged.
-    let shards: Vec<PathBuf> = (0..4).map(|k| dir(&format!("shard{k}"))).collect();
+    let shards: Vec<PathBuf> = (0..4)
+        .map(|k| fresh_dir("study_e2e", &format!("shard{k}")))
+        .collect();
     let handles: Vec<_> = shards
         .iter()
         .enumerate()
@@ -82,7 +74,7 @@ fn threads_shards_and_resume_give_the_same_bytes() {
     for h in handles {
         h.join().unwrap();
     }
-    let merged = dir("merged");
+    let merged = fresh_dir("study_e2e", "merged");
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("merge")
         .args(&shards)
@@ -103,13 +95,13 @@ fn threads_shards_and_resume_give_the_same_bytes() {
         .arg("merge")
         .args(&shards[..3])
         .arg("--out")
-        .arg(dir("merged-missing"))
+        .arg(fresh_dir("study_e2e", "merged-missing"))
         .output()
         .unwrap();
     assert!(!o.status.success(), "merging 3 of 4 shards must fail");
 
     // A run cut off mid-row, resumed.
-    let cut = dir("resumed");
+    let cut = fresh_dir("study_e2e", "resumed");
     study(&cut, &["--threads", "2"]);
     let full = read(&cut, "throws.csv");
     let text = String::from_utf8(full.clone()).unwrap();
@@ -134,9 +126,9 @@ fn bad_study_flags_name_the_flag() {
     ] {
         let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
             .arg("study")
-            .arg(scene())
+            .arg(paper_scene())
             .args(["--throws", "2", "--out"])
-            .arg(dir("bad"))
+            .arg(fresh_dir("study_e2e", "bad"))
             .args(&args)
             .output()
             .unwrap();
@@ -150,10 +142,10 @@ fn bad_study_flags_name_the_flag() {
 /// difference is the difference of its catches against its reference configuration.
 #[test]
 fn budget_pairs_every_source() {
-    let out = dir("budget");
+    let out = fresh_dir("study_e2e", "budget");
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("budget")
-        .arg(scene())
+        .arg(paper_scene())
         .args(["--throws", "2", "--seed", "3", "--out"])
         .arg(&out)
         .output()
@@ -223,10 +215,10 @@ fn budget_pairs_every_source() {
         );
     }
     // The same seeds in every configuration: "all on" is the plain study of the scene.
-    let plain = dir("budget-plain");
+    let plain = fresh_dir("study_e2e", "budget-plain");
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("study")
-        .arg(scene())
+        .arg(paper_scene())
         .args(["--throws", "2", "--seed", "3", "--out"])
         .arg(&plain)
         .output()
@@ -244,13 +236,13 @@ fn budget_pairs_every_source() {
 #[test]
 fn progress_bar_only_on_a_terminal() {
     let quote = |p: &Path| format!("'{}'", p.display().to_string().replace('\'', r"'\''"));
-    let tty = dir("progress_tty");
+    let tty = fresh_dir("study_e2e", "progress_tty");
     let cmd = format!(
         // The calibration is not what this test is about: skip its 21 rendered views.
         "{} study {} --throws 2 --seed 5 --estimators paper \
          --set cameras.a.calibration=ground_truth --out {}",
         quote(Path::new(env!("CARGO_BIN_EXE_catchbench"))),
-        quote(&scene()),
+        quote(&paper_scene()),
         quote(&tty)
     );
     let o = Command::new("script")
@@ -264,10 +256,10 @@ fn progress_bar_only_on_a_terminal() {
         "no progress bar on a terminal:\n{shown}"
     );
 
-    let piped = dir("progress_piped");
+    let piped = fresh_dir("study_e2e", "progress_piped");
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("study")
-        .arg(scene())
+        .arg(paper_scene())
         .args([
             "--throws",
             "2",

@@ -14,22 +14,12 @@ use std::process::Command;
 
 use catchbench_scene::load_scene;
 
-fn scene_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml")
-}
-
-fn out_dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("throw_e2e")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
+mod common;
+use common::{fresh_dir, paper_scene};
 fn throw(args: &[&str], out: &Path) -> serde_json::Value {
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("throw")
-        .arg(scene_path())
+        .arg(paper_scene())
         .args(args)
         .arg("--out")
         .arg(out)
@@ -109,7 +99,7 @@ fn release_state(out: &Path) -> ([f64; 3], [f64; 3]) {
 /// longer extrapolation). What the physics then gives, with 0.7 mm to spare.
 #[test]
 fn ideal_paper_throw_is_caught_within_5_and_7_mm() {
-    let out = out_dir("ideal-simple");
+    let out = fresh_dir("throw_e2e", "ideal-simple");
     let r = throw(
         &["--ideal", "--seed", "1", "--set", "launcher.model=simple"],
         &out,
@@ -166,7 +156,7 @@ fn first_motion_s(out: &Path) -> f64 {
 fn policies_move_when_they_may_and_replanning_reaches_what_the_deadline_cannot() {
     let seed = "12105408859821572018";
     let run = |policy: &str| {
-        let out = out_dir(&format!("policy-{policy}"));
+        let out = fresh_dir("throw_e2e", &format!("policy-{policy}"));
         let r = throw(
             &[
                 "--seed",
@@ -213,7 +203,7 @@ fn policies_move_when_they_may_and_replanning_reaches_what_the_deadline_cannot()
 /// 12 mm at the gate) but the throw is still caught.
 #[test]
 fn ideal_device_a_throw_is_caught() {
-    let out = out_dir("ideal-spring");
+    let out = fresh_dir("throw_e2e", "ideal-spring");
     let r = throw(&["--ideal", "--seed", "1"], &out);
     assert_eq!(r["caught"], serde_json::Value::Bool(true), "{r:#}");
     let (ey, ez) = (f(&r["err_y_m"]), f(&r["err_z_m"]));
@@ -228,13 +218,13 @@ fn ideal_device_a_throw_is_caught() {
 /// has no spin model).
 #[test]
 fn world_flight_matches_an_independent_integration() {
-    let mut scene = load_scene(&scene_path(), &[]).unwrap();
+    let mut scene = load_scene(&paper_scene(), &[]).unwrap();
     scene.idealize();
     for (name, model) in [
         ("simple", "launcher.model=simple"),
         ("spring", "launcher.model=spring"),
     ] {
-        let out = out_dir(&format!("reference-{name}"));
+        let out = fresh_dir("throw_e2e", &format!("reference-{name}"));
         let r = throw(
             &["--ideal", "--set", "air.magnus=false", "--set", model],
             &out,
@@ -255,11 +245,11 @@ fn world_flight_matches_an_independent_integration() {
 
 #[test]
 fn gantry_trace_respects_its_limits() {
-    let scene = load_scene(&scene_path(), &[]).unwrap();
+    let scene = load_scene(&paper_scene(), &[]).unwrap();
     let g = &scene.gantry;
     // Several seeds, so that some moves are long and some clamp at the workspace.
     for seed in [2_u64, 3, 4] {
-        let out = out_dir(&format!("limits-{seed}"));
+        let out = fresh_dir("throw_e2e", &format!("limits-{seed}"));
         let _ = throw(&["--seed", &seed.to_string()], &out);
         let text = std::fs::read_to_string(out.join("gantry.csv")).unwrap();
         // 1e-9 absorbs the rounding of printed f64s.
@@ -289,8 +279,8 @@ fn gantry_trace_respects_its_limits() {
 
 #[test]
 fn same_seed_same_throw_json() {
-    let a = out_dir("det-a");
-    let b = out_dir("det-b");
+    let a = fresh_dir("throw_e2e", "det-a");
+    let b = fresh_dir("throw_e2e", "det-b");
     throw(&["--seed", "7"], &a);
     throw(&["--seed", "7"], &b);
     let ja = std::fs::read(a.join("throw.json")).unwrap();
@@ -306,7 +296,7 @@ fn no_adapter_is_a_clear_error_not_a_hang() {
     // No Vulkan driver visible to the loader, and only Vulkan allowed.
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("throw")
-        .arg(scene_path())
+        .arg(paper_scene())
         .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
         .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
         .env("CATCHBENCH_WGPU_BACKEND", "vulkan")
@@ -326,7 +316,7 @@ fn no_adapter_is_a_clear_error_not_a_hang() {
 /// away from it the two differ only by their independent sensor noise.
 #[test]
 fn frames_come_with_their_background() {
-    let out = out_dir("frames_background");
+    let out = fresh_dir("throw_e2e", "frames_background");
     throw(
         &[
             "--seed",
@@ -364,7 +354,7 @@ fn frames_come_with_their_background() {
 /// 0.5 px of the true centre in observations.csv (the throw's own tracker, on the same
 /// pixels, is as close).
 fn track_runs_on_the_frames(out: &Path) {
-    let scene = load_scene(&scene_path(), &[]).unwrap();
+    let scene = load_scene(&paper_scene(), &[]).unwrap();
     let frames = out.join("frames");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&frames)
         .unwrap()
@@ -388,7 +378,7 @@ fn track_runs_on_the_frames(out: &Path) {
         .arg("--camera")
         .arg(&yml)
         .arg("--scene")
-        .arg(scene_path())
+        .arg(paper_scene())
         .arg("--out")
         .arg(out.join("track"))
         .output()
@@ -492,12 +482,12 @@ fn track_runs_with_nothing_but_the_frames(
 /// truncated file is reported on stderr, not trusted, and rewritten.
 #[test]
 fn calibration_is_cached_between_processes_and_a_corrupt_cache_is_rewritten() {
-    let cache = out_dir("calibration-cache");
+    let cache = fresh_dir("throw_e2e", "calibration-cache");
     std::fs::create_dir_all(&cache).unwrap();
     let run = |seed: &str| {
         let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
             .arg("throw")
-            .arg(scene_path())
+            .arg(paper_scene())
             .args(["--ideal", "--seed", seed, "--cache-dir"])
             .arg(&cache)
             .output()
@@ -569,7 +559,10 @@ fn camera_a_centres(out: &Path) -> Vec<[f64; 4]> {
 #[test]
 fn a_bumped_camera_sees_the_ball_where_its_new_pose_puts_it() {
     let gt = "cameras.a.calibration=\"ground_truth\"";
-    let (a, b) = (out_dir("unbumped"), out_dir("bumped"));
+    let (a, b) = (
+        fresh_dir("throw_e2e", "unbumped"),
+        fresh_dir("throw_e2e", "bumped"),
+    );
     throw(&["--seed", "6", "--set", gt], &a);
     throw(
         &[
@@ -625,7 +618,7 @@ fn corner_level(path: &Path) -> f64 {
 /// level. The black level (5 DN) is not light: the signal above it halves.
 #[test]
 fn a_lighting_step_halves_the_light_from_its_time_on() {
-    let out = out_dir("light-step");
+    let out = fresh_dir("throw_e2e", "light-step");
     let v = throw(
         &[
             "--seed",
@@ -684,12 +677,12 @@ fn a_miss_the_lost_frames_caused_is_theirs() {
     let gt = "cameras.a.calibration=\"ground_truth\"";
     let b_off = "cameras.b.observe_passage=false";
     let common = ["--seed", "4", "--set", gt, "--set", b_off];
-    let clean = throw(&common, &out_dir("drops-none"));
+    let clean = throw(&common, &fresh_dir("throw_e2e", "drops-none"));
     assert_eq!(clean["caught"], true);
     assert!(clean.get("fault_events").is_none(), "no events, no field");
     let mut args = common.to_vec();
     args.extend(["--set", "cameras.a.drop_probability=0.97"]);
-    let lossy = throw(&args, &out_dir("drops-most"));
+    let lossy = throw(&args, &fresh_dir("throw_e2e", "drops-most"));
     assert_eq!(lossy["caught"], false);
     assert_eq!(lossy["miss_reason"], "frames_lost");
     assert!(f(&lossy["fault_events"]["frames_lost"]) > 20.0);

@@ -23,12 +23,14 @@
 
 use std::ffi::{OsStr, OsString};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use catchbench_camera::{Frame, Roi};
 use catchbench_vision::synthetic::{self, Disc, Texture};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+
+mod common;
+use common::{catchbench, made_dir};
 
 /// Sensor noise of frames and background, DN.
 const NOISE_DN: f64 = 2.0;
@@ -36,21 +38,6 @@ const NOISE_DN: f64 = 2.0;
 const TOL_PX: f64 = 0.5;
 /// Issue 5's RMS target, px.
 const RMS_TOL_PX: f64 = 0.3;
-
-fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn catchbench<S: AsRef<OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_catchbench"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 /// Arguments as owned strings.
 fn args<S: AsRef<OsStr>>(items: impl IntoIterator<Item = S>) -> Vec<OsString> {
     items.into_iter().map(|s| s.as_ref().to_owned()).collect()
@@ -209,7 +196,7 @@ fn check_detections(rows: &[(String, f64, bool, Option<[f64; 2]>)], truth: &[Tru
 
 #[test]
 fn tracks_a_recorded_sequence_and_skips_bad_frames() {
-    let d = dir("track_e2e");
+    let d = made_dir("track_e2e", "track_e2e");
     let (files, truth) = write_sequence(&d);
     let bg = d.join("bg.pgm");
     let mut runs = Vec::new();
@@ -267,7 +254,7 @@ fn to_sixteen_bits(from: &Path, to: &Path) {
 /// byte-identical detections, and stderr reports the bit depth read.
 #[test]
 fn sixteen_bit_frames_track_as_their_8_bit_originals() {
-    let d = dir("track_e2e_16bit");
+    let d = made_dir("track_e2e", "track_e2e_16bit");
     let (files, _) = write_sequence(&d);
     let good: Vec<PathBuf> = files
         .into_iter()
@@ -305,7 +292,7 @@ fn sixteen_bit_frames_track_as_their_8_bit_originals() {
 
 #[test]
 fn times_csv_and_bad_background_and_missing_times() {
-    let d = dir("track_e2e_times");
+    let d = made_dir("track_e2e", "track_e2e_times");
     let (files, truth) = write_sequence(&d);
     // Copies without times in their names, timed by a CSV instead.
     let mut csv = String::from("file,t_s\n");
@@ -364,7 +351,7 @@ fn times_csv_and_bad_background_and_missing_times() {
 
 #[test]
 fn radius_hint_from_the_scenes_nominal_flight() {
-    let d = dir("track_e2e_nominal");
+    let d = made_dir("track_e2e", "track_e2e_nominal");
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let scene_path = root.join("scenes/paper-device-a.toml");
     let scene = catchbench_scene::load_scene(&scene_path, &[]).unwrap();

@@ -14,27 +14,17 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-fn scene() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml")
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("watch_e2e")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
+mod common;
+use common::{fresh_dir, paper_scene};
 /// A two-throw study of paper and ekf, calibrated by the ground truth (the calibration
 /// is not what these tests are about: skip its 21 rendered views).
 fn study(out: &Path, extra: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("study")
-        .arg(scene())
+        .arg(paper_scene())
         .args([
             "--throws",
             "2",
@@ -69,7 +59,7 @@ fn group<'a>(s: &'a serde_json::Value, estimator: &str) -> &'a serde_json::Value
 
 #[test]
 fn progress_json_and_require() {
-    let out = dir("progress");
+    let out = fresh_dir("watch_e2e", "progress");
     let o = study(
         &out,
         &[
@@ -158,7 +148,7 @@ fn bad_requirements_name_the_flag() {
         "catch_rate>=1.5",
         "lsq:catch_rate>=0.9",
     ] {
-        let o = study(&dir("bad-require"), &["--require", cond]);
+        let o = study(&fresh_dir("watch_e2e", "bad-require"), &["--require", cond]);
         let stderr = text(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{cond}: {stderr}");
         assert!(stderr.contains("--require"), "{cond}: {stderr}");
@@ -170,10 +160,10 @@ fn bad_requirements_name_the_flag() {
 #[test]
 #[cfg(not(feature = "rerun"))]
 fn rerun_flags_without_the_feature_name_it() {
-    let rrd = dir("no-rerun").join("t.rrd");
+    let rrd = fresh_dir("watch_e2e", "no-rerun").join("t.rrd");
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("throw")
-        .arg(scene())
+        .arg(paper_scene())
         .arg("--rerun")
         .arg(&rrd)
         .output()
@@ -186,7 +176,7 @@ fn rerun_flags_without_the_feature_name_it() {
     );
     assert!(!rrd.exists());
     let o = study(
-        &dir("no-rerun-misses"),
+        &fresh_dir("watch_e2e", "no-rerun-misses"),
         &["--keep-misses", "1", "--rerun-misses", "x"],
     );
     let stderr = text(&o.stderr);
@@ -223,7 +213,7 @@ fn camera_a_rows(observations_csv: &Path) -> usize {
 
 #[test]
 fn kept_misses_are_replayed_drawn_and_shown() {
-    let out = dir("misses");
+    let out = fresh_dir("watch_e2e", "misses");
     // A gripper 0.1 mm wide catches nothing: every throw is a miss.
     let o = study(
         &out,
@@ -272,10 +262,10 @@ fn kept_misses_are_replayed_drawn_and_shown() {
 
 #[test]
 fn throw_out_writes_its_views() {
-    let out = dir("throw");
+    let out = fresh_dir("watch_e2e", "throw");
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("throw")
-        .arg(scene())
+        .arg(paper_scene())
         .args([
             "--seed",
             "3",
