@@ -35,22 +35,6 @@ fn check(path: &Path, extra: &[&str]) -> Output {
         .unwrap()
 }
 
-/// Replaces the line starting with `prefix` (the first one after `section`) by `new`,
-/// and returns the text and the 1-based number of that line.
-fn edit(section: &str, prefix: &str, new: &str) -> (String, usize) {
-    let text = paper_scene();
-    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
-    let start = lines
-        .iter()
-        .position(|l| l.trim() == section)
-        .unwrap_or_else(|| panic!("no {section}"));
-    let i = (start..lines.len())
-        .find(|&i| lines[i].starts_with(prefix))
-        .unwrap_or_else(|| panic!("no line {prefix} after {section}"));
-    lines[i] = new.to_owned();
-    (lines.join("\n") + "\n", i + 1)
-}
-
 #[test]
 fn the_paper_scenes_are_valid() {
     for s in ["paper-device-a.toml", "paper-device-b.toml"] {
@@ -96,55 +80,6 @@ fn every_shipped_scene_is_valid() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
-}
-
-/// `readout = "window"` reads out only the tracker's search window: without one it is
-/// an error at the readout's line.
-#[test]
-fn window_readout_without_a_tracker_window() {
-    let (text, _) = edit("[tracker]", "roi_half_size_px", "# no search window");
-    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
-    let at = lines
-        .iter()
-        .position(|l| l.trim() == "[cameras.a]")
-        .unwrap();
-    let readout = (at..lines.len())
-        .find(|&i| lines[i].starts_with("readout"))
-        .unwrap();
-    lines[readout] = "readout = \"window\"".to_owned();
-    let path = temp_scene("window-readout", &(lines.join("\n") + "\n"));
-    let out = check(&path, &[]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    let loc = format!("{}:{}:", path.display(), readout + 1);
-    assert!(stderr.contains(&loc), "expected `{loc}` in:\n{stderr}");
-    assert!(stderr.contains("cameras.a.readout"), "{stderr}");
-    // With the window it is a valid scene.
-    let ok = check(
-        Path::new(&format!(
-            "{}/../../scenes/paper-device-a.toml",
-            env!("CARGO_MANIFEST_DIR")
-        )),
-        &["--set", "cameras.a.readout=\"window\""],
-    );
-    assert!(
-        ok.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ok.stderr)
-    );
-}
-
-#[test]
-fn missing_field_names_it() {
-    let (text, _) = edit("[object]", "mass_kg", "");
-    let path = temp_scene("missing", &text);
-    let out = check(&path, &[]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(
-        stderr.contains("mass_kg") && stderr.contains(&path.display().to_string()),
-        "{stderr}"
-    );
 }
 
 #[test]
@@ -245,4 +180,28 @@ fn a_scene_without_camera_b_loads() {
             .unwrap()
             .contains("[cameras.b]")
     );
+}
+
+/// A bad value in a scene file: exit status 2, naming the file, the line and the field.
+#[test]
+fn a_bad_value_in_the_file_exits_2_at_its_line() {
+    let text = paper_scene();
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("mass_kg = "))
+        .expect("the object's mass")
+        + 1;
+    let bad = text.lines().nth(line - 1).unwrap().replace("= ", "= -");
+    let edited: Vec<&str> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| if i + 1 == line { bad.as_str() } else { l })
+        .collect();
+    let path = temp_scene("negative-mass", &(edited.join("\n") + "\n"));
+    let out = check(&path, &[]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let loc = format!("{}:{line}:", path.display());
+    assert!(stderr.contains(&loc), "expected `{loc}` in:\n{stderr}");
+    assert!(stderr.contains("object.mass_kg"), "{stderr}");
 }

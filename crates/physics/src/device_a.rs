@@ -34,8 +34,8 @@ use rapier3d_f64::prelude::{
 };
 
 use crate::PhysicsError;
-use crate::object::ObjectParams;
 use crate::object_flight::Release;
+use crate::throwing::Throwing;
 
 /// Half the side of the arm's square cross-section, m (a 20 x 20 mm aluminium bar).
 const ARM_HALF_WIDTH_M: f64 = 0.01;
@@ -116,32 +116,8 @@ impl Default for DeviceA {
     }
 }
 
-/// Device A: a torsion-spring arm throwing an object: where and when, and the device itself.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DeviceAParams {
-    /// The object in the cup.
-    pub object: ObjectParams,
-    /// The cup centre at the nominal release (the acceleration endpoint), m.
-    pub release_point_m: [f64; 3],
-    /// When the latch lets the arm go, s.
-    pub trigger_time_s: f64,
-    /// Gravity (along -Z), m/s^2.
-    pub gravity_m_s2: f64,
-    /// The device: geometry, spring and scatter.
-    pub device: DeviceA,
-}
-
-impl Default for DeviceAParams {
-    fn default() -> Self {
-        Self {
-            object: ObjectParams::tennis_ball(),
-            release_point_m: [0.0, 0.0, 1.0],
-            trigger_time_s: 0.0,
-            gravity_m_s2: 9.81,
-            device: DeviceA::default(),
-        }
-    }
-}
+/// Device A throwing an object.
+pub type DeviceAParams = Throwing<DeviceA>;
 
 /// The nominal stop angle (arm leaning back by the elevation).
 fn theta_stop(p: &DeviceAParams) -> f64 {

@@ -36,6 +36,7 @@ use rapier3d_f64::prelude::{
 use crate::PhysicsError;
 use crate::object::{ObjectKind, ObjectParams};
 use crate::object_flight::Release;
+use crate::throwing::Throwing;
 
 /// Longest simulated push before the device is declared stalled, s.
 const MAX_PUSH_S: f64 = 0.5;
@@ -127,33 +128,8 @@ impl Default for DeviceB {
     }
 }
 
-/// Device B: a spring ram on a guide rail throwing an object: where and when, and the device itself.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DeviceBParams {
-    /// The object on the rail.
-    pub object: ObjectParams,
-    /// The end of the rail (the acceleration endpoint), where the object's centre
-    /// leaves it, m.
-    pub release_point_m: [f64; 3],
-    /// When the solenoid's current is cut, s.
-    pub trigger_time_s: f64,
-    /// Gravity (along -Z), m/s^2.
-    pub gravity_m_s2: f64,
-    /// The device: geometry, spring and scatter.
-    pub device: DeviceB,
-}
-
-impl Default for DeviceBParams {
-    fn default() -> Self {
-        Self {
-            object: ObjectParams::tennis_ball(),
-            release_point_m: [0.0, 0.0, 1.0],
-            trigger_time_s: 0.0,
-            gravity_m_s2: 9.81,
-            device: DeviceB::default(),
-        }
-    }
-}
+/// Device B throwing an object.
+pub type DeviceBParams = Throwing<DeviceB>;
 
 impl DeviceBParams {
     /// Spring energy released over the stroke, J.

@@ -22,6 +22,7 @@ mod device_b;
 mod flight;
 mod object;
 mod object_flight;
+mod throwing;
 
 pub use air::{AIR_VISCOSITY_PA_S, Turbulence, TurbulenceModel, lift_coefficient, magnus_force};
 pub use barrier::{BarrierReading, BarrierSensor, LightBarrier};
@@ -32,6 +33,7 @@ pub use object::{ObjectKind, ObjectParams, TENNIS_WALL_M};
 pub use object_flight::{
     AirEffects, DEFAULT_SPIN_DECAY, ObjectFlightParams, Release, aero_force, simulate_object_flight,
 };
+pub use throwing::Throwing;
 
 /// Errors of the physics stage.
 #[derive(Debug, thiserror::Error, PartialEq)]

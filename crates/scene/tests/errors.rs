@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use catchbench_scene::load_scene_str;
+use catchbench_scene::{load_scene_str, parse_override};
 
 fn paper_scene() -> (String, PathBuf) {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
@@ -342,4 +342,40 @@ fn camera_b_exposure_longer_than_its_frame() {
         "exposure_s = 0.005",
         "cameras.b.sensor.exposure_s",
     );
+}
+
+/// A required field left out is named, with the file.
+#[test]
+fn missing_field_names_it() {
+    let (text, path) = paper_scene();
+    let (text, _) = edit(&text, "[object]", "mass_kg", "");
+    let err = load_scene_str(&text, &path, &[])
+        .expect_err("no mass")
+        .to_string();
+    assert!(
+        err.contains("mass_kg") && err.contains(&path.display().to_string()),
+        "{err}"
+    );
+}
+
+/// `readout = "window"` reads out only the tracker's search window: without one it is
+/// an error at the readout's line; with the window it is a valid scene.
+#[test]
+fn window_readout_without_a_tracker_window() {
+    let (paper, path) = paper_scene();
+    let (text, _) = edit(
+        &paper,
+        "[tracker]",
+        "roi_half_size_px",
+        "# no search window",
+    );
+    let (text, line) = edit(&text, "[cameras.a]", "readout", "readout = \"window\"");
+    let err = load_scene_str(&text, &path, &[])
+        .expect_err("a window readout without a window")
+        .to_string();
+    let loc = format!("{}:{line}:", path.display());
+    assert!(err.contains(&loc), "expected `{loc}` in:\n{err}");
+    assert!(err.contains("cameras.a.readout"), "{err}");
+    let window = parse_override("cameras.a.readout=\"window\"").unwrap();
+    assert!(load_scene_str(&paper, &path, &[window]).is_ok());
 }
