@@ -90,10 +90,6 @@ pub fn sources(scene: &Scene) -> Vec<Source> {
         || a.bump_mm.is_some_and(|d| d != [0.0; 3])
         || set(a.bump_sd_deg)
         || set(a.bump_sd_mm);
-    let lit = set(a.light_step_probability)
-        && (a.light_step_gain.is_some_and(|g| g != 1.0)
-            || a.light_step_offset_dn.is_some_and(|d| d != 0.0))
-        || set(a.light_flicker_amplitude);
     let optional: [(&'static str, bool, &[&str]); 6] = [
         (
             "centre error",
@@ -122,7 +118,7 @@ pub fn sources(scene: &Scene) -> Vec<Source> {
         ),
         (
             "lighting",
-            lit,
+            crate::faults::lighting_fault_set(a),
             &[
                 "cameras.a.light_step_probability=0",
                 "cameras.a.light_flicker_amplitude=0",

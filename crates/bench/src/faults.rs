@@ -3,7 +3,7 @@
 //! throw without it is caught.
 
 use catchbench_render::SensorModel;
-use catchbench_scene::Scene;
+use catchbench_scene::{CameraSpec, Scene};
 use rand::RngExt;
 use serde::Serialize;
 
@@ -49,14 +49,11 @@ impl Lighting {
         let mut rng = stream(seed, Stream::Lighting);
         let [happens, when, phase]: [f64; 3] = std::array::from_fn(|_| rng.random());
         let t0 = scene.launcher.release_time_s;
-        let gain = a.light_step_gain.unwrap_or(1.0);
-        let offset_dn = a.light_step_offset_dn.unwrap_or(0.0);
         // A step that changes nothing is no event.
-        let changes = gain != 1.0 || offset_dn != 0.0;
-        let step = (happens < p_step && changes).then(|| LightStep {
+        let step = (happens < p_step && step_changes_light(a)).then(|| LightStep {
             t_s: t0 + when * scene.nominal_passage_lower_bound_s(),
-            gain,
-            offset_dn,
+            gain: a.light_step_gain.unwrap_or(1.0),
+            offset_dn: a.light_step_offset_dn.unwrap_or(0.0),
         });
         let flicker = (amplitude > 0.0).then(|| Flicker {
             amplitude,
@@ -121,6 +118,19 @@ impl Lighting {
         let cos = |t: f64| (f.omega_rad_s * t + f.phase_rad).cos();
         (b - a) - f.amplitude / f.omega_rad_s * (cos(b) - cos(a))
     }
+}
+
+/// Whether camera A's lighting step, when it comes, changes anything: a gain other
+/// than 1 or an offset other than 0.
+fn step_changes_light(a: &CameraSpec) -> bool {
+    a.light_step_gain.is_some_and(|g| g != 1.0) || a.light_step_offset_dn.is_some_and(|d| d != 0.0)
+}
+
+/// Whether camera A has a lighting fault that can act: a step that changes the light or
+/// the level, with a probability above 0, or a flicker (a budget source then).
+pub(crate) fn lighting_fault_set(a: &CameraSpec) -> bool {
+    a.light_step_probability.is_some_and(|p| p > 0.0) && step_changes_light(a)
+        || a.light_flicker_amplitude.is_some_and(|x| x > 0.0)
 }
 
 /// The fault events of one throw that a miss may be blamed on, in the order they are

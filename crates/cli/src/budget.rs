@@ -4,10 +4,9 @@
 use std::path::PathBuf;
 
 use catchbench_render::GpuContext;
-use catchbench_scene::{Override, parse_override};
 use clap::Args;
 
-use crate::common::{CacheArgs, Failure, backend, bad_flag, worker_threads};
+use crate::common::{CacheArgs, Failure, backend, bad_flag, overrides, worker_threads};
 
 /// `catchbench budget`'s flags.
 #[derive(Args, Debug)]
@@ -66,10 +65,7 @@ pub(crate) fn run(args: BudgetArgs) -> Result<(), Failure> {
             ),
         ));
     }
-    let overrides: Vec<Override> = set
-        .iter()
-        .map(|s| parse_override(s))
-        .collect::<Result<_, _>>()?;
+    let overrides = overrides(&set)?;
     let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
     let threads = worker_threads(threads);
     let b = catchbench_bench::run_budget(

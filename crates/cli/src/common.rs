@@ -123,13 +123,16 @@ impl ExitStatus for catchbench_study::StudyError {
     }
 }
 
-pub(crate) fn load(args: &SceneArgs) -> Result<Scene, Failure> {
-    let overrides: Vec<Override> = args
-        .set
+/// The `--set K=V` flags, parsed (an error names the flag).
+pub(crate) fn overrides(set: &[String]) -> Result<Vec<Override>, Failure> {
+    Ok(set
         .iter()
         .map(|s| parse_override(s))
-        .collect::<Result<_, _>>()?;
-    let mut scene = load_scene(&args.scene, &overrides)?;
+        .collect::<Result<_, _>>()?)
+}
+
+pub(crate) fn load(args: &SceneArgs) -> Result<Scene, Failure> {
+    let mut scene = load_scene(&args.scene, &overrides(&args.set)?)?;
     if args.ideal {
         scene.idealize();
     }

@@ -9,7 +9,7 @@ use catchbench_study::fit::{FitResult, Observed, Role, check_observed};
 use catchbench_study::{Sweep, parse_sweep};
 use clap::Args;
 
-use crate::common::{CacheArgs, Failure, SceneArgs, bad_flag};
+use crate::common::{CacheArgs, Failure, SceneArgs, bad_flag, overrides};
 use crate::study::StudyArgs;
 
 /// `catchbench fit`'s flags.
@@ -130,11 +130,7 @@ fn param_sweep(flag: &str, n: usize) -> Result<Sweep, Failure> {
 /// Every value of a parameter must give a valid scene: the range is refused, naming
 /// the value and the scene's complaint, before any throw runs.
 fn check_values(scene: &SceneArgs, s: &Sweep) -> Result<(), Failure> {
-    let mut overrides = scene
-        .set
-        .iter()
-        .map(|f| parse_override(f))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut overrides = overrides(&scene.set)?;
     for v in &s.values {
         let flag = format!("{}={v}", s.key);
         overrides.push(parse_override(&flag)?);

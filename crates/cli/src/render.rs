@@ -47,13 +47,6 @@ impl Camera {
             Camera::B => CameraId::B,
         }
     }
-
-    fn name(self) -> &'static str {
-        match self {
-            Camera::A => "a",
-            Camera::B => "b",
-        }
-    }
 }
 
 /// Runs `catchbench render`.
@@ -83,7 +76,7 @@ pub(crate) fn run(args: RenderArgs) -> Result<(), Failure> {
     println!(
         "{}: camera {} at t = {} s: object at ({:.4}, {:.4}, {:.4}) m, pixel {:?}, radius {:?} px",
         out.display(),
-        camera.name(),
+        camera_id.name(),
         t.t_mid_s,
         t.object_position_m[0],
         t.object_position_m[1],

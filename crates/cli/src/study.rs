@@ -5,12 +5,11 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use catchbench_render::GpuContext;
-use catchbench_scene::{Override, parse_override};
 use clap::Args;
 
 use crate::common::{
-    CacheArgs, Failure, SceneArgs, backend, bad_flag, needs_rerun, print_summary, provenance,
-    worker_threads,
+    CacheArgs, Failure, SceneArgs, backend, bad_flag, needs_rerun, overrides, print_summary,
+    provenance, worker_threads,
 };
 
 /// `catchbench study`'s flags.
@@ -190,12 +189,7 @@ pub(crate) fn run(a: StudyArgs) -> Result<u64, Failure> {
         })?,
         None => st::Shard::WHOLE,
     };
-    let overrides: Vec<Override> = a
-        .scene
-        .set
-        .iter()
-        .map(|s| parse_override(s))
-        .collect::<Result<_, _>>()?;
+    let overrides = overrides(&a.scene.set)?;
     let ctx = GpuContext::new_blocking(backend(a.backend.as_deref())?)?;
     let provenance = provenance(&ctx);
     let saved = a.out.join(catchbench_bench::MEASUREMENTS_FILE);
