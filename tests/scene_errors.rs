@@ -155,7 +155,7 @@ fn unknown_cli_flag_names_the_flag() {
     assert!(stderr.contains("--bogus"), "{stderr}");
 }
 
-// Camera B (issue 4): the same strictness as camera A, plus its ROI and its geometry.
+// Camera B: the same strictness as camera A, plus its ROI and its geometry.
 
 /// Scene files written before camera B existed still load: `[cameras.b]` is optional.
 #[test]

@@ -1,6 +1,6 @@
 //! Studies through the binary, with the real closed loop (rapier, wgpu, tracker,
 //! predictor, gantry): byte-identical results for any thread count, for 4 shards run as
-//! separate processes and merged, and for a run resumed after it was cut off (issue 7).
+//! separate processes and merged, and for a run resumed after it was cut off.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 

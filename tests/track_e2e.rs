@@ -7,7 +7,7 @@
 //! - the bad frames are named on stderr and left out of `detections.csv`, the rest of
 //!   the sequence runs and the exit status is 0;
 //! - each ball frame is detected within 0.5 px of the true centre, and the RMS over the
-//!   sequence is within issue 5's 0.3 px (the tracker's own tests give ≤ 0.3 px RMS at
+//!   sequence is within the tracker's 0.3 px target (the tracker's own tests give ≤ 0.3 px RMS at
 //!   σ = 2.5–3 DN on 128 px frames; 0.5 px per frame leaves room for a single frame's
 //!   noise);
 //! - the frame without the ball is answered "no ball";
@@ -36,7 +36,7 @@ use common::{catchbench, made_dir};
 const NOISE_DN: f64 = 2.0;
 /// Per-frame centre tolerance, px (see the module docs).
 const TOL_PX: f64 = 0.5;
-/// Issue 5's RMS target, px.
+/// The tracker's RMS target, px.
 const RMS_TOL_PX: f64 = 0.3;
 /// Arguments as owned strings.
 fn args<S: AsRef<OsStr>>(items: impl IntoIterator<Item = S>) -> Vec<OsString> {

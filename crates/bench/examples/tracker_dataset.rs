@@ -1,4 +1,4 @@
-//! The tracker dataset of issue 5: camera A's frames of throws of a scene at its default
+//! The tracker's dataset: camera A's frames of throws of a scene at its default
 //! noise, rendered exactly as the closed loop requests them, with the renderer's ground
 //! truth, and our tracker's answers on every frame.
 //!

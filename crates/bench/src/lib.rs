@@ -4,7 +4,7 @@
 //! moves under its limits, and the verdict is taken when the ball crosses the plane.
 //!
 //! This crate is the only one that sees everything: it keeps the ground truth for the
-//! records and the verdict, and hands each stage only what DESIGN.md allows it.
+//! records and the verdict, and hands each stage only what its real counterpart would see (ARCHITECTURE.md).
 
 mod annotate;
 mod budget;

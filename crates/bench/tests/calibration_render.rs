@@ -1,9 +1,9 @@
-//! Calibration of the paper scene's camera A from rendered checkerboard frames (issue 5).
+//! Calibration of the paper scene's camera A from rendered checkerboard frames.
 //!
 //! `calibrate_camera_a` renders a 10 x 7-square board of 60 mm squares (9 x 6 inner
 //! corners), with the sensor's noise on, in 16 views waved in front of camera A and at
 //! five known world poses (in the gate plane, and four 0.1 m in front of the portal), finds
-//! the corners in the pixels only, and calibrates. The result must reach issue 5's
+//! the corners in the pixels only, and calibrates. The result must reach the calibration's
 //! targets against the scene's ground truth: RMS reprojection error <= 0.2 px, camera
 //! position within 2 mm, yaw, pitch and roll within 0.05 degrees. The renderer
 //! anti-aliases the board with 2 x 2 rays per pixel; the report also gives the

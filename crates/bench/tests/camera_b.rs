@@ -1,4 +1,4 @@
-//! Camera B against the ground truth (issue 4; the paper's Section II-A procedure).
+//! Camera B against the ground truth (the paper's Section II-A procedure).
 //!
 //! - B's trigger frame is the first whose exposure mid-time is at or after the ball's
 //!   true crossing: it lies in [t_cross, t_cross + 1/215 s), widened by

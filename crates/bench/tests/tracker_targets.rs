@@ -1,4 +1,4 @@
-//! Issue 5's tracker targets on rendered frames of the paper scene at default noise,
+//! The tracker's accuracy targets on rendered frames of the paper scene at default noise,
 //! against the renderer's ground truth (the same numbers as `catchbench render`'s
 //! sidecar: the true camera's projection of the ball's centre and apparent radius at the
 //! exposure mid-time):

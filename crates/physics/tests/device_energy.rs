@@ -1,4 +1,4 @@
-//! Each device's launch speed must follow from its spring energy (issue 3).
+//! Each device's launch speed must follow from its spring energy.
 //!
 //! Device A: 1/2 k_theta ((theta0 + sweep)^2 - theta0^2) = 1/2 I_pivot omega^2, plus the
 //! rise of arm and object against gravity, plus the bearing friction's work; v = omega L.

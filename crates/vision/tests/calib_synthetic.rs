@@ -1,7 +1,7 @@
 //! Calibration on synthetic corners: corners projected through a known camera (the
 //! paper's camera A with an off-centre principal point and mild distortion) plus
 //! 0.05 px Gaussian noise must give back the focal length, principal point, distortion
-//! and, from one board at a known world pose, the camera's pose within issue 5's
+//! and, from one board at a known world pose, the camera's pose within the calibration's
 //! targets (2 mm, 0.05°), with an RMS reprojection error at the noise level.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 

@@ -2,7 +2,7 @@
 //! camera A frame at default noise and its background, from
 //! `crates/bench/examples/tracker_dataset.rs`) against the renderer's ground truth
 //! committed next to it: a regression test of the whole pipeline on real renderer
-//! output (the synthetic discs of `tracker.rs` are idealised), within issue 5's 0.3 px.
+//! output (the synthetic discs of `tracker.rs` are idealised), within the tracker's 0.3 px target.
 
 #![allow(clippy::unwrap_used)]
 

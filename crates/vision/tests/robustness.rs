@@ -1,4 +1,4 @@
-//! Robustness of issue 5, against ground truth the tracker never sees: synthetic frames
+//! The tracker's robustness, against ground truth the tracker never sees: synthetic frames
 //! (`common/robust.rs`, σ = 2.5 DN noise, balls of 7-13 px radius, whole frame, radius
 //! hint only) with a changed background, partial occlusion and a ball partly outside
 //! the frame. Each test asserts ours (the defaults) on 100 frames, and where the

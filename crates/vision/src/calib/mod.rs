@@ -1,4 +1,4 @@
-//! Camera calibration (issue 5, replacing the paper's use of OpenCV in Section IV-A).
+//! Camera calibration (our own, where the paper used OpenCV in Section IV-A).
 //!
 //! - [`corners`]: the checkerboard's inner corners in a grey image, to sub-pixel accuracy.
 //! - [`zhang`]: a homography per view, Zhang's closed form (square pixels, zero skew),

@@ -1,4 +1,4 @@
-//! Robustness cases of issue 5 on synthetic frames with known truth (`synthetic.rs`):
+//! The tracker's robustness cases on synthetic frames with known truth (`synthetic.rs`):
 //! a changed background (a global brightness change of the hall between B and I_t, an
 //! object that appeared in the background), partial occlusion (a gantry portal beam, the
 //! gripper disc) and a ball partly outside the frame. Shared by `tests/robustness.rs`
