@@ -12,7 +12,9 @@
 //! (the trailing arguments are `--set` overrides of the scene).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use catchbench_predict::{EkfEstimator, EkfParams, Estimator, Measurements, PixelObservation};
+use catchbench_predict::{
+    EkfEstimator, EkfParams, Estimator, Geometry, Measurements, PixelObservation,
+};
 use catchbench_scene::EstimatorKind;
 use nalgebra::Point3;
 use rand::SeedableRng;
@@ -62,7 +64,10 @@ fn main() {
         (
             "ekf t_known",
             EkfParams {
-                anchor_on_barrier: false,
+                geometry: Geometry {
+                    anchor_on_barrier: false,
+                    ..base.geometry
+                },
                 ..base
             },
         ),

@@ -8,8 +8,8 @@ use catchbench_physics::{
     launch_device_a, launch_device_b, simulate_object_flight,
 };
 use catchbench_predict::{
-    EkfEstimator, EkfParams, Estimator, FlightModel, LsqEstimator, LsqParams, Measurements,
-    PaperEstimator, PaperParams, PixelObservation, PredictError, Prediction, spatial,
+    EkfEstimator, EkfParams, Estimator, FlightModel, Geometry, LsqEstimator, LsqParams,
+    Measurements, PaperEstimator, PaperParams, PixelObservation, PredictError, Prediction, spatial,
 };
 use catchbench_render::{BallSample, FrameRequest, Renderer, SensorModel};
 use catchbench_scene::{CameraBSpec, Device, DeviceA, DeviceB, EstimatorKind, LaunchModel};
@@ -554,60 +554,52 @@ fn gantry_limits(scene: &Scene) -> GantryLimits {
     }
 }
 
+/// What every estimator knows of the scene's set-up: the predictor's own model of the
+/// object and the air, the release point, the gripper plane and the barriers.
+pub(crate) fn predictor_geometry(scene: &Scene) -> Geometry {
+    let p = &scene.predictor;
+    Geometry {
+        model: FlightModel {
+            mass_kg: scene.object.mass_kg,
+            drag_coefficient: p.drag_coefficient,
+            air_density_kg_m3: p.air_density_kg_m3,
+            frontal_area_m2: scene.object.frontal_area_m2(),
+            gravity_m_s2: scene.world.gravity_m_s2,
+        },
+        rk4_step_s: p.rk4_step_s,
+        launch_point_m: scene.launcher.release_point_m,
+        gripper_plane_x_m: scene.gate.x_m,
+        object_radius_m: scene.object.radius_m,
+        barrier_first_m: scene.barriers.first_after_release_m,
+        barrier_spacing_m: scene.barriers.spacing_m,
+        ..Geometry::default()
+    }
+}
+
 /// The paper's estimator configured from the scene (the predictor's own model).
 pub(crate) fn paper_estimator(scene: &Scene) -> PaperEstimator {
-    let p = &scene.predictor;
-    PaperEstimator {
-        params: PaperParams {
-            model: FlightModel {
-                mass_kg: scene.object.mass_kg,
-                drag_coefficient: p.drag_coefficient,
-                air_density_kg_m3: p.air_density_kg_m3,
-                frontal_area_m2: scene.object.frontal_area_m2(),
-                gravity_m_s2: scene.world.gravity_m_s2,
-            },
-            rk4_step_s: p.rk4_step_s,
-            launch_point_m: scene.launcher.release_point_m,
-            gripper_plane_x_m: scene.gate.x_m,
-            ..PaperParams::default()
-        },
-    }
+    PaperEstimator::new(PaperParams {
+        geometry: predictor_geometry(scene),
+        ..PaperParams::default()
+    })
 }
 
 /// The estimator `kind` for `scene`, with the predictor's nominal model.
 pub fn estimator_of(scene: &Scene, kind: EstimatorKind) -> Box<dyn Estimator> {
-    let paper = paper_estimator(scene);
     match kind {
-        EstimatorKind::Paper => Box::new(paper),
-        EstimatorKind::Lsq => Box::new(LsqEstimator {
-            params: LsqParams {
-                model: paper.params.model,
-                rk4_step_s: paper.params.rk4_step_s,
-                launch_point_m: paper.params.launch_point_m,
-                gripper_plane_x_m: paper.params.gripper_plane_x_m,
-                barrier_first_m: scene.barriers.first_after_release_m,
-                barrier_spacing_m: scene.barriers.spacing_m,
-                object_radius_m: scene.object.radius_m,
-                ..LsqParams::default()
-            },
-        }),
-        EstimatorKind::Ekf => Box::new(EkfEstimator {
-            params: ekf_params(scene),
-        }),
+        EstimatorKind::Paper => Box::new(paper_estimator(scene)),
+        EstimatorKind::Lsq => Box::new(LsqEstimator::new(LsqParams {
+            geometry: predictor_geometry(scene),
+            ..LsqParams::default()
+        })),
+        EstimatorKind::Ekf => Box::new(EkfEstimator::new(ekf_params(scene))),
     }
 }
 
 /// The `ekf` estimator's parameters for `scene` (the predictor's nominal model).
 pub fn ekf_params(scene: &Scene) -> EkfParams {
-    let paper = paper_estimator(scene);
     EkfParams {
-        model: paper.params.model,
-        rk4_step_s: paper.params.rk4_step_s,
-        launch_point_m: paper.params.launch_point_m,
-        gripper_plane_x_m: paper.params.gripper_plane_x_m,
-        barrier_first_m: scene.barriers.first_after_release_m,
-        barrier_spacing_m: scene.barriers.spacing_m,
-        object_radius_m: scene.object.radius_m,
+        geometry: predictor_geometry(scene),
         ..EkfParams::default()
     }
 }

@@ -25,12 +25,10 @@ use catchbench_camera::Camera;
 use nalgebra::{Point3, SMatrix, SVector, Vector3};
 
 use crate::flight3d::{Flight3d, State};
-use crate::lsq::{
-    DEFAULT_BARRIER_FIRST_M, DEFAULT_BARRIER_SPACING_M, DEFAULT_LIFT_SIGMA_M_S2,
-    DEFAULT_V0_SIGMA_M_S, speed_at_launch,
-};
-use crate::model::{DEFAULT_RK4_STEP_S, FlightModel, MAX_FLIGHT_S, TENNIS_BALL_RADIUS_M};
-use crate::paper::{DEFAULT_GRIPPER_PLANE_X_M, DEFAULT_PIXEL_SIGMA_PX};
+use crate::geometry::Geometry;
+use crate::lsq::DEFAULT_LIFT_SIGMA_M_S2;
+use crate::model::MAX_FLIGHT_S;
+use crate::paper::DEFAULT_PIXEL_SIGMA_PX;
 use crate::{
     Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_finite,
     checked_inputs,
@@ -56,20 +54,12 @@ const JACOBIAN_STEP: f64 = 1e-6;
 /// Parameters of the filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EkfParams {
-    /// The object and the air.
-    pub model: FlightModel,
-    /// RK4 step, s.
-    pub rk4_step_s: f64,
-    /// The launch point W, m.
-    pub launch_point_m: [f64; 3],
+    /// The set-up: the model, the launch point, the gripper plane, the barriers.
+    pub geometry: Geometry,
     /// SD of the launch point, m.
     pub launch_point_sigma_m: f64,
-    /// X of the gripper plane, m.
-    pub gripper_plane_x_m: f64,
     /// Detection noise (SD per pixel coordinate), px.
     pub pixel_sigma_px: f64,
-    /// SD of the barrier speed, m/s.
-    pub v0_sigma_m_s: f64,
     /// Prior SD of the launch v_y and v_z, m/s.
     pub velocity_prior_sigma_m_s: f64,
     /// Estimate the vertical acceleration bias (false: held at 0).
@@ -83,17 +73,6 @@ pub struct EkfParams {
     /// Carry the turbulent side acceleration (y, z) as filter states (Singer model);
     /// false: white acceleration noise.
     pub turbulence_states: bool,
-    /// The barrier speed is the mean v_x between the beams (true) or v_x(0) (false).
-    pub v0_is_barrier_mean: bool,
-    /// Anchor the launch time on the first barrier's reading, when there is one
-    /// ([`Measurements::anchored_on_barrier`]); false: the known launch time.
-    pub anchor_on_barrier: bool,
-    /// Distance along X from the launch point to the first barrier, m.
-    pub barrier_first_m: f64,
-    /// Spacing of the barriers, m.
-    pub barrier_spacing_m: f64,
-    /// Radius of the object, m (a beam breaks at the leading surface).
-    pub object_radius_m: f64,
     /// Gauss-Newton iterations of each measurement update (>= 1).
     pub update_iterations: usize,
 }
@@ -101,24 +80,15 @@ pub struct EkfParams {
 impl Default for EkfParams {
     fn default() -> Self {
         Self {
-            model: FlightModel::paper_tennis_ball(),
-            rk4_step_s: DEFAULT_RK4_STEP_S,
-            launch_point_m: [0.0; 3],
+            geometry: Geometry::default(),
             launch_point_sigma_m: DEFAULT_LAUNCH_POINT_SIGMA_M,
-            gripper_plane_x_m: DEFAULT_GRIPPER_PLANE_X_M,
             pixel_sigma_px: DEFAULT_PIXEL_SIGMA_PX,
-            v0_sigma_m_s: DEFAULT_V0_SIGMA_M_S,
             velocity_prior_sigma_m_s: DEFAULT_VELOCITY_PRIOR_SIGMA_M_S,
             estimate_bias: true,
             bias_sigma_m_s2: DEFAULT_LIFT_SIGMA_M_S2,
             turbulence_accel_sd_m_s2: DEFAULT_TURBULENCE_ACCEL_SD_M_S2,
             turbulence_correlation_s: DEFAULT_TURBULENCE_CORRELATION_S,
             turbulence_states: true,
-            anchor_on_barrier: true,
-            v0_is_barrier_mean: true,
-            barrier_first_m: DEFAULT_BARRIER_FIRST_M,
-            barrier_spacing_m: DEFAULT_BARRIER_SPACING_M,
-            object_radius_m: TENNIS_BALL_RADIUS_M,
             update_iterations: DEFAULT_UPDATE_ITERATIONS,
         }
     }
@@ -127,17 +97,13 @@ impl Default for EkfParams {
 impl EkfParams {
     /// Checks every parameter.
     pub fn validate(&self) -> Result<(), PredictError> {
-        crate::PaperFlight::new(self.model, self.rk4_step_s).validate()?;
-        check_finite(&self.launch_point_m, "launch_point_m")?;
-        check_finite(&[self.gripper_plane_x_m], "gripper_plane_x_m")?;
+        self.geometry.validate()?;
         let positive = [
             ("launch_point_sigma_m", self.launch_point_sigma_m),
             ("pixel_sigma_px", self.pixel_sigma_px),
-            ("v0_sigma_m_s", self.v0_sigma_m_s),
             ("velocity_prior_sigma_m_s", self.velocity_prior_sigma_m_s),
             ("bias_sigma_m_s2", self.bias_sigma_m_s2),
             ("turbulence_correlation_s", self.turbulence_correlation_s),
-            ("barrier_spacing_m", self.barrier_spacing_m),
         ];
         if let Some((what, _)) = positive.iter().find(|(_, x)| !(x.is_finite() && *x > 0.0)) {
             return Err(PredictError::InvalidParameter { what });
@@ -145,12 +111,6 @@ impl EkfParams {
         if !(self.turbulence_accel_sd_m_s2.is_finite() && self.turbulence_accel_sd_m_s2 >= 0.0) {
             return Err(PredictError::InvalidParameter {
                 what: "turbulence_accel_sd_m_s2",
-            });
-        }
-        let first = self.barrier_first_m - self.object_radius_m;
-        if !(first.is_finite() && first > 0.0 && self.object_radius_m >= 0.0) {
-            return Err(PredictError::InvalidParameter {
-                what: "barrier_first_m",
             });
         }
         if self.update_iterations == 0 {
@@ -186,10 +146,10 @@ impl EkfEstimator {
 
     fn flight(&self, extra: [f64; 3]) -> Flight3d {
         Flight3d {
-            k_over_m: self.params.model.k_over_m(),
-            gravity_m_s2: self.params.model.gravity_m_s2,
+            k_over_m: self.params.geometry.model.k_over_m(),
+            gravity_m_s2: self.params.geometry.model.gravity_m_s2,
             extra_accel_m_s2: extra,
-            rk4_step_s: self.params.rk4_step_s,
+            rk4_step_s: self.params.geometry.rk4_step_s,
         }
     }
 
@@ -333,22 +293,19 @@ impl EkfEstimator {
 
     /// The launch v_x from the barrier speed, and its SD.
     fn launch_vx(&self, v0: f64) -> (f64, f64) {
-        let pr = &self.params;
-        if pr.v0_is_barrier_mean {
-            let s1 = pr.barrier_first_m - pr.object_radius_m;
-            let s2 = s1 + pr.barrier_spacing_m;
-            let c = pr.model.k_over_m();
-            let vx = speed_at_launch(v0, c, s1, s2);
-            (vx, pr.v0_sigma_m_s * vx / v0)
+        let g = &self.params.geometry;
+        let vx = g.launch_vx(v0);
+        if g.v0_is_barrier_mean {
+            (vx, g.v0_sigma_m_s * vx / v0)
         } else {
-            (v0, pr.v0_sigma_m_s)
+            (vx, g.v0_sigma_m_s)
         }
     }
 
     /// The prior at the launch.
     fn prior(&self, v0: f64) -> (X, P) {
         let pr = &self.params;
-        let [wx, wy, wz] = pr.launch_point_m;
+        let [wx, wy, wz] = pr.geometry.launch_point_m;
         let (vx, svx) = self.launch_vx(v0);
         let x = X::from_column_slice(&[wx, wy, wz, vx, 0.0, 0.0, 0.0, 0.0, 0.0]);
         let sp = pr.launch_point_sigma_m.powi(2);
@@ -391,12 +348,7 @@ impl Estimator for EkfEstimator {
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
         self.params.validate()?;
         let v0 = checked_inputs(m, EKF_MIN_DETECTIONS)?;
-        let m = &if self.params.anchor_on_barrier {
-            let dx1 = self.params.barrier_first_m - self.params.object_radius_m;
-            m.anchored_on_barrier(self.params.model.k_over_m(), self.launch_vx(v0).0, dx1)
-        } else {
-            *m
-        };
+        let m = &self.params.geometry.anchored(m, v0);
         let (mut x, mut p) = self.prior(v0);
         let mut t = m.t_launch_s;
         let mut positions = Vec::with_capacity(m.detections.len());
@@ -414,9 +366,9 @@ impl Estimator for EkfEstimator {
                 p_m: [x[0], x[1], x[2]],
             });
         }
-        let x_g = self.params.gripper_plane_x_m;
+        let x_g = self.params.geometry.gripper_plane_x_m;
         let never = PredictError::NeverReachesGripper {
-            distance_m: x_g - self.params.launch_point_m[0],
+            distance_m: x_g - self.params.geometry.launch_point_m[0],
             max_flight_s: MAX_FLIGHT_S,
         };
         let dt_c = self.time_to_plane(&x, x_g).ok_or(never)?;

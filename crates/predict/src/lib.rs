@@ -2,6 +2,8 @@
 //!
 //! - [`model`]: the paper's decoupled flight model (eq. 3, 4, 13) by fixed-step RK4.
 //! - [`spatial`]: a pixel and the flight distance to a spatial position (eq. 5-12).
+//! - [`Geometry`]: what every estimator knows of the set-up (the model, the launch
+//!   point, the gripper plane, the barriers), embedded by each one's parameters.
 //! - [`PaperEstimator`] (`"paper"`): Section IV-D's prediction, exactly.
 //! - [`LsqEstimator`] (`"lsq"`): a Levenberg-Marquardt fit of the launch velocity to all
 //!   pixel observations under full 3-D drag, with the barrier speed as a prior, and
@@ -15,6 +17,7 @@
 mod ekf;
 mod error;
 mod flight3d;
+mod geometry;
 mod lsq;
 pub mod model;
 mod paper;
@@ -25,15 +28,18 @@ use catchbench_camera::Camera;
 pub use ekf::{EKF_MIN_DETECTIONS, EkfEstimator, EkfParams};
 pub use error::PredictError;
 pub use flight3d::Flight3d;
+pub use geometry::{
+    DEFAULT_BARRIER_FIRST_M, DEFAULT_BARRIER_SPACING_M, DEFAULT_GRIPPER_PLANE_X_M,
+    DEFAULT_V0_SIGMA_M_S, Geometry,
+};
 pub use lsq::{
-    DEFAULT_BARRIER_FIRST_M, DEFAULT_BARRIER_SPACING_M, DEFAULT_DRAG_REL_SIGMA,
-    DEFAULT_LIFT_SIGMA_M_S2, DEFAULT_MAX_ITERATIONS, DEFAULT_SIDE_SIGMA_M_S2, DEFAULT_V0_SIGMA_M_S,
-    Drag3d, LSQ_MIN_DETECTIONS, LsqEstimator, LsqFit, LsqParams,
+    DEFAULT_DRAG_REL_SIGMA, DEFAULT_LIFT_SIGMA_M_S2, DEFAULT_MAX_ITERATIONS,
+    DEFAULT_SIDE_SIGMA_M_S2, Drag3d, LSQ_MIN_DETECTIONS, LsqEstimator, LsqFit, LsqParams,
 };
 pub use model::{FlightModel, PaperFlight};
 pub use paper::{
-    AngleFit, DEFAULT_GRIPPER_PLANE_X_M, DEFAULT_PIXEL_SIGMA_PX, MIN_DOWNRANGE_M,
-    PAPER_MIN_DETECTIONS, PaperEstimator, PaperParams, VerticalInit,
+    AngleFit, DEFAULT_PIXEL_SIGMA_PX, MIN_DOWNRANGE_M, PAPER_MIN_DETECTIONS, PaperEstimator,
+    PaperParams, VerticalInit,
 };
 
 /// One detection of the ball: its image centre at a sim time.

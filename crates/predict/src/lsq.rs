@@ -20,28 +20,20 @@ use catchbench_camera::Camera;
 use nalgebra::{DMatrix, DVector, Point3};
 
 use crate::flight3d::Flight3d;
-use crate::model::{
-    DEFAULT_RK4_STEP_S, FlightModel, MAX_FLIGHT_S, PaperFlight, TENNIS_BALL_RADIUS_M,
-};
-use crate::paper::{DEFAULT_GRIPPER_PLANE_X_M, DEFAULT_PIXEL_SIGMA_PX};
+use crate::geometry::Geometry;
+use crate::model::{FlightModel, MAX_FLIGHT_S, PaperFlight};
+use crate::paper::DEFAULT_PIXEL_SIGMA_PX;
 use crate::spatial::spatial_position;
 use crate::{
     Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_finite,
     checked_inputs,
 };
 
-/// Default prior SD of the barrier speed, m/s (0.1 m over ~10 ms: a 50 us timing error).
-pub const DEFAULT_V0_SIGMA_M_S: f64 = 0.05;
 /// Default Levenberg-Marquardt iteration limit.
 pub const DEFAULT_MAX_ITERATIONS: usize = 50;
 /// Detections the fit needs (5 residuals for 3 unknowns; the optional parameters have
 /// priors, so the fit stays determined).
 pub const LSQ_MIN_DETECTIONS: usize = 2;
-/// Default distance along X from the launch point to the first light barrier, m (paper
-/// Section IV-A / the brief: the barriers sit 200-300 mm after release).
-pub const DEFAULT_BARRIER_FIRST_M: f64 = 0.2;
-/// Default spacing of the two light barriers, m (eq. 2: 100 mm).
-pub const DEFAULT_BARRIER_SPACING_M: f64 = 0.1;
 /// Default prior SD of the lift acceleration, m/s^2: the Magnus lift of a tennis ball
 /// at 10 m/s is 1/2 rho C_L A v^2 / m with C_L = S / (2.022 S + 0.981), S = r omega / v:
 /// 0.33 m/s^2 for device A's ~33 rad/s topspin, 0.5 m/s^2 for 50 rad/s, the most a
@@ -67,18 +59,10 @@ const LM_LAMBDA_MAX: f64 = 1e12;
 /// Parameters of the least-squares estimator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LsqParams {
-    /// The object and the air.
-    pub model: FlightModel,
-    /// RK4 step, s.
-    pub rk4_step_s: f64,
-    /// The launch point W, m.
-    pub launch_point_m: [f64; 3],
-    /// X of the gripper plane, m.
-    pub gripper_plane_x_m: f64,
+    /// The set-up: the model, the launch point, the gripper plane, the barriers.
+    pub geometry: Geometry,
     /// Detection noise (SD per pixel coordinate), px: the residuals' weight.
     pub pixel_sigma_px: f64,
-    /// SD of the barrier speed, m/s: the prior's weight.
-    pub v0_sigma_m_s: f64,
     /// Levenberg-Marquardt iteration limit.
     pub max_iterations: usize,
     /// Fit a constant vertical acceleration `a_lift` (Magnus lift), with prior SD
@@ -97,30 +81,13 @@ pub struct LsqParams {
     pub fit_drag: bool,
     /// Prior SD of `delta`.
     pub drag_rel_sigma: f64,
-    /// The barrier speed is the mean v_x between the beams (true) or v_x(0) (false, the
-    /// paper's reading).
-    pub v0_is_barrier_mean: bool,
-    /// Distance along X from the launch point to the first barrier, m.
-    pub barrier_first_m: f64,
-    /// Spacing of the barriers, m.
-    pub barrier_spacing_m: f64,
-    /// Radius of the object, m: a beam breaks when the leading surface reaches it, with
-    /// the centre `object_radius_m` short of the beam.
-    pub object_radius_m: f64,
-    /// Anchor the launch time on the first barrier's reading, when there is one
-    /// ([`Measurements::anchored_on_barrier`]); false: the known launch time.
-    pub anchor_on_barrier: bool,
 }
 
 impl Default for LsqParams {
     fn default() -> Self {
         Self {
-            model: FlightModel::paper_tennis_ball(),
-            rk4_step_s: DEFAULT_RK4_STEP_S,
-            launch_point_m: [0.0; 3],
-            gripper_plane_x_m: DEFAULT_GRIPPER_PLANE_X_M,
+            geometry: Geometry::default(),
             pixel_sigma_px: DEFAULT_PIXEL_SIGMA_PX,
-            v0_sigma_m_s: DEFAULT_V0_SIGMA_M_S,
             max_iterations: DEFAULT_MAX_ITERATIONS,
             fit_lift: true,
             lift_sigma_m_s2: DEFAULT_LIFT_SIGMA_M_S2,
@@ -128,11 +95,6 @@ impl Default for LsqParams {
             side_sigma_m_s2: DEFAULT_SIDE_SIGMA_M_S2,
             fit_drag: true,
             drag_rel_sigma: DEFAULT_DRAG_REL_SIGMA,
-            v0_is_barrier_mean: true,
-            barrier_first_m: DEFAULT_BARRIER_FIRST_M,
-            barrier_spacing_m: DEFAULT_BARRIER_SPACING_M,
-            object_radius_m: TENNIS_BALL_RADIUS_M,
-            anchor_on_barrier: true,
         }
     }
 }
@@ -145,34 +107,27 @@ impl LsqParams {
             fit_lift: false,
             fit_side_accel: false,
             fit_drag: false,
-            v0_is_barrier_mean: false,
+            geometry: Geometry {
+                v0_is_barrier_mean: false,
+                ..Geometry::default()
+            },
             ..Self::default()
         }
     }
 
     /// Checks every parameter.
     pub fn validate(&self) -> Result<(), PredictError> {
-        PaperFlight::new(self.model, self.rk4_step_s).validate()?;
-        check_finite(&self.launch_point_m, "launch_point_m")?;
-        check_finite(&[self.gripper_plane_x_m], "gripper_plane_x_m")?;
+        self.geometry.validate()?;
         let positive = [
             ("pixel_sigma_px", self.pixel_sigma_px),
-            ("v0_sigma_m_s", self.v0_sigma_m_s),
             ("lift_sigma_m_s2", self.lift_sigma_m_s2),
             ("side_sigma_m_s2", self.side_sigma_m_s2),
             ("drag_rel_sigma", self.drag_rel_sigma),
-            ("barrier_spacing_m", self.barrier_spacing_m),
         ];
-        if let Some((what, _)) = positive.iter().find(|(_, x)| !(x.is_finite() && *x > 0.0)) {
-            return Err(PredictError::InvalidParameter { what });
+        match positive.iter().find(|(_, x)| !(x.is_finite() && *x > 0.0)) {
+            Some((what, _)) => Err(PredictError::InvalidParameter { what }),
+            None => Ok(()),
         }
-        let first = self.barrier_first_m - self.object_radius_m;
-        if !(first.is_finite() && first > 0.0 && self.object_radius_m >= 0.0) {
-            return Err(PredictError::InvalidParameter {
-                what: "barrier_first_m",
-            });
-        }
-        Ok(())
     }
 
     /// Where the parameters sit in the fitted vector.
@@ -194,24 +149,6 @@ impl LsqParams {
             n,
         }
     }
-
-    /// The launch v_x for the barrier speed `v0`: the mean v_x between the beams carried
-    /// back to the launch (`v0_is_barrier_mean`), else `v0` itself.
-    fn launch_vx(&self, v0: f64) -> f64 {
-        if self.v0_is_barrier_mean {
-            let (x1, x2) = self.barrier_x();
-            let wx = self.launch_point_m[0];
-            speed_at_launch(v0, self.model.k_over_m(), x1 - wx, x2 - wx)
-        } else {
-            v0
-        }
-    }
-
-    /// X of the centre at the two barrier triggers, m.
-    fn barrier_x(&self) -> (f64, f64) {
-        let x1 = self.launch_point_m[0] + self.barrier_first_m - self.object_radius_m;
-        (x1, x1 + self.barrier_spacing_m)
-    }
 }
 
 /// Indices of the optional parameters in the fitted vector; `n` is its length.
@@ -221,16 +158,6 @@ struct Layout {
     side: Option<usize>,
     drag: Option<usize>,
     n: usize,
-}
-
-/// Converts the mean speed over `[s1, s2]` of 1-D quadratic drag (`v = v0 e^{-c s}`) to
-/// the speed at s = 0: `v0 = v_b (e^{c s2} - e^{c s1}) / (c (s2 - s1))`, m/s.
-pub(crate) fn speed_at_launch(v_mean: f64, c_per_m: f64, s1_m: f64, s2_m: f64) -> f64 {
-    let ds = s2_m - s1_m;
-    if c_per_m * ds <= 0.0 {
-        return v_mean;
-    }
-    v_mean * ((c_per_m * s2_m).exp() - (c_per_m * s1_m).exp()) / (c_per_m * ds)
 }
 
 /// The fitted parameters and their covariance.
@@ -316,10 +243,10 @@ impl LsqEstimator {
     fn flight(&self, lay: &Layout, theta: &Theta) -> Flight3d {
         let get = |i: Option<usize>| i.map_or(0.0, |i| theta[i]);
         Flight3d {
-            k_over_m: self.params.model.k_over_m() * (1.0 + get(lay.drag)),
-            gravity_m_s2: self.params.model.gravity_m_s2,
+            k_over_m: self.params.geometry.model.k_over_m() * (1.0 + get(lay.drag)),
+            gravity_m_s2: self.params.geometry.model.gravity_m_s2,
             extra_accel_m_s2: [0.0, get(lay.side), get(lay.lift)],
-            rk4_step_s: self.params.rk4_step_s,
+            rk4_step_s: self.params.geometry.rk4_step_s,
         }
     }
 
@@ -340,7 +267,7 @@ impl LsqEstimator {
         let p = &self.params;
         let flight = self.flight(lay, theta);
         let dts: Vec<f64> = m.detections.iter().map(|d| d.t_s - m.t_launch_s).collect();
-        let ps = flight.positions_at(p.launch_point_m, Self::velocity(theta), &dts);
+        let ps = flight.positions_at(p.geometry.launch_point_m, Self::velocity(theta), &dts);
         let mut r = Vec::with_capacity(2 * ps.len() + 1 + lay.n - 3);
         for (d, pos) in m.detections.iter().zip(&ps) {
             let uv = camera
@@ -349,17 +276,17 @@ impl LsqEstimator {
             r.push((uv[0] - d.u_px) / p.pixel_sigma_px);
             r.push((uv[1] - d.v_px) / p.pixel_sigma_px);
         }
-        let v_model = if p.v0_is_barrier_mean {
-            let (x1, x2) = p.barrier_x();
+        let v_model = if p.geometry.v0_is_barrier_mean {
+            let (x1, x2) = p.geometry.barrier_x();
             flight
-                .barrier_speed(p.launch_point_m, Self::velocity(theta), x1, x2)
+                .barrier_speed(p.geometry.launch_point_m, Self::velocity(theta), x1, x2)
                 .ok_or(PredictError::NonFinite {
                     what: "barrier speed",
                 })?
         } else {
             theta[0]
         };
-        r.push((v_model - v0_meas) / p.v0_sigma_m_s);
+        r.push((v_model - v0_meas) / p.geometry.v0_sigma_m_s);
         let priors = [
             (lay.lift, p.lift_sigma_m_s2),
             (lay.side, p.side_sigma_m_s2),
@@ -406,15 +333,15 @@ impl LsqEstimator {
     /// parabola in Z); the optional parameters at their prior means.
     fn initial_guess(&self, camera: &Camera, m: &Measurements, lay: &Layout, v0: f64) -> Theta {
         let p = &self.params;
-        let [wx, wy, wz] = p.launch_point_m;
-        let vx0 = p.launch_vx(v0);
-        let flight = PaperFlight::new(p.model, p.rk4_step_s);
+        let [wx, wy, wz] = p.geometry.launch_point_m;
+        let vx0 = p.geometry.launch_vx(v0);
+        let flight = PaperFlight::new(p.geometry.model, p.geometry.rk4_step_s);
         let guess = m.detections.last().and_then(|d| {
             let dt = d.t_s - m.t_launch_s;
             let (s, _) = flight.distance_at(vx0, dt);
             let pos = spatial_position(camera, d.u_px, d.v_px, wx + s).ok()?;
             (s > 0.0 && dt > 0.0).then(|| {
-                let g = p.model.gravity_m_s2;
+                let g = p.geometry.model.gravity_m_s2;
                 [
                     vx0,
                     vx0 * (pos[1] - wy) / s,
@@ -506,19 +433,10 @@ impl LsqEstimator {
 impl LsqEstimator {
     /// `m` with the launch time anchored on the first barrier (`anchor_on_barrier`).
     fn anchored<'a>(&self, m: &Measurements<'a>) -> Measurements<'a> {
-        let p = &self.params;
-        let Some(v0) = m.v0_m_s.filter(|v| v.is_finite() && *v > 0.0) else {
-            return *m;
-        };
-        if !p.anchor_on_barrier {
-            return *m;
+        match m.v0_m_s.filter(|v| v.is_finite() && *v > 0.0) {
+            Some(v0) => self.params.geometry.anchored(m, v0),
+            None => *m,
         }
-        let (x1, _) = p.barrier_x();
-        m.anchored_on_barrier(
-            p.model.k_over_m(),
-            p.launch_vx(v0),
-            x1 - p.launch_point_m[0],
-        )
     }
 }
 
@@ -535,8 +453,8 @@ impl Estimator for LsqEstimator {
         let m = &self.anchored(m);
         let (fit, theta) = self.solve(camera, m)?;
         let lay = self.params.layout();
-        let w = self.params.launch_point_m;
-        let x_g = self.params.gripper_plane_x_m;
+        let w = self.params.geometry.launch_point_m;
+        let x_g = self.params.geometry.gripper_plane_x_m;
         let never = PredictError::NeverReachesGripper {
             distance_m: x_g - w[0],
             max_flight_s: MAX_FLIGHT_S,

@@ -13,15 +13,14 @@
 
 use catchbench_camera::Camera;
 
-use crate::model::{DEFAULT_RK4_STEP_S, FlightModel, MAX_FLIGHT_S, PaperFlight};
+use crate::geometry::Geometry;
+use crate::model::{MAX_FLIGHT_S, PaperFlight};
 use crate::spatial::spatial_position;
 use crate::{
     Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_detections,
     check_finite, checked_inputs, launch_speed,
 };
 
-/// The paper's throw distance (Section I: 3 m), the default gripper plane, m.
-pub const DEFAULT_GRIPPER_PLANE_X_M: f64 = 3.0;
 /// Default assumed pixel noise of a detection, px (for the reported sigmas only).
 pub const DEFAULT_PIXEL_SIGMA_PX: f64 = 0.2;
 /// Smallest downrange distance `x - W_x` of a position used for the launch angle, m.
@@ -64,14 +63,9 @@ pub enum VerticalInit {
 /// Parameters of the paper's estimator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperParams {
-    /// The flight model (eq. 3, 4, 13).
-    pub model: FlightModel,
-    /// RK4 step, s.
-    pub rk4_step_s: f64,
-    /// The launch point W, world coordinates, m.
-    pub launch_point_m: [f64; 3],
-    /// X of the gripper plane, m.
-    pub gripper_plane_x_m: f64,
+    /// The set-up (the paper uses the flight model, the launch point and the gripper
+    /// plane; the barrier speed it reads as v_x(0), at the known launch time).
+    pub geometry: Geometry,
     /// How the launch angle is fitted.
     pub angle_fit: AngleFit,
     /// How eq. 13 is seeded.
@@ -82,14 +76,11 @@ pub struct PaperParams {
 }
 
 impl Default for PaperParams {
-    /// The paper's tennis-ball model, a 0.5 ms step, launch at the origin and the gripper
-    /// plane 3 m downrange.
+    /// The default [`Geometry`] (the paper's tennis-ball model, a 0.5 ms step, launch at
+    /// the origin and the gripper plane 3 m downrange).
     fn default() -> Self {
         Self {
-            model: FlightModel::paper_tennis_ball(),
-            rk4_step_s: DEFAULT_RK4_STEP_S,
-            launch_point_m: [0.0; 3],
-            gripper_plane_x_m: DEFAULT_GRIPPER_PLANE_X_M,
+            geometry: Geometry::default(),
             angle_fit: AngleFit::default(),
             vertical_init: VerticalInit::default(),
             pixel_sigma_px: DEFAULT_PIXEL_SIGMA_PX,
@@ -100,9 +91,7 @@ impl Default for PaperParams {
 impl PaperParams {
     /// Checks every parameter.
     pub fn validate(&self) -> Result<(), PredictError> {
-        self.flight().validate()?;
-        check_finite(&self.launch_point_m, "launch_point_m")?;
-        check_finite(&[self.gripper_plane_x_m], "gripper_plane_x_m")?;
+        self.geometry.validate_flight()?;
         if !(self.pixel_sigma_px.is_finite() && self.pixel_sigma_px >= 0.0) {
             return Err(PredictError::InvalidParameter {
                 what: "pixel_sigma_px",
@@ -113,7 +102,7 @@ impl PaperParams {
 
     /// The integrators of the model.
     pub fn flight(&self) -> PaperFlight {
-        PaperFlight::new(self.model, self.rk4_step_s)
+        self.geometry.flight()
     }
 }
 
@@ -141,7 +130,7 @@ impl PaperEstimator {
     /// The planes `x = c_i` (eq. 9-12) at the detection times.
     fn planes(&self, v0: f64, m: &Measurements) -> Vec<f64> {
         let flight = self.params.flight();
-        let wx = self.params.launch_point_m[0];
+        let wx = self.params.geometry.launch_point_m[0];
         m.detections
             .iter()
             .map(|d| wx + flight.distance_at(v0, d.t_s - m.t_launch_s).0)
@@ -172,7 +161,7 @@ impl PaperEstimator {
 
     /// tan(xi): the slope dy/dx of the flight's straight line in the XY plane through W.
     fn slope_xy(&self, positions: &[PositionEstimate]) -> Result<f64, PredictError> {
-        let [wx, wy, _] = self.params.launch_point_m;
+        let [wx, wy, _] = self.params.geometry.launch_point_m;
         let mut offsets = positions.iter().map(|p| (p.p_m[0] - wx, p.p_m[1] - wy));
         let slope = match self.params.angle_fit {
             AngleFit::Last => {
@@ -237,7 +226,8 @@ impl PaperEstimator {
 
     /// `t_g`: when eq. 3's flight distance reaches the gripper plane.
     fn gripper_time(&self, v0: f64, t_launch_s: f64) -> Result<f64, PredictError> {
-        let distance_m = self.params.gripper_plane_x_m - self.params.launch_point_m[0];
+        let distance_m =
+            self.params.geometry.gripper_plane_x_m - self.params.geometry.launch_point_m[0];
         self.params
             .flight()
             .time_to_distance(v0, distance_m)
@@ -257,9 +247,9 @@ impl PaperEstimator {
                 actual: n,
             });
         }
-        let [wx, wy, _] = self.params.launch_point_m;
+        let [wx, wy, _] = self.params.geometry.launch_point_m;
         let slope = self.slope_xy(positions)?;
-        let y = wy + slope * (self.params.gripper_plane_x_m - wx);
+        let y = wy + slope * (self.params.geometry.gripper_plane_x_m - wx);
         let (t0, z0, vz0) = self.vertical_start(&positions[n - 2], &positions[n - 1]);
         let (z, _) = self.params.flight().vertical_at(z0, vz0, t0, t_g);
         Ok((y, z, t_g))
@@ -328,7 +318,7 @@ impl PaperEstimator {
         check_detections(m)?;
         check_finite(&[t_s], "t_s")?;
         let flight = self.params.flight();
-        let [wx, wy, wz] = self.params.launch_point_m;
+        let [wx, wy, wz] = self.params.geometry.launch_point_m;
         let (s, _) = flight.distance_at(v0, t_s - m.t_launch_s);
         let x = wx + s;
         let out = if m.detections.len() >= PAPER_MIN_DETECTIONS {

@@ -9,8 +9,8 @@ mod common;
 
 use catchbench_camera::Camera;
 use catchbench_predict::{
-    EkfEstimator, EkfParams, Estimator, FlightModel, LsqEstimator, LsqParams, Measurements,
-    PaperEstimator, PaperParams, PixelObservation, PredictError,
+    EkfEstimator, EkfParams, Estimator, FlightModel, Geometry, LsqEstimator, LsqParams,
+    Measurements, PaperEstimator, PaperParams, PixelObservation, PredictError,
 };
 use common::world::{Flight, RADIUS, World};
 use common::*;
@@ -43,38 +43,45 @@ fn predictor_model(world_rho: bool) -> FlightModel {
     m
 }
 
-fn lsq(model: FlightModel) -> LsqEstimator {
-    LsqEstimator::new(LsqParams {
+/// The test's set-up with the predictor's `model`.
+fn geometry(model: FlightModel) -> Geometry {
+    Geometry {
         model,
         launch_point_m: W,
         gripper_plane_x_m: X_G,
+        ..Geometry::default()
+    }
+}
+
+fn lsq(model: FlightModel) -> LsqEstimator {
+    LsqEstimator::new(LsqParams {
+        geometry: geometry(model),
         ..LsqParams::default()
     })
 }
 
 fn lsq_drag_only(model: FlightModel) -> LsqEstimator {
     LsqEstimator::new(LsqParams {
-        model,
-        launch_point_m: W,
-        gripper_plane_x_m: X_G,
+        geometry: Geometry {
+            model,
+            launch_point_m: W,
+            gripper_plane_x_m: X_G,
+            ..LsqParams::drag_only().geometry
+        },
         ..LsqParams::drag_only()
     })
 }
 
 fn ekf(model: FlightModel) -> EkfEstimator {
     EkfEstimator::new(EkfParams {
-        model,
-        launch_point_m: W,
-        gripper_plane_x_m: X_G,
+        geometry: geometry(model),
         ..EkfParams::default()
     })
 }
 
 fn paper(model: FlightModel) -> PaperEstimator {
     PaperEstimator::new(PaperParams {
-        model,
-        launch_point_m: W,
-        gripper_plane_x_m: X_G,
+        geometry: geometry(model),
         ..PaperParams::default()
     })
 }

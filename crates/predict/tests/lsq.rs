@@ -6,7 +6,7 @@
 mod common;
 
 use catchbench_predict::{
-    Estimator, LsqEstimator, LsqParams, Measurements, PaperEstimator, PaperParams,
+    Estimator, Geometry, LsqEstimator, LsqParams, Measurements, PaperEstimator, PaperParams,
     PixelObservation, PredictError,
 };
 use common::*;
@@ -17,8 +17,11 @@ const EXACT_M: f64 = 1e-4;
 /// The drag-only fit (the barrier speed read as v_x(0), as these throws are made).
 fn lsq() -> LsqEstimator {
     LsqEstimator::new(LsqParams {
-        launch_point_m: W,
-        gripper_plane_x_m: X_G,
+        geometry: Geometry {
+            launch_point_m: W,
+            gripper_plane_x_m: X_G,
+            ..LsqParams::drag_only().geometry
+        },
         ..LsqParams::drag_only()
     })
 }
@@ -60,8 +63,11 @@ fn beats_the_paper_under_pixel_noise() {
     let obs = observations();
     let (y, z, _) = drag3d_truth_crossing(&model());
     let paper = PaperEstimator::new(PaperParams {
-        launch_point_m: W,
-        gripper_plane_x_m: X_G,
+        geometry: Geometry {
+            launch_point_m: W,
+            gripper_plane_x_m: X_G,
+            ..Geometry::default()
+        },
         ..PaperParams::default()
     });
     let est = lsq();
@@ -72,7 +78,7 @@ fn beats_the_paper_under_pixel_noise() {
         let noisy = noise.perturb(&obs, SIGMA_PX);
         // The barrier speed scatters as the prior says (both estimators get it).
         let mut m = measurements(&noisy);
-        m.v0_m_s = Some(V0 + est.params.v0_sigma_m_s * noise.normal());
+        m.v0_m_s = Some(V0 + est.params.geometry.v0_sigma_m_s * noise.normal());
         let a = paper.predict(&cam, &m).unwrap();
         let b = est.predict(&cam, &m).unwrap();
         py.push(a.y_m - y);

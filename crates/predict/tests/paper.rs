@@ -7,8 +7,8 @@
 mod common;
 
 use catchbench_predict::{
-    AngleFit, Estimator, Measurements, PaperEstimator, PaperParams, PixelObservation, PredictError,
-    VerticalInit,
+    AngleFit, Estimator, Geometry, Measurements, PaperEstimator, PaperParams, PixelObservation,
+    PredictError, VerticalInit,
 };
 use common::*;
 
@@ -19,8 +19,11 @@ const EXACT_S: f64 = 1e-5;
 
 fn estimator() -> PaperEstimator {
     PaperEstimator::new(PaperParams {
-        launch_point_m: W,
-        gripper_plane_x_m: X_G,
+        geometry: Geometry {
+            launch_point_m: W,
+            gripper_plane_x_m: X_G,
+            ..Geometry::default()
+        },
         ..PaperParams::default()
     })
 }
@@ -252,12 +255,12 @@ fn behind_camera_and_parallel_ray() {
 fn never_reaches_gripper() {
     let obs = observations();
     let mut est = estimator();
-    est.params.gripper_plane_x_m = -1.0;
+    est.params.geometry.gripper_plane_x_m = -1.0;
     assert!(matches!(
         est.predict(&camera(), &measurements(&obs)),
         Err(PredictError::NeverReachesGripper { .. })
     ));
-    est.params.gripper_plane_x_m = f64::NAN;
+    est.params.geometry.gripper_plane_x_m = f64::NAN;
     assert!(matches!(
         est.predict(&camera(), &measurements(&obs)),
         Err(PredictError::NonFinite { .. })
