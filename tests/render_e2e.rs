@@ -163,7 +163,8 @@ fn camera_b_strip_shows_the_ball_at_the_sidecars_pixel() {
     };
     let frame = catchbench_bench::Frame::new("b", t_pass, r, pa).unwrap();
     let background = catchbench_bench::Frame::new("b", t_pass, r, pb).unwrap();
-    let d = catchbench_bench::detect_in_strip(&frame, &background, 8.0).expect("B sees the ball");
+    let d = catchbench_vision::strip::detect_in_strip(&frame, &background, 8.0)
+        .expect("B sees the ball");
     let c = [
         at["center_px"][0].as_f64().unwrap(),
         at["center_px"][1].as_f64().unwrap(),

@@ -37,9 +37,7 @@ pub use calibration::{
     calibrate_camera_a, calibrate_camera_a_with, calibrate_from_images, camera_a_for_loop,
     camera_file_text, camera_toml, detect_corners_in, read_camera_toml, read_world_views,
 };
-pub use camera_b::{
-    BFrame, PlaneLine, StripDetection, Trigger, detect_in_strip, expected_passage_s, find_trigger,
-};
+pub use camera_b::expected_passage_s;
 pub use camera_file::{
     CameraFormat, PixelIntrinsics, is_yaml, opencv_yaml, parse_camera_yaml, read_camera_file,
     ros_yaml,

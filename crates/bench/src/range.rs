@@ -10,13 +10,14 @@ use catchbench_predict::spatial;
 use catchbench_render::Renderer;
 use catchbench_scene::Scene;
 use catchbench_study::throw_seed;
+use catchbench_vision::strip::find_trigger;
 use catchbench_vision::{Hint, Tracker};
 use serde::Serialize;
 
 use crate::BenchError;
 use crate::calibration::camera_a_for_loop;
 use crate::camera_b::{
-    BSeeds, PlaneLine, b_frame_times, b_requests, detect_b, expected_passage_s, find_trigger,
+    BSeeds, b_frame_times, b_requests, detect_b, expected_passage_s, plane_line,
     widen_until_trigger,
 };
 use crate::setup::tracker_params;
@@ -251,7 +252,7 @@ fn observe_passage(
     let frames = renderer.render(&b_requests(b, &p.flight, &times, &seeds, t_nominal))?;
     let frames = widen_until_trigger(renderer, scene, b, &p.flight, &seeds, t_expected, frames)?;
     let obs = detect_b(b, &frames);
-    let Some(tr) = PlaneLine::of(&b.camera(), scene).and_then(|l| find_trigger(&obs, &l)) else {
+    let Some(tr) = plane_line(&b.camera(), scene).and_then(|l| find_trigger(&obs, &l)) else {
         return Ok(out);
     };
     let t_shot = tr.t_frame_s + b.trigger_latency_s;

@@ -14,6 +14,7 @@ use catchbench_predict::{
 use catchbench_render::{BallSample, FrameRequest, Renderer, SensorModel};
 use catchbench_scene::{CameraBSpec, Device, DeviceA, DeviceB, EstimatorKind, LaunchModel};
 use catchbench_scene::{GantryPolicy, Scene};
+use catchbench_vision::strip::find_trigger;
 use catchbench_vision::{Detection, Hint, Tracker};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
@@ -22,7 +23,7 @@ use serde::Serialize;
 use crate::BenchError;
 use crate::calibration::camera_a_for_loop;
 use crate::camera_b::{
-    BSeeds, PlaneLine, b_frame_times, b_requests, detect_b, expected_passage_s, find_trigger,
+    BSeeds, b_frame_times, b_requests, detect_b, expected_passage_s, plane_line,
     render_until_trigger, widen_until_trigger,
 };
 use crate::faults::{FaultEvents, Lighting, blame_fault_events};
@@ -1541,7 +1542,7 @@ impl ThrowStages<'_> {
                 log.frames.push(f.clone());
             }
         }
-        let trigger = PlaneLine::of(&b_true, self.scene).and_then(|l| find_trigger(&b_obs, &l));
+        let trigger = plane_line(&b_true, self.scene).and_then(|l| find_trigger(&b_obs, &l));
         if let Some(tr) = trigger {
             let t_shot = tr.t_frame_s + b.trigger_latency_s;
             passage.t_trigger_s = Some(tr.t_frame_s);

@@ -24,6 +24,7 @@ mod params;
 pub mod pgm;
 pub mod refine;
 pub mod steps;
+pub mod strip;
 pub mod synthetic;
 mod tracker;
 
