@@ -51,6 +51,7 @@ impl Turbulence {
 
 /// The force of side-force coefficients `c` (horizontal, "up" perpendicular to `v`)
 /// times the dynamic pressure and `area_m2`, N.
+#[cfg(feature = "world")]
 pub(crate) fn side_force(
     c: [f64; 2],
     density: f64,

@@ -16,20 +16,30 @@
 //! cubic Hermite polynomials (fourth-order accurate).
 
 mod air;
+#[cfg(feature = "world")]
 mod barrier;
 mod device_a;
 mod device_b;
+#[cfg(feature = "world")]
 mod flight;
 mod object;
+#[cfg(feature = "world")]
 mod object_flight;
 mod throwing;
 
 pub use air::{AIR_VISCOSITY_PA_S, Turbulence, TurbulenceModel, lift_coefficient, magnus_force};
+#[cfg(feature = "world")]
 pub use barrier::{BarrierReading, BarrierSensor, LightBarrier};
-pub use device_a::{DeviceA, DeviceAParams, launch_device_a};
-pub use device_b::{DeviceB, DeviceBParams, launch_device_b};
+pub use device_a::{DeviceA, DeviceAParams};
+#[cfg(feature = "world")]
+pub use device_a::launch_device_a;
+pub use device_b::{DeviceB, DeviceBParams};
+#[cfg(feature = "world")]
+pub use device_b::launch_device_b;
+#[cfg(feature = "world")]
 pub use flight::{Flight, GatePass, State, Termination};
 pub use object::{ObjectKind, ObjectParams, TENNIS_WALL_M};
+#[cfg(feature = "world")]
 pub use object_flight::{
     AirEffects, DEFAULT_SPIN_DECAY, ObjectFlightParams, Release, aero_force, simulate_object_flight,
 };

@@ -9,9 +9,11 @@
 //! read as printed, a radius ("radius of ... cylinder's face side", Section II-B).
 
 use nalgebra::{UnitQuaternion, Vector3};
-use rapier3d_f64::prelude::{Collider, ColliderBuilder, MassProperties};
 
 use crate::PhysicsError;
+
+#[cfg(feature = "world")]
+mod collider;
 
 /// Which object of Table I (a scene names it in snake_case: `tennis_ball`, ...).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -182,37 +184,6 @@ impl ObjectParams {
                 [transverse, 0.5 * m * r * r, transverse]
             }
         }
-    }
-
-    /// The rapier collider, with the mass and inertia above (not the shape's uniform
-    /// density: the tennis ball is a shell).
-    pub fn collider_builder(&self) -> ColliderBuilder {
-        let shape = match self.kind {
-            ObjectKind::TennisBall | ObjectKind::BigSphere | ObjectKind::SmallSphere => {
-                ColliderBuilder::ball(self.radius_m)
-            }
-            ObjectKind::Cube => {
-                let h = 0.5 * self.length_m;
-                ColliderBuilder::cuboid(h, h, h)
-            }
-            ObjectKind::Cylinder => ColliderBuilder::cylinder(0.5 * self.length_m, self.radius_m),
-        };
-        shape.mass_properties(self.mass_properties())
-    }
-
-    /// The mass, centre and principal inertia as rapier's mass properties.
-    pub fn mass_properties(&self) -> MassProperties {
-        let [ix, iy, iz] = self.principal_inertia_kg_m2();
-        MassProperties::new(
-            rapier3d_f64::math::Vector::ZERO,
-            self.mass_kg,
-            rapier3d_f64::math::Vector::new(ix, iy, iz),
-        )
-    }
-
-    /// The rapier collider (see [`Self::collider_builder`]).
-    pub fn collider(&self) -> Collider {
-        self.collider_builder().build()
     }
 
     /// Projected area onto the plane perpendicular to `velocity_dir` (world frame), for
