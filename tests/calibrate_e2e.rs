@@ -188,7 +188,10 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
     };
     assert!(skipped("broken.jpg", "unreadable"), "{stderr}");
     assert!(skipped("small.pgm", "64x48 px"), "{stderr}");
-    let k = catchbench_bench::parse_camera_yaml(&std::fs::read_to_string(&yml).unwrap()).unwrap();
+    let k = catchbench_recorded::camera_file::parse_camera_yaml(
+        &std::fs::read_to_string(&yml).unwrap(),
+    )
+    .unwrap();
     assert_eq!((k.width_px, k.height_px), (640, 480));
     // OpenCV gives 537.7 px for these photographs (the precise comparison is in
     // crates/bench/tests/calibration_photos.rs).
@@ -216,7 +219,10 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
         ros_text.contains("distortion_model: plumb_bob") && ros_text.contains("projection_matrix:"),
         "{ros_text}"
     );
-    assert_eq!(catchbench_bench::parse_camera_yaml(&ros_text).unwrap(), k);
+    assert_eq!(
+        catchbench_recorded::camera_file::parse_camera_yaml(&ros_text).unwrap(),
+        k
+    );
     let t = camera(&toml_px);
     assert_eq!(
         num(&t, &["intrinsics", "focal_length_px"]),
@@ -242,7 +248,7 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
         &csv,
         format!(
             "{}\nleft01.jpg,3,-0.3,1.2,0,1,0,0,0,-1\n",
-            catchbench_bench::WORLD_VIEWS_COLUMNS.join(",")
+            catchbench_recorded::calibration::WORLD_VIEWS_COLUMNS.join(",")
         ),
     )
     .unwrap();

@@ -283,12 +283,12 @@ fn camera_toml_mutations_are_rejected_with_a_position_or_are_a_camera() {
         let path = dir.join(format!("CAMERA{n}.toml"));
         std::fs::write(&path, bytes).unwrap();
         match no_panic("read_camera_toml", bytes, || {
-            catchbench_bench::read_camera_toml(&path)
+            catchbench_recorded::camera_file::read_camera_toml(&path)
         }) {
             Err(e) => {
                 let msg = e.to_string();
                 assert_names(&msg, &path);
-                if let catchbench_bench::BenchError::SceneFile(se) = &e {
+                if let catchbench_recorded::RecordedError::SceneFile(se) = &e {
                     assert_located(se, &path, bytes, &[]);
                 }
                 t.add(false);
@@ -364,7 +364,7 @@ fn times_csv_mutations_are_rejected_with_a_line_or_parse() {
         let path = dir.join(format!("times{n}.csv"));
         std::fs::write(&path, bytes).unwrap();
         match no_panic("read_times_csv", bytes, || {
-            catchbench_bench::read_times_csv(&path)
+            catchbench_recorded::track::read_times_csv(&path)
         }) {
             Err(e) => {
                 let msg = e.to_string();
@@ -449,7 +449,9 @@ fn frame_mutations_are_rejected_naming_the_file_or_decode() {
     for (name, bytes) in &inputs {
         let path = dir.join(name);
         std::fs::write(&path, bytes).unwrap();
-        match no_panic("read_grey", bytes, || catchbench_bench::read_grey(&path)) {
+        match no_panic("read_grey", bytes, || {
+            catchbench_recorded::track::read_grey(&path)
+        }) {
             Err(msg) => {
                 assert_names(&msg, &path);
                 t.add(false);

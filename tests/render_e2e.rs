@@ -155,14 +155,14 @@ fn camera_b_strip_shows_the_ball_at_the_sidecars_pixel() {
             roi["height_px"].as_u64().unwrap() as u32
         )
     );
-    let r = catchbench_bench::Roi {
+    let r = catchbench_camera::Roi {
         x0,
         y0,
         width: w,
         height: h,
     };
-    let frame = catchbench_bench::Frame::new("b", t_pass, r, pa).unwrap();
-    let background = catchbench_bench::Frame::new("b", t_pass, r, pb).unwrap();
+    let frame = catchbench_camera::Frame::new("b", t_pass, r, pa).unwrap();
+    let background = catchbench_camera::Frame::new("b", t_pass, r, pb).unwrap();
     let d = catchbench_vision::strip::detect_in_strip(&frame, &background, 8.0)
         .expect("B sees the ball");
     let c = [

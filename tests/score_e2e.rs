@@ -12,9 +12,10 @@ use std::process::{Command, Output};
 
 use catchbench_bench::{
     MEASUREMENTS_FILE, SETUP_FILE, SavedMeasurements, SavedSetup, SavedTruth, TRUTH_FILE,
-    estimator_of, scene_file,
+    scene_file,
 };
 use catchbench_predict::{Measurements, PixelObservation};
+use catchbench_recorded::params::estimator_of;
 use catchbench_scene::{EstimatorKind, load_scene};
 
 mod common;

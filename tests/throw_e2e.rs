@@ -366,8 +366,12 @@ fn track_runs_on_the_frames(out: &Path) {
         .collect();
     files.sort();
     let yml = out.join("camera_a.yml");
-    let k = catchbench_bench::PixelIntrinsics::of(&scene.cameras.a.intrinsics);
-    std::fs::write(&yml, catchbench_bench::opencv_yaml(&k, "camera A")).unwrap();
+    let k = catchbench_recorded::camera_file::PixelIntrinsics::of(&scene.cameras.a.intrinsics);
+    std::fs::write(
+        &yml,
+        catchbench_recorded::camera_file::opencv_yaml(&k, "camera A"),
+    )
+    .unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_catchbench"))
         .arg("track")
         .args(&files)

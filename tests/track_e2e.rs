@@ -233,7 +233,7 @@ fn tracks_a_recorded_sequence_and_skips_bad_frames() {
 /// `round(v · 4095 / 255)`, big-endian) and PNG as 16-bit grey (`v · 257`). Scaled back
 /// to 8 bits both give `v` exactly.
 fn to_sixteen_bits(from: &Path, to: &Path) {
-    let (px, w, h) = catchbench_bench::read_grey(from).unwrap();
+    let (px, w, h) = catchbench_recorded::track::read_grey(from).unwrap();
     if to.extension().unwrap() == "pgm" {
         let mut data = format!("P5\n{w} {h}\n4095\n").into_bytes();
         for v in px {

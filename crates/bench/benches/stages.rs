@@ -9,10 +9,9 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
-use catchbench_bench::{
-    ThrowOptions, physics_throw, render_geometry, run_throw, sensor_model, tracker_params,
-};
+use catchbench_bench::{ThrowOptions, physics_throw, render_geometry, run_throw, sensor_model};
 use catchbench_camera::{Point3, Roi};
+use catchbench_recorded::params::tracker_params;
 use catchbench_render::{
     BackendChoice, BallSample, FrameRequest, GpuContext, Renderer, SceneGeometry,
 };

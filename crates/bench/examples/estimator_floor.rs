@@ -37,7 +37,7 @@ fn main() {
     let t0 = scene.launcher.release_time_s;
     let t_cmd = t0 + scene.gantry.deadline_s;
     let cam = scene.cameras.a.camera();
-    let base = catchbench_bench::ekf_params(&scene);
+    let base = catchbench_recorded::params::ekf_params(&scene);
     let variants = [
         ("ekf", base),
         (
@@ -76,7 +76,7 @@ fn main() {
     let mut errs = vec![Vec::new(); variants.len()];
     let mut others = vec![Vec::new(); 2];
     for i in 0..n {
-        let seed = catchbench_bench::throw_seed(1, i);
+        let seed = catchbench_study::throw_seed(1, i);
         let p = catchbench_bench::physics_throw(&scene, seed).expect("physics");
         let Some(gate) = p.flight.gate() else {
             continue;
@@ -118,7 +118,7 @@ fn main() {
             .into_iter()
             .enumerate()
         {
-            let est = catchbench_bench::estimator_of(&scene, kind);
+            let est = catchbench_recorded::params::estimator_of(&scene, kind);
             if let Ok(pr) = est.predict(&cam, &m) {
                 others[k].push([pr.y_m - gate.position_m[1], pr.z_m - gate.position_m[2]]);
             }

@@ -4,9 +4,11 @@
 //! `cargo run --release -p catchbench-bench --example own_estimator -- SCENE OUT [THROWS]`
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use catchbench_bench::{BenchRunner, EstimatorRegistry, estimator_of, scene_digest};
+use catchbench_bench::{BenchRunner, scene_digest};
 use catchbench_camera::Camera;
 use catchbench_predict::{Estimator, Measurements, PredictError, Prediction};
+use catchbench_recorded::params::estimator_of;
+use catchbench_recorded::registry::EstimatorRegistry;
 use catchbench_scene::{EstimatorKind, Scene};
 use catchbench_study::{RunOptions, StudySpec, run_study, sweep_points};
 

@@ -43,13 +43,12 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use catchbench_bench::{
-    Stream, ball_samples, frame_times, physics_throw, render_geometry, sensor_model, stream,
-    tracker_params,
-};
+use catchbench_bench::{ball_samples, frame_times, physics_throw, render_geometry, sensor_model};
 use catchbench_camera::{Camera, Frame, Point3, Roi};
+use catchbench_recorded::params::tracker_params;
 use catchbench_render::{BackendChoice, FrameRequest, GpuContext, Renderer, write_png_grey};
 use catchbench_scene::{Scene, load_scene};
+use catchbench_study::{Stream, stream};
 use catchbench_vision::{Hint, Refine, Tracker, TrackerParams, VoteMode};
 use rand::RngExt;
 

@@ -16,9 +16,9 @@ use catchbench_render::{FrameRequest, Renderer};
 use catchbench_scene::{CameraBSpec, Scene};
 use catchbench_vision::strip::{BFrame, PlaneLine, detect_in_strip, find_trigger};
 
-use crate::rng::{Stream, stream, throw_seed};
+use crate::setup::ball_samples;
 use crate::setup::sensor_model;
-use crate::throw::ball_samples;
+use catchbench_study::{Stream, stream, throw_seed};
 
 /// B's frame clock: exposure mid-times within `window_s` of `t_expected_s`, with their
 /// index on B's free-running clock (which keys each frame's noise).
@@ -234,7 +234,9 @@ pub fn detect_b(b: &CameraBSpec, frames: &[Frame]) -> Vec<BFrame> {
 pub fn expected_passage_s(scene: &Scene, v0_measured_m_s: Option<f64>) -> Option<f64> {
     let l = &scene.launcher;
     let v0 = v0_measured_m_s.unwrap_or(l.speed_m_s * l.elevation_rad.cos() * l.azimuth_rad.cos());
-    let model = crate::throw::paper_estimator(scene).params.flight();
+    let model = catchbench_recorded::params::paper_estimator(scene)
+        .params
+        .flight();
     model
         .time_to_distance(v0, scene.gate.x_m - l.release_point_m[0])
         .map(|dt| l.release_time_s + dt)

@@ -7,11 +7,11 @@
 //! records and the verdict, and hands each stage only what its real counterpart would see (ARCHITECTURE.md).
 
 mod annotate;
+mod blame;
 mod budget;
 pub mod calib_cache;
 mod calibration;
 mod camera_b;
-mod camera_file;
 mod check;
 mod faults;
 mod measurements;
@@ -19,31 +19,21 @@ mod misses;
 mod output;
 mod perf;
 mod range;
-mod registry;
+mod record;
 #[cfg(feature = "rerun")]
 mod rerun_log;
-mod rng;
+mod score;
 mod setup;
 mod snapshot;
 mod study;
 mod throw;
-mod track;
-mod user_csv;
 
 pub use annotate::write_annotated_png;
 pub use budget::{Budget, BudgetRow, Paired, PredictionErrors, Source, run_budget, sources};
 pub use calibration::{
-    BoardSpec, CalibrationReport, CameraDifference, ImageCalibration, WORLD_VIEWS_COLUMNS,
-    calibrate_camera_a, calibrate_camera_a_with, calibrate_from_images, camera_a_for_loop,
-    camera_file_text, camera_toml, detect_corners_in, read_camera_toml, read_world_views,
+    CalibrationReport, calibrate_camera_a, calibrate_camera_a_with, camera_a_for_loop,
 };
 pub use camera_b::expected_passage_s;
-pub use camera_file::{
-    CameraFormat, PixelIntrinsics, is_yaml, opencv_yaml, parse_camera_yaml, read_camera_file,
-    ros_yaml,
-};
-/// The frame types camera B's detector takes, for callers without the camera crate.
-pub use catchbench_camera::{Frame, Roi};
 pub use check::dry_run;
 pub use faults::FaultEvents;
 #[cfg(feature = "parquet")]
@@ -51,7 +41,7 @@ pub use measurements::write_measurements_parquet;
 pub use measurements::{
     DETECTIONS_PARQUET, MEASUREMENTS_FILE, MEASUREMENTS_PARQUET, SETUP_FILE, SavedDetection,
     SavedMeasurements, SavedSetup, SavedTruth, TRUTH_FILE, TRUTH_PARQUET, copy_measurement_setup,
-    measurement_sidecars, scene_file, score, write_measurement_setup,
+    measurement_sidecars, scene_file,
 };
 pub use misses::keep_misses;
 pub use output::{
@@ -63,25 +53,16 @@ pub use range::{
     MeanSd, MeasurementSummary, ObservedPassage, PASSAGES_HEADER, PASSAGES_OBSERVED_HEADER,
     Passage, RangeSummary, range_experiment, write_range,
 };
-pub use registry::{EstimatorFactory, EstimatorRegistry};
 #[cfg(feature = "rerun")]
 pub use rerun_log::{RERUN_TIMELINE, write_rerun};
-pub use rng::{Stream, stream, throw_seed};
-pub use setup::{render_geometry, sensor_model, tracker_params};
+pub use score::score;
+pub use setup::{ball_samples, render_geometry, sensor_model};
 pub use snapshot::{CameraId, FrameTruth, render_snapshot};
-pub use study::{BenchRunner, report_index, row, scene_digest};
+pub use study::{BenchRunner, report_index, row, scene_digest, write_measurement_setup};
 pub use throw::{
     EstimatorInputs, GantryRow, MissReason, ObservationRow, PhysicsThrow, StageTimes, ThrowOptions,
-    ThrowOutcome, ThrowRecord, ball_samples, ekf_params, estimator_of, frame_times, physics_throw,
-    run_throw, run_throw_estimators,
+    ThrowOutcome, ThrowRecord, frame_times, physics_throw, run_throw, run_throw_estimators,
 };
-
-pub use track::{
-    FrameFile, IMAGE_EXTENSIONS, RadiusHint, Skipped, TIMES_COLUMNS, TrackOptions, TrackOutcome,
-    TrackRow, detections_csv, frame_files, is_image, parse_times_csv, read_grey, read_grey_image,
-    read_times_csv, time_from_name, track_frames, write_detections,
-};
-pub use user_csv::{CsvRow, UserCsv};
 
 /// Errors of the closed loop.
 #[derive(Debug, thiserror::Error)]
@@ -118,6 +99,9 @@ pub enum BenchError {
     /// A study failed.
     #[error(transparent)]
     Study(#[from] catchbench_study::StudyError),
+    /// A recorded-data path failed (a user's file, the calibration, the tracker).
+    #[error(transparent)]
+    Recorded(#[from] catchbench_recorded::RecordedError),
     /// Camera calibration failed.
     #[error("camera calibration: {0}")]
     Calibration(String),

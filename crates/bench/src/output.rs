@@ -10,7 +10,7 @@ use catchbench_study::Provenance;
 
 use crate::BenchError;
 use crate::throw::ThrowOutcome;
-use crate::track::TIMES_COLUMNS;
+use catchbench_recorded::track::TIMES_COLUMNS;
 
 /// The frames' exposure mid-times, written beside them with `--frames`.
 const FRAME_TIMES_FILE: &str = "times.csv";

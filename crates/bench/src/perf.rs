@@ -11,10 +11,9 @@ use catchbench_vision::{Hint, Tracker};
 use serde::Serialize;
 
 use crate::BenchError;
-use crate::setup::{render_geometry, sensor_model, tracker_params};
-use crate::throw::{
-    StageTimes, ThrowOptions, estimator_of, physics_throw, run_throw, run_throw_estimators,
-};
+use crate::setup::{render_geometry, sensor_model};
+use crate::throw::{StageTimes, ThrowOptions, physics_throw, run_throw, run_throw_estimators};
+use catchbench_recorded::params::{estimator_of, tracker_params};
 
 /// One measured figure.
 #[derive(Clone, Debug, Serialize)]

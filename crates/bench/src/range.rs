@@ -20,8 +20,8 @@ use crate::camera_b::{
     BSeeds, b_frame_times, b_requests, detect_b, expected_passage_s, plane_line,
     widen_until_trigger,
 };
-use crate::setup::tracker_params;
 use crate::throw::{CameraAShots, PhysicsThrow, camera_a_seeds, physics_throw};
+use catchbench_recorded::params::tracker_params;
 
 /// One passage through the gate plane.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]

@@ -22,8 +22,8 @@ use catchbench_scene::Scene;
 
 use crate::BenchError;
 use crate::calibration::camera_a_for_loop;
-use crate::registry::EstimatorRegistry;
 use crate::throw::{ObservationRow, ThrowOutcome};
+use catchbench_recorded::registry::EstimatorRegistry;
 
 /// The recording's timeline.
 pub const RERUN_TIMELINE: &str = "sim_time";

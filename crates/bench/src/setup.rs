@@ -1,8 +1,11 @@
-//! From the scene to each stage's own parameters.
+//! From the scene and the flight to the renderer's parameters (the tracker's and the estimators' are
+//! `catchbench_recorded::params`).
 
-use catchbench_render::{BoxPrim, Disc, Lighting, PlaneMaterial, SceneGeometry, SensorModel};
-use catchbench_scene::{RefineSpec, Scene, SensorSpec, VoteSpec};
-use catchbench_vision::{Refine, TrackerParams, VoteMode};
+use catchbench_physics::Flight;
+use catchbench_render::{
+    BallSample, BoxPrim, Disc, Lighting, PlaneMaterial, SceneGeometry, SensorModel,
+};
+use catchbench_scene::{Scene, SensorSpec};
 
 /// The static geometry the cameras see: floor, wall, device housing, portal frame.
 pub fn render_geometry(scene: &Scene) -> SceneGeometry {
@@ -108,23 +111,18 @@ pub fn sensor_model(s: &SensorSpec) -> SensorModel {
     }
 }
 
-/// The tracker's parameters from the scene's.
-pub fn tracker_params(scene: &Scene) -> TrackerParams {
-    let t = &scene.tracker;
-    TrackerParams {
-        motion_threshold_dn: t.motion_threshold_dn,
-        sample_fraction: t.sample_fraction,
-        vote: match t.vote {
-            VoteSpec::OneSided => VoteMode::OneSided,
-            VoteSpec::TwoSided => VoteMode::TwoSided,
-        },
-        refine: match t.refine {
-            RefineSpec::None => Refine::None,
-            RefineSpec::Parabolic => Refine::Parabolic,
-            RefineSpec::CircleFit => Refine::CircleFit,
-        },
-        roi_half_size_px: t.roi_half_size_px,
-        min_confidence: t.min_confidence,
-        ..TrackerParams::default()
-    }
+/// The ball's poses at the midpoints of `n` equal sub-intervals of the exposure.
+pub fn ball_samples(flight: &Flight, t_mid_s: f64, exposure_s: f64, n: u32) -> Vec<BallSample> {
+    let n = n.max(1);
+    (0..n)
+        .map(|j| {
+            // Midpoints of n equal sub-intervals of the exposure.
+            let t = t_mid_s + exposure_s * ((f64::from(j) + 0.5) / f64::from(n) - 0.5);
+            let s = flight.state_at(t);
+            BallSample {
+                center_m: s.position_m,
+                rotation_xyzw: s.rotation_xyzw,
+            }
+        })
+        .collect()
 }

@@ -11,9 +11,10 @@ use catchbench_scene::{RoiSpec, Scene};
 use serde::Serialize;
 
 use crate::BenchError;
-use crate::rng::{Stream, stream};
+use crate::setup::ball_samples;
 use crate::setup::sensor_model;
-use crate::throw::{ball_samples, gripper_home, physics_throw};
+use crate::throw::{gripper_home, physics_throw};
+use catchbench_study::{Stream, stream};
 
 /// Which camera of the set-up.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

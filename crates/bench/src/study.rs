@@ -9,10 +9,13 @@ use catchbench_render::{GpuContext, Renderer};
 use catchbench_scene::{Override, Scene, SceneError, load_scene, parse_override};
 use catchbench_study::{SweepPoint, ThrowRow, ThrowRunner, ThrowWorker, UnitOutput};
 
-use crate::measurements::unit_sidecars;
-use crate::registry::EstimatorRegistry;
+use crate::BenchError;
+use crate::calibration::camera_a_for_loop;
+use crate::measurements::{SETUP_FILE, SavedSetup, finish_measurements, scene_file, unit_sidecars};
 use crate::setup::render_geometry;
+use crate::throw::nominal_direction;
 use crate::throw::{ThrowOptions, ThrowRecord, run_throw_estimators};
+use catchbench_recorded::registry::EstimatorRegistry;
 
 /// The bench's throw runner for `catchbench study`.
 #[derive(Debug)]
@@ -195,4 +198,49 @@ pub fn row(r: &ThrowRecord) -> ThrowRow {
 /// Where a study's report ends up.
 pub fn report_index(dir: &Path) -> PathBuf {
     dir.join("report").join("index.html")
+}
+
+/// Writes `measurements/scene-K.toml` and `setup.json` for a study saving its
+/// measurements (the calibrated camera is the loop's, so this calibrates if needed).
+pub fn write_measurement_setup(
+    runner: &BenchRunner,
+    points: &[SweepPoint],
+    dir: &Path,
+) -> Result<(), BenchError> {
+    let folder = dir.join("measurements");
+    let io = |p: &Path, e: std::io::Error| BenchError::Io {
+        path: p.to_owned(),
+        source: e,
+    };
+    std::fs::create_dir_all(&folder).map_err(|e| io(&folder, e))?;
+    let mut setups = Vec::with_capacity(points.len());
+    for (p, scene) in points.iter().zip(runner.scenes()) {
+        let name = scene_file(p.index);
+        let path = dir.join(&name);
+        let text = scene.to_toml()?;
+        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+        setups.push(SavedSetup {
+            sweep_point: p.index,
+            swept: p.overrides.iter().cloned().collect(),
+            scene: name,
+            camera_a: camera_a_for_loop(scene, runner.context())?,
+            t_launch_s: scene.launcher.release_time_s,
+            release_point_m: scene.launcher.release_point_m,
+            nominal_direction: nominal_direction(scene),
+            barriers_m: [
+                scene.barriers.first_after_release_m,
+                scene.barriers.spacing_m,
+            ],
+            gripper_plane_x_m: scene.gate.x_m,
+            deadline_s: scene.launcher.release_time_s + scene.gantry.deadline_s,
+            min_detections: scene.predictor.min_detections,
+        });
+    }
+    let path = dir.join(SETUP_FILE);
+    let text = serde_json::to_string_pretty(&setups).map_err(|source| BenchError::Json {
+        what: "setup.json",
+        source,
+    })?;
+    std::fs::write(&path, text + "\n").map_err(|e| io(&path, e))?;
+    finish_measurements(dir)
 }

@@ -4,69 +4,34 @@ use catchbench_camera::{Camera, Frame, Point3, Roi};
 use catchbench_control::{AxisLimits, Gantry, GantryLimits, GantryPlan, GantryState, plan_move};
 use catchbench_physics::{
     AirEffects, BarrierReading, BarrierSensor, DeviceAParams, DeviceBParams, Flight, GatePass,
-    LightBarrier, ObjectFlightParams, ObjectParams, Release, State, TurbulenceModel,
-    launch_device_a, launch_device_b, simulate_object_flight,
+    LightBarrier, ObjectFlightParams, ObjectParams, Release, TurbulenceModel, launch_device_a,
+    launch_device_b, simulate_object_flight,
 };
 use catchbench_predict::{
-    EkfEstimator, EkfParams, Estimator, FlightModel, Geometry, LsqEstimator, LsqParams,
-    Measurements, PaperEstimator, PaperParams, PixelObservation, PredictError, Prediction, spatial,
+    Estimator, Measurements, PaperEstimator, PixelObservation, PredictError, Prediction, spatial,
 };
-use catchbench_render::{BallSample, FrameRequest, Renderer, SensorModel};
-use catchbench_scene::{CameraBSpec, Device, DeviceA, DeviceB, EstimatorKind, LaunchModel};
+use catchbench_render::{FrameRequest, Renderer, SensorModel};
+use catchbench_scene::{CameraBSpec, Device, DeviceA, DeviceB, LaunchModel};
 use catchbench_scene::{GantryPolicy, Scene};
 use catchbench_vision::strip::find_trigger;
 use catchbench_vision::{Detection, Hint, Tracker};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
-use serde::Serialize;
 
 use crate::BenchError;
+use crate::blame::blame_fault_events;
 use crate::calibration::camera_a_for_loop;
 use crate::camera_b::{
     BSeeds, b_frame_times, b_requests, detect_b, expected_passage_s, plane_line,
     render_until_trigger, widen_until_trigger,
 };
-use crate::faults::{FaultEvents, Lighting, blame_fault_events};
-use crate::rng::{Stream, stream};
-use crate::setup::{sensor_model, tracker_params};
-
-/// Why a throw was not caught.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MissReason {
-    /// The gripper was in place, but the prediction was off by more than the tolerance.
-    PredictionError,
-    /// The target was outside the workspace or could not be reached in time.
-    OutOfReach,
-    /// Too few detections before the deadline.
-    NotDetected,
-    /// A light barrier did not fire: no launch speed.
-    NoSpeed,
-    /// Camera A's frames were lost on the way to the PC, and the same throw without the
-    /// losses is caught (`cameras.a.drop_probability`).
-    FramesLost,
-    /// A light barrier's edge came late, and the same throw without it is caught
-    /// (`barriers.late_edge_probability`).
-    LateBarrierEdge,
-    /// The lighting stepped during the throw, and the same throw without the step is
-    /// caught (`cameras.a.light_step_probability`).
-    LightingChange,
-}
-
-impl MissReason {
-    /// The snake_case name used in records.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            MissReason::PredictionError => "prediction_error",
-            MissReason::OutOfReach => "out_of_reach",
-            MissReason::NotDetected => "not_detected",
-            MissReason::NoSpeed => "no_speed",
-            MissReason::FramesLost => "frames_lost",
-            MissReason::LateBarrierEdge => "late_barrier_edge",
-            MissReason::LightingChange => "lighting_change",
-        }
-    }
-}
+use crate::faults::{FaultEvents, Lighting};
+pub use crate::record::{
+    EstimatorInputs, GantryRow, MissReason, ObservationRow, StageTimes, ThrowOutcome, ThrowRecord,
+};
+use crate::setup::{ball_samples, sensor_model};
+use catchbench_recorded::params::{estimator_of, paper_estimator, tracker_params};
+use catchbench_study::{Stream, stream};
 
 /// Options of one throw.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,223 +52,6 @@ impl Default for ThrowOptions {
             keep_frames: false,
             frames_until_pass: true,
             render_roi: false,
-        }
-    }
-}
-
-/// The record of one throw (`throw.json`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct ThrowRecord {
-    /// Seed of the throw.
-    pub seed: u64,
-    /// Scene name.
-    pub scene: String,
-    /// Estimator used.
-    pub estimator: String,
-    /// Whether the gripper caught the ball.
-    pub caught: bool,
-    /// Why not, if not.
-    pub miss_reason: Option<MissReason>,
-    /// Detail of the miss (the predictor's error message, say).
-    pub miss_detail: Option<String>,
-    /// True horizontal launch speed along X at release, m/s.
-    pub v0_true_m_s: f64,
-    /// Speed from the light barriers (eq. 2), m/s.
-    pub v0_measured_m_s: Option<f64>,
-    /// Barrier timer readings, s.
-    pub barrier_times_s: [Option<f64>; 2],
-    /// Actual release time, s.
-    pub t_launch_s: f64,
-    /// Time the ball's centre crossed the gripper plane, s.
-    pub t_pass_s: Option<f64>,
-    /// Time the (last) move command was sent, s: the deadline for the `paper` policy
-    /// (sent or not), the last re-plan for `replan` (when it never moved:
-    /// `gantry.replan_until_s`, else the launch), the launch for `oracle`.
-    pub command_time_s: f64,
-    /// Predicted crossing time, s.
-    pub t_pass_pred_s: Option<f64>,
-    /// True crossing position [x, y, z], m.
-    pub pass_true_m: Option<[f64; 3]>,
-    /// Predicted crossing position [x, y, z], m.
-    pub pass_pred_m: Option<[f64; 3]>,
-    /// Target sent to the gantry after clamping to its workspace [y, z], m.
-    pub gantry_target_m: Option<[f64; 2]>,
-    /// When the gantry arrived at its target, s.
-    pub gantry_arrival_s: Option<f64>,
-    /// Gripper position when the ball crossed [y, z], m.
-    pub gripper_at_pass_m: Option<[f64; 2]>,
-    /// Predicted minus true crossing, horizontal, m.
-    pub err_y_m: Option<f64>,
-    /// Predicted minus true crossing, vertical, m.
-    pub err_z_m: Option<f64>,
-    /// Gripper minus true crossing at the pass, [y, z], m.
-    pub gripper_err_m: Option<[f64; 2]>,
-    /// Frames of camera A rendered.
-    pub frames_rendered: usize,
-    /// Frames in which the tracker found the ball.
-    pub frames_detected: usize,
-    /// Whether the true crossing was reachable: inside the workspace, and a time-optimal
-    /// move from home sent at the policy's first chance to move arrives before the ball
-    /// (`paper`: the deadline; `replan`: the barrier speed's reading; `oracle`: the
-    /// launch).
-    pub in_reach: bool,
-    /// Detections the predictor used (those available before the deadline; `replan`:
-    /// those of its last estimate).
-    pub detections_used: usize,
-    /// This throw's drag coefficient.
-    pub drag_coefficient_true: f64,
-    /// Frames of camera B rendered (its window around the expected passage; 0 when
-    /// the scene has no camera B or `cameras.b.observe_passage` is off).
-    pub frames_b_rendered: usize,
-    /// Frames of camera B in which its detector found the ball.
-    pub frames_b_detected: usize,
-    /// Exposure mid-time of the camera B frame that fired the trigger: the first whose
-    /// detection has the ball's centre at or past the plane, s.
-    pub t_trigger_s: Option<f64>,
-    /// Exposure mid-time of camera A's triggered shot (`t_trigger_s` plus B's latency), s.
-    pub t_shot_a_s: Option<f64>,
-    /// The crossing time from camera B's frames (their centre rows interpolated to the
-    /// plane's row), s.
-    pub t_pass_meas_s: Option<f64>,
-    /// The measured passage, horizontal: camera A's calibrated ray through the ball in
-    /// the triggered shot met with the plane x = gate (the paper's measurement), m.
-    pub pass_meas_y_m: Option<f64>,
-    /// The measured passage, vertical, m.
-    pub pass_meas_z_m: Option<f64>,
-    /// Predicted minus measured crossing, horizontal (how the paper scored), m.
-    pub err_meas_y_m: Option<f64>,
-    /// Predicted minus measured crossing, vertical, m.
-    pub err_meas_z_m: Option<f64>,
-    /// The fault events of the throw (frames lost, late barrier edges, the lighting's
-    /// step); left out of throw.json when there were none.
-    #[serde(skip_serializing_if = "FaultEvents::is_none")]
-    pub fault_events: FaultEvents,
-}
-
-/// One row of `observations.csv`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ObservationRow {
-    /// Exposure mid-time, s.
-    pub t_s: f64,
-    /// Camera name.
-    pub camera: &'static str,
-    /// Detected or not.
-    pub detected: bool,
-    /// Detected pixel.
-    pub uv_px: Option<[f64; 2]>,
-    /// Tracker confidence.
-    pub confidence: Option<f64>,
-    /// Radius of the detected circle, px.
-    pub radius_px: Option<f64>,
-    /// Projection of the true centre through the true camera.
-    pub uv_true_px: Option<[f64; 2]>,
-    /// Position estimated from this detection (eq. 5-12), m.
-    pub est_m: Option<[f64; 3]>,
-    /// True centre at the exposure mid-time, m.
-    pub true_m: [f64; 3],
-}
-
-/// One row of `gantry.csv`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GantryRow {
-    /// Time, s.
-    pub t_s: f64,
-    /// State.
-    pub state: GantryState,
-}
-
-/// Everything one throw produced.
-#[derive(Debug)]
-pub struct ThrowOutcome {
-    /// One record per estimator evaluated, in the order asked for.
-    pub records: Vec<ThrowRecord>,
-    /// Ground truth at every physics step.
-    pub trajectory: Vec<State>,
-    /// One row per camera frame.
-    pub observations: Vec<ObservationRow>,
-    /// The gantry's trace.
-    pub gantry: Vec<GantryRow>,
-    /// The rendered frames, if kept.
-    pub frames: Vec<Frame>,
-    /// Camera A's background frame (the scene before the throw), if frames are kept
-    /// and rendered whole: what `catchbench track --background` takes.
-    pub background: Option<Frame>,
-    /// Where this throw's wall-clock time went (for `catchbench bench`; no record
-    /// depends on it).
-    pub times: StageTimes,
-    /// What the estimators were given (`study --save-measurements` writes it).
-    pub inputs: EstimatorInputs,
-}
-
-/// What every estimator of a throw was given: the light barriers' readings and speed,
-/// camera A's detections, and when each reached the estimator. The calibrated camera and
-/// the set-up geometry are the set-up's, the same for every throw.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct EstimatorInputs {
-    /// The known launch time, s.
-    pub t_launch_s: f64,
-    /// The barrier speed (eq. 2), m/s; none when a barrier did not fire.
-    pub v0_m_s: Option<f64>,
-    /// The two barriers' timer readings, s, when both fired.
-    pub barrier_times_s: Option<[f64; 2]>,
-    /// Camera A's detections in time order (exposure mid-times).
-    pub detections: Vec<PixelObservation>,
-    /// A detection reaches the estimator this long after its exposure mid-time, s.
-    pub latency_s: f64,
-}
-
-/// Wall-clock seconds one throw spent in each stage of the loop.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct StageTimes {
-    /// The device, the flight and the light barriers.
-    pub physics_s: f64,
-    /// Rendering camera A's frames, background crops and triggered shot.
-    pub render_a_s: f64,
-    /// Rendering camera B's strips and finding the ball in them (the trigger).
-    pub render_b_s: f64,
-    /// Of the two above: mapping the readback buffers and copying frames out.
-    pub readback_s: f64,
-    /// The tracker on camera A's frames and shot.
-    pub tracker_s: f64,
-    /// The estimators: the tracker's hints and the predictions.
-    pub estimators_s: f64,
-    /// The gantry's plans, the verdicts and the gantry's trace.
-    pub control_s: f64,
-}
-
-impl StageTimes {
-    /// The throw's time in all stages (the readback is part of the renders).
-    pub fn total_s(&self) -> f64 {
-        self.physics_s
-            + self.render_a_s
-            + self.render_b_s
-            + self.tracker_s
-            + self.estimators_s
-            + self.control_s
-    }
-
-    /// Adds `other`'s times to these.
-    pub fn add(&mut self, other: &StageTimes) {
-        self.physics_s += other.physics_s;
-        self.render_a_s += other.render_a_s;
-        self.render_b_s += other.render_b_s;
-        self.readback_s += other.readback_s;
-        self.tracker_s += other.tracker_s;
-        self.estimators_s += other.estimators_s;
-        self.control_s += other.control_s;
-    }
-
-    /// These times divided by `n` (the mean over `n` throws).
-    pub fn mean_over(&self, n: usize) -> StageTimes {
-        let k = 1.0 / n.max(1) as f64;
-        StageTimes {
-            physics_s: k * self.physics_s,
-            render_a_s: k * self.render_a_s,
-            render_b_s: k * self.render_b_s,
-            readback_s: k * self.readback_s,
-            tracker_s: k * self.tracker_s,
-            estimators_s: k * self.estimators_s,
-            control_s: k * self.control_s,
         }
     }
 }
@@ -555,56 +303,6 @@ fn gantry_limits(scene: &Scene) -> GantryLimits {
     }
 }
 
-/// What every estimator knows of the scene's set-up: the predictor's own model of the
-/// object and the air, the release point, the gripper plane and the barriers.
-pub(crate) fn predictor_geometry(scene: &Scene) -> Geometry {
-    let p = &scene.predictor;
-    Geometry {
-        model: FlightModel {
-            mass_kg: scene.object.mass_kg,
-            drag_coefficient: p.drag_coefficient,
-            air_density_kg_m3: p.air_density_kg_m3,
-            frontal_area_m2: scene.object.frontal_area_m2(),
-            gravity_m_s2: scene.world.gravity_m_s2,
-        },
-        rk4_step_s: p.rk4_step_s,
-        launch_point_m: scene.launcher.release_point_m,
-        gripper_plane_x_m: scene.gate.x_m,
-        object_radius_m: scene.object.radius_m,
-        barrier_first_m: scene.barriers.first_after_release_m,
-        barrier_spacing_m: scene.barriers.spacing_m,
-        ..Geometry::default()
-    }
-}
-
-/// The paper's estimator configured from the scene (the predictor's own model).
-pub(crate) fn paper_estimator(scene: &Scene) -> PaperEstimator {
-    PaperEstimator::new(PaperParams {
-        geometry: predictor_geometry(scene),
-        ..PaperParams::default()
-    })
-}
-
-/// The estimator `kind` for `scene`, with the predictor's nominal model.
-pub fn estimator_of(scene: &Scene, kind: EstimatorKind) -> Box<dyn Estimator> {
-    match kind {
-        EstimatorKind::Paper => Box::new(paper_estimator(scene)),
-        EstimatorKind::Lsq => Box::new(LsqEstimator::new(LsqParams {
-            geometry: predictor_geometry(scene),
-            ..LsqParams::default()
-        })),
-        EstimatorKind::Ekf => Box::new(EkfEstimator::new(ekf_params(scene))),
-    }
-}
-
-/// The `ekf` estimator's parameters for `scene` (the predictor's nominal model).
-pub fn ekf_params(scene: &Scene) -> EkfParams {
-    EkfParams {
-        geometry: predictor_geometry(scene),
-        ..EkfParams::default()
-    }
-}
-
 pub(crate) fn nominal_direction(scene: &Scene) -> [f64; 3] {
     let (el, az) = (scene.launcher.elevation_rad, scene.launcher.azimuth_rad);
     [el.cos() * az.cos(), el.cos() * az.sin(), el.sin()]
@@ -619,22 +317,6 @@ pub fn frame_times(scene: &Scene, t_end_s: f64) -> Vec<f64> {
         .map(|k| t0 + k as f64 * period)
         .take_while(|t| *t <= t_end_s)
         .take(10_000)
-        .collect()
-}
-
-/// The ball's poses at the midpoints of `n` equal sub-intervals of the exposure.
-pub fn ball_samples(flight: &Flight, t_mid_s: f64, exposure_s: f64, n: u32) -> Vec<BallSample> {
-    let n = n.max(1);
-    (0..n)
-        .map(|j| {
-            // Midpoints of n equal sub-intervals of the exposure.
-            let t = t_mid_s + exposure_s * ((f64::from(j) + 0.5) / f64::from(n) - 0.5);
-            let s = flight.state_at(t);
-            BallSample {
-                center_m: s.position_m,
-                rotation_xyzw: s.rotation_xyzw,
-            }
-        })
         .collect()
 }
 

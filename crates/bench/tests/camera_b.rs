@@ -22,11 +22,10 @@
 
 use std::path::Path;
 
-use catchbench_bench::{
-    ThrowOptions, physics_throw, range_experiment, render_geometry, run_throw, throw_seed,
-};
+use catchbench_bench::{ThrowOptions, physics_throw, range_experiment, render_geometry, run_throw};
 use catchbench_render::{BackendChoice, GpuContext, Renderer};
 use catchbench_scene::{Scene, load_scene};
+use catchbench_study::throw_seed;
 
 /// B's detection error as time, s (see the module's text).
 const TRIGGER_SLACK_S: f64 = 2e-4;

@@ -31,12 +31,13 @@
 use std::path::Path;
 
 use catchbench_bench::{
-    Stream, ThrowOptions, frame_times, physics_throw, render_geometry, run_throw, sensor_model,
-    stream, tracker_params,
+    ThrowOptions, frame_times, physics_throw, render_geometry, run_throw, sensor_model,
 };
 use catchbench_camera::{Camera, Point3, Roi};
+use catchbench_recorded::params::tracker_params;
 use catchbench_render::{BackendChoice, FrameRequest, GpuContext, Renderer};
 use catchbench_scene::load_scene;
+use catchbench_study::{Stream, stream};
 use catchbench_vision::{Hint, Tracker};
 use rand::RngExt;
 

@@ -55,7 +55,7 @@ pub(crate) fn run(args: BudgetArgs) -> Result<(), Failure> {
     if throws == 0 {
         return Err(bad_flag("--throws", "must be at least 1"));
     }
-    let known = catchbench_bench::EstimatorRegistry::builtin();
+    let known = catchbench_recorded::registry::EstimatorRegistry::builtin();
     if !known.contains(&estimator) {
         return Err(bad_flag(
             "--estimator",

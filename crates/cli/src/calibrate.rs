@@ -71,7 +71,7 @@ pub(crate) fn run(args: CalibrateArgs) -> Result<(), Failure> {
         backend: backend_flag,
     } = args;
     let s = load(&scene)?;
-    let format = catchbench_bench::CameraFormat::choose(format.as_deref(), &out)
+    let format = catchbench_recorded::camera_file::CameraFormat::choose(format.as_deref(), &out)
         .map_err(|e| bad_flag("--format", e))?;
     if images.is_empty() {
         calibrate_rendered(
@@ -82,10 +82,11 @@ pub(crate) fn run(args: CalibrateArgs) -> Result<(), Failure> {
             backend_flag.as_deref(),
         )?;
     } else {
-        let mut spec = catchbench_bench::BoardSpec::default();
+        let mut spec = catchbench_recorded::calibration::BoardSpec::default();
         if let Some(b) = &board {
             (spec.inner_cols, spec.inner_rows) =
-                catchbench_bench::BoardSpec::parse_size(b).map_err(|e| bad_flag("--board", e))?;
+                catchbench_recorded::calibration::BoardSpec::parse_size(b)
+                    .map_err(|e| bad_flag("--board", e))?;
         }
         if let Some(mm) = square_mm {
             if !(mm.is_finite() && mm > 0.0) {
@@ -93,7 +94,7 @@ pub(crate) fn run(args: CalibrateArgs) -> Result<(), Failure> {
             }
             spec.square_m = mm * 1e-3;
         }
-        let r = catchbench_bench::calibrate_from_images(
+        let r = catchbench_recorded::calibration::calibrate_from_images(
             &s,
             &images,
             &spec,
@@ -110,7 +111,7 @@ pub(crate) fn run(args: CalibrateArgs) -> Result<(), Failure> {
 fn calibrate_rendered(
     s: &Scene,
     out: &std::path::Path,
-    format: catchbench_bench::CameraFormat,
+    format: catchbench_recorded::camera_file::CameraFormat,
     save_views: Option<&std::path::Path>,
     backend_flag: Option<&str>,
 ) -> Result<(), Failure> {
@@ -119,7 +120,7 @@ fn calibrate_rendered(
     if cal.camera().is_none() {
         return Err(anyhow::anyhow!("the calibration gave no world pose").into());
     }
-    let text = catchbench_bench::camera_file_text(
+    let text = catchbench_recorded::camera_file::camera_file_text(
         &cal,
         true,
         format,
@@ -157,8 +158,8 @@ fn calibrate_rendered(
 /// its size.
 fn calibrate_images(
     s: &Scene,
-    r: &catchbench_bench::ImageCalibration,
-    format: catchbench_bench::CameraFormat,
+    r: &catchbench_recorded::calibration::ImageCalibration,
+    format: catchbench_recorded::camera_file::CameraFormat,
     out: &std::path::Path,
 ) -> Result<(), Failure> {
     for (_, why) in &r.skipped {
@@ -166,7 +167,7 @@ fn calibrate_images(
     }
     let cal = &r.calibration;
     let (w, h) = r.image_size_px;
-    let text = catchbench_bench::camera_file_text(
+    let text = catchbench_recorded::camera_file::camera_file_text(
         cal,
         r.pixel_pitch_m.is_some(),
         format,
@@ -179,7 +180,7 @@ fn calibrate_images(
         ),
     )?;
     std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
-    let vs = |d: &catchbench_bench::CameraDifference| {
+    let vs = |d: &catchbench_recorded::calibration::CameraDifference| {
         format!(
             " ({:+.3} px against the scene's camera A; principal point ({:+.3}, {:+.3}) px off)",
             d.focal_error_px, d.principal_point_error_px[0], d.principal_point_error_px[1]

@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use catchbench_bench::BenchError;
+use catchbench_recorded::RecordedError;
 use catchbench_render::{BackendChoice, GpuContext, RenderError};
 use catchbench_scene::{Override, Scene, SceneError, load_scene, parse_override};
 use clap::Args;
@@ -70,6 +71,7 @@ fn exit_status(error: &anyhow::Error) -> u8 {
     }
     of::<SceneError>(error)
         .or_else(|| of::<BenchError>(error))
+        .or_else(|| of::<RecordedError>(error))
         .or_else(|| of::<catchbench_study::StudyError>(error))
         .or_else(|| of::<RenderError>(error))
         .unwrap_or(1)
@@ -91,8 +93,19 @@ impl ExitStatus for BenchError {
         match self {
             BenchError::SceneFile(_) | BenchError::Input { .. } => Some(2),
             BenchError::Render(e) => e.exit_status(),
+            BenchError::Recorded(e) => e.exit_status(),
             _ => None,
         }
+    }
+}
+
+impl ExitStatus for RecordedError {
+    fn exit_status(&self) -> Option<u8> {
+        matches!(
+            self,
+            RecordedError::SceneFile(_) | RecordedError::Input { .. }
+        )
+        .then_some(2)
     }
 }
 

@@ -163,7 +163,7 @@ fn observed(path: &Path) -> Result<Observed, Failure> {
 
 /// The estimators the observations are of, in the order they first appear.
 fn estimators(o: &Observed) -> Result<Vec<String>, Failure> {
-    let known = catchbench_bench::EstimatorRegistry::builtin();
+    let known = catchbench_recorded::registry::EstimatorRegistry::builtin();
     let mut names: Vec<String> = Vec::new();
     for x in &o.observation {
         if !known.contains(&x.estimator) {

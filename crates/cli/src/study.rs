@@ -141,7 +141,7 @@ pub(crate) fn run(a: StudyArgs) -> Result<u64, Failure> {
     if a.throws == 0 {
         return Err(bad_flag("--throws", "must be at least 1"));
     }
-    let known = catchbench_bench::EstimatorRegistry::builtin();
+    let known = catchbench_recorded::registry::EstimatorRegistry::builtin();
     for e in &a.estimators {
         if !known.contains(e) {
             return Err(bad_flag(

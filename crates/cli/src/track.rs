@@ -96,7 +96,7 @@ fn track(
     roi_px: Option<u32>,
     seed: u64,
 ) -> Result<(), Failure> {
-    use catchbench_bench::{RadiusHint, TrackOptions};
+    use catchbench_recorded::track::{RadiusHint, TrackOptions};
     if roi_px == Some(0) {
         return Err(bad_flag("--roi-px", "must be at least 1 px"));
     }
@@ -113,7 +113,7 @@ fn track(
                 ideal: false,
                 set: set.to_vec(),
             })?;
-            let cam = catchbench_bench::read_camera_file(&camera, &s.cameras.a)?;
+            let cam = catchbench_recorded::camera_file::read_camera_file(&camera, &s.cameras.a)?;
             RadiusHint::Nominal {
                 scene: Box::new(s),
                 camera: cam,
@@ -121,15 +121,18 @@ fn track(
         }
         (None, None) => RadiusHint::FromMotion,
     };
-    let times = times.map(catchbench_bench::read_times_csv).transpose()?;
-    let (files, not_frames) = catchbench_bench::frame_files(frames, times.as_ref(), background)?;
+    let times = times
+        .map(catchbench_recorded::track::read_times_csv)
+        .transpose()?;
+    let (files, not_frames) =
+        catchbench_recorded::track::frame_files(frames, times.as_ref(), background)?;
     let opts = TrackOptions {
         radius,
         tracker: None,
         roi_half_px: roi_px,
         seed,
     };
-    let outcome = catchbench_bench::track_frames(&files, background, &opts)?;
+    let outcome = catchbench_recorded::track::track_frames(&files, background, &opts)?;
     for s in not_frames.iter().chain(&outcome.skipped) {
         eprintln!("warning: skipped: {}", s.reason);
     }
@@ -142,7 +145,7 @@ fn track(
             ),
         });
     }
-    let path = catchbench_bench::write_detections(out, &outcome.rows)?;
+    let path = catchbench_recorded::track::write_detections(out, &outcome.rows)?;
     let detected = outcome
         .rows
         .iter()

@@ -30,12 +30,12 @@ mod throwing;
 pub use air::{AIR_VISCOSITY_PA_S, Turbulence, TurbulenceModel, lift_coefficient, magnus_force};
 #[cfg(feature = "world")]
 pub use barrier::{BarrierReading, BarrierSensor, LightBarrier};
-pub use device_a::{DeviceA, DeviceAParams};
 #[cfg(feature = "world")]
 pub use device_a::launch_device_a;
-pub use device_b::{DeviceB, DeviceBParams};
+pub use device_a::{DeviceA, DeviceAParams};
 #[cfg(feature = "world")]
 pub use device_b::launch_device_b;
+pub use device_b::{DeviceB, DeviceBParams};
 #[cfg(feature = "world")]
 pub use flight::{Flight, GatePass, State, Termination};
 pub use object::{ObjectKind, ObjectParams, TENNIS_WALL_M};

@@ -1,10 +1,10 @@
 //! Device A's swing in rapier: the arm on its revolute joint, from the latch to the release.
 
+use crate::PhysicsError;
+use crate::object_flight::Release;
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
-use crate::PhysicsError;
-use crate::object_flight::Release;
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::{
     ColliderBuilder, PhysicsWorld, RevoluteJointBuilder, RigidBodyBuilder,

@@ -1,11 +1,11 @@
 //! Device B's push in rapier: the ram on its rail, from the solenoid's cut to the release.
 
-use nalgebra::{Quaternion, UnitQuaternion, Vector3};
-use rand::Rng;
-use rand_distr::{Distribution, StandardNormal};
 use crate::PhysicsError;
 use crate::object::{ObjectKind, ObjectParams};
 use crate::object_flight::Release;
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::{
     CoefficientCombineRule, ColliderBuilder, GenericJointBuilder, Group, InteractionGroups,

@@ -18,10 +18,10 @@ use catchbench_scene::Scene;
 use catchbench_vision::{Detection, GreyImage, Hint, Tracker, TrackerParams};
 use rand::RngExt;
 
-use crate::BenchError;
-use crate::rng::{Stream, stream};
-use crate::throw::paper_estimator;
+use crate::RecordedError;
+use crate::params::{paper_estimator, tracker_params};
 use crate::user_csv::UserCsv;
+use catchbench_study::{Stream, stream};
 
 /// Where the tracker's radius hint comes from.
 #[derive(Clone, Debug)]
@@ -163,8 +163,8 @@ pub fn time_from_name(name: &str) -> Option<f64> {
     t.is_finite().then_some(t)
 }
 
-fn input(what: &Path, reason: impl Into<String>) -> BenchError {
-    BenchError::Input {
+fn input(what: &Path, reason: impl Into<String>) -> RecordedError {
+    RecordedError::Input {
         what: what.display().to_string(),
         reason: reason.into(),
     }
@@ -175,16 +175,16 @@ pub const TIMES_COLUMNS: [&str; 2] = ["file", "t_s"];
 
 /// Reads a `--times` CSV ([`crate::user_csv`]: columns `file` and `t_s` by header, others
 /// ignored; the file as given on the command line, or its file name; a time in seconds).
-pub fn read_times_csv(path: &Path) -> Result<HashMap<String, f64>, BenchError> {
+pub fn read_times_csv(path: &Path) -> Result<HashMap<String, f64>, RecordedError> {
     times_of(&UserCsv::read(path, &TIMES_COLUMNS)?)
 }
 
 /// The text of a `--times` CSV ([`read_times_csv`]); `path` names it in errors.
-pub fn parse_times_csv(path: &Path, text: &str) -> Result<HashMap<String, f64>, BenchError> {
+pub fn parse_times_csv(path: &Path, text: &str) -> Result<HashMap<String, f64>, RecordedError> {
     times_of(&UserCsv::parse(path, text.as_bytes(), &TIMES_COLUMNS)?)
 }
 
-fn times_of(table: &UserCsv) -> Result<HashMap<String, f64>, BenchError> {
+fn times_of(table: &UserCsv) -> Result<HashMap<String, f64>, RecordedError> {
     let mut out = HashMap::new();
     for row in table.rows() {
         let file = row.text("file")?;
@@ -212,7 +212,7 @@ pub fn frame_files(
     paths: &[PathBuf],
     times: Option<&HashMap<String, f64>>,
     background: &Path,
-) -> Result<(Vec<FrameFile>, Vec<Skipped>), BenchError> {
+) -> Result<(Vec<FrameFile>, Vec<Skipped>), RecordedError> {
     let mut frames = Vec::with_capacity(paths.len());
     let mut skipped = Vec::new();
     for p in paths {
@@ -372,8 +372,8 @@ pub fn track_frames(
     frames: &[FrameFile],
     background: &Path,
     opts: &TrackOptions,
-) -> Result<TrackOutcome, BenchError> {
-    let bg_image = read_grey_image(background).map_err(|reason| BenchError::Input {
+) -> Result<TrackOutcome, RecordedError> {
+    let bg_image = read_grey_image(background).map_err(|reason| RecordedError::Input {
         what: "--background".to_owned(),
         reason,
     })?;
@@ -381,7 +381,7 @@ pub fn track_frames(
     if let RadiusHint::Fixed(r) = opts.radius
         && !(r.is_finite() && r > 0.0)
     {
-        return Err(BenchError::Input {
+        return Err(RecordedError::Input {
             what: "--radius-px".to_owned(),
             reason: format!("{r}: must be a radius > 0 px"),
         });
@@ -389,7 +389,7 @@ pub fn track_frames(
     if let RadiusHint::Nominal { camera, .. } = &opts.radius {
         let k = &camera.intrinsics;
         if (k.width_px, k.height_px) != (width, height) {
-            return Err(BenchError::Input {
+            return Err(RecordedError::Input {
                 what: "--background".to_owned(),
                 reason: format!(
                     "{}: {width}x{height} px, but the camera is {}x{} px",
@@ -407,7 +407,7 @@ pub fn track_frames(
         pixels: bg_image.pixels,
     };
     let mut params = opts.tracker.unwrap_or_else(|| match &opts.radius {
-        RadiusHint::Nominal { scene, .. } => crate::setup::tracker_params(scene),
+        RadiusHint::Nominal { scene, .. } => tracker_params(scene),
         RadiusHint::Fixed(_) | RadiusHint::FromMotion => TrackerParams::default(),
     });
     params.roi_half_size_px = opts.roi_half_px;
@@ -539,13 +539,13 @@ pub fn detections_csv(rows: &[TrackRow]) -> String {
 }
 
 /// Writes `dir/detections.csv` (creating `dir`); returns its path.
-pub fn write_detections(dir: &Path, rows: &[TrackRow]) -> Result<PathBuf, BenchError> {
-    std::fs::create_dir_all(dir).map_err(|source| BenchError::Io {
+pub fn write_detections(dir: &Path, rows: &[TrackRow]) -> Result<PathBuf, RecordedError> {
+    std::fs::create_dir_all(dir).map_err(|source| RecordedError::Io {
         path: dir.to_owned(),
         source,
     })?;
     let p = dir.join("detections.csv");
-    std::fs::write(&p, detections_csv(rows)).map_err(|source| BenchError::Io {
+    std::fs::write(&p, detections_csv(rows)).map_err(|source| RecordedError::Io {
         path: p.clone(),
         source,
     })?;

@@ -7,7 +7,7 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use crate::BenchError;
+use crate::RecordedError;
 
 /// A user's CSV: the records with their line numbers, and where each needed column is.
 #[derive(Debug)]
@@ -25,8 +25,8 @@ pub struct CsvRow<'a> {
     record: &'a csv::StringRecord,
 }
 
-fn at_line(path: &Path, line: u64, reason: impl Into<String>) -> BenchError {
-    BenchError::Input {
+fn at_line(path: &Path, line: u64, reason: impl Into<String>) -> RecordedError {
+    RecordedError::Input {
         what: format!("{}:{line}", path.display()),
         reason: reason.into(),
     }
@@ -49,8 +49,8 @@ fn line_at(text: &[u8], pos: &csv::Position) -> u64 {
 impl UserCsv {
     /// Reads `path`, whose header must name every column of `required` (in any order,
     /// among any others).
-    pub fn read(path: &Path, required: &[&str]) -> Result<Self, BenchError> {
-        let text = std::fs::read(path).map_err(|e| BenchError::Input {
+    pub fn read(path: &Path, required: &[&str]) -> Result<Self, RecordedError> {
+        let text = std::fs::read(path).map_err(|e| RecordedError::Input {
             what: path.display().to_string(),
             reason: e.to_string(),
         })?;
@@ -58,7 +58,7 @@ impl UserCsv {
     }
 
     /// [`UserCsv::read`] on text already in memory; `path` names it in errors.
-    pub fn parse(path: &Path, text: &[u8], required: &[&str]) -> Result<Self, BenchError> {
+    pub fn parse(path: &Path, text: &[u8], required: &[&str]) -> Result<Self, RecordedError> {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
@@ -84,7 +84,7 @@ impl UserCsv {
         }
         let wanted = required.join(",");
         let Some((hline, header)) = header else {
-            return Err(BenchError::Input {
+            return Err(RecordedError::Input {
                 what: path.display().to_string(),
                 reason: format!("empty: expected a header naming the columns {wanted}"),
             });
@@ -133,13 +133,13 @@ impl CsvRow<'_> {
     }
 
     /// An error at this record's line.
-    pub fn error(&self, reason: impl Into<String>) -> BenchError {
+    pub fn error(&self, reason: impl Into<String>) -> RecordedError {
         at_line(&self.table.path, self.line, reason)
     }
 
     /// The cell of `column` (a column [`UserCsv::read`] required); an error if the record
     /// is too short to hold it or it is empty.
-    pub fn text(&self, column: &str) -> Result<&str, BenchError> {
+    pub fn text(&self, column: &str) -> Result<&str, RecordedError> {
         self.cell(column)
             .ok_or_else(|| self.error(format!("no value in column `{column}`")))
     }
@@ -155,7 +155,7 @@ impl CsvRow<'_> {
 
     /// The cell of `column` as a finite number, or none when the column is not in the
     /// file or the cell is empty.
-    pub fn optional_number(&self, column: &str) -> Result<Option<f64>, BenchError> {
+    pub fn optional_number(&self, column: &str) -> Result<Option<f64>, RecordedError> {
         self.cell(column)
             .is_some()
             .then(|| self.number(column))
@@ -163,7 +163,7 @@ impl CsvRow<'_> {
     }
 
     /// The cell of `column` as a finite number.
-    pub fn number(&self, column: &str) -> Result<f64, BenchError> {
+    pub fn number(&self, column: &str) -> Result<f64, RecordedError> {
         let s = self.text(column)?;
         s.parse::<f64>()
             .ok()
@@ -179,7 +179,7 @@ mod tests {
 
     use super::*;
 
-    fn parse(text: &str, required: &[&str]) -> Result<UserCsv, BenchError> {
+    fn parse(text: &str, required: &[&str]) -> Result<UserCsv, RecordedError> {
         UserCsv::parse(Path::new("u.csv"), text.as_bytes(), required)
     }
 

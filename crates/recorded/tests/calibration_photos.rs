@@ -20,7 +20,8 @@
 
 use std::path::{Path, PathBuf};
 
-use catchbench_bench::{BoardSpec, PixelIntrinsics, calibrate_from_images, parse_camera_yaml};
+use catchbench_recorded::calibration::{BoardSpec, calibrate_from_images};
+use catchbench_recorded::camera_file::{PixelIntrinsics, parse_camera_yaml};
 use serde_json::Value;
 
 fn assets() -> PathBuf {
@@ -113,7 +114,7 @@ fn photographs_calibrate_as_opencv_does() {
             .iter()
             .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
             .collect();
-        let ours = catchbench_bench::detect_corners_in(path, &board).unwrap();
+        let ours = catchbench_recorded::calibration::detect_corners_in(path, &board).unwrap();
         assert_eq!(ours.len(), theirs.len());
         let mut image_worst = (0.0f64, 0usize);
         for (k, p) in ours.iter().enumerate() {
@@ -194,8 +195,8 @@ fn camera_files_written_by_opencv_and_in_ros_layout_read_back() {
     }
     // Ours, in both layouts, read back to the bit.
     for text in [
-        catchbench_bench::opencv_yaml(&want, "note"),
-        catchbench_bench::ros_yaml(&want, "camera_a", "note"),
+        catchbench_recorded::camera_file::opencv_yaml(&want, "note"),
+        catchbench_recorded::camera_file::ros_yaml(&want, "camera_a", "note"),
     ] {
         assert_eq!(parse_camera_yaml(&text).unwrap(), want, "{text}");
     }
@@ -242,5 +243,8 @@ fn opencv_reads_our_yaml_as_we_do() {
             .collect::<Vec<_>>()
             .join("\n")
     };
-    assert_eq!(body(&catchbench_bench::opencv_yaml(&ours, "")), body(&text));
+    assert_eq!(
+        body(&catchbench_recorded::camera_file::opencv_yaml(&ours, "")),
+        body(&text)
+    );
 }

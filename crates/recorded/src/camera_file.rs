@@ -17,9 +17,10 @@ use std::path::Path;
 
 use catchbench_camera::{Camera, Distortion, Intrinsics, Pose};
 use catchbench_scene::CameraSpec;
+use catchbench_vision::calib::Calibration;
 use serde::{Deserialize, Serialize};
 
-use crate::BenchError;
+use crate::RecordedError;
 
 /// How a calibrated camera is written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -455,8 +456,8 @@ pub(crate) struct PixelCamera {
     pub pose: Option<Pose>,
 }
 
-fn bad(path: &Path, reason: impl Into<String>) -> BenchError {
-    BenchError::Input {
+fn bad(path: &Path, reason: impl Into<String>) -> RecordedError {
+    RecordedError::Input {
         what: path.display().to_string(),
         reason: reason.into(),
     }
@@ -466,7 +467,7 @@ fn bad(path: &Path, reason: impl Into<String>) -> BenchError {
 /// (metric, or in pixels with the scene's pixel pitch), or an OpenCV / ROS YAML
 /// (`.yml`, `.yaml`), whose intrinsics are taken with the scene's camera A pose and
 /// pixel pitch. The file's image size must be camera A's.
-pub fn read_camera_file(path: &Path, spec: &CameraSpec) -> Result<Camera, BenchError> {
+pub fn read_camera_file(path: &Path, spec: &CameraSpec) -> Result<Camera, RecordedError> {
     let text = std::fs::read_to_string(path).map_err(|e| bad(path, e.to_string()))?;
     let pitch = spec.intrinsics.pixel_pitch_m;
     let cam = if is_yaml(path) {
@@ -476,15 +477,13 @@ pub fn read_camera_file(path: &Path, spec: &CameraSpec) -> Result<Camera, BenchE
             pose: spec.pose,
         }
     } else if let Ok(pc) = toml::from_str::<PixelCamera>(&text) {
-        let pose = pc
-            .pose
-            .ok_or_else(|| bad(path, crate::calibration::NO_POSE_REASON))?;
+        let pose = pc.pose.ok_or_else(|| bad(path, NO_POSE_REASON))?;
         Camera {
             intrinsics: pc.intrinsics.with_pitch(pitch),
             pose,
         }
     } else {
-        crate::calibration::read_camera_toml(path)?
+        read_camera_toml(path)?
     };
     let (k, a) = (&cam.intrinsics, &spec.intrinsics);
     if (k.width_px, k.height_px) != (a.width_px, a.height_px) {
@@ -497,6 +496,88 @@ pub fn read_camera_file(path: &Path, spec: &CameraSpec) -> Result<Camera, BenchE
         ));
     }
     Ok(cam)
+}
+
+/// The text of a calibrated camera in `format`, with `header` as comment lines. YAML
+/// holds the intrinsics in pixels only (no pose, no pixel pitch); a `CAMERA.toml` holds
+/// the pose when known and is in pixels when the pixel pitch is unknown.
+pub fn camera_file_text(
+    cal: &Calibration,
+    pixel_pitch_known: bool,
+    format: CameraFormat,
+    header: &str,
+) -> Result<String, RecordedError> {
+    let px = PixelIntrinsics::of(&cal.intrinsics);
+    match format {
+        CameraFormat::OpenCv => Ok(opencv_yaml(&px, header)),
+        CameraFormat::Ros => Ok(ros_yaml(&px, "camera_a", header)),
+        CameraFormat::Toml if pixel_pitch_known => camera_toml(cal, header),
+        CameraFormat::Toml => {
+            let mut text: String = header.lines().map(|l| format!("# {l}\n")).collect();
+            text += "# pixel pitch unknown (no --pixel-pitch-um): the intrinsics are in pixels; \
+                     the scene's camera A gives the pitch\n";
+            if cal.pose.is_none() {
+                text += NO_POSE_NOTE;
+                text += "\n";
+            }
+            text += &toml::to_string_pretty(&PixelCamera {
+                intrinsics: px,
+                pose: cal.pose,
+            })
+            .map_err(|e| RecordedError::Calibration(format!("cannot write TOML: {e}")))?;
+            Ok(text)
+        }
+    }
+}
+
+/// Why a camera file without a world pose cannot serve the loop or `track`.
+pub const NO_POSE_REASON: &str = "the camera's world pose is unknown (calibrated without \
+     a view of the board at a known world pose): recalibrate with `catchbench calibrate SCENE \
+     --images ... --world-views CSV`, or write it as OpenCV/ROS YAML, whose pose the scene gives";
+
+/// Marks a `CAMERA.toml` that holds intrinsics only.
+const NO_POSE_NOTE: &str = "# pose: unknown (no view of the board at a known world pose)";
+
+/// The text of a `CAMERA.toml`: `header` as comment lines, then the camera; without a
+/// world pose, the intrinsics only, marked as such ([`read_camera_toml`] refuses it).
+pub fn camera_toml(cal: &Calibration, header: &str) -> Result<String, RecordedError> {
+    let mut text: String = header.lines().map(|l| format!("# {l}\n")).collect();
+    let ser = |e: toml::ser::Error| RecordedError::Calibration(format!("cannot write TOML: {e}"));
+    match cal.camera() {
+        Some(cam) => text += &toml::to_string_pretty(&cam).map_err(ser)?,
+        None => {
+            #[derive(Serialize)]
+            struct IntrinsicsOnly<'a> {
+                intrinsics: &'a Intrinsics,
+            }
+            text += NO_POSE_NOTE;
+            text += "\n";
+            text += &toml::to_string_pretty(&IntrinsicsOnly {
+                intrinsics: &cal.intrinsics,
+            })
+            .map_err(ser)?;
+        }
+    }
+    Ok(text)
+}
+
+/// Reads a `CAMERA.toml` (intrinsics and world pose). One written without a world pose
+/// is refused with an error saying so: the loop and `track` need the pose.
+pub fn read_camera_toml(path: &Path) -> Result<Camera, RecordedError> {
+    let bad = |reason: String| RecordedError::Input {
+        what: path.display().to_string(),
+        reason,
+    };
+    let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;
+    if let Ok(t) = std::str::from_utf8(&bytes).map(str::parse::<toml::Table>)
+        && let Ok(t) = t
+        && t.contains_key("intrinsics")
+        && !t.contains_key("pose")
+    {
+        return Err(bad(NO_POSE_REASON.to_owned()));
+    }
+    // Syntax, types and ranges, with the line, column and field.
+    Ok(catchbench_scene::load_camera(&bytes, path)?)
 }
 
 #[cfg(test)]
@@ -622,5 +703,51 @@ mod tests {
         assert_eq!(c(Some("ros"), "cam.yaml"), Ok(CameraFormat::Ros));
         assert_eq!(c(None, "cam.toml"), Ok(CameraFormat::Toml));
         assert!(c(Some("json"), "cam.toml").is_err());
+    }
+
+    fn calibration(pose: Option<Pose>) -> Calibration {
+        Calibration {
+            intrinsics: Intrinsics::ueye(0.008),
+            pose,
+            rms_px: 0.1,
+            per_view_rms_px: vec![0.1],
+            extrinsics: Vec::new(),
+            iterations: 3,
+        }
+    }
+
+    #[test]
+    fn camera_toml_round_trip_and_refusal_without_a_pose() {
+        let dir = std::env::temp_dir().join(format!("catchbench-camtoml-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let pose = Pose {
+            position_m: [3.5, 0.1, 1.3],
+            yaw_rad: 3.1,
+            pitch_rad: 0.05,
+            roll_rad: -0.01,
+        };
+        let with = dir.join("with.toml");
+        std::fs::write(
+            &with,
+            camera_toml(&calibration(Some(pose)), "a\nb").unwrap(),
+        )
+        .unwrap();
+        let cam = read_camera_toml(&with).unwrap();
+        assert_eq!(cam.pose, pose);
+        assert_eq!(cam.intrinsics, Intrinsics::ueye(0.008));
+
+        let without = dir.join("without.toml");
+        let text = camera_toml(&calibration(None), "c").unwrap();
+        assert!(
+            text.starts_with("# c\n") && text.contains(NO_POSE_NOTE),
+            "{text}"
+        );
+        std::fs::write(&without, text).unwrap();
+        let e = read_camera_toml(&without).unwrap_err().to_string();
+        assert!(
+            e.contains("without.toml") && e.contains("world pose is unknown"),
+            "{e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

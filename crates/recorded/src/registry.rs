@@ -7,7 +7,7 @@ use std::fmt;
 use catchbench_predict::Estimator;
 use catchbench_scene::{EstimatorKind, Scene};
 
-use crate::throw::estimator_of;
+use crate::params::estimator_of;
 
 /// Makes an estimator for a resolved scene (each sweep point's scene may differ).
 pub type EstimatorFactory = Box<dyn Fn(&Scene) -> Box<dyn Estimator> + Send + Sync>;
