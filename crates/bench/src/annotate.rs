@@ -7,6 +7,7 @@ use std::path::Path;
 use catchbench_camera::Frame;
 
 use crate::BenchError;
+use catchbench_recorded::RecordedError;
 
 /// Inset magnification.
 const ZOOM: u32 = 4;
@@ -86,9 +87,11 @@ pub fn write_annotated_png(
         image::ExtendedColorType::Rgb8,
         image::ImageFormat::Png,
     )
-    .map_err(|e| BenchError::Io {
-        path: path.to_owned(),
-        source: std::io::Error::other(e.to_string()),
+    .map_err(|e| {
+        BenchError::from(RecordedError::Io {
+            path: path.to_owned(),
+            source: std::io::Error::other(e.to_string()),
+        })
     })
 }
 

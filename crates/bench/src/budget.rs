@@ -16,6 +16,7 @@ use serde::Serialize;
 
 use crate::BenchError;
 use crate::study::{BenchRunner, scene_digest};
+use catchbench_recorded::RecordedError;
 
 /// A noise source and the `--set` overrides that switch it off.
 #[derive(Clone, Debug)]
@@ -228,9 +229,11 @@ pub struct Budget {
 
 fn rows(dir: &Path, estimator: &str) -> Result<Vec<ThrowRow>, BenchError> {
     let path = dir.join(catchbench_study::THROWS_FILE);
-    let text = std::fs::read_to_string(&path).map_err(|source| BenchError::Io {
-        path: path.clone(),
-        source,
+    let text = std::fs::read_to_string(&path).map_err(|source| {
+        BenchError::from(RecordedError::Io {
+            path: path.clone(),
+            source,
+        })
     })?;
     text.lines()
         .skip(1)
@@ -353,7 +356,8 @@ pub fn run_budget(
         source,
     })?;
     let p = out.join("budget.json");
-    std::fs::write(&p, json + "\n").map_err(|source| BenchError::Io { path: p, source })?;
+    std::fs::write(&p, json + "\n")
+        .map_err(|source| BenchError::from(RecordedError::Io { path: p, source }))?;
     Ok(budget)
 }
 

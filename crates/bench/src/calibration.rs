@@ -34,6 +34,7 @@ use serde::Serialize;
 use crate::BenchError;
 use crate::calib_cache;
 use crate::setup::{render_geometry, sensor_model};
+use catchbench_recorded::RecordedError;
 
 /// Views of the board waved in front of the camera.
 const WAVED_VIEWS: usize = 16;
@@ -128,9 +129,11 @@ fn waved_poses(cam: &Camera, b: &Board) -> Vec<Extrinsics> {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> BenchError + '_ {
-    move |source| BenchError::Io {
-        path: path.to_owned(),
-        source,
+    move |source| {
+        BenchError::from(RecordedError::Io {
+            path: path.to_owned(),
+            source,
+        })
     }
 }
 
@@ -219,7 +222,11 @@ pub fn calibrate_camera_a_with(
                 noise_seed: 1000 + i as u64,
             }])?
             .pop()
-            .ok_or_else(|| BenchError::Calibration("the renderer returned no frame".to_owned()))?;
+            .ok_or_else(|| {
+                BenchError::from(RecordedError::Calibration(
+                    "the renderer returned no frame".to_owned(),
+                ))
+            })?;
         frames.push((*bp, frame));
     }
     if let Some(dir) = save_views_to {
@@ -229,7 +236,7 @@ pub fn calibrate_camera_a_with(
     let (mut se, mut n_pts) = (0.0, 0usize);
     for (i, (bp, frame)) in frames.iter().enumerate() {
         let view = detect_view(&frame.pixels, k.width_px, k.height_px, &b)
-            .map_err(|e| BenchError::Calibration(format!("view {i}: {e}")))?;
+            .map_err(|e| BenchError::from(RecordedError::Calibration(format!("view {i}: {e}"))))?;
         for (o, p) in b.object_points().iter().zip(&view.image_points_px) {
             if let Ok(truth) = cam.project(&bp.to_world(*o)) {
                 se += (p[0] - truth[0]).powi(2) + (p[1] - truth[1]).powi(2);
@@ -245,9 +252,11 @@ pub fn calibrate_camera_a_with(
         .map(|(i, p)| WorldBoard { view: i, pose: *p })
         .collect();
     let cal = solve(&views, &b, &SensorGeometry::of(&k), &world)?;
-    let est = cal
-        .camera()
-        .ok_or_else(|| BenchError::Calibration("no world pose from the calibration".to_owned()))?;
+    let est = cal.camera().ok_or_else(|| {
+        BenchError::from(RecordedError::Calibration(
+            "no world pose from the calibration".to_owned(),
+        ))
+    })?;
     let d = CameraDifference::between(&est.intrinsics, Some(&est.pose), &cam);
     let report = CalibrationReport {
         views: views.len(),
@@ -292,7 +301,9 @@ pub fn camera_a_for_loop(scene: &Scene, ctx: &GpuContext) -> Result<Camera, Benc
                 None => {
                     let (cal, _) = calibrate_camera_a(scene, ctx)?;
                     let cam = cal.camera().ok_or_else(|| {
-                        BenchError::Calibration("no world pose from the calibration".to_owned())
+                        BenchError::from(RecordedError::Calibration(
+                            "no world pose from the calibration".to_owned(),
+                        ))
                     })?;
                     calib_cache::store(&key, &cam);
                     cam

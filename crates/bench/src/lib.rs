@@ -73,9 +73,6 @@ pub enum BenchError {
     /// The world could not be simulated.
     #[error(transparent)]
     Physics(#[from] catchbench_physics::PhysicsError),
-    /// The tracker rejected its input.
-    #[error(transparent)]
-    Vision(#[from] catchbench_vision::VisionError),
     /// The scene cannot be turned into a world.
     #[error("scene `{scene}`: {reason}")]
     Scene {
@@ -84,35 +81,13 @@ pub enum BenchError {
         /// What is wrong.
         reason: String,
     },
-    /// Writing the outputs failed.
-    #[error("cannot write {path}: {source}")]
-    Io {
-        /// The file.
-        path: std::path::PathBuf,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A scene file or override is invalid.
-    #[error(transparent)]
-    SceneFile(#[from] catchbench_scene::SceneError),
     /// A study failed.
     #[error(transparent)]
     Study(#[from] catchbench_study::StudyError),
-    /// A recorded-data path failed (a user's file, the calibration, the tracker).
+    /// A user's file or flag, an output that cannot be written, the calibration or the
+    /// tracker failed (the same errors as the recorded-data paths').
     #[error(transparent)]
     Recorded(#[from] catchbench_recorded::RecordedError),
-    /// Camera calibration failed.
-    #[error("camera calibration: {0}")]
-    Calibration(String),
-    /// A user's input file or flag is unusable (the CLI's exit status 2).
-    #[error("{what}: {reason}")]
-    Input {
-        /// The file or flag.
-        what: String,
-        /// What is wrong with it.
-        reason: String,
-    },
     /// Serialising a record failed.
     #[error("cannot serialise {what}: {source}")]
     Json {
@@ -122,4 +97,16 @@ pub enum BenchError {
         #[source]
         source: serde_json::Error,
     },
+}
+
+impl From<catchbench_scene::SceneError> for BenchError {
+    fn from(e: catchbench_scene::SceneError) -> Self {
+        Self::Recorded(e.into())
+    }
+}
+
+impl From<catchbench_vision::VisionError> for BenchError {
+    fn from(e: catchbench_vision::VisionError) -> Self {
+        Self::Recorded(e.into())
+    }
 }

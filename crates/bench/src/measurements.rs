@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::BenchError;
 use crate::throw::ThrowOutcome;
+use catchbench_recorded::RecordedError;
 
 /// The per-unit measurements, inside a study folder.
 pub const MEASUREMENTS_FILE: &str = "measurements/measurements.jsonl";
@@ -193,18 +194,24 @@ pub(crate) fn finish_measurements(dir: &Path) -> Result<(), BenchError> {
 /// Copies a shard's `setup.json` and resolved scenes (every shard has the same: merge
 /// checks their digest) into the merged study `to`.
 pub fn copy_measurement_setup(from: &Path, to: &Path) -> Result<(), BenchError> {
-    let io = |p: &Path, e: std::io::Error| BenchError::Io {
-        path: p.to_owned(),
-        source: e,
+    let io = |p: &Path, e: std::io::Error| {
+        BenchError::from(RecordedError::Io {
+            path: p.to_owned(),
+            source: e,
+        })
     };
     let setup = from.join(SETUP_FILE);
-    let text = std::fs::read(&setup).map_err(|e| BenchError::Input {
-        what: setup.display().to_string(),
-        reason: format!("{e} (the shard did not finish)"),
+    let text = std::fs::read(&setup).map_err(|e| {
+        BenchError::from(RecordedError::Input {
+            what: setup.display().to_string(),
+            reason: format!("{e} (the shard did not finish)"),
+        })
     })?;
-    let setups: Vec<SavedSetup> = serde_json::from_slice(&text).map_err(|e| BenchError::Input {
-        what: setup.display().to_string(),
-        reason: e.to_string(),
+    let setups: Vec<SavedSetup> = serde_json::from_slice(&text).map_err(|e| {
+        BenchError::from(RecordedError::Input {
+            what: setup.display().to_string(),
+            reason: e.to_string(),
+        })
     })?;
     let target = to.join(SETUP_FILE);
     std::fs::write(&target, &text).map_err(|e| io(&target, e))?;
@@ -240,9 +247,11 @@ impl Keyed for SavedMeasurements {
 
 impl<T: for<'de> Deserialize<'de> + Keyed> Lines<T> {
     pub(crate) fn open(path: &Path) -> Result<Self, BenchError> {
-        let file = std::fs::File::open(path).map_err(|e| BenchError::Input {
-            what: path.display().to_string(),
-            reason: format!("{e} (was the study run with --save-measurements?)"),
+        let file = std::fs::File::open(path).map_err(|e| {
+            BenchError::from(RecordedError::Input {
+                what: path.display().to_string(),
+                reason: format!("{e} (was the study run with --save-measurements?)"),
+            })
         })?;
         Ok(Self {
             path: path.to_owned(),
@@ -386,8 +395,8 @@ pub fn write_measurements_parquet(dir: &Path) -> Result<(), BenchError> {
 /// A user-facing error about the file at `path`.
 #[cfg(feature = "parquet")]
 fn input(path: &Path, reason: String) -> BenchError {
-    BenchError::Input {
+    BenchError::from(RecordedError::Input {
         what: path.display().to_string(),
         reason,
-    }
+    })
 }

@@ -13,6 +13,7 @@ use crate::output::{write_outputs, write_throw_views};
 use crate::setup::render_geometry;
 use crate::study::{BenchRunner, row};
 use crate::throw::{ThrowOptions, run_throw_estimators};
+use catchbench_recorded::RecordedError;
 
 /// Replays the first `n` units of the study in `dir` in which an estimator missed, and
 /// writes each one's files (throw.json, the CSVs, throw.png/svg, throw.gif) into
@@ -59,9 +60,11 @@ pub fn keep_misses(
         let ests = runner
             .registry()
             .make(estimators, scene)
-            .map_err(|reason| BenchError::Input {
-                what: "--estimators".to_owned(),
-                reason,
+            .map_err(|reason| {
+                BenchError::from(RecordedError::Input {
+                    what: "--estimators".to_owned(),
+                    reason,
+                })
             })?;
         let mut outcome = run_throw_estimators(scene, seed, &mut renderers[k].1, opts, &ests)?;
         let study: Vec<&ThrowRow> = study_rows
@@ -98,9 +101,11 @@ fn record_miss(
     outcome: &crate::ThrowOutcome,
     runner: &BenchRunner,
 ) -> Result<(), BenchError> {
-    std::fs::create_dir_all(dir).map_err(|source| BenchError::Io {
-        path: dir.to_owned(),
-        source,
+    std::fs::create_dir_all(dir).map_err(|source| {
+        BenchError::from(RecordedError::Io {
+            path: dir.to_owned(),
+            source,
+        })
     })?;
     crate::rerun_log::write_rerun(
         &dir.join(format!("{name}.rrd")),
@@ -119,18 +124,20 @@ fn record_miss(
     _outcome: &crate::ThrowOutcome,
     _runner: &BenchRunner,
 ) -> Result<(), BenchError> {
-    Err(BenchError::Input {
+    Err(BenchError::from(RecordedError::Input {
         what: dir.display().to_string(),
         reason: "this build has no Rerun support (cargo feature `rerun`)".to_owned(),
-    })
+    }))
 }
 
 /// The rows of throws.csv that belong to `units` (throw, seed, sweep point).
 fn rows_of(dir: &Path, units: &[(u64, u64, u32)]) -> Result<Vec<ThrowRow>, BenchError> {
     let path = dir.join(catchbench_study::THROWS_FILE);
-    let text = std::fs::read_to_string(&path).map_err(|source| BenchError::Io {
-        path: path.clone(),
-        source,
+    let text = std::fs::read_to_string(&path).map_err(|source| {
+        BenchError::from(RecordedError::Io {
+            path: path.clone(),
+            source,
+        })
     })?;
     let keys: Vec<String> = StudyManifest::read(dir)?
         .spec

@@ -10,6 +10,7 @@ use catchbench_study::Provenance;
 
 use crate::BenchError;
 use crate::throw::ThrowOutcome;
+use catchbench_recorded::RecordedError;
 use catchbench_recorded::track::TIMES_COLUMNS;
 
 /// The frames' exposure mid-times, written beside them with `--frames`.
@@ -18,9 +19,11 @@ const FRAME_TIMES_FILE: &str = "times.csv";
 const FRAME_TIMES_COLUMNS: [&str; 3] = [TIMES_COLUMNS[0], "camera", TIMES_COLUMNS[1]];
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> BenchError + '_ {
-    move |source| BenchError::Io {
-        path: path.to_owned(),
-        source,
+    move |source| {
+        BenchError::from(RecordedError::Io {
+            path: path.to_owned(),
+            source,
+        })
     }
 }
 
@@ -247,9 +250,11 @@ fn downscale_rgba(w: u32, h: u32, rgb: &[u8]) -> image::RgbaImage {
 /// Camera A's frames of `outcome`, annotated, one per `period_s` of sim time.
 fn write_gif(outcome: &ThrowOutcome, period_s: f64, path: &Path) -> Result<(), BenchError> {
     use image::codecs::gif::{GifEncoder, Repeat};
-    let gif_err = |e: image::ImageError| BenchError::Io {
-        path: path.to_owned(),
-        source: std::io::Error::other(e.to_string()),
+    let gif_err = |e: image::ImageError| {
+        BenchError::from(RecordedError::Io {
+            path: path.to_owned(),
+            source: std::io::Error::other(e.to_string()),
+        })
     };
     let file = std::fs::File::create(path).map_err(io(path))?;
     let mut enc = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);

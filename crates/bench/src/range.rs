@@ -21,6 +21,7 @@ use crate::camera_b::{
     widen_until_trigger,
 };
 use crate::throw::{CameraAShots, PhysicsThrow, camera_a_seeds, physics_throw};
+use catchbench_recorded::RecordedError;
 use catchbench_recorded::params::tracker_params;
 
 /// One passage through the gate plane.
@@ -313,7 +314,7 @@ pub fn write_range(
 ) -> Result<(), BenchError> {
     let io = |path: &Path| {
         let path = path.to_owned();
-        move |source| BenchError::Io { path, source }
+        move |source| BenchError::from(RecordedError::Io { path, source })
     };
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let observed = summary.measurement.is_some();
@@ -367,9 +368,9 @@ pub fn write_range(
         1e3 * summary.range_z_m
     );
     catchbench_study::write_passage_scatter(dir, "range", &title, &pts).map_err(|e| {
-        BenchError::Io {
+        BenchError::from(RecordedError::Io {
             path: dir.join("range.png"),
             source: std::io::Error::other(e.to_string()),
-        }
+        })
     })
 }

@@ -23,6 +23,7 @@ use catchbench_scene::Scene;
 use crate::BenchError;
 use crate::calibration::camera_a_for_loop;
 use crate::throw::{ObservationRow, ThrowOutcome};
+use catchbench_recorded::RecordedError;
 use catchbench_recorded::registry::EstimatorRegistry;
 
 /// The recording's timeline.
@@ -36,9 +37,11 @@ pub fn write_rerun(
     outcome: &ThrowOutcome,
     ctx: &GpuContext,
 ) -> Result<(), BenchError> {
-    let rr_err = |e: &dyn std::fmt::Display| BenchError::Io {
-        path: path.to_owned(),
-        source: std::io::Error::other(e.to_string()),
+    let rr_err = |e: &dyn std::fmt::Display| {
+        BenchError::from(RecordedError::Io {
+            path: path.to_owned(),
+            source: std::io::Error::other(e.to_string()),
+        })
     };
     let rec = rerun::RecordingStreamBuilder::new("catchbench")
         .save(path)

@@ -85,9 +85,11 @@ fn saved_scenes(
         .map(|p| load_scene(&dir.join(scene_file(p.index)), &[]))
         .collect::<Result<Vec<_>, _>>()?;
     let digest = scene_digest(&scenes)?;
-    let bad = |reason: String| BenchError::Input {
-        what: dir.join("measurements").display().to_string(),
-        reason,
+    let bad = |reason: String| {
+        BenchError::from(RecordedError::Input {
+            what: dir.join("measurements").display().to_string(),
+            reason,
+        })
     };
     if digest != manifest.spec.scene_digest {
         return Err(bad(format!(
@@ -169,9 +171,11 @@ fn check_complete(
     throws: u64,
     points: usize,
 ) -> Result<(), BenchError> {
-    let bad = |reason: String| BenchError::Input {
-        what: path.display().to_string(),
-        reason,
+    let bad = |reason: String| {
+        BenchError::from(RecordedError::Input {
+            what: path.display().to_string(),
+            reason,
+        })
     };
     if let Some((t, p, n)) = table.keys().find(|(t, _, _)| *t >= throws) {
         return Err(bad(format!(

@@ -14,6 +14,7 @@ use crate::BenchError;
 use crate::setup::ball_samples;
 use crate::setup::sensor_model;
 use crate::throw::{gripper_home, physics_throw};
+use catchbench_recorded::RecordedError;
 use catchbench_study::{Stream, stream};
 
 /// Which camera of the set-up.
@@ -126,9 +127,11 @@ pub fn render_snapshot(
             reason: "the renderer returned no frame".to_owned(),
         })?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| BenchError::Io {
-            path: dir.to_owned(),
-            source,
+        std::fs::create_dir_all(dir).map_err(|source| {
+            BenchError::from(RecordedError::Io {
+                path: dir.to_owned(),
+                source,
+            })
         })?;
     }
     catchbench_render::write_png_grey(&frame, out)?;
@@ -167,6 +170,7 @@ pub fn render_snapshot(
         source,
     })?;
     let side = out.with_extension("json");
-    std::fs::write(&side, json + "\n").map_err(|source| BenchError::Io { path: side, source })?;
+    std::fs::write(&side, json + "\n")
+        .map_err(|source| BenchError::from(RecordedError::Io { path: side, source }))?;
     Ok(truth)
 }

@@ -15,6 +15,7 @@ use crate::measurements::{SETUP_FILE, SavedSetup, finish_measurements, scene_fil
 use crate::setup::render_geometry;
 use crate::throw::nominal_direction;
 use crate::throw::{ThrowOptions, ThrowRecord, run_throw_estimators};
+use catchbench_recorded::RecordedError;
 use catchbench_recorded::registry::EstimatorRegistry;
 
 /// The bench's throw runner for `catchbench study`.
@@ -208,9 +209,11 @@ pub fn write_measurement_setup(
     dir: &Path,
 ) -> Result<(), BenchError> {
     let folder = dir.join("measurements");
-    let io = |p: &Path, e: std::io::Error| BenchError::Io {
-        path: p.to_owned(),
-        source: e,
+    let io = |p: &Path, e: std::io::Error| {
+        BenchError::from(RecordedError::Io {
+            path: p.to_owned(),
+            source: e,
+        })
     };
     std::fs::create_dir_all(&folder).map_err(|e| io(&folder, e))?;
     let mut setups = Vec::with_capacity(points.len());

@@ -91,7 +91,6 @@ impl ExitStatus for SceneError {
 impl ExitStatus for BenchError {
     fn exit_status(&self) -> Option<u8> {
         match self {
-            BenchError::SceneFile(_) | BenchError::Input { .. } => Some(2),
             BenchError::Render(e) => e.exit_status(),
             BenchError::Recorded(e) => e.exit_status(),
             _ => None,
