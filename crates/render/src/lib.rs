@@ -23,10 +23,12 @@
 //!   nearer); each sample is shaded once per pixel, at the centroid of the sub-rays that
 //!   hit it (MSAA-style centroid sampling). So the ball's edge is anti-aliased and
 //!   blurred along its path while static pixels stay bit-identical to a ball-free frame.
-//! - **Passes** (see `renderer.rs`): the static scene's noise-free radiance is traced
-//!   once per camera pose and gripper position into a cache on the device (tiles of 8x8
-//!   pixels, as requests first need them); per frame, a ball pass covers only the ball's
-//!   bounding box and the main pass applies the sensor model to every pixel. Separate
+//! - **Passes** (see `renderer.rs`): the static scene's noise-free radiance (all but the
+//!   ball and the gripper) is traced once per camera pose into a cache on the device
+//!   (tiles of 8x8 pixels, as requests first need them); per frame, a gripper pass
+//!   re-traces the gripper's bounding box with the gripper where the request puts it, a
+//!   ball pass covers only the ball's bounding box, and the main pass applies the sensor
+//!   model to every pixel. Separate
 //!   passes, because llvmpipe/lavapipe run both sides of every branch (masked SIMD).
 //! - **Sensor** ([`SensorModel`]): electrons `e = min(L v k t, full_well)` with `L` the
 //!   pixel's mean radiance, `v` cos^4 vignetting, `k` electrons per radiance-second and

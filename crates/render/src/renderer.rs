@@ -1,13 +1,16 @@
 //! The renderer: two compute passes and one readback per batch.
 //!
-//! The static scene (everything but the ball) does not change between the frames of a
-//! camera, so its noise-free radiance (and each pixel ray's vignetting factor) is traced
-//! once per camera pose and gripper position into a cache on the device, in tiles of
+//! The static scene (everything but the ball and the gripper) does not change between
+//! the frames of a camera, so its noise-free radiance (and each pixel ray's vignetting
+//! factor) is traced once per camera pose into a cache on the device, in tiles of
 //! [`TILE`] x [`TILE`] pixels as requests first need them (the `background` pass). Each
-//! frame (the `main` pass) then reads the cache, re-traces only the pixels inside the
-//! ball's bounding box whose rays can reach the ball, and applies the sensor model. The
-//! cached radiance is the very value the same pixel would get without a cache, so frames
-//! do not depend on what was rendered before, on batching or on the ROI.
+//! frame then re-traces the pixels inside the gripper's bounding box with the gripper
+//! where that frame has it (the `gripper` pass) and those inside the ball's bounding box
+//! whose rays can reach the ball (the `ball` pass), reads the cache for the rest, and
+//! applies the sensor model (the `main` pass). The cached and re-traced radiances are
+//! the very values the same pixel would get without a cache, so frames do not depend on
+//! what was rendered before, on batching, on the ROI or on where the gripper was in
+//! other frames.
 
 use crate::{FrameRequest, GpuContext, RenderError, SceneGeometry};
 use bytemuck::{Pod, Zeroable};
@@ -23,8 +26,11 @@ pub const MAX_BALL_SAMPLES: usize = 256;
 const WORKGROUP_SIZE: u32 = 64;
 /// Side of the background cache's tiles, pixels.
 const TILE: u32 = 8;
-/// Background caches (camera poses x gripper positions) kept beyond the current batch's.
+/// Background caches (camera poses) kept beyond the current batch's.
 const MAX_CACHES: usize = 4;
+/// Words per pixel of the gripper pass (`GRIP_WORDS` in `shader.wgsl`): the mean
+/// radiance, then each coarse sub-ray's distance and radiance.
+const GRIP_WORDS: u64 = 9;
 /// Floats per sensor pixel in a background cache (`CACHE_STRIDE` in `shader.wgsl`).
 const CACHE_STRIDE: u64 = 10;
 /// Longest wait for one batch before giving up, seconds (lavapipe: ~1 s per full frame).
@@ -81,6 +87,8 @@ struct FrameGpu {
     cache: [u32; 4],
     job: [u32; 4],
     ball_job: [u32; 4],
+    grip_job: [u32; 4],
+    grip: [u32; 4],
 }
 
 #[repr(C)]
@@ -197,12 +205,40 @@ fn scene_gpu(scene: &SceneGeometry, tex_w: u32, tex_h: u32) -> Result<SceneGpu, 
 /// Pixel bounding box `[u0, v0, u1, v1]` (inclusive) that surely contains the ball over
 /// all samples; the whole sensor when a sample is too close to (or behind) the camera.
 fn ball_bbox(camera: &Camera, samples: &[crate::BallSample], radius_m: f64) -> [i32; 4] {
+    spheres_bbox(camera, samples.iter().map(|s| s.center_m), radius_m)
+}
+
+/// The part `[x0, y0, width, height]` of the inclusive pixel box `b` inside `roi`, if any.
+fn within_roi(b: [i32; 4], roi: catchbench_camera::Roi) -> Option<[u32; 4]> {
+    let x0 = i64::from(b[0]).max(i64::from(roi.x0));
+    let y0 = i64::from(b[1]).max(i64::from(roi.y0));
+    let x1 = (i64::from(b[2]) + 1).min(i64::from(roi.x0) + i64::from(roi.width));
+    let y1 = (i64::from(b[3]) + 1).min(i64::from(roi.y0) + i64::from(roi.height));
+    // Inside the ROI, so all of these fit in u32.
+    (x1 > x0 && y1 > y0).then(|| [x0 as u32, y0 as u32, (x1 - x0) as u32, (y1 - y0) as u32])
+}
+
+/// Pixel bounding box that surely contains the gripper disc centred at `center_m`: that
+/// of its bounding sphere.
+fn gripper_bbox(camera: &Camera, center_m: [f64; 3], disc: &crate::Disc) -> [i32; 4] {
+    let r = disc.radius_m.hypot(0.5 * disc.thickness_m);
+    spheres_bbox(camera, std::iter::once(center_m), r)
+}
+
+/// Pixel bounding box `[u0, v0, u1, v1]` (inclusive) that surely contains spheres of
+/// `radius_m` at `centers_m`; the whole sensor when one is too close to (or behind) the
+/// camera.
+fn spheres_bbox(
+    camera: &Camera,
+    centers_m: impl Iterator<Item = [f64; 3]>,
+    radius_m: f64,
+) -> [i32; 4] {
     let w = camera.intrinsics.width_px as i32;
     let h = camera.intrinsics.height_px as i32;
     let full = [0, 0, w - 1, h - 1];
     let mut bbox = [i32::MAX, i32::MAX, i32::MIN, i32::MIN];
-    for s in samples {
-        let c = Point3::from(s.center_m);
+    for center_m in centers_m {
+        let c = Point3::from(center_m);
         if camera.depth(&c) < 2.0 * radius_m {
             return full;
         }
@@ -343,6 +379,8 @@ fn frame_gpu(
         cache: [0; 4],
         job: [0; 4],
         ball_job: [0; 4],
+        grip_job: [0; 4],
+        grip: [0; 4],
     })
 }
 
@@ -354,15 +392,14 @@ fn pcg(v: u32) -> u32 {
 }
 
 /// What the background pass reads of a frame: the camera (pose, intrinsics, distortion,
-/// sensor size) and the gripper, as the exact f32 bits the shader gets.
+/// sensor size), as the exact f32 bits the shader gets (the gripper is re-traced per
+/// frame, not cached).
 fn cache_key(fr: &FrameGpu, height: u32) -> Vec<u32> {
-    let mut key: Vec<u32> = [
-        fr.r0, fr.r1, fr.r2, fr.cam_pos, fr.intr, fr.dist0, fr.gripper,
-    ]
-    .iter()
-    .flatten()
-    .map(|v| v.to_bits())
-    .collect();
+    let mut key: Vec<u32> = [fr.r0, fr.r1, fr.r2, fr.cam_pos, fr.intr, fr.dist0]
+        .iter()
+        .flatten()
+        .map(|v| v.to_bits())
+        .collect();
     key.extend([fr.dist1[0].to_bits(), fr.seed[2], height]);
     key
 }
@@ -489,6 +526,9 @@ pub struct Renderer {
     pipeline: wgpu::ComputePipeline,
     bg_pipeline: wgpu::ComputePipeline,
     ball_pipeline: wgpu::ComputePipeline,
+    grip_pipeline: wgpu::ComputePipeline,
+    /// The gripper disc (its bounding box per frame).
+    gripper: crate::Disc,
     layout: wgpu::BindGroupLayout,
     scene_buf: wgpu::Buffer,
     /// The ball texture's texels (kept to re-upload when the data buffer grows).
@@ -605,6 +645,7 @@ impl Renderer {
         let pipeline = make_pipeline("main");
         let bg_pipeline = make_pipeline("background");
         let ball_pipeline = make_pipeline("ball");
+        let grip_pipeline = make_pipeline("gripper");
         let scene_buf = make_buffer(
             device,
             "scene",
@@ -661,6 +702,8 @@ impl Renderer {
             pipeline,
             bg_pipeline,
             ball_pipeline,
+            grip_pipeline,
+            gripper: scene.gripper,
             layout,
             scene_buf,
             texels,
@@ -810,9 +853,9 @@ impl Renderer {
                         .iter()
                         .enumerate()
                         .filter(|(_, c)| c.last_used != batch && c.floats() == floats)
-                        // Only when full: camera A with and without the gripper and
-                        // camera B (all 752 x 480) would otherwise evict each other at
-                        // every throw and re-trace their static scenes.
+                        // Only when full: camera A (bumped or not) and camera B (all
+                        // 752 x 480) would otherwise evict each other at every throw and
+                        // re-trace their static scenes.
                         .filter(|_| self.caches.len() >= MAX_CACHES)
                         .min_by_key(|(_, c)| c.last_used)
                         .map(|(i, _)| i);
@@ -908,18 +951,13 @@ impl Renderer {
         let mut ball_word = word_offset;
         let mut max_ball_px: u64 = 0;
         for (fr, req) in frames_gpu.iter_mut().zip(requests) {
-            let b = fr.bbox;
-            let r = req.roi;
-            let x0 = i64::from(b[0]).max(i64::from(r.x0));
-            let y0 = i64::from(b[1]).max(i64::from(r.y0));
-            let x1 = (i64::from(b[2]) + 1).min(i64::from(r.x0) + i64::from(r.width));
-            let y1 = (i64::from(b[3]) + 1).min(i64::from(r.y0) + i64::from(r.height));
-            if req.ball_samples.is_empty() || x1 <= x0 || y1 <= y0 {
+            if req.ball_samples.is_empty() {
                 continue;
             }
-            // Inside the ROI, so all of these fit in u32.
-            let (w, h) = ((x1 - x0) as u32, (y1 - y0) as u32);
-            fr.ball_job = [x0 as u32, y0 as u32, w, h];
+            let Some([x0, y0, w, h]) = within_roi(fr.bbox, req.roi) else {
+                continue;
+            };
+            fr.ball_job = [x0, y0, w, h];
             fr.cache[2] = u32::try_from(ball_word).map_err(|_| RenderError::BatchTooLarge {
                 frames: requests.len(),
                 bytes: ball_word * 4,
@@ -928,8 +966,34 @@ impl Renderer {
             ball_word += u64::from(w * h);
             max_ball_px = max_ball_px.max(u64::from(w * h));
         }
+        // The gripper pass's sub-rays: GRIP_WORDS words per pixel of the gripper's box
+        // within the ROI, after the ball pass's words.
+        let mut grip_word = ball_word;
+        let mut max_grip_px: u64 = 0;
+        for (fr, req) in frames_gpu.iter_mut().zip(requests) {
+            let Some(g) = req.gripper_center_m else {
+                continue;
+            };
+            let Some([x0, y0, w, h]) =
+                within_roi(gripper_bbox(&req.camera, g, &self.gripper), req.roi)
+            else {
+                continue;
+            };
+            fr.grip_job = [x0, y0, w, h];
+            fr.grip = [
+                u32::try_from(grip_word).map_err(|_| RenderError::BatchTooLarge {
+                    frames: requests.len(),
+                    bytes: grip_word * 4,
+                })?,
+                w * h,
+                0,
+                0,
+            ];
+            grip_word += GRIP_WORDS * u64::from(w * h);
+            max_grip_px = max_grip_px.max(u64::from(w * h));
+        }
         let total_bytes = word_offset * 4;
-        let out_bytes = ball_word * 4;
+        let out_bytes = grip_word * 4;
         let groups_x = max_words.div_ceil(u64::from(WORKGROUP_SIZE));
         let limits = self.ctx.device.limits();
         let max_groups = u64::from(limits.max_compute_workgroups_per_dimension);
@@ -994,6 +1058,18 @@ impl Renderer {
                 timestamp_writes: None,
             });
             pass.set_pipeline(&self.bg_pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.dispatch_workgroups(groups as u32, requests.len() as u32, 1);
+        }
+        if max_grip_px > 0 {
+            let groups = max_grip_px
+                .div_ceil(u64::from(WORKGROUP_SIZE))
+                .min(max_groups);
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("gripper"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.grip_pipeline);
             pass.set_bind_group(0, &self.bind_group, &[]);
             pass.dispatch_workgroups(groups as u32, requests.len() as u32, 1);
         }

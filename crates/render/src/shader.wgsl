@@ -1,14 +1,19 @@
-// catchbench-render: analytic ray caster of the bench's scene. Two entry points, gid.y
+// catchbench-render: analytic ray caster of the bench's scene. Four entry points, gid.y
 // being the frame's index in the batch:
 // - `background`: one invocation per pixel of the frame's background job (a rectangle of
 //   the sensor not yet in the renderer's cache): the noise-free radiance of the static
-//   scene (everything but the ball) averaged over the pixel's 2x2 sub-rays, and the pixel
-//   ray's cos^4 (vignetting), stored in the cache `data` at the frame's cache offset;
+//   scene (everything but the ball and the gripper) averaged over the pixel's 2x2
+//   sub-rays, and the pixel ray's cos^4 (vignetting), stored in the cache `data` at the
+//   frame's cache offset;
+// - `gripper`: one invocation per pixel of the gripper's bounding box within the ROI:
+//   the same sub-rays traced with the gripper where this frame has it, stored (as f32
+//   bits) in out_words after the ball pass's words, in the cache's layout (the mean, then
+//   each sub-ray's distance and radiance);
 // - `ball`: one invocation per pixel of the ball's bounding box within the ROI: the
 //   radiance with the ball over the exposure, stored (as f32 bits) in out_words after the
 //   frames' pixels;
-// - `main`: one invocation per four pixels (one packed u32) of the frame's ROI: the cached
-//   or the ball pass's radiance, then the sensor model.
+// - `main`: one invocation per four pixels (one packed u32) of the frame's ROI: the cached,
+//   the gripper pass's or the ball pass's radiance, then the sensor model.
 // The passes are separate because llvmpipe/lavapipe execute both sides of every branch
 // (masked SIMD): expensive code behind a rarely-true condition costs every pixel.
 //
@@ -70,6 +75,8 @@ struct FrameParams {
                           // ball radiance offset in out_words, ball job pixels
     job: vec4<u32>,       // background job rectangle x0, y0, width, height; w: sensor height
     ball_job: vec4<u32>,  // ball job rectangle (bounding box within the ROI)
+    grip_job: vec4<u32>,  // gripper job rectangle (its bounding box within the ROI)
+    grip: vec4<u32>,      // gripper pass's offset in out_words, its job's pixels
 }
 
 struct BallGpu {
@@ -172,8 +179,9 @@ struct Hit {
     radiance: f32,
 }
 
-// Nearest static surface along the unit ray d from the focal point.
-fn trace_background(fr: FrameParams, d: vec3<f32>) -> Hit {
+// Nearest surface along the unit ray d from the focal point: the static scene, and the
+// gripper where the frame has it when `with_gripper`.
+fn trace_background(fr: FrameParams, d: vec3<f32>, with_gripper: bool) -> Hit {
     let cam = fr.cam_pos.xyz;
     var best_t = MAX_T;
     var best_n = vec3<f32>(0.0, 0.0, 1.0);
@@ -223,7 +231,7 @@ fn trace_background(fr: FrameParams, d: vec3<f32>) -> Hit {
         }
     }
     // Gripper disc: a short cylinder along X.
-    if (fr.gripper.w != 0.0) {
+    if (with_gripper && fr.gripper.w != 0.0) {
         let c = fr.gripper.xyz - cam;
         let r = scene.disc.x;
         let ht = scene.disc.y;
@@ -415,6 +423,68 @@ fn cells_at(fr: FrameParams, sx: u32, sy: u32) -> u32 {
     return fr.cache.x + 2u * fr.seed.z * fr.job.w + 8u * (sy * fr.seed.z + sx);
 }
 
+// A pixel's coarse sub-rays: each one's distance and radiance, and their mean radiance.
+struct Coarse {
+    t: array<f32, 4>,
+    radiance: array<f32, 4>,
+    mean: f32,
+}
+
+fn coarse_rays(fr: FrameParams, lens: Lens, with_gripper: bool) -> Coarse {
+    let f = fr.intr.x;
+    var out: Coarse;
+    var sum = 0.0;
+    for (var cj = 0u; cj < COARSE; cj = cj + 1u) {
+        for (var ci = 0u; ci < COARSE; ci = ci + 1u) {
+            let off = coarse_offset(ci, cj);
+            let bg = trace_background(
+                fr,
+                world_dir(fr, lens.n0 + mul2(lens.jinv, off / f)),
+                with_gripper,
+            );
+            let cell = cj * COARSE + ci;
+            out.t[cell] = bg.t;
+            out.radiance[cell] = bg.radiance;
+            sum = sum + bg.radiance;
+        }
+    }
+    out.mean = sum / f32(COARSE * COARSE);
+    return out;
+}
+
+// Words per pixel of the gripper pass: the mean radiance, then (distance, radiance) of
+// each coarse sub-ray.
+const GRIP_WORDS: u32 = 9u;
+
+// Where pixel (sx, sy) is in the frame's gripper pass (its first word), if inside its job.
+fn grip_at(fr: FrameParams, sx: u32, sy: u32) -> u32 {
+    return fr.grip.x + GRIP_WORDS * ((sy - fr.grip_job.y) * fr.grip_job.z + (sx - fr.grip_job.x));
+}
+
+fn in_grip_job(fr: FrameParams, sx: u32, sy: u32) -> bool {
+    return sx - fr.grip_job.x < fr.grip_job.z && sy - fr.grip_job.y < fr.grip_job.w;
+}
+
+@compute @workgroup_size(64)
+fn gripper(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let fr = frames[gid.y];
+    let stride = groups.x * 64u;
+    for (var p = gid.x; p < fr.grip.y; p = p + stride) {
+        let sx = fr.grip_job.x + p % fr.grip_job.z;
+        let sy = fr.grip_job.y + p / fr.grip_job.z;
+        let c = coarse_rays(fr, undistort(fr, sx, sy), true);
+        let at = grip_at(fr, sx, sy);
+        out_words[at] = bitcast<u32>(c.mean);
+        for (var cell = 0u; cell < COARSE * COARSE; cell = cell + 1u) {
+            out_words[at + 1u + 2u * cell] = bitcast<u32>(c.t[cell]);
+            out_words[at + 2u + 2u * cell] = bitcast<u32>(c.radiance[cell]);
+        }
+    }
+}
+
 @compute @workgroup_size(64)
 fn background(
     @builtin(global_invocation_id) gid: vec3<u32>,
@@ -429,19 +499,12 @@ fn background(
         let cos2 = 1.0 / (1.0 + dot2(lens.n0, lens.n0));
         let at = cache_at(fr, sx, sy);
         let cells = cells_at(fr, sx, sy);
-        let f = fr.intr.x;
-        var sum = 0.0;
-        for (var cj = 0u; cj < COARSE; cj = cj + 1u) {
-            for (var ci = 0u; ci < COARSE; ci = ci + 1u) {
-                let off = coarse_offset(ci, cj);
-                let bg = trace_background(fr, world_dir(fr, lens.n0 + mul2(lens.jinv, off / f)));
-                let cell = cells + 2u * (cj * COARSE + ci);
-                data[cell] = bg.t;
-                data[cell + 1u] = bg.radiance;
-                sum = sum + bg.radiance;
-            }
+        let c = coarse_rays(fr, lens, false);
+        for (var cell = 0u; cell < COARSE * COARSE; cell = cell + 1u) {
+            data[cells + 2u * cell] = c.t[cell];
+            data[cells + 2u * cell + 1u] = c.radiance[cell];
         }
-        data[at] = sum / f32(COARSE * COARSE);
+        data[at] = c.mean;
         data[at + 1u] = cos2 * cos2;
     }
 }
@@ -458,6 +521,9 @@ const SUBS: u32 = 16u; // (COARSE * FINE)^2
 fn ball_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
     let at = cache_at(fr, sx, sy);
     let cells = cells_at(fr, sx, sy);
+    // Inside the gripper's job, the static scene with the gripper is the gripper pass's.
+    let in_grip = in_grip_job(fr, sx, sy);
+    let g = select(0u, grip_at(fr, sx, sy), in_grip);
     let lens = undistort(fr, sx, sy);
     let f = fr.intr.x;
     let radius = scene.shade.z;
@@ -468,8 +534,16 @@ fn ball_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
     for (var cj = 0u; cj < COARSE; cj = cj + 1u) {
         for (var ci = 0u; ci < COARSE; ci = ci + 1u) {
             let cell = cj * COARSE + ci;
-            cell_t[cell] = data[cells + 2u * cell];
-            cell_l[cell] = data[cells + 2u * cell + 1u];
+            cell_t[cell] = select(
+                data[cells + 2u * cell],
+                bitcast<f32>(out_words[g + 1u + 2u * cell]),
+                in_grip,
+            );
+            cell_l[cell] = select(
+                data[cells + 2u * cell + 1u],
+                bitcast<f32>(out_words[g + 2u + 2u * cell]),
+                in_grip,
+            );
             bg_sum = bg_sum + cell_l[cell];
             let off = coarse_offset(ci, cj);
             for (var fj = 0u; fj < FINE; fj = fj + 1u) {
@@ -520,7 +594,8 @@ fn ball_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
     let per_cell = f32(FINE * FINE);
     let rays = f32(SUBS) * f32(n);
     let mixed = (bg_sum * per_cell * f32(n) - hidden + ball_sum) / rays;
-    return select(data[at], mixed, hits_total > 0u);
+    let still = select(data[at], bitcast<f32>(out_words[g]), in_grip);
+    return select(still, mixed, hits_total > 0u);
 }
 
 @compute @workgroup_size(64)
@@ -545,7 +620,11 @@ fn pixel_value(fr: FrameParams, sx: u32, sy: u32) -> u32 {
     let by = sy - fr.ball_job.y;
     let inside = bx < fr.ball_job.z && by < fr.ball_job.w;
     let bi = select(0u, fr.cache.z + by * fr.ball_job.z + bx, inside);
-    let radiance = select(data[at], bitcast<f32>(out_words[bi]), inside);
+    // Else inside the gripper's job: the gripper pass's radiance.
+    let in_grip = in_grip_job(fr, sx, sy);
+    let gi = select(0u, grip_at(fr, sx, sy), in_grip);
+    let still = select(data[at], bitcast<f32>(out_words[gi]), in_grip);
+    let radiance = select(still, bitcast<f32>(out_words[bi]), inside);
     // cos^4 vignetting of the pixel centre's ray.
     let vig = 1.0 - fr.dist1.y * (1.0 - cos4);
     var e = min(radiance * vig * fr.dist1.z, fr.dist1.w);

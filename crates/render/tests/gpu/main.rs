@@ -10,5 +10,6 @@ mod batch;
 mod common;
 mod determinism;
 mod golden;
+mod gripper;
 mod noise;
 mod projection;
