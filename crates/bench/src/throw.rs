@@ -496,9 +496,13 @@ fn run_closed_loop(
         clock,
     };
     let mut log = ThrowLog::default();
-    let tracked = throw.track_camera_a(&mut rig, &mut upfront, &mut log)?;
+    let chains = throw.track_and_move(&mut rig, &mut upfront, &mut log, estimators)?;
+    let Some((tracked, _)) = chains.first() else {
+        return Err(throw.no_frame("no estimator".to_owned()));
+    };
+    let tracked = tracked.clone();
     let passage = throw.measure_passage(&mut rig, upfront.b_frames, &tracked, &mut log)?;
-    let (mut records, gantry) = throw.judge(&mut rig.clock, &tracked, &passage, estimators);
+    let (mut records, gantry) = throw.judge(&mut rig.clock, chains, &passage, estimators);
     let m = throw.measurements(&tracked.detections);
     let inputs = EstimatorInputs {
         t_launch_s: m.t_launch_s,
@@ -639,6 +643,19 @@ impl<'a> CameraAShots<'a> {
         noise_seed: u64,
         roi: Roi,
     ) -> FrameRequest {
+        self.request_with_gripper(t_s, with_ball, noise_seed, roi, self.gripper_center_m)
+    }
+
+    /// [`Self::request`] with the gripper at `gripper_center_m` in this frame (where the
+    /// gantry has moved it).
+    pub(crate) fn request_with_gripper(
+        &self,
+        t_s: f64,
+        with_ball: bool,
+        noise_seed: u64,
+        roi: Roi,
+        gripper_center_m: Option<[f64; 3]>,
+    ) -> FrameRequest {
         FrameRequest {
             camera_name: "a".to_owned(),
             camera: self.camera,
@@ -649,7 +666,7 @@ impl<'a> CameraAShots<'a> {
             } else {
                 Vec::new()
             },
-            gripper_center_m: self.gripper_center_m,
+            gripper_center_m,
             sensor: self.lighting.expose(self.sensor, t_s),
             noise_seed,
         }
@@ -906,13 +923,18 @@ fn render_upfront(
     let full = shots.full();
     let mut requests =
         vec![shots.request(schedule.t_launch_s, false, schedule.a_background_seed, full)];
-    requests.extend(
-        schedule
-            .a_times_s
-            .iter()
-            .zip(&schedule.a_frame_seeds)
-            .map(|(&t, &s)| shots.request(t, true, s, full)),
-    );
+    // The gripper rests at home through the frames the `paper` policy uses; under
+    // `replan` it leaves with the first estimate, differently for each estimator, and
+    // under `oracle` at the launch: their frames are rendered as they are tracked.
+    if scene.gantry.policy == GantryPolicy::Paper {
+        requests.extend(
+            schedule
+                .a_times_s
+                .iter()
+                .zip(&schedule.a_frame_seeds)
+                .map(|(&t, &s)| shots.request(t, true, s, full)),
+        );
+    }
     let frames = timed(&mut clock.render_a_s, || renderer.render(&requests))?;
     if frames.len() != requests.len() {
         return Err(BenchError::Scene {
@@ -1032,6 +1054,7 @@ struct ThrowLog {
 }
 
 /// Camera A's tracking: its detections in time order, and how many frames it had.
+#[derive(Clone, Debug)]
 struct TrackedA {
     detections: Vec<PixelObservation>,
     frames_rendered: usize,
@@ -1040,13 +1063,83 @@ struct TrackedA {
 }
 
 impl ThrowStages<'_> {
-    /// Camera A's frames, each tracked with only its pixels, its time and the hint
-    /// from the detections that had arrived by then.
-    fn track_camera_a(
+    /// Camera A tracked for each estimator, with the gripper in each frame where that
+    /// estimator's gantry has it by then, and each estimator's gantry moves. Under
+    /// `paper` and `oracle` the estimators share one sequence (the gripper rests at home
+    /// until the deadline, or moves from the launch for `oracle`; after that it is where
+    /// the first estimator's gantry takes it, in frames no estimator uses). Under `replan`
+    /// each estimator's gantry moves with its own estimates, so each has its own frames,
+    /// on the same noise seeds (common random numbers: the comparison stays paired). The
+    /// first sequence is the one the throw's log keeps.
+    fn track_and_move(
         &self,
         rig: &mut Rig,
         upfront: &mut Upfront,
         log: &mut ThrowLog,
+        estimators: &[Box<dyn Estimator>],
+    ) -> Result<Vec<(TrackedA, Motion)>, BenchError> {
+        let policy = self.scene.gantry.policy;
+        if policy != GantryPolicy::Replan {
+            let to_truth = policy == GantryPolicy::Oracle;
+            let Some(first) = estimators.first() else {
+                return Ok(Vec::new());
+            };
+            let mut path = DeadlineMove::default();
+            let tracked = self.track_camera_a(rig, upfront, Some(log), &mut |t, dets, clock| {
+                // The paper policy's gantry rests at home until the deadline.
+                let moved = to_truth || t > self.schedule.deadline_s;
+                let gantry = moved
+                    .then(|| {
+                        path.gantry(|| self.at_deadline(clock, first.as_ref(), dets, to_truth))
+                    })
+                    .flatten();
+                self.gripper_at(gantry, t)
+            })?;
+            return Ok(estimators
+                .iter()
+                .map(|est| {
+                    let m = self.at_deadline(
+                        &mut rig.clock,
+                        est.as_ref(),
+                        &tracked.detections,
+                        to_truth,
+                    );
+                    (tracked.clone(), m)
+                })
+                .collect());
+        }
+        let mut out = Vec::with_capacity(estimators.len());
+        let mut log = Some(log);
+        for est in estimators {
+            let est = est.as_ref();
+            let mut chain = self.replan_chain(est);
+            let tracked =
+                self.track_camera_a(rig, upfront, log.take(), &mut |t, dets, clock| {
+                    self.advance(&mut chain, clock, est, dets);
+                    self.gripper_at(Some(&chain.gantry), t)
+                })?;
+            self.advance(&mut chain, &mut rig.clock, est, &tracked.detections);
+            out.push((tracked, chain.motion()));
+        }
+        Ok(out)
+    }
+
+    /// The gripper's centre at `t_s` under `gantry`'s plans (at home without a gantry
+    /// that moved).
+    fn gripper_at(&self, gantry: Option<&Gantry>, t_s: f64) -> [f64; 3] {
+        let s = gantry.map_or_else(|| self.home(), |g| g.state_at(t_s));
+        [self.scene.gate.x_m, s.y_m, s.z_m]
+    }
+
+    /// Camera A's frames, each tracked with only its pixels, its time and the hint
+    /// from the detections that had arrived by then, the gripper in each where
+    /// `gripper_at(t, detections so far, clock)` says.
+    fn track_camera_a(
+        &self,
+        rig: &mut Rig,
+        upfront: &mut Upfront,
+        mut log: Option<&mut ThrowLog>,
+        gripper_at: &mut GripperPath,
     ) -> Result<TrackedA, BenchError> {
         let s = self.schedule;
         let mut tracked = TrackedA {
@@ -1062,15 +1155,18 @@ impl ThrowStages<'_> {
         for (k, ((&t, &frame_seed), &tracker_seed)) in frames.enumerate() {
             if s.a_errors.is_dropped(k) {
                 // Lost on the way to the PC: the tracker never sees it.
-                log.observations.push(self.a_row(t, None));
+                if let Some(log) = log.as_deref_mut() {
+                    log.observations.push(self.a_row(t, None));
+                }
                 tracked.dropped += 1;
                 continue;
             }
             let hint = timed(&mut rig.clock.estimators_s, || {
                 self.hinter.at(t, &tracked.detections)
             });
+            let gripper = gripper_at(t, &tracked.detections, &mut rig.clock);
             let (frame, crop) =
-                self.camera_a_frame(rig, upfront, k, t, frame_seed, hint.as_ref())?;
+                self.camera_a_frame(rig, upfront, k, t, frame_seed, hint.as_ref(), gripper)?;
             let Some(bg) = crop.as_ref().or(upfront.background.as_ref()) else {
                 return Err(self.no_frame("no background frame".to_owned()));
             };
@@ -1082,7 +1178,9 @@ impl ThrowStages<'_> {
                 None => None,
             };
             let detection = s.a_errors.with_centre_error(k, detection);
-            log.observations.push(self.a_row(t, detection.as_ref()));
+            if let Some(log) = log.as_deref_mut() {
+                log.observations.push(self.a_row(t, detection.as_ref()));
+            }
             if let Some(d) = detection {
                 tracked.detections.push(PixelObservation {
                     t_s: s.a_errors.stamped(k, t),
@@ -1090,16 +1188,18 @@ impl ThrowStages<'_> {
                     v_px: d.v_px,
                 });
             }
-            if self.keep_frames {
+            if let Some(log) = log.as_deref_mut().filter(|_| self.keep_frames) {
                 log.frames.push(frame);
             }
         }
         Ok(tracked)
     }
 
-    /// Camera A's frame `k` at `t_s`, and the background crop when only the tracker's
-    /// window is rendered: exactly the pixels a full frame's crop has (the sensor noise
-    /// is keyed by sensor pixel), far fewer to render.
+    /// Camera A's frame `k` at `t_s` with the gripper at `gripper`, and the background
+    /// crop when only the tracker's window is rendered: exactly the pixels a full frame's
+    /// crop has (the sensor noise is keyed by sensor pixel), far fewer to render. The
+    /// background is the set-up's before the throw, with the gripper at home.
+    #[allow(clippy::too_many_arguments)]
     fn camera_a_frame(
         &self,
         rig: &mut Rig,
@@ -1108,14 +1208,26 @@ impl ThrowStages<'_> {
         t_s: f64,
         frame_seed: u64,
         hint: Option<&Hint>,
+        gripper: [f64; 3],
     ) -> Result<(Frame, Option<Frame>), BenchError> {
         let no_frame = || self.no_frame(format!("the renderer returned no frame for t = {t_s} s"));
+        let shots = self.shots;
         let Some(half) = self.schedule.window_half_px else {
-            let frame = upfront.a_frames.get_mut(k).and_then(Option::take);
+            // Rendered up front with the gripper at home; else now, where it is.
+            if shots.gripper_center_m == Some(gripper)
+                && let Some(frame) = upfront.a_frames.get_mut(k).and_then(Option::take)
+            {
+                return Ok((frame, None));
+            }
+            let request =
+                shots.request_with_gripper(t_s, true, frame_seed, shots.full(), Some(gripper));
+            let frame = timed(&mut rig.clock.render_a_s, || {
+                rig.renderer.render(&[request])
+            })?
+            .pop();
             return frame.map(|f| (f, None)).ok_or_else(no_frame);
         };
         let roi = self.window(half, hint);
-        let shots = self.shots;
         let mut two = timed(&mut rig.clock.render_a_s, || {
             rig.renderer.render(&[
                 shots.request(
@@ -1124,7 +1236,7 @@ impl ThrowStages<'_> {
                     self.schedule.a_background_seed,
                     roi,
                 ),
-                shots.request(t_s, true, frame_seed, roi),
+                shots.request_with_gripper(t_s, true, frame_seed, roi, Some(gripper)),
             ])
         })?
         .into_iter();
@@ -1293,7 +1405,7 @@ impl ThrowStages<'_> {
     fn judge(
         &self,
         clock: &mut StageTimes,
-        tracked: &TrackedA,
+        chains: Vec<(TrackedA, Motion)>,
         passage: &MeasuredPassage,
         estimators: &[Box<dyn Estimator>],
     ) -> (Vec<ThrowRecord>, Vec<GantryRow>) {
@@ -1306,8 +1418,7 @@ impl ThrowStages<'_> {
         let t_trace_end = gate.map_or(s.deadline_s + 0.2, |g| g.t_s.max(s.deadline_s) + 0.05);
         let mut records = Vec::with_capacity(estimators.len());
         let mut first_gantry: Option<Option<Gantry>> = None;
-        for est in estimators {
-            let motion = self.move_gantry(clock, est.as_ref(), tracked);
+        for (est, (tracked, motion)) in estimators.iter().zip(chains) {
             let mut record = self.record(
                 est.name(),
                 &motion.prediction,
@@ -1418,20 +1529,6 @@ impl ThrowStages<'_> {
         timed(&mut clock.estimators_s, || est.predict(self.cal_cam, &m))
     }
 
-    /// The gantry's moves for one estimator under the scene's policy.
-    fn move_gantry(
-        &self,
-        clock: &mut StageTimes,
-        est: &dyn Estimator,
-        tracked: &TrackedA,
-    ) -> Motion {
-        match self.scene.gantry.policy {
-            GantryPolicy::Paper => self.at_deadline(clock, est, tracked, false),
-            GantryPolicy::Oracle => self.at_deadline(clock, est, tracked, true),
-            GantryPolicy::Replan => self.replanned(clock, est, tracked),
-        }
-    }
-
     /// The paper's policy: one prediction from the detections that arrived by the
     /// deadline, one move from home then. With `to_truth` (the oracle) the gantry moves
     /// instead at the launch to the true passage; the prediction is kept for the record.
@@ -1439,11 +1536,11 @@ impl ThrowStages<'_> {
         &self,
         clock: &mut StageTimes,
         est: &dyn Estimator,
-        tracked: &TrackedA,
+        detections: &[PixelObservation],
         to_truth: bool,
     ) -> Motion {
         let s = self.schedule;
-        let usable = arrived_by(&tracked.detections, s.deadline_s, s.latency_s);
+        let usable = arrived_by(detections, s.deadline_s, s.latency_s);
         let prediction = self.predict_with(clock, est, &usable);
         let command = if to_truth {
             self.physics
@@ -1464,57 +1561,91 @@ impl ThrowStages<'_> {
         }
     }
 
-    /// The re-planning policy: the first move as soon as there is an estimate (for an
-    /// estimator that [`Estimator::moves_on_nominal_first`], when the barrier speed is
-    /// read, to the passage it and the nominal direction give), then a re-plan from the
-    /// gantry's current state with each detection that arrives while the ball is still
-    /// expected ahead (up to `gantry.replan_until_s`, if set). See [`Replan::offer`] for
-    /// when an estimate leaves the move alone.
-    fn replanned(&self, clock: &mut StageTimes, est: &dyn Estimator, tracked: &TrackedA) -> Motion {
+    /// The re-planning policy's gantry for `est` before any detection: at home, and for
+    /// an estimator that [`Estimator::moves_on_nominal_first`], on its way, from when the
+    /// barrier speed is read, to the passage it and the nominal direction give.
+    fn replan_chain(&self, est: &dyn Estimator) -> ReplanChain {
         let s = self.schedule;
-        let mut gantry = gantry_at_home(self.scene, s.t_launch_s);
-        let last_allowed = s.replan_until_s.unwrap_or(f64::INFINITY);
-        let mut plan = Replan {
-            gantry: &mut gantry,
-            half_tolerance_m: 0.5 * self.scene.gantry.gripper_tolerance_m,
-            margin_s: self.scene.replan_margin_s(),
+        let mut chain = ReplanChain {
+            gantry: gantry_at_home(self.scene, s.t_launch_s),
             last_command_s: None,
+            expected_pass_s: s.t_expected_s.unwrap_or(f64::INFINITY),
+            prediction: Err(PredictError::TooFewDetections {
+                required: self.scene.predictor.min_detections,
+                actual: 0,
+            }),
+            used: 0,
+            offered: 0,
+            closed: false,
+            replan_until_s: s.replan_until_s,
+            t_launch_s: s.t_launch_s,
         };
-        let mut expected_pass_s = s.t_expected_s.unwrap_or(f64::INFINITY);
+        let last_allowed = s.replan_until_s.unwrap_or(f64::INFINITY);
         if est.moves_on_nominal_first()
             && let Some((t_b, t_pass)) = self.speed_known_s().zip(s.t_expected_s)
             && t_b <= last_allowed
             && let Some(p) = self.hinter.expected_m(t_pass, &[])
         {
-            plan.offer(p[1], p[2], t_b, t_pass);
+            self.offer(&mut chain, p[1], p[2], t_b, t_pass);
         }
-        let mut prediction = Err(PredictError::TooFewDetections {
-            required: self.scene.predictor.min_detections,
-            actual: 0,
-        });
-        let mut used = 0;
-        for (k, d) in tracked.detections.iter().enumerate() {
-            let t_arrival = d.t_s + s.latency_s;
-            if t_arrival > last_allowed || t_arrival >= expected_pass_s {
+        chain
+    }
+
+    /// The re-planning policy, advanced to `detections`: a re-plan from the gantry's
+    /// current state with each new detection that arrives while the ball is still
+    /// expected ahead (up to `gantry.replan_until_s`, if set). See [`Self::offer`] for
+    /// when an estimate leaves the move alone.
+    fn advance(
+        &self,
+        chain: &mut ReplanChain,
+        clock: &mut StageTimes,
+        est: &dyn Estimator,
+        detections: &[PixelObservation],
+    ) {
+        let s = self.schedule;
+        let last_allowed = s.replan_until_s.unwrap_or(f64::INFINITY);
+        while !chain.closed && chain.offered < detections.len() {
+            let k = chain.offered;
+            chain.offered += 1;
+            let t_arrival = detections[k].t_s + s.latency_s;
+            if t_arrival > last_allowed || t_arrival >= chain.expected_pass_s {
+                chain.closed = true;
                 break;
             }
-            match self.predict_with(clock, est, &tracked.detections[..=k]) {
+            match self.predict_with(clock, est, &detections[..=k]) {
                 Ok(p) => {
-                    plan.offer(p.y_m, p.z_m, t_arrival, p.t_g_s);
-                    expected_pass_s = p.t_g_s;
-                    used = k + 1;
-                    prediction = Ok(p);
+                    self.offer(chain, p.y_m, p.z_m, t_arrival, p.t_g_s);
+                    chain.expected_pass_s = p.t_g_s;
+                    chain.used = k + 1;
+                    chain.prediction = Ok(p);
                 }
-                Err(e) if prediction.is_err() => prediction = Err(e),
+                Err(e) if chain.prediction.is_err() => chain.prediction = Err(e),
                 Err(_) => {}
             }
         }
-        let last = plan.last_command_s;
-        Motion {
-            prediction,
-            gantry: last.map(|_| gantry),
-            used,
-            command_time_s: last.or(s.replan_until_s).unwrap_or(s.t_launch_s),
+    }
+
+    /// Offers the target `(y_m, z_m)` at `t_s`, for a ball expected at `t_pass_s`. The
+    /// first is sent; a later one is sent when its move arrives `replan_margin_s` before
+    /// the expected passage, and otherwise only when the current target would miss it
+    /// (farther than half the gripper's tolerance on an axis): a correction that may not
+    /// be finished in time does not set off a catch that was in hand.
+    fn offer(&self, chain: &mut ReplanChain, y_m: f64, z_m: f64, t_s: f64, t_pass_s: f64) {
+        let gantry = &mut chain.gantry;
+        if chain.last_command_s.is_some() {
+            let half_tolerance_m = 0.5 * self.scene.gantry.gripper_tolerance_m;
+            let (ty, tz) = gantry.plan().target_m();
+            let holds =
+                (y_m - ty).abs() <= half_tolerance_m && (z_m - tz).abs() <= half_tolerance_m;
+            let now = gantry.state_at(t_s);
+            let arrival_s = plan_move(now, y_m, z_m, t_s, gantry.limits()).arrival_time_s();
+            let arrives = arrival_s <= t_pass_s - self.scene.replan_margin_s();
+            if holds && !arrives {
+                return;
+            }
+        }
+        if gantry.command(y_m, z_m, t_s).is_ok() {
+            chain.last_command_s = Some(t_s);
         }
     }
 
@@ -1620,37 +1751,54 @@ struct Motion {
     command_time_s: f64,
 }
 
-/// A gantry being re-planned.
-struct Replan<'g> {
-    gantry: &'g mut Gantry,
-    half_tolerance_m: f64,
-    /// How long before the expected passage a correction must arrive, s.
-    margin_s: f64,
+/// Where the gripper is in camera A's frame at a time, given the detections tracked so
+/// far (the gantry's plans follow them) and the stage clock.
+type GripperPath<'p> = dyn FnMut(f64, &[PixelObservation], &mut StageTimes) -> [f64; 3] + 'p;
+
+/// One estimator's gantry under the re-planning policy, advanced detection by
+/// detection as camera A's frames are tracked.
+struct ReplanChain {
+    gantry: Gantry,
     /// When the last command was sent (none yet: the gantry has not moved).
     last_command_s: Option<f64>,
+    /// When the latest estimate expects the passage, s.
+    expected_pass_s: f64,
+    prediction: Result<Prediction, PredictError>,
+    /// Detections of the latest estimate.
+    used: usize,
+    /// Detections offered so far.
+    offered: usize,
+    /// No later detection may re-plan (past `replan_until_s` or the expected passage).
+    closed: bool,
+    replan_until_s: Option<f64>,
+    t_launch_s: f64,
 }
 
-impl Replan<'_> {
-    /// Offers the target `(y_m, z_m)` at `t_s`, for a ball expected at `t_pass_s`. The
-    /// first is sent; a later one is sent when its move arrives `margin_s` before the
-    /// expected passage, and otherwise only when the current target would miss it
-    /// (farther than half the gripper's tolerance on an axis): a correction that may not
-    /// be finished in time does not set off a catch that was in hand.
-    fn offer(&mut self, y_m: f64, z_m: f64, t_s: f64, t_pass_s: f64) {
-        if self.last_command_s.is_some() {
-            let (ty, tz) = self.gantry.plan().target_m();
-            let holds = (y_m - ty).abs() <= self.half_tolerance_m
-                && (z_m - tz).abs() <= self.half_tolerance_m;
-            let now = self.gantry.state_at(t_s);
-            let arrival_s = plan_move(now, y_m, z_m, t_s, self.gantry.limits()).arrival_time_s();
-            let arrives = arrival_s <= t_pass_s - self.margin_s;
-            if holds && !arrives {
-                return;
-            }
+impl ReplanChain {
+    /// How the gantry moved.
+    fn motion(self) -> Motion {
+        let last = self.last_command_s;
+        Motion {
+            prediction: self.prediction,
+            gantry: last.map(|_| self.gantry),
+            used: self.used,
+            command_time_s: last.or(self.replan_until_s).unwrap_or(self.t_launch_s),
         }
-        if self.gantry.command(y_m, z_m, t_s).is_ok() {
-            self.last_command_s = Some(t_s);
-        }
+    }
+}
+
+/// The `paper` or `oracle` policy's move of the first estimator, made once it is needed
+/// (for frames after the deadline, or from the launch for `oracle`).
+#[derive(Default)]
+struct DeadlineMove {
+    gantry: Option<Option<Gantry>>,
+}
+
+impl DeadlineMove {
+    /// The gantry after the move (none: it did not move), `motion` computing it the first
+    /// time.
+    fn gantry(&mut self, motion: impl FnOnce() -> Motion) -> Option<&Gantry> {
+        self.gantry.get_or_insert_with(|| motion().gantry).as_ref()
     }
 }
 

@@ -1,0 +1,108 @@
+//! Under the `replan` policy the gantry moves while the ball approaches, and camera A
+//! sees its gripper where the gantry has it in each frame (not at home): the pixels a
+//! late frame of the loop has where the same frame without the gripper differs are the
+//! gripper's disc, centred on the projection of the gantry's position then
+//! (`gantry.csv`'s trace, interpolated), away from its home.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::Path;
+
+use catchbench_bench::{
+    ThrowOptions, ball_samples, physics_throw, render_geometry, run_throw, sensor_model,
+};
+use catchbench_camera::Point3;
+use catchbench_render::{BackendChoice, FrameRequest, GpuContext, Renderer};
+use catchbench_scene::{load_scene, parse_override};
+
+#[test]
+fn the_gripper_is_drawn_where_the_gantry_is() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
+    let set = |k: &str, v: &str| parse_override(&format!("{k}={v}")).unwrap();
+    let scene = load_scene(
+        &path,
+        &[
+            set("gantry.policy", "\"replan\""),
+            set("predictor.estimator", "\"ekf\""),
+            set("cameras.a.calibration", "\"ground_truth\""),
+            // Without noise the frames can be compared pixel by pixel.
+            set("cameras.a.sensor.noise", "false"),
+        ],
+    )
+    .unwrap();
+    let ctx = GpuContext::new_blocking(BackendChoice::from_env().unwrap()).unwrap();
+    let mut renderer = Renderer::new(&ctx, &render_geometry(&scene)).unwrap();
+    let seed = 3;
+    let opts = ThrowOptions {
+        keep_frames: true,
+        ..ThrowOptions::default()
+    };
+    let out = run_throw(&scene, seed, &mut renderer, opts).unwrap();
+    let physics = physics_throw(&scene, seed).unwrap();
+    let cam = scene.cameras.a.camera();
+    let sensor = sensor_model(&scene.cameras.a.sensor);
+    let home = [
+        scene.gate.x_m,
+        scene.gantry.center_m[0],
+        scene.gantry.center_m[1],
+    ];
+    // The last frame of camera A before the passage: the gantry has long left home.
+    let frame = out
+        .frames
+        .iter()
+        .filter(|f| f.camera == "a" && f.roi.len() == 752 * 480)
+        .next_back()
+        .expect("camera A's frames");
+    let t = frame.t_mid_s;
+    let at = |row: usize| out.gantry[row].state;
+    let k = out.gantry.iter().position(|r| r.t_s > t).unwrap();
+    let (a, b) = (&out.gantry[k - 1], &out.gantry[k]);
+    let w = (t - a.t_s) / (b.t_s - a.t_s);
+    let y = at(k - 1).y_m + w * (at(k).y_m - at(k - 1).y_m);
+    let z = at(k - 1).z_m + w * (at(k).z_m - at(k - 1).z_m);
+    let gripper = Point3::new(scene.gate.x_m, y, z);
+    let without = renderer
+        .render(&[FrameRequest {
+            camera_name: "a".to_owned(),
+            camera: cam,
+            roi: frame.roi,
+            t_mid_s: t,
+            ball_samples: ball_samples(
+                &physics.flight,
+                t,
+                sensor.exposure_s,
+                scene.cameras.a.sensor.blur_samples,
+            ),
+            gripper_center_m: None,
+            sensor,
+            noise_seed: 0,
+        }])
+        .unwrap()
+        .pop()
+        .unwrap();
+    let changed: Vec<(f64, f64)> = (0..frame.pixels.len())
+        .filter(|&i| frame.pixels[i] != without.pixels[i])
+        .map(|i| ((i % 752) as f64, (i / 752) as f64))
+        .collect();
+    assert!(
+        changed.len() > 100,
+        "{} pixels show the gripper",
+        changed.len()
+    );
+    let n = changed.len() as f64;
+    let (mu, mv) = changed
+        .iter()
+        .fold((0.0, 0.0), |(p, q), (x, y)| (p + x / n, q + y / n));
+    let [u, v] = cam.project(&gripper).unwrap();
+    let [uh, vh] = cam.project(&Point3::from(home)).unwrap();
+    // The trace is sampled every millisecond: at the gantry's few m/s, a millimetre or
+    // two, about 2 px here; the ball the gripper hides shifts the centroid a little too.
+    assert!(
+        (mu - u).hypot(mv - v) < 3.0,
+        "the gripper's pixels centre on ({mu:.1}, {mv:.1}), the gantry's position projects to ({u:.1}, {v:.1})"
+    );
+    assert!(
+        (u - uh).hypot(v - vh) > 10.0,
+        "the gantry has not left home by t = {t} s: ({u:.1}, {v:.1}) against ({uh:.1}, {vh:.1})"
+    );
+}
