@@ -1048,42 +1048,25 @@ impl Renderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("catchbench-render batch"),
         });
-        if max_job_px > 0 {
-            // The background pass strides over jobs larger than the dispatch.
-            let groups = max_job_px
-                .div_ceil(u64::from(WORKGROUP_SIZE))
-                .min(max_groups);
+        // The background, gripper and ball passes stride over jobs larger than the
+        // dispatch; each runs only when some frame has pixels for it.
+        let frames_n = requests.len() as u32;
+        for (label, pipeline, px) in [
+            ("background", &self.bg_pipeline, max_job_px),
+            ("gripper", &self.grip_pipeline, max_grip_px),
+            ("ball", &self.ball_pipeline, max_ball_px),
+        ] {
+            if px == 0 {
+                continue;
+            }
+            let groups = px.div_ceil(u64::from(WORKGROUP_SIZE)).min(max_groups);
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("background"),
+                label: Some(label),
                 timestamp_writes: None,
             });
-            pass.set_pipeline(&self.bg_pipeline);
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.dispatch_workgroups(groups as u32, requests.len() as u32, 1);
-        }
-        if max_grip_px > 0 {
-            let groups = max_grip_px
-                .div_ceil(u64::from(WORKGROUP_SIZE))
-                .min(max_groups);
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("gripper"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.grip_pipeline);
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.dispatch_workgroups(groups as u32, requests.len() as u32, 1);
-        }
-        if max_ball_px > 0 {
-            let groups = max_ball_px
-                .div_ceil(u64::from(WORKGROUP_SIZE))
-                .min(max_groups);
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("ball"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.ball_pipeline);
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.dispatch_workgroups(groups as u32, requests.len() as u32, 1);
+            pass.dispatch_workgroups(groups as u32, frames_n, 1);
         }
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
