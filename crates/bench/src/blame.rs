@@ -6,25 +6,20 @@ use catchbench_scene::Scene;
 use crate::faults::FaultEvents;
 use crate::record::{MissReason, ThrowRecord};
 
-/// Blames each missed record on the first fault event of its throw without which the
-/// same throw, for the same estimator, is caught (`rerun(scene, i)` runs it for
-/// estimator `i`). A miss that no single event's absence mends keeps its reason; the
-/// detail keeps the mechanism. A throw without fault events costs nothing.
+/// Blames each missed record on the first event of its throw (its `fault_events`)
+/// without which the same throw, for the same estimator, is caught (`rerun(scene, i)`
+/// runs it for estimator `i`). A miss that no single event's absence mends keeps its
+/// reason; the detail keeps the mechanism. A throw without events costs nothing.
 pub(crate) fn blame_fault_events<E>(
     scene: &Scene,
-    events: &FaultEvents,
     records: &mut [ThrowRecord],
     mut rerun: impl FnMut(&Scene, usize) -> Result<bool, E>,
 ) -> Result<(), E> {
-    if records.iter().all(|r| r.caught) {
-        return Ok(());
-    }
-    let happened = without_each_event(events, scene);
     for (i, record) in records.iter_mut().enumerate() {
-        if record.caught {
+        if record.caught || record.fault_events.is_none() {
             continue;
         }
-        for (reason, what, without) in &happened {
+        for (reason, what, without) in &without_each_event(&record.fault_events, scene) {
             if rerun(without, i)? {
                 let mechanism = record.miss_reason.map_or("a miss", MissReason::as_str);
                 let detail = record
@@ -58,6 +53,15 @@ fn without_each_event(
         let mut s = scene.clone();
         s.barriers.late_edge_probability = None;
         out.push((MissReason::LateBarrierEdge, "the late barrier edge", s));
+    }
+    if events.frames_hidden > 0 {
+        let mut s = scene.clone();
+        s.cameras.a.sees_gripper = false;
+        out.push((
+            MissReason::HiddenByGripper,
+            "the gripper in camera A's view",
+            s,
+        ));
     }
     if events.light_step_s.is_some() {
         let mut s = scene.clone();
@@ -93,27 +97,55 @@ mod tests {
             frames_lost: 2,
             late_edges: 1,
             light_step_s: None,
+            frames_hidden: 0,
         };
         let caught = ThrowRecord {
             caught: true,
+            fault_events: events,
             ..ThrowRecord::default()
+        };
+        let with = |mut r: ThrowRecord, events: FaultEvents| {
+            r.fault_events = events;
+            r
+        };
+        // Under `replan` each estimator has its own frames: record 3's ball was behind
+        // its gripper, and nothing else happened in its frames.
+        let hidden = FaultEvents {
+            frames_hidden: 3,
+            ..FaultEvents::default()
         };
         let mut records = vec![
             caught,
+            with(missed(MissReason::PredictionError), events),
+            with(missed(MissReason::OutOfReach), events),
+            with(missed(MissReason::PredictionError), hidden),
             missed(MissReason::PredictionError),
-            missed(MissReason::OutOfReach),
         ];
         let mut calls = Vec::new();
-        blame_fault_events(&scene, &events, &mut records, |without, i| {
+        blame_fault_events(&scene, &mut records, |without, i| {
             let drops_off = without.cameras.a.drop_probability.is_none();
             let late_off = without.barriers.late_edge_probability.is_none();
-            assert!(drops_off != late_off, "one event off at a time");
+            let gripper_off = !without.cameras.a.sees_gripper;
+            if i == 3 {
+                assert!(
+                    gripper_off && !drops_off && !late_off,
+                    "only the gripper off"
+                );
+                return Ok(true);
+            }
+            assert!(
+                drops_off != late_off && !gripper_off,
+                "one event off at a time"
+            );
             calls.push((i, drops_off));
             // Record 1 is mended by the late edge's absence, record 2 by nothing.
             Ok::<bool, ()>(i == 1 && late_off)
         })
         .unwrap();
+        // Record 4 had no event: never re-run.
         assert_eq!(calls, [(1, true), (1, false), (2, true), (2, false)]);
+        assert_eq!(records[3].miss_reason, Some(MissReason::HiddenByGripper));
+        assert_eq!(records[4].miss_reason, Some(MissReason::PredictionError));
         assert_eq!(records[1].miss_reason, Some(MissReason::LateBarrierEdge));
         let detail = records[1].miss_detail.as_deref().unwrap();
         assert!(detail.contains("late barrier edge") && detail.contains("prediction_error"));

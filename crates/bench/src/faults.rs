@@ -141,6 +141,14 @@ pub struct FaultEvents {
     pub late_edges: usize,
     /// The lighting's step, s, when it came before camera A's last frame.
     pub light_step_s: Option<f64>,
+    /// Camera A's frames (of this estimator's) in which the ball's centre was behind the
+    /// gripper, as the true camera saw them.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub frames_hidden: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl FaultEvents {

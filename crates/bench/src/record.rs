@@ -28,6 +28,9 @@ pub enum MissReason {
     /// A light barrier's edge came late, and the same throw without it is caught
     /// (`barriers.late_edge_probability`).
     LateBarrierEdge,
+    /// The ball was behind the gripper in some of camera A's frames, and the same throw
+    /// with the gripper out of the camera's view is caught.
+    HiddenByGripper,
     /// The lighting stepped during the throw, and the same throw without the step is
     /// caught (`cameras.a.light_step_probability`).
     LightingChange,
@@ -43,6 +46,7 @@ impl MissReason {
             MissReason::NoSpeed => "no_speed",
             MissReason::FramesLost => "frames_lost",
             MissReason::LateBarrierEdge => "late_barrier_edge",
+            MissReason::HiddenByGripper => "hidden_by_gripper",
             MissReason::LightingChange => "lighting_change",
         }
     }

@@ -445,34 +445,35 @@ pub fn run_throw_estimators(
     opts: ThrowOptions,
     estimators: &[Box<dyn Estimator>],
 ) -> Result<ThrowOutcome, BenchError> {
-    let (mut outcome, events) = run_closed_loop(scene, seed, renderer, opts, estimators)?;
+    let mut outcome = run_closed_loop(scene, seed, renderer, opts, estimators)?;
     let rerun_opts = ThrowOptions {
         keep_frames: false,
         ..opts
     };
-    blame_fault_events(scene, &events, &mut outcome.records, |without, i| {
+    blame_fault_events(scene, &mut outcome.records, |without, i| {
         let one = std::slice::from_ref(&estimators[i]);
-        let (again, _) = run_closed_loop(without, seed, renderer, rerun_opts, one)?;
+        let again = run_closed_loop(without, seed, renderer, rerun_opts, one)?;
         Ok::<bool, BenchError>(again.records.first().is_some_and(|r| r.caught))
     })?;
     Ok(outcome)
 }
 
-/// One closed-loop throw, and the fault events that happened in it.
+/// One closed-loop throw; each record carries the events that happened in it.
 fn run_closed_loop(
     scene: &Scene,
     seed: u64,
     renderer: &mut Renderer,
     opts: ThrowOptions,
     estimators: &[Box<dyn Estimator>],
-) -> Result<(ThrowOutcome, FaultEvents), BenchError> {
+) -> Result<ThrowOutcome, BenchError> {
     check_throwable(scene, estimators)?;
     let mut clock = StageTimes::default();
     let readback_before = renderer.total_timings().readback_s;
     let physics = timed(&mut clock.physics_s, || physics_throw(scene, seed))?;
     let schedule = Schedule::new(scene, seed, &physics, opts);
     let lighting = Lighting::draw(scene, seed);
-    let shots = CameraAShots::new(scene, &physics.flight, Some(gripper_home(scene)))
+    let home = scene.cameras.a.sees_gripper.then(|| gripper_home(scene));
+    let shots = CameraAShots::new(scene, &physics.flight, home)
         .seen_from(bumped_pose(&scene.cameras.a, seed))
         .lit_by(lighting);
     let mut upfront = render_upfront(renderer, scene, &schedule, &shots, &mut clock)?;
@@ -520,9 +521,14 @@ fn run_closed_loop(
         light_step_s: lighting
             .step_time_s()
             .filter(|&t| last_frame_s.is_some_and(|last| t < last)),
+        frames_hidden: 0,
     };
     for r in &mut records {
-        r.fault_events = events;
+        // The gripper's events are the record's own (under `replan`, its own frames).
+        r.fault_events = FaultEvents {
+            frames_hidden: r.fault_events.frames_hidden,
+            ..events
+        };
     }
     let outcome = ThrowOutcome {
         records,
@@ -534,7 +540,7 @@ fn run_closed_loop(
         times,
         inputs,
     };
-    Ok((outcome, events))
+    Ok(outcome)
 }
 
 /// Refuses what the loop cannot run: no estimator, or an object the renderer and the
@@ -1060,6 +1066,8 @@ struct TrackedA {
     frames_rendered: usize,
     /// Frames lost on the way to the PC (`cameras.a.drop_probability`).
     dropped: usize,
+    /// Frames in which the ball's centre was behind the gripper (the true camera's view).
+    hidden: usize,
 }
 
 impl ThrowStages<'_> {
@@ -1124,11 +1132,34 @@ impl ThrowStages<'_> {
         Ok(out)
     }
 
-    /// The gripper's centre at `t_s` under `gantry`'s plans (at home without a gantry
-    /// that moved).
-    fn gripper_at(&self, gantry: Option<&Gantry>, t_s: f64) -> [f64; 3] {
+    /// The gripper's centre in camera A's view at `t_s` under `gantry`'s plans (at home
+    /// without a gantry that moved; none when the camera does not see the gripper).
+    fn gripper_at(&self, gantry: Option<&Gantry>, t_s: f64) -> Option<[f64; 3]> {
         let s = gantry.map_or_else(|| self.home(), |g| g.state_at(t_s));
-        [self.scene.gate.x_m, s.y_m, s.z_m]
+        self.scene
+            .cameras
+            .a
+            .sees_gripper
+            .then_some([self.scene.gate.x_m, s.y_m, s.z_m])
+    }
+
+    /// Whether the ball's centre at `t_s` is behind the gripper at `gripper` as the true
+    /// camera A sees it: the line of sight to it crosses the gripper's disc (in the plane
+    /// of its centre) between the camera and the ball.
+    fn ball_behind(&self, gripper: Option<[f64; 3]>, t_s: f64) -> bool {
+        let Some(g) = gripper else {
+            return false;
+        };
+        let eye = self.shots.camera.pose.position_m;
+        let ball = self.physics.flight.state_at(t_s).position_m;
+        let dx = ball[0] - eye[0];
+        let s = (g[0] - eye[0]) / dx;
+        if !(dx.abs() > 1e-9 && s > 0.0 && s < 1.0) {
+            return false;
+        }
+        let y = eye[1] + s * (ball[1] - eye[1]);
+        let z = eye[2] + s * (ball[2] - eye[2]);
+        (y - g[1]).hypot(z - g[2]) <= self.scene.gantry.gripper_radius_m
     }
 
     /// Camera A's frames, each tracked with only its pixels, its time and the hint
@@ -1146,6 +1177,7 @@ impl ThrowStages<'_> {
             detections: Vec::new(),
             frames_rendered: 0,
             dropped: 0,
+            hidden: 0,
         };
         let frames = s
             .a_times_s
@@ -1171,6 +1203,7 @@ impl ThrowStages<'_> {
                 return Err(self.no_frame("no background frame".to_owned()));
             };
             tracked.frames_rendered += 1;
+            tracked.hidden += usize::from(self.ball_behind(gripper, t));
             let detection = match &hint {
                 Some(h) => timed(&mut rig.clock.tracker_s, || {
                     rig.tracker.detect(&frame, bg, h, tracker_seed)
@@ -1208,19 +1241,18 @@ impl ThrowStages<'_> {
         t_s: f64,
         frame_seed: u64,
         hint: Option<&Hint>,
-        gripper: [f64; 3],
+        gripper: Option<[f64; 3]>,
     ) -> Result<(Frame, Option<Frame>), BenchError> {
         let no_frame = || self.no_frame(format!("the renderer returned no frame for t = {t_s} s"));
         let shots = self.shots;
         let Some(half) = self.schedule.window_half_px else {
             // Rendered up front with the gripper at home; else now, where it is.
-            if shots.gripper_center_m == Some(gripper)
+            if shots.gripper_center_m == gripper
                 && let Some(frame) = upfront.a_frames.get_mut(k).and_then(Option::take)
             {
                 return Ok((frame, None));
             }
-            let request =
-                shots.request_with_gripper(t_s, true, frame_seed, shots.full(), Some(gripper));
+            let request = shots.request_with_gripper(t_s, true, frame_seed, shots.full(), gripper);
             let frame = timed(&mut rig.clock.render_a_s, || {
                 rig.renderer.render(&[request])
             })?
@@ -1236,7 +1268,7 @@ impl ThrowStages<'_> {
                     self.schedule.a_background_seed,
                     roi,
                 ),
-                shots.request_with_gripper(t_s, true, frame_seed, roi, Some(gripper)),
+                shots.request_with_gripper(t_s, true, frame_seed, roi, gripper),
             ])
         })?
         .into_iter();
@@ -1428,6 +1460,7 @@ impl ThrowStages<'_> {
             );
             record.in_reach = in_reach;
             record.frames_rendered = tracked.frames_rendered;
+            record.fault_events.frames_hidden = tracked.hidden;
             record.frames_detected = tracked.detections.len();
             record.detections_used = motion.used;
             record.command_time_s = motion.command_time_s;
@@ -1753,7 +1786,8 @@ struct Motion {
 
 /// Where the gripper is in camera A's frame at a time, given the detections tracked so
 /// far (the gantry's plans follow them) and the stage clock.
-type GripperPath<'p> = dyn FnMut(f64, &[PixelObservation], &mut StageTimes) -> [f64; 3] + 'p;
+type GripperPath<'p> =
+    dyn FnMut(f64, &[PixelObservation], &mut StageTimes) -> Option<[f64; 3]> + 'p;
 
 /// One estimator's gantry under the re-planning policy, advanced detection by
 /// detection as camera A's frames are tracked.

@@ -2,7 +2,9 @@
 //! sees its gripper where the gantry has it in each frame (not at home): the pixels a
 //! late frame of the loop has where the same frame without the gripper differs are the
 //! gripper's disc, centred on the projection of the gantry's position then
-//! (`gantry.csv`'s trace, interpolated), away from its home.
+//! (`gantry.csv`'s trace, interpolated), away from its home. The frames counted as the
+//! ball behind the gripper (`fault_events.frames_hidden`) are those in which the pixel
+//! at the ball's true centre shows the gripper instead of the ball.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -32,7 +34,7 @@ fn the_gripper_is_drawn_where_the_gantry_is() {
     .unwrap();
     let ctx = GpuContext::new_blocking(BackendChoice::from_env().unwrap()).unwrap();
     let mut renderer = Renderer::new(&ctx, &render_geometry(&scene)).unwrap();
-    let seed = 3;
+    let seed = 1;
     let opts = ThrowOptions {
         keep_frames: true,
         ..ThrowOptions::default()
@@ -50,8 +52,7 @@ fn the_gripper_is_drawn_where_the_gantry_is() {
     let frame = out
         .frames
         .iter()
-        .filter(|f| f.camera == "a" && f.roi.len() == 752 * 480)
-        .next_back()
+        .rfind(|f| f.camera == "a" && f.roi.len() == 752 * 480)
         .expect("camera A's frames");
     let t = frame.t_mid_s;
     let at = |row: usize| out.gantry[row].state;
@@ -61,25 +62,28 @@ fn the_gripper_is_drawn_where_the_gantry_is() {
     let y = at(k - 1).y_m + w * (at(k).y_m - at(k - 1).y_m);
     let z = at(k - 1).z_m + w * (at(k).z_m - at(k - 1).z_m);
     let gripper = Point3::new(scene.gate.x_m, y, z);
-    let without = renderer
-        .render(&[FrameRequest {
-            camera_name: "a".to_owned(),
-            camera: cam,
-            roi: frame.roi,
-            t_mid_s: t,
-            ball_samples: ball_samples(
-                &physics.flight,
-                t,
-                sensor.exposure_s,
-                scene.cameras.a.sensor.blur_samples,
-            ),
-            gripper_center_m: None,
-            sensor,
-            noise_seed: 0,
-        }])
-        .unwrap()
-        .pop()
-        .unwrap();
+    let mut without_gripper = |t: f64| {
+        renderer
+            .render(&[FrameRequest {
+                camera_name: "a".to_owned(),
+                camera: cam,
+                roi: frame.roi,
+                t_mid_s: t,
+                ball_samples: ball_samples(
+                    &physics.flight,
+                    t,
+                    sensor.exposure_s,
+                    scene.cameras.a.sensor.blur_samples,
+                ),
+                gripper_center_m: None,
+                sensor,
+                noise_seed: 0,
+            }])
+            .unwrap()
+            .pop()
+            .unwrap()
+    };
+    let without = without_gripper(t);
     let changed: Vec<(f64, f64)> = (0..frame.pixels.len())
         .filter(|&i| frame.pixels[i] != without.pixels[i])
         .map(|i| ((i % 752) as f64, (i / 752) as f64))
@@ -104,5 +108,28 @@ fn the_gripper_is_drawn_where_the_gantry_is() {
     assert!(
         (u - uh).hypot(v - vh) > 10.0,
         "the gantry has not left home by t = {t} s: ({u:.1}, {v:.1}) against ({uh:.1}, {vh:.1})"
+    );
+    // The ball behind the gripper: the pixel at its true centre differs from the frame
+    // without the gripper exactly in the frames counted.
+    let mut hidden_px = 0;
+    for f in out
+        .frames
+        .iter()
+        .filter(|f| f.camera == "a" && f.roi.len() == 752 * 480)
+    {
+        let c = Point3::from(physics.flight.state_at(f.t_mid_s).position_m);
+        let [u, v] = cam.project(&c).unwrap();
+        let i = v.round() as usize * 752 + u.round() as usize;
+        let bare = without_gripper(f.t_mid_s);
+        hidden_px += usize::from(f.pixels[i] != bare.pixels[i]);
+    }
+    let counted = out.record().unwrap().fault_events.frames_hidden;
+    assert!(
+        counted > 0,
+        "the ball is never behind the gripper at seed {seed}"
+    );
+    assert_eq!(
+        counted, hidden_px,
+        "frames counted hidden against frames whose centre pixel shows the gripper"
     );
 }

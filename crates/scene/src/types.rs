@@ -406,6 +406,10 @@ pub struct CameraSpec {
     /// the predictor ([`CameraSpec::detection_latency_s`]).
     #[serde(default, skip_serializing_if = "Readout::is_full")]
     pub readout: Readout,
+    /// Whether the gripper is in the camera's view (true: every frame shows it where the
+    /// gantry has it then, and it can hide the ball; false: a view it never enters).
+    #[serde(default = "yes", skip_serializing_if = "is_yes")]
+    pub sees_gripper: bool,
     /// Fault: the probability that a frame never reaches the PC (a USB transfer lost, the
     /// driver's buffer overrun), each frame on its own (none: no frame is lost). A lost
     /// frame is a missing measurement: the tracker never sees it.
@@ -475,6 +479,10 @@ impl Readout {
 
 fn yes() -> bool {
     true
+}
+
+fn is_yes(b: &bool) -> bool {
+    *b
 }
 
 fn default_calibration() -> String {

@@ -79,3 +79,23 @@ fn lighting_faults_in_range_load_and_ideal_switches_them_off() {
     assert_eq!(a.light_step_probability, None);
     assert_eq!(a.light_flicker_amplitude, None);
 }
+
+/// Camera A sees the gripper unless the scene says otherwise; the default is not written
+/// back (a scene's text, and so its digest, stays as it was), the choice is.
+#[test]
+fn the_gripper_is_in_camera_a_s_view_unless_the_scene_says_not() {
+    let (_, got) = with_camera_a_line("");
+    let scene = got.unwrap();
+    assert!(scene.cameras.a.sees_gripper);
+    assert!(!scene.to_toml().unwrap().contains("sees_gripper"));
+    let (_, got) = with_camera_a_line("sees_gripper = false");
+    let mut scene = got.unwrap();
+    assert!(!scene.cameras.a.sees_gripper);
+    assert!(scene.to_toml().unwrap().contains("sees_gripper = false"));
+    // Not a noise source: `--ideal` leaves it.
+    scene.idealize();
+    assert!(!scene.cameras.a.sees_gripper);
+    let (_, got) = with_camera_a_line("sees_gripper = 1");
+    let e = got.unwrap_err().to_string();
+    assert!(e.contains("sees_gripper"), "{e}");
+}

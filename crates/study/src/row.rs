@@ -332,7 +332,8 @@ pub struct ThrowRow {
     /// Whether the gripper caught the object.
     pub caught: bool,
     /// Why not: `prediction_error`, `out_of_reach`, `not_detected`, `no_speed`, or a fault
-    /// event's `frames_lost`, `late_barrier_edge`, `lighting_change` (the bench's
+    /// event's `frames_lost`, `late_barrier_edge`, `lighting_change`, `hidden_by_gripper`
+    /// (the bench's
     /// `MissReason`; docs/formats.md).
     pub miss_reason: Option<String>,
     /// Predicted minus true passage position, horizontal (m).
