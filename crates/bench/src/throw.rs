@@ -471,11 +471,10 @@ fn run_closed_loop(
     let readback_before = renderer.total_timings().readback_s;
     let physics = timed(&mut clock.physics_s, || physics_throw(scene, seed))?;
     let schedule = Schedule::new(scene, seed, &physics, opts);
-    let lighting = Lighting::draw(scene, seed);
     let home = scene.cameras.a.sees_gripper.then(|| gripper_home(scene));
     let shots = CameraAShots::new(scene, &physics.flight, home)
-        .seen_from(bumped_pose(&scene.cameras.a, seed))
-        .lit_by(lighting);
+        .seen_from(schedule.a_pose)
+        .lit_by(schedule.a_lighting);
     let mut upfront = render_upfront(renderer, scene, &schedule, &shots, &mut clock)?;
     // The calibrated camera (Section IV-A), never the renderer's ground truth.
     let cal_cam: Camera = camera_a_for_loop(scene, renderer.context())?;
@@ -518,7 +517,8 @@ fn run_closed_loop(
     let events = FaultEvents {
         frames_lost: tracked.dropped,
         late_edges: physics.barriers.late_edges.iter().filter(|&&l| l).count(),
-        light_step_s: lighting
+        light_step_s: schedule
+            .a_lighting
             .step_time_s()
             .filter(|&t| last_frame_s.is_some_and(|last| t < last)),
         frames_hidden: 0,
@@ -688,9 +688,11 @@ impl<'a> CameraAShots<'a> {
 }
 
 /// Everything decided before the first frame of a throw, from the scene, the seed and
-/// the barrier speed: camera A's frame times and noise seeds, whether only the
-/// tracker's windows are rendered, and camera B's window around the passage expected
-/// from the barrier speed (never the truth), on B's own seeds.
+/// the barrier speed: camera A's frame times and noise seeds, what happens to its frames
+/// on their way (lost frames, timestamp errors), its pose (bumped or not) and its light
+/// (a step, a flicker), whether only the tracker's windows are rendered, and camera B's
+/// window around the passage expected from the barrier speed (never the truth), on B's
+/// own seeds.
 struct Schedule<'s> {
     /// Release (the device's trigger), s.
     t_launch_s: f64,
@@ -714,6 +716,10 @@ struct Schedule<'s> {
     /// What happens to camera A's frames on their way to the estimators: lost frames,
     /// timestamp errors, the centre error of real images.
     a_errors: FrameErrors,
+    /// Camera A's pose for this throw's frames (bumped after its calibration, if so).
+    a_pose: catchbench_camera::Pose,
+    /// The light camera A's scene gets during this throw (a step, a flicker).
+    a_lighting: Lighting,
     /// Half the tracker's window, px, when only the windows are rendered.
     window_half_px: Option<u32>,
     /// Camera B, when it observes the passage.
@@ -749,6 +755,8 @@ impl<'s> Schedule<'s> {
         let mut tracker_rng = stream(seed, Stream::Tracker);
         let a_tracker_seeds = a_times_s.iter().map(|_| tracker_rng.random()).collect();
         let a_errors = FrameErrors::draw(scene, seed, a_times_s.len());
+        let a_pose = bumped_pose(&scene.cameras.a, seed);
+        let a_lighting = Lighting::draw(scene, seed);
         let v0_measured_m_s = physics.barriers.speed_m_s(scene.barriers.spacing_m);
         let b = scene.cameras.b.as_ref().filter(|b| b.observe_passage);
         let b_seeds = BSeeds::new(seed);
@@ -770,6 +778,8 @@ impl<'s> Schedule<'s> {
             a_frame_seeds,
             a_tracker_seeds,
             a_errors,
+            a_pose,
+            a_lighting,
             window_half_px: scene.tracker.roi_half_size_px.filter(|_| opts.render_roi),
             b,
             b_seeds,
