@@ -255,6 +255,10 @@ fn the_centre_noise_moves_the_detections_by_its_sd() {
             GT,
             "--set",
             &format!("tracker.centre_noise_px={sd}"),
+            // After the deadline the gantry follows each run's own prediction; without
+            // the gripper in view the two runs' frames are the same.
+            "--set",
+            "cameras.a.sees_gripper=false",
             "--out",
             s(&out),
         ]);

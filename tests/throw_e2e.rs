@@ -567,13 +567,18 @@ fn a_bumped_camera_sees_the_ball_where_its_new_pose_puts_it() {
         fresh_dir("throw_e2e", "unbumped"),
         fresh_dir("throw_e2e", "bumped"),
     );
-    throw(&["--seed", "6", "--set", gt], &a);
+    // Without the gripper in view: after the deadline each run's gantry follows its own
+    // prediction, which the bump changes, and the gripper would hide different frames.
+    let no_gripper = "cameras.a.sees_gripper=false";
+    throw(&["--seed", "6", "--set", gt, "--set", no_gripper], &a);
     throw(
         &[
             "--seed",
             "6",
             "--set",
             gt,
+            "--set",
+            no_gripper,
             "--set",
             "cameras.a.bump_deg=[0.5, 0.0, 0.0]",
         ],
@@ -680,7 +685,11 @@ fn a_lighting_step_halves_the_light_from_its_time_on() {
 fn a_miss_the_lost_frames_caused_is_theirs() {
     let gt = "cameras.a.calibration=\"ground_truth\"";
     let b_off = "cameras.b.observe_passage=false";
-    let common = ["--seed", "4", "--set", gt, "--set", b_off];
+    // The gripper out of camera A's view: the ball behind it would be an event too.
+    let no_gripper = "cameras.a.sees_gripper=false";
+    let common = [
+        "--seed", "4", "--set", gt, "--set", b_off, "--set", no_gripper,
+    ];
     let clean = throw(&common, &fresh_dir("throw_e2e", "drops-none"));
     assert_eq!(clean["caught"], true);
     assert!(clean.get("fault_events").is_none(), "no events, no field");
