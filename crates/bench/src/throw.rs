@@ -1103,7 +1103,7 @@ impl ThrowStages<'_> {
                 return Ok(Vec::new());
             };
             let mut path = DeadlineMove::default();
-            let tracked = self.track_camera_a(rig, upfront, Some(log), &mut |t, dets, clock| {
+            let mut lane = |t: f64, dets: &[PixelObservation], clock: &mut StageTimes| {
                 // The paper policy's gantry rests at home until the deadline.
                 let moved = to_truth || t > self.schedule.deadline_s;
                 let gantry = moved
@@ -1112,7 +1112,11 @@ impl ThrowStages<'_> {
                     })
                     .flatten();
                 self.gripper_at(gantry, t)
-            })?;
+            };
+            let tracked = self
+                .track_camera_a(rig, upfront, log, &mut [&mut lane])?
+                .pop()
+                .ok_or_else(|| self.no_frame("no tracked sequence".to_owned()))?;
             return Ok(estimators
                 .iter()
                 .map(|est| {
@@ -1126,20 +1130,41 @@ impl ThrowStages<'_> {
                 })
                 .collect());
         }
-        let mut out = Vec::with_capacity(estimators.len());
-        let mut log = Some(log);
-        for est in estimators {
-            let est = est.as_ref();
-            let mut chain = self.replan_chain(est);
-            let tracked =
-                self.track_camera_a(rig, upfront, log.take(), &mut |t, dets, clock| {
-                    self.advance(&mut chain, clock, est, dets);
+        // One lane per estimator, in lockstep: frame k of every estimator is rendered in
+        // one submission (each with its own gripper), then tracked.
+        let mut chains: Vec<ReplanChain> = estimators
+            .iter()
+            .map(|e| self.replan_chain(e.as_ref()))
+            .collect();
+        let mut lanes: Vec<Box<GripperPath>> = chains
+            .iter_mut()
+            .zip(estimators)
+            .map(|(chain, est)| {
+                let lane = move |t: f64, dets: &[PixelObservation], clock: &mut StageTimes| {
+                    self.advance(chain, clock, est.as_ref(), dets);
                     self.gripper_at(Some(&chain.gantry), t)
-                })?;
-            self.advance(&mut chain, &mut rig.clock, est, &tracked.detections);
-            out.push((tracked, chain.motion()));
-        }
-        Ok(out)
+                };
+                Box::new(lane) as Box<GripperPath>
+            })
+            .collect();
+        let mut refs: Vec<&mut GripperPath> = lanes.iter_mut().map(|l| &mut **l).collect();
+        let tracked = self.track_camera_a(rig, upfront, log, &mut refs)?;
+        drop(refs);
+        drop(lanes);
+        Ok(chains
+            .into_iter()
+            .zip(estimators)
+            .zip(tracked)
+            .map(|((mut chain, est), tracked)| {
+                self.advance(
+                    &mut chain,
+                    &mut rig.clock,
+                    est.as_ref(),
+                    &tracked.detections,
+                );
+                (tracked, chain.motion())
+            })
+            .collect())
     }
 
     /// The gripper's centre in camera A's view at `t_s` under `gantry`'s plans (at home
@@ -1173,22 +1198,26 @@ impl ThrowStages<'_> {
     }
 
     /// Camera A's frames, each tracked with only its pixels, its time and the hint
-    /// from the detections that had arrived by then, the gripper in each where
-    /// `gripper_at(t, detections so far, clock)` says.
+    /// from the detections that had arrived by then, once per lane: lane `i`'s gripper is
+    /// where `lanes[i](t, its detections so far, clock)` says. The lanes go in lockstep:
+    /// frame k of every lane is rendered in one submission. The log keeps the first.
     fn track_camera_a(
         &self,
         rig: &mut Rig,
         upfront: &mut Upfront,
-        mut log: Option<&mut ThrowLog>,
-        gripper_at: &mut GripperPath,
-    ) -> Result<TrackedA, BenchError> {
+        log: &mut ThrowLog,
+        lanes: &mut [&mut GripperPath],
+    ) -> Result<Vec<TrackedA>, BenchError> {
         let s = self.schedule;
-        let mut tracked = TrackedA {
-            detections: Vec::new(),
-            frames_rendered: 0,
-            dropped: 0,
-            hidden: 0,
-        };
+        let mut tracked = vec![
+            TrackedA {
+                detections: Vec::new(),
+                frames_rendered: 0,
+                dropped: 0,
+                hidden: 0,
+            };
+            lanes.len()
+        ];
         let frames = s
             .a_times_s
             .iter()
@@ -1197,95 +1226,135 @@ impl ThrowStages<'_> {
         for (k, ((&t, &frame_seed), &tracker_seed)) in frames.enumerate() {
             if s.a_errors.is_dropped(k) {
                 // Lost on the way to the PC: the tracker never sees it.
-                if let Some(log) = log.as_deref_mut() {
-                    log.observations.push(self.a_row(t, None));
+                log.observations.push(self.a_row(t, None));
+                for lane in &mut tracked {
+                    lane.dropped += 1;
                 }
-                tracked.dropped += 1;
                 continue;
             }
-            let hint = timed(&mut rig.clock.estimators_s, || {
-                self.hinter.at(t, &tracked.detections)
-            });
-            let gripper = gripper_at(t, &tracked.detections, &mut rig.clock);
-            let (frame, crop) =
-                self.camera_a_frame(rig, upfront, k, t, frame_seed, hint.as_ref(), gripper)?;
-            let Some(bg) = crop.as_ref().or(upfront.background.as_ref()) else {
-                return Err(self.no_frame("no background frame".to_owned()));
-            };
-            tracked.frames_rendered += 1;
-            tracked.hidden += usize::from(self.ball_behind(gripper, t));
-            let detection = match &hint {
-                Some(h) => timed(&mut rig.clock.tracker_s, || {
-                    rig.tracker.detect(&frame, bg, h, tracker_seed)
-                })?,
-                None => None,
-            };
-            let detection = s.a_errors.with_centre_error(k, detection);
-            if let Some(log) = log.as_deref_mut() {
-                log.observations.push(self.a_row(t, detection.as_ref()));
+            let mut hints = Vec::with_capacity(lanes.len());
+            let mut grippers = Vec::with_capacity(lanes.len());
+            for (lane, seen) in lanes.iter_mut().zip(&tracked) {
+                hints.push(timed(&mut rig.clock.estimators_s, || {
+                    self.hinter.at(t, &seen.detections)
+                }));
+                grippers.push(lane(t, &seen.detections, &mut rig.clock));
             }
-            if let Some(d) = detection {
-                tracked.detections.push(PixelObservation {
-                    t_s: s.a_errors.stamped(k, t),
-                    u_px: d.u_px,
-                    v_px: d.v_px,
-                });
-            }
-            if let Some(log) = log.as_deref_mut().filter(|_| self.keep_frames) {
-                log.frames.push(frame);
+            let shots = self.camera_a_frames(rig, upfront, k, t, frame_seed, &hints, &grippers)?;
+            for (i, ((frame, crop), seen)) in shots.into_iter().zip(&mut tracked).enumerate() {
+                let Some(bg) = crop.as_ref().or(upfront.background.as_ref()) else {
+                    return Err(self.no_frame("no background frame".to_owned()));
+                };
+                seen.frames_rendered += 1;
+                seen.hidden += usize::from(self.ball_behind(grippers[i], t));
+                let detection = match &hints[i] {
+                    Some(h) => timed(&mut rig.clock.tracker_s, || {
+                        rig.tracker.detect(&frame, bg, h, tracker_seed)
+                    })?,
+                    None => None,
+                };
+                let detection = s.a_errors.with_centre_error(k, detection);
+                if let Some(d) = detection {
+                    seen.detections.push(PixelObservation {
+                        t_s: s.a_errors.stamped(k, t),
+                        u_px: d.u_px,
+                        v_px: d.v_px,
+                    });
+                }
+                if i == 0 {
+                    log.observations.push(self.a_row(t, detection.as_ref()));
+                    if self.keep_frames {
+                        log.frames.push(frame);
+                    }
+                }
             }
         }
         Ok(tracked)
     }
 
-    /// Camera A's frame `k` at `t_s` with the gripper at `gripper`, and the background
-    /// crop when only the tracker's window is rendered: exactly the pixels a full frame's
-    /// crop has (the sensor noise is keyed by sensor pixel), far fewer to render. The
-    /// background is the set-up's before the throw, with the gripper at home.
+    /// Camera A's frame `k` at `t_s` for each lane, the gripper where that lane has it,
+    /// and the background crop when only the tracker's window is rendered: exactly the
+    /// pixels a full frame's crop has (the sensor noise is keyed by sensor pixel), far
+    /// fewer to render. The background is the set-up's before the throw, with the
+    /// gripper at home. All are rendered in one submission.
     #[allow(clippy::too_many_arguments)]
-    fn camera_a_frame(
+    fn camera_a_frames(
         &self,
         rig: &mut Rig,
         upfront: &mut Upfront,
         k: usize,
         t_s: f64,
         frame_seed: u64,
-        hint: Option<&Hint>,
-        gripper: Option<[f64; 3]>,
-    ) -> Result<(Frame, Option<Frame>), BenchError> {
+        hints: &[Option<Hint>],
+        grippers: &[Option<[f64; 3]>],
+    ) -> Result<Vec<(Frame, Option<Frame>)>, BenchError> {
         let no_frame = || self.no_frame(format!("the renderer returned no frame for t = {t_s} s"));
         let shots = self.shots;
         let Some(half) = self.schedule.window_half_px else {
-            // Rendered up front with the gripper at home; else now, where it is.
-            if shots.gripper_center_m == gripper
-                && let Some(frame) = upfront.a_frames.get_mut(k).and_then(Option::take)
-            {
-                return Ok((frame, None));
+            // Rendered up front with the gripper at home (the one lane of `paper`); else
+            // now, where it is.
+            let upfront_frame = upfront.a_frames.get_mut(k).and_then(Option::take);
+            let mut requests = Vec::new();
+            let mut out: Vec<Option<Frame>> = Vec::with_capacity(grippers.len());
+            for &g in grippers {
+                match upfront_frame
+                    .as_ref()
+                    .filter(|_| shots.gripper_center_m == g)
+                {
+                    Some(f) => out.push(Some(f.clone())),
+                    None => {
+                        requests.push(shots.request_with_gripper(
+                            t_s,
+                            true,
+                            frame_seed,
+                            shots.full(),
+                            g,
+                        ));
+                        out.push(None);
+                    }
+                }
             }
-            let request = shots.request_with_gripper(t_s, true, frame_seed, shots.full(), gripper);
-            let frame = timed(&mut rig.clock.render_a_s, || {
-                rig.renderer.render(&[request])
-            })?
-            .pop();
-            return frame.map(|f| (f, None)).ok_or_else(no_frame);
+            let mut rendered = if requests.is_empty() {
+                Vec::new()
+            } else {
+                timed(&mut rig.clock.render_a_s, || rig.renderer.render(&requests))?
+            }
+            .into_iter();
+            return out
+                .into_iter()
+                .map(|f| {
+                    f.or_else(|| rendered.next())
+                        .map(|f| (f, None))
+                        .ok_or_else(no_frame)
+                })
+                .collect();
         };
-        let roi = self.window(half, hint);
-        let mut two = timed(&mut rig.clock.render_a_s, || {
-            rig.renderer.render(&[
-                shots.request(
-                    self.schedule.t_launch_s,
-                    false,
-                    self.schedule.a_background_seed,
-                    roi,
-                ),
-                shots.request_with_gripper(t_s, true, frame_seed, roi, gripper),
-            ])
-        })?
-        .into_iter();
-        match (two.next(), two.next()) {
-            (Some(bg), Some(f)) => Ok((f, Some(bg))),
-            _ => Err(no_frame()),
+        let requests: Vec<FrameRequest> = hints
+            .iter()
+            .zip(grippers)
+            .flat_map(|(hint, &g)| {
+                let roi = self.window(half, hint.as_ref());
+                [
+                    shots.request(
+                        self.schedule.t_launch_s,
+                        false,
+                        self.schedule.a_background_seed,
+                        roi,
+                    ),
+                    shots.request_with_gripper(t_s, true, frame_seed, roi, g),
+                ]
+            })
+            .collect();
+        let rendered = timed(&mut rig.clock.render_a_s, || rig.renderer.render(&requests))?;
+        if rendered.len() != requests.len() {
+            return Err(no_frame());
         }
+        let mut rendered = rendered.into_iter();
+        let mut out = Vec::with_capacity(grippers.len());
+        while let (Some(bg), Some(f)) = (rendered.next(), rendered.next()) {
+            out.push((f, Some(bg)));
+        }
+        Ok(out)
     }
 
     /// The tracker's window around the hint, else the whole sensor.

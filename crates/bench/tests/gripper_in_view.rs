@@ -11,11 +11,13 @@
 use std::path::Path;
 
 use catchbench_bench::{
-    ThrowOptions, ball_samples, physics_throw, render_geometry, run_throw, sensor_model,
+    ThrowOptions, ball_samples, physics_throw, render_geometry, run_throw, run_throw_estimators,
+    sensor_model,
 };
 use catchbench_camera::Point3;
+use catchbench_recorded::params::estimator_of;
 use catchbench_render::{BackendChoice, FrameRequest, GpuContext, Renderer};
-use catchbench_scene::{load_scene, parse_override};
+use catchbench_scene::{EstimatorKind, load_scene, parse_override};
 
 #[test]
 fn the_gripper_is_drawn_where_the_gantry_is() {
@@ -132,4 +134,44 @@ fn the_gripper_is_drawn_where_the_gantry_is() {
         counted, hidden_px,
         "frames counted hidden against frames whose centre pixel shows the gripper"
     );
+}
+
+/// Under `replan` the estimators are tracked in lockstep, each with its own frames (its
+/// own gripper) rendered in one submission with the others': an estimator's record is
+/// the same whether it runs alone or beside another.
+#[test]
+fn an_estimator_s_replanned_throw_does_not_depend_on_the_others() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
+    let set = |k: &str, v: &str| parse_override(&format!("{k}={v}")).unwrap();
+    let scene = load_scene(
+        &path,
+        &[
+            set("gantry.policy", "\"replan\""),
+            set("cameras.a.calibration", "\"ground_truth\""),
+        ],
+    )
+    .unwrap();
+    let ctx = GpuContext::new_blocking(BackendChoice::from_env().unwrap()).unwrap();
+    let mut renderer = Renderer::new(&ctx, &render_geometry(&scene)).unwrap();
+    let opts = ThrowOptions {
+        keep_frames: false,
+        frames_until_pass: false,
+        render_roi: true,
+    };
+    let of = |kind| estimator_of(&scene, kind);
+    for seed in [1, 2] {
+        let alone =
+            run_throw_estimators(&scene, seed, &mut renderer, opts, &[of(EstimatorKind::Ekf)])
+                .unwrap();
+        let beside = run_throw_estimators(
+            &scene,
+            seed,
+            &mut renderer,
+            opts,
+            &[of(EstimatorKind::Paper), of(EstimatorKind::Ekf)],
+        )
+        .unwrap();
+        assert_eq!(alone.records[0], beside.records[1], "seed {seed}");
+        assert!(beside.records[0].gantry_target_m != beside.records[1].gantry_target_m);
+    }
 }
