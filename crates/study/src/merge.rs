@@ -190,5 +190,43 @@ pub fn merge_with(dirs: &[PathBuf], out: &Path, opts: MergeOptions) -> Result<Su
         let units = sidecar::whole_units(spec.throws, spec.seed, &points);
         sidecar::merge(name, &shard_dirs, units, out)?;
     }
+    copy_kept_misses(&shard_dirs, out)?;
     crate::report::finish_dir(out, report)
+}
+
+/// Copies the missed throws each shard kept (`study --keep-misses`: `misses/throw_…/`,
+/// named by throw and sweep point, so no two shards share one) into the merged study,
+/// for its report's gallery.
+fn copy_kept_misses(shards: &[&Path], out: &Path) -> Result<(), StudyError> {
+    for shard in shards {
+        let from = shard.join(crate::report::MISSES_DIR);
+        let Ok(entries) = std::fs::read_dir(&from) else {
+            continue;
+        };
+        for entry in entries {
+            let entry = entry.map_err(io_err(&from))?;
+            if entry.path().is_dir() {
+                copy_dir(
+                    &entry.path(),
+                    &out.join(crate::report::MISSES_DIR).join(entry.file_name()),
+                )?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Copies the folder `from` (its files and subfolders) to `to`.
+fn copy_dir(from: &Path, to: &Path) -> Result<(), StudyError> {
+    std::fs::create_dir_all(to).map_err(io_err(to))?;
+    for entry in std::fs::read_dir(from).map_err(io_err(from))? {
+        let entry = entry.map_err(io_err(from))?;
+        let (src, dst) = (entry.path(), to.join(entry.file_name()));
+        if src.is_dir() {
+            copy_dir(&src, &dst)?;
+        } else {
+            std::fs::copy(&src, &dst).map_err(io_err(&dst))?;
+        }
+    }
+    Ok(())
 }

@@ -38,9 +38,27 @@ fn four_shards_in_process_merge_to_the_single_run() {
         run_study(&spec(THROWS), &o, &dir, &runner(true)).unwrap();
         dirs.push(dir);
     }
+    // The missed throws each shard kept (`study --keep-misses`) go with the merge.
+    for (k, dir) in dirs.iter().enumerate() {
+        let kept = dir
+            .join("misses")
+            .join(format!("throw_00000{k}_p0"))
+            .join("frames");
+        std::fs::create_dir_all(&kept).unwrap();
+        std::fs::write(kept.join("a_0000.png"), format!("shard {k}")).unwrap();
+    }
     let out = scratch("shards_inproc_merged").join("merged");
     merge(&dirs, &out, false).unwrap();
     assert_same(&one, &out);
+    for (k, _) in dirs.iter().enumerate() {
+        let kept = out.join(format!("misses/throw_00000{k}_p0/frames/a_0000.png"));
+        assert_eq!(
+            read(&kept),
+            format!("shard {k}").into_bytes(),
+            "{}",
+            kept.display()
+        );
+    }
 
     // Missing shard.
     let out2 = scratch("shards_missing").join("m");
