@@ -1103,7 +1103,7 @@ impl ThrowStages<'_> {
                 return Ok(Vec::new());
             };
             let mut path = DeadlineMove::default();
-            let mut lane = |t: f64, dets: &[PixelObservation], clock: &mut StageTimes| {
+            let lane = |t: f64, dets: &[PixelObservation], clock: &mut StageTimes| {
                 // The paper policy's gantry rests at home until the deadline.
                 let moved = to_truth || t > self.schedule.deadline_s;
                 let gantry = moved
@@ -1114,7 +1114,7 @@ impl ThrowStages<'_> {
                 self.gripper_at(gantry, t)
             };
             let tracked = self
-                .track_camera_a(rig, upfront, log, &mut [&mut lane])?
+                .track_camera_a(rig, upfront, log, &mut [Box::new(lane)])?
                 .pop()
                 .ok_or_else(|| self.no_frame("no tracked sequence".to_owned()))?;
             return Ok(estimators
@@ -1147,9 +1147,8 @@ impl ThrowStages<'_> {
                 Box::new(lane) as Box<GripperPath>
             })
             .collect();
-        let mut refs: Vec<&mut GripperPath> = lanes.iter_mut().map(|l| &mut **l).collect();
-        let tracked = self.track_camera_a(rig, upfront, log, &mut refs)?;
-        drop(refs);
+        let tracked = self.track_camera_a(rig, upfront, log, &mut lanes)?;
+        // The lanes borrow the chains: done with them, the chains finish.
         drop(lanes);
         Ok(chains
             .into_iter()
@@ -1206,7 +1205,7 @@ impl ThrowStages<'_> {
         rig: &mut Rig,
         upfront: &mut Upfront,
         log: &mut ThrowLog,
-        lanes: &mut [&mut GripperPath],
+        lanes: &mut [Box<GripperPath>],
     ) -> Result<Vec<TrackedA>, BenchError> {
         let s = self.schedule;
         let mut tracked = vec![

@@ -19,6 +19,9 @@ use catchbench_recorded::params::estimator_of;
 use catchbench_render::{BackendChoice, FrameRequest, GpuContext, Renderer};
 use catchbench_scene::{EstimatorKind, load_scene, parse_override};
 
+mod common;
+use common::gripper_at;
+
 #[test]
 fn the_gripper_is_drawn_where_the_gantry_is() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
@@ -57,13 +60,7 @@ fn the_gripper_is_drawn_where_the_gantry_is() {
         .rfind(|f| f.camera == "a" && f.roi.len() == 752 * 480)
         .expect("camera A's frames");
     let t = frame.t_mid_s;
-    let at = |row: usize| out.gantry[row].state;
-    let k = out.gantry.iter().position(|r| r.t_s > t).unwrap();
-    let (a, b) = (&out.gantry[k - 1], &out.gantry[k]);
-    let w = (t - a.t_s) / (b.t_s - a.t_s);
-    let y = at(k - 1).y_m + w * (at(k).y_m - at(k - 1).y_m);
-    let z = at(k - 1).z_m + w * (at(k).z_m - at(k - 1).z_m);
-    let gripper = Point3::new(scene.gate.x_m, y, z);
+    let gripper = Point3::from(gripper_at(&scene, &out.gantry, t));
     let mut without_gripper = |t: f64| {
         renderer
             .render(&[FrameRequest {

@@ -31,7 +31,7 @@
 use std::path::Path;
 
 use catchbench_bench::{
-    GantryRow, ThrowOptions, frame_times, physics_throw, render_geometry, run_throw, sensor_model,
+    ThrowOptions, frame_times, physics_throw, render_geometry, run_throw, sensor_model,
 };
 use catchbench_camera::{Camera, Point3, Roi};
 use catchbench_recorded::params::tracker_params;
@@ -40,6 +40,9 @@ use catchbench_scene::load_scene;
 use catchbench_study::{Stream, stream};
 use catchbench_vision::{Hint, Tracker};
 use rand::RngExt;
+
+mod common;
+use common::gripper_at;
 
 /// Throws rendered (each ~27 frames from release to the gate, ~26 fully in view).
 const THROWS: u64 = 40;
@@ -74,24 +77,6 @@ fn fully_in_view(
     let covered = cam.depth(&b) > cam.depth(&g)
         && (uv[0] - g_uv[0]).hypot(uv[1] - g_uv[1]) < r + g_r + MARGIN_PX;
     (!covered).then_some((uv, r))
-}
-
-/// Where the gripper is at `t_s`: the gantry's trace (every 1 ms) interpolated; after
-/// the deadline it moves to the prediction, where the ball comes.
-fn gripper_at(scene: &catchbench_scene::Scene, trace: &[GantryRow], t_s: f64) -> [f64; 3] {
-    let k = trace
-        .iter()
-        .position(|r| r.t_s > t_s)
-        .unwrap_or(trace.len() - 1)
-        .max(1);
-    let (a, b) = (&trace[k - 1], &trace[k]);
-    let w = ((t_s - a.t_s) / (b.t_s - a.t_s)).clamp(0.0, 1.0);
-    let lerp = |p: f64, q: f64| p + w * (q - p);
-    [
-        scene.gate.x_m,
-        lerp(a.state.y_m, b.state.y_m),
-        lerp(a.state.z_m, b.state.z_m),
-    ]
 }
 
 #[test]
@@ -130,6 +115,7 @@ fn tracker_meets_its_targets_on_rendered_frames() {
                 &cam,
                 row.true_m,
                 scene.object.radius_m,
+                // After the deadline the gripper moves to the prediction, where the ball comes.
                 gripper_at(&scene, &out.gantry, row.t_s),
                 scene.gantry.gripper_radius_m,
             ) else {
