@@ -89,6 +89,7 @@ struct FrameGpu {
     ball_job: [u32; 4],
     grip_job: [u32; 4],
     grip: [u32; 4],
+    starts: [u32; 4],
 }
 
 #[repr(C)]
@@ -381,6 +382,7 @@ fn frame_gpu(
         ball_job: [0; 4],
         grip_job: [0; 4],
         grip: [0; 4],
+        starts: [0; 4],
     })
 }
 
@@ -389,6 +391,21 @@ fn pcg(v: u32) -> u32 {
     let s = v.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
     let w = ((s >> ((s >> 28) + 4)) ^ s).wrapping_mul(277_803_737);
     (w >> 22) ^ w
+}
+
+/// Lays each pass's jobs (background, gripper, ball) of all frames end to end: each
+/// frame's `starts` is where its jobs begin, `starts[3]` the number of frames (the shader
+/// finds a pixel's frame by these). Returns each pass's pixels in all.
+fn lay_jobs_end_to_end(frames: &mut [FrameGpu]) -> [u64; 3] {
+    let n = frames.len() as u32;
+    let mut at = [0_u32; 3];
+    for fr in frames.iter_mut() {
+        fr.starts = [at[0], at[1], at[2], n];
+        at[0] += fr.cache[1];
+        at[1] += fr.grip[1];
+        at[2] += fr.cache[3];
+    }
+    at.map(u64::from)
 }
 
 /// What the background pass reads of a frame: the camera (pose, intrinsics, distortion,
@@ -531,11 +548,13 @@ pub struct Renderer {
     gripper: crate::Disc,
     layout: wgpu::BindGroupLayout,
     scene_buf: wgpu::Buffer,
-    /// The ball texture's texels (kept to re-upload when the data buffer grows).
-    texels: Vec<f32>,
+    /// The ball texture's texels at the start of the data buffer (the caches follow).
+    texel_count: u64,
     /// The texture, then the background caches.
     data_buf: wgpu::Buffer,
     caches: Vec<BgCache>,
+    /// Pixels of the static scene traced into the caches so far.
+    traced_px: u64,
     /// Counts `render` calls (the caches' LRU clock).
     batch: u64,
     frames_buf: wgpu::Buffer,
@@ -585,6 +604,9 @@ fn check_scope(scope: wgpu::ErrorScopeGuard, during: &'static str) -> Result<(),
 
 const STORAGE_IN: wgpu::BufferUsages =
     wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_DST);
+
+/// The data buffer's (texture and caches): copied into a larger one when it grows.
+const DATA_USAGE: wgpu::BufferUsages = STORAGE_IN.union(wgpu::BufferUsages::COPY_SRC);
 
 impl Renderer {
     /// Builds the pipeline and uploads the static scene and the ball texture.
@@ -658,7 +680,7 @@ impl Renderer {
             device,
             "texture and background caches",
             (texels.len() * 4) as u64,
-            STORAGE_IN,
+            DATA_USAGE,
         );
         ctx.queue
             .write_buffer(&data_buf, 0, bytemuck::cast_slice(&texels));
@@ -697,6 +719,7 @@ impl Renderer {
         Ok(Self {
             timings: RenderTimings::default(),
             total: RenderTimings::default(),
+            traced_px: 0,
             ctx: ctx.clone(),
             ball_radius_m: scene.ball_radius_m,
             pipeline,
@@ -706,7 +729,7 @@ impl Renderer {
             gripper: scene.gripper,
             layout,
             scene_buf,
-            texels,
+            texel_count: texels.len() as u64,
             data_buf,
             caches: Vec::new(),
             batch: 0,
@@ -753,20 +776,30 @@ impl Renderer {
         self.total
     }
 
+    /// Pixels of the static scene (the background caches) traced so far: each camera
+    /// pose's pixels once, unless its cache had to be dropped.
+    pub fn traced_background_px(&self) -> u64 {
+        self.traced_px
+    }
+
     /// Grows the per-batch buffers to hold at least the given sizes (bytes).
     fn ensure_capacity(&mut self, frames: u64, balls: u64, out: u64, data: u64) {
         let device = &self.ctx.device;
         let mut rebind = false;
         if self.data_buf.size() < data {
-            self.data_buf = make_buffer(
+            let grown = make_buffer(
                 device,
                 "texture and background caches",
                 data.next_multiple_of(1 << 20),
-                STORAGE_IN,
+                DATA_USAGE,
             );
-            self.ctx
-                .queue
-                .write_buffer(&self.data_buf, 0, bytemuck::cast_slice(&self.texels));
+            // The texture and the tiles traced so far come along.
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("catchbench-render grow the caches"),
+            });
+            encoder.copy_buffer_to_buffer(&self.data_buf, 0, &grown, 0, self.data_buf.size());
+            self.ctx.queue.submit([encoder.finish()]);
+            self.data_buf = grown;
             rebind = true;
         }
         let grow = |size: u64| size.next_power_of_two();
@@ -834,9 +867,9 @@ impl Renderer {
             self.caches.sort_by_key(|c| std::cmp::Reverse(c.last_used));
             self.caches.truncate(MAX_CACHES);
         }
-        let tex_floats = (self.texels.len() as u64).next_multiple_of(64);
+        let tex_floats = self.texel_count.next_multiple_of(64);
         let max_bytes = self.ctx.device.limits().max_storage_buffer_binding_size;
-        for attempt in 0..2 {
+        for _ in 0..2 {
             let mut indices = Vec::with_capacity(frames.len());
             for (fr, req) in frames.iter().zip(requests) {
                 let (w, h) = (
@@ -896,11 +929,14 @@ impl Renderer {
                 .map(|c| c.offset + c.floats())
                 .max()
                 .unwrap_or(tex_floats);
-            if 4 * end <= self.data_buf.size() || (attempt == 1 && 4 * end <= max_bytes) {
+            // The buffer grows to hold every live cache (camera A's and camera B's
+            // must not evict each other whenever a batch holds one camera only).
+            if 4 * end <= max_bytes {
                 self.ensure_capacity(0, 0, 0, 4 * end);
                 return Ok(indices);
             }
-            // Does not fit: start again with only this batch's caches, packed.
+            // More than the device binds: start again with only this batch's caches,
+            // packed.
             self.caches.clear();
         }
         Err(RenderError::BatchTooLarge {
@@ -949,7 +985,6 @@ impl Renderer {
         // The ball pass's radiance: one word per pixel of the ball's box within the ROI,
         // after the frames' pixels in the output buffer.
         let mut ball_word = word_offset;
-        let mut max_ball_px: u64 = 0;
         for (fr, req) in frames_gpu.iter_mut().zip(requests) {
             if req.ball_samples.is_empty() {
                 continue;
@@ -964,12 +999,10 @@ impl Renderer {
             })?;
             fr.cache[3] = w * h;
             ball_word += u64::from(w * h);
-            max_ball_px = max_ball_px.max(u64::from(w * h));
         }
         // The gripper pass's sub-rays: GRIP_WORDS words per pixel of the gripper's box
         // within the ROI, after the ball pass's words.
         let mut grip_word = ball_word;
-        let mut max_grip_px: u64 = 0;
         for (fr, req) in frames_gpu.iter_mut().zip(requests) {
             let Some(g) = req.gripper_center_m else {
                 continue;
@@ -990,7 +1023,6 @@ impl Renderer {
                 0,
             ];
             grip_word += GRIP_WORDS * u64::from(w * h);
-            max_grip_px = max_grip_px.max(u64::from(w * h));
         }
         let total_bytes = word_offset * 4;
         let out_bytes = grip_word * 4;
@@ -1016,7 +1048,6 @@ impl Renderer {
             balls_gpu.push(BallGpu::zeroed());
         }
         let cache_indices = self.assign_caches(&frames_gpu, requests)?;
-        let mut max_job_px: u64 = 0;
         for ((fr, req), &i) in frames_gpu.iter_mut().zip(requests).zip(&cache_indices) {
             let cache = &mut self.caches[i];
             let job = cache.claim(req.roi);
@@ -1029,8 +1060,9 @@ impl Renderer {
                 bytes: 4 * cache.offset,
             })?;
             fr.cache[1] = px;
-            max_job_px = max_job_px.max(u64::from(px));
+            self.traced_px += u64::from(px);
         }
+        let [bg_px, grip_px, ball_px] = lay_jobs_end_to_end(&mut frames_gpu);
         self.ensure_capacity(
             std::mem::size_of_val(frames_gpu.as_slice()) as u64,
             std::mem::size_of_val(balls_gpu.as_slice()) as u64,
@@ -1048,13 +1080,13 @@ impl Renderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("catchbench-render batch"),
         });
-        // The background, gripper and ball passes stride over jobs larger than the
-        // dispatch; each runs only when some frame has pixels for it.
-        let frames_n = requests.len() as u32;
+        // The background, gripper and ball passes run over all frames' jobs end to end
+        // (striding where they are larger than the dispatch); each runs only when some
+        // frame has pixels for it.
         for (label, pipeline, px) in [
-            ("background", &self.bg_pipeline, max_job_px),
-            ("gripper", &self.grip_pipeline, max_grip_px),
-            ("ball", &self.ball_pipeline, max_ball_px),
+            ("background", &self.bg_pipeline, bg_px),
+            ("gripper", &self.grip_pipeline, grip_px),
+            ("ball", &self.ball_pipeline, ball_px),
         ] {
             if px == 0 {
                 continue;
@@ -1066,7 +1098,7 @@ impl Renderer {
             });
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.dispatch_workgroups(groups as u32, frames_n, 1);
+            pass.dispatch_workgroups(groups as u32, 1, 1);
         }
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {

@@ -77,6 +77,8 @@ struct FrameParams {
     ball_job: vec4<u32>,  // ball job rectangle (bounding box within the ROI)
     grip_job: vec4<u32>,  // gripper job rectangle (its bounding box within the ROI)
     grip: vec4<u32>,      // gripper pass's offset in out_words, its job's pixels
+    starts: vec4<u32>,    // where this frame's jobs start among all frames' jobs laid end to
+                          // end: background, gripper, ball pixels; w: frames in the batch
 }
 
 struct BallGpu {
@@ -465,14 +467,42 @@ fn in_grip_job(fr: FrameParams, sx: u32, sy: u32) -> bool {
     return sx - fr.grip_job.x < fr.grip_job.z && sy - fr.grip_job.y < fr.grip_job.w;
 }
 
+// The background, gripper and ball passes run over all frames' jobs laid end to end, so
+// that every workgroup has the same work wherever the pixels are (one frame's job, or a
+// small job beside an empty one, would leave some of a CPU rasteriser's threads idle).
+// `which` is the pass (0 background, 1 gripper, 2 ball); the frame whose job holds pixel
+// q of those is the last to start at or before it (a frame with no job starts where the
+// next does).
+fn frame_of(q: u32, which: u32) -> u32 {
+    var lo = 0u;
+    var hi = frames[0].starts.w;
+    while (hi - lo > 1u) {
+        let mid = (lo + hi) / 2u;
+        if (frames[mid].starts[which] <= q) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+// All frames' job pixels of pass `which` (`px` the last frame's).
+fn pass_pixels(which: u32, last: FrameParams, px: u32) -> u32 {
+    return last.starts[which] + px;
+}
+
 @compute @workgroup_size(64)
 fn gripper(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
-    let fr = frames[gid.y];
+    let last = frames[frames[0].starts.w - 1u];
+    let total = pass_pixels(1u, last, last.grip.y);
     let stride = groups.x * 64u;
-    for (var p = gid.x; p < fr.grip.y; p = p + stride) {
+    for (var q = gid.x; q < total; q = q + stride) {
+        let fr = frames[frame_of(q, 1u)];
+        let p = q - fr.starts.y;
         let sx = fr.grip_job.x + p % fr.grip_job.z;
         let sy = fr.grip_job.y + p / fr.grip_job.z;
         let c = coarse_rays(fr, undistort(fr, sx, sy), true);
@@ -490,9 +520,12 @@ fn background(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
-    let fr = frames[gid.y];
+    let last = frames[frames[0].starts.w - 1u];
+    let total = pass_pixels(0u, last, last.cache.y);
     let stride = groups.x * 64u;
-    for (var p = gid.x; p < fr.cache.y; p = p + stride) {
+    for (var q = gid.x; q < total; q = q + stride) {
+        let fr = frames[frame_of(q, 0u)];
+        let p = q - fr.starts.x;
         let sx = fr.job.x + p % fr.job.z;
         let sy = fr.job.y + p / fr.job.z;
         let lens = undistort(fr, sx, sy);
@@ -603,9 +636,12 @@ fn ball(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
-    let fr = frames[gid.y];
+    let last = frames[frames[0].starts.w - 1u];
+    let total = pass_pixels(2u, last, last.cache.w);
     let stride = groups.x * 64u;
-    for (var p = gid.x; p < fr.cache.w; p = p + stride) {
+    for (var q = gid.x; q < total; q = q + stride) {
+        let fr = frames[frame_of(q, 2u)];
+        let p = q - fr.starts.z;
         let sx = fr.ball_job.x + p % fr.ball_job.z;
         let sy = fr.ball_job.y + p / fr.ball_job.z;
         out_words[fr.cache.z + p] = bitcast<u32>(ball_radiance(fr, sx, sy));
