@@ -1,7 +1,7 @@
 //! divan benches of the stages of a throw on the paper scene: physics only (launch to
 //! gate), a camera A frame (full and 128x128 window) on the paper scene and on a one-disc
 //! scene as the floor, the tracker with and without the predictor's hint, and the
-//! closed loop. Run: `cargo bench -p catchbench-bench`. (`catchbench bench` prints the
+//! closed loop, one throw at a time and in lockstep batches. Run: `cargo bench -p catchbench-bench`. (`catchbench bench` prints the
 //! same figures as ratios from one process.)
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -9,13 +9,15 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
-use catchbench_bench::{ThrowOptions, physics_throw, render_geometry, run_throw, sensor_model};
+use catchbench_bench::{
+    ThrowOptions, physics_throw, render_geometry, run_throw, run_throw_batch, sensor_model,
+};
 use catchbench_camera::{Point3, Roi};
-use catchbench_recorded::params::tracker_params;
+use catchbench_recorded::params::{estimator_of, tracker_params};
 use catchbench_render::{
     BackendChoice, BallSample, FrameRequest, GpuContext, Renderer, SceneGeometry,
 };
-use catchbench_scene::{Scene, load_scene};
+use catchbench_scene::{EstimatorKind, Scene, load_scene};
 use catchbench_vision::{Hint, Tracker};
 
 fn main() {
@@ -149,5 +151,30 @@ fn closed_loop_throw(b: divan::Bencher) {
     b.bench_local(|| {
         seed += 1;
         run_throw(scene(), seed, &mut r, opts).unwrap()
+    });
+}
+
+/// Throws as a study runs them (paper, lsq, ekf on the tracker's windows), one at a time
+/// (`batch` 1) or in lockstep batches; each sample is 16 throws.
+#[divan::bench(args = [1, 4, 16], sample_count = 3, sample_size = 1)]
+fn closed_loop_throws_in_batches(b: divan::Bencher, batch: usize) {
+    let scene = scene();
+    let mut r = Renderer::new(ctx(), &render_geometry(scene)).unwrap();
+    let opts = ThrowOptions {
+        keep_frames: false,
+        frames_until_pass: false,
+        render_roi: true,
+    };
+    let ests: Vec<_> = [EstimatorKind::Paper, EstimatorKind::Lsq, EstimatorKind::Ekf]
+        .into_iter()
+        .map(|k| estimator_of(scene, k))
+        .collect();
+    let mut first = 0_u64;
+    b.bench_local(|| {
+        let seeds: Vec<u64> = (first..first + 16).collect();
+        first += 16;
+        for chunk in seeds.chunks(batch) {
+            run_throw_batch(scene, chunk, &mut r, opts, &ests).unwrap();
+        }
     });
 }

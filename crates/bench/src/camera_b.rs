@@ -31,41 +31,78 @@ pub fn b_frame_times(scene: &Scene, b: &CameraBSpec, t_expected_s: f64) -> Vec<(
     )
 }
 
-/// Renders `requests` (camera B's background, then its window's frames in time order,
-/// as [`b_requests`] makes them) only as far as the trigger needs: frame by frame until
-/// a frame past the plane follows another frame. The trigger and the crossing time from
-/// this prefix are those of the whole window (each frame's detection depends on that
-/// frame and the background alone, and the trigger is the first frame past the plane,
-/// with the frame before it); when the prefix has no such frame, the whole window is
-/// rendered, as [`widen_until_trigger`] expects.
-pub fn render_until_trigger(
-    renderer: &mut Renderer,
-    scene: &Scene,
-    b: &CameraBSpec,
-    requests: &[FrameRequest],
-) -> Result<Vec<Frame>, catchbench_render::RenderError> {
-    let line = plane_line(&b.camera(), scene);
-    let Some((first, _)) = requests.split_at_checked(2) else {
-        return renderer.render(requests);
-    };
-    let mut frames = renderer.render(first)?;
-    let mut obs = detect_b(b, &frames);
-    while frames.len() < requests.len() {
-        if let Some(l) = &line
-            && find_trigger(&obs, l).is_some_and(|t| t.index > 0)
-        {
-            break;
+/// Camera B's frames of one throw (its background, then its window's frames in time
+/// order, as [`b_requests`] makes them) rendered only as far as the trigger needs: frame
+/// by frame until a frame past the plane follows another frame. The trigger and the
+/// crossing time from this prefix are those of the whole window (each frame's detection
+/// depends on that frame and the background alone, and the trigger is the first frame
+/// past the plane, with the frame before it); when the prefix has no such frame, the
+/// whole window is rendered, as [`widen_until_trigger`] expects.
+///
+/// It renders nothing itself: [`Self::next`] says what to render, [`Self::take`] gets
+/// it, so that the throws of a batch render their next strips in one submission.
+#[derive(Debug)]
+pub struct UntilTrigger<'r> {
+    b: &'r CameraBSpec,
+    line: Option<PlaneLine>,
+    requests: &'r [FrameRequest],
+    started: bool,
+    frames: Vec<Frame>,
+    obs: Vec<BFrame>,
+}
+
+impl<'r> UntilTrigger<'r> {
+    /// Nothing rendered yet of `requests`, camera B's in `scene`.
+    pub fn new(scene: &Scene, b: &'r CameraBSpec, requests: &'r [FrameRequest]) -> Self {
+        Self {
+            b,
+            line: plane_line(&b.camera(), scene),
+            requests,
+            started: false,
+            frames: Vec::new(),
+            obs: Vec::new(),
         }
-        let next = renderer.render(&requests[frames.len()..=frames.len()])?;
-        if let (Some(bg), Some(f)) = (frames.first(), next.first()) {
-            obs.push(BFrame {
+    }
+
+    /// The requests to render next: the background and the first frame, then one frame
+    /// at a time; none once the trigger is held or the window is rendered.
+    pub fn next(&self) -> &'r [FrameRequest] {
+        let n = self.frames.len();
+        if !self.started {
+            return self.requests.get(..2).unwrap_or(self.requests);
+        }
+        let triggered = || {
+            self.line
+                .as_ref()
+                .is_some_and(|l| find_trigger(&self.obs, l).is_some_and(|t| t.index > 0))
+        };
+        if n < 2 || n >= self.requests.len() || triggered() {
+            return &[];
+        }
+        &self.requests[n..=n]
+    }
+
+    /// The frames of the last [`Self::next`], rendered.
+    pub fn take(&mut self, frames: Vec<Frame>) {
+        if !self.started {
+            self.started = true;
+            self.obs = detect_b(self.b, &frames);
+            self.frames = frames;
+            return;
+        }
+        if let (Some(bg), Some(f)) = (self.frames.first(), frames.first()) {
+            self.obs.push(BFrame {
                 t_s: f.t_mid_s,
-                detection: detect_in_strip(f, bg, b.motion_threshold_dn),
+                detection: detect_in_strip(f, bg, self.b.motion_threshold_dn),
             });
         }
-        frames.extend(next);
+        self.frames.extend(frames);
     }
-    Ok(frames)
+
+    /// The frames rendered: the background first, then in time order.
+    pub fn into_frames(self) -> Vec<Frame> {
+        self.frames
+    }
 }
 
 /// Widenings of B's window when its frames do not hold the trigger (or hold it in

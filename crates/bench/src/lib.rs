@@ -58,10 +58,13 @@ pub use rerun_log::{RERUN_TIMELINE, write_rerun};
 pub use score::score;
 pub use setup::{ball_samples, render_geometry, sensor_model};
 pub use snapshot::{CameraId, FrameTruth, render_snapshot};
-pub use study::{BenchRunner, report_index, row, scene_digest, write_measurement_setup};
+pub use study::{
+    BenchRunner, STUDY_BATCH, report_index, row, scene_digest, write_measurement_setup,
+};
 pub use throw::{
     EstimatorInputs, GantryRow, MissReason, ObservationRow, PhysicsThrow, StageTimes, ThrowOptions,
-    ThrowOutcome, ThrowRecord, frame_times, physics_throw, run_throw, run_throw_estimators,
+    ThrowOutcome, ThrowRecord, frame_times, physics_throw, run_throw, run_throw_batch,
+    run_throw_estimators,
 };
 
 /// Errors of the closed loop.

@@ -12,7 +12,10 @@ use serde::Serialize;
 
 use crate::BenchError;
 use crate::setup::{render_geometry, sensor_model};
-use crate::throw::{StageTimes, ThrowOptions, physics_throw, run_throw, run_throw_estimators};
+use crate::study::STUDY_BATCH;
+use crate::throw::{
+    StageTimes, ThrowOptions, physics_throw, run_throw, run_throw_batch, run_throw_estimators,
+};
 use catchbench_recorded::params::{estimator_of, tracker_params};
 
 /// One measured figure.
@@ -37,8 +40,9 @@ pub struct PerfReport {
     pub adapter: String,
     /// The figures.
     pub figures: Vec<Figure>,
-    /// The closed loop as a study runs it, one worker thread: the mean wall-clock time
-    /// per throw in each stage, s.
+    /// The closed loop as a study runs it, one worker thread in lockstep batches: the
+    /// mean wall-clock time per throw in each stage, s (a batch's renders shared among
+    /// its throws by their pixels).
     pub stages_per_throw: StageTimes,
     /// The process's peak resident memory, MiB (Linux's VmHWM), after every figure.
     pub peak_rss_mib: Option<f64>,
@@ -50,12 +54,14 @@ const STUDY_ESTIMATORS: [EstimatorKind; 3] =
 
 /// Closed-loop throws exactly as `catchbench study` runs them (the tracker's windows,
 /// frames until the deadline, every estimator on the same detections), on `threads`
-/// workers with a renderer each on the shared context, `per_thread` throws each after
-/// one warm-up throw. Returns the seconds the timed throws took and their stage times.
+/// workers with a renderer each on the shared context, `per_thread` throws each, in
+/// lockstep batches of `batch`, after one warm-up throw. Returns the seconds the timed
+/// throws took and their stage times.
 fn study_throws(
     scene: &Scene,
     ctx: &GpuContext,
     threads: usize,
+    batch: usize,
     per_thread: usize,
 ) -> Result<(f64, StageTimes), BenchError> {
     let opts = ThrowOptions {
@@ -83,10 +89,13 @@ fn study_throws(
             .map(|(k, r)| {
                 s.spawn(move || {
                     let mut sum = StageTimes::default();
-                    for i in 0..per_thread {
-                        let seed = 2000 + (k * per_thread + i) as u64;
-                        let o = run_throw_estimators(scene, seed, r, opts, ests)?;
-                        sum.add(&o.times);
+                    let seeds: Vec<u64> = (0..per_thread)
+                        .map(|i| 2000 + (k * per_thread + i) as u64)
+                        .collect();
+                    for seeds in seeds.chunks(batch.max(1)) {
+                        for o in run_throw_batch(scene, seeds, r, opts, ests)? {
+                            sum.add(&o.times);
+                        }
                     }
                     Ok(sum)
                 })
@@ -340,21 +349,23 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
         figures.push(versus(b.clone(), a));
     }
 
-    // The closed loop as a study runs it, on one and on two worker threads.
-    let per_thread = 8 * scale;
-    let (secs_1, stages) = study_throws(scene, ctx, 1, per_thread)?;
-    let one = figure(
-        "closed-loop throw as in a study (paper, lsq, ekf; 1 thread)",
-        per_thread,
-        secs_1,
-    );
-    let (secs_2, _) = study_throws(scene, ctx, 2, per_thread)?;
-    let two = figure(
-        "closed-loop throw as in a study (paper, lsq, ekf; 2 threads)",
-        2 * per_thread,
-        secs_2,
-    );
-    figures.push(one.clone());
+    // The closed loop as a study runs it: one throw at a time on one worker thread,
+    // then in lockstep batches on one and on two.
+    let per_thread = STUDY_BATCH * scale;
+    let name = |threads: usize, batch: usize| {
+        let thread_s = if threads == 1 { "thread" } else { "threads" };
+        format!(
+            "closed-loop throw as in a study (paper, lsq, ekf; {threads} {thread_s}, batches of {batch})"
+        )
+    };
+    let (secs, _) = study_throws(scene, ctx, 1, 1, per_thread)?;
+    let alone = figure(&name(1, 1), per_thread, secs);
+    let (secs, stages) = study_throws(scene, ctx, 1, STUDY_BATCH, per_thread)?;
+    let one = figure(&name(1, STUDY_BATCH), per_thread, secs);
+    let (secs, _) = study_throws(scene, ctx, 2, STUDY_BATCH, per_thread)?;
+    let two = figure(&name(2, STUDY_BATCH), 2 * per_thread, secs);
+    figures.push(alone.clone());
+    figures.push(versus(one.clone(), &alone));
     figures.push(versus(two, &one));
     Ok(PerfReport {
         adapter: ctx.describe(),

@@ -7,16 +7,21 @@ use std::path::{Path, PathBuf};
 
 use catchbench_render::{GpuContext, Renderer};
 use catchbench_scene::{Override, Scene, SceneError, load_scene, parse_override};
-use catchbench_study::{SweepPoint, ThrowRow, ThrowRunner, ThrowWorker, UnitOutput};
+use catchbench_study::{SweepPoint, ThrowRow, ThrowRunner, ThrowWorker, Unit, UnitOutput};
 
 use crate::BenchError;
 use crate::calibration::camera_a_for_loop;
 use crate::measurements::{SETUP_FILE, SavedSetup, finish_measurements, scene_file, unit_sidecars};
 use crate::setup::render_geometry;
 use crate::throw::nominal_direction;
-use crate::throw::{ThrowOptions, ThrowRecord, run_throw_estimators};
+use crate::throw::{ThrowOptions, ThrowRecord, run_throw_batch};
 use catchbench_recorded::RecordedError;
 use catchbench_recorded::registry::EstimatorRegistry;
+
+/// The throws a study's worker runs together in lockstep unless told otherwise
+/// (`study --batch`): on llvmpipe, 16 keep the renderer's threads busy where one
+/// throw's small submissions leave them waiting (docs/throughput.md).
+pub const STUDY_BATCH: usize = 16;
 
 /// The bench's throw runner for `catchbench study`.
 #[derive(Debug)]
@@ -138,6 +143,60 @@ impl ThrowWorker for BenchWorker<'_> {
         point: &SweepPoint,
         estimators: &[String],
     ) -> Result<UnitOutput, String> {
+        self.run_at_point(point, &[seed], estimators)?
+            .pop()
+            .ok_or_else(|| format!("no outcome for throw seed {seed}"))
+    }
+
+    /// The batch's throws at each of its sweep points in lockstep (a point's throws
+    /// share its renderer).
+    fn run_batch(
+        &mut self,
+        units: &[Unit<'_>],
+        estimators: &[String],
+    ) -> Vec<Result<UnitOutput, String>> {
+        let mut out: Vec<Option<Result<UnitOutput, String>>> = units.iter().map(|_| None).collect();
+        let mut points: Vec<&SweepPoint> = units.iter().map(|u| u.point).collect();
+        points.sort_by_key(|p| p.index);
+        points.dedup_by_key(|p| p.index);
+        for point in points {
+            let at: Vec<usize> = (0..units.len())
+                .filter(|&k| units[k].point.index == point.index)
+                .collect();
+            let seeds: Vec<u64> = at.iter().map(|&k| units[k].seed).collect();
+            match self.run_at_point(point, &seeds, estimators) {
+                Ok(outputs) if outputs.len() == at.len() => {
+                    for (&k, o) in at.iter().zip(outputs) {
+                        out[k] = Some(Ok(o));
+                    }
+                }
+                Ok(outputs) => {
+                    let e = format!("{} outcomes for {} throws", outputs.len(), at.len());
+                    for &k in &at {
+                        out[k] = Some(Err(e.clone()));
+                    }
+                }
+                Err(e) => {
+                    for &k in &at {
+                        out[k] = Some(Err(e.clone()));
+                    }
+                }
+            }
+        }
+        out.into_iter()
+            .map(|o| o.unwrap_or_else(|| Err("a unit of the batch was not run".to_owned())))
+            .collect()
+    }
+}
+
+impl BenchWorker<'_> {
+    /// Throws `seeds` at sweep point `point`, in lockstep on the point's renderer.
+    fn run_at_point(
+        &mut self,
+        point: &SweepPoint,
+        seeds: &[u64],
+        estimators: &[String],
+    ) -> Result<Vec<UnitOutput>, String> {
         let scene = self
             .runner
             .scenes
@@ -156,17 +215,22 @@ impl ThrowWorker for BenchWorker<'_> {
             frames_until_pass: false,
             render_roi: true,
         };
-        let outcome =
-            run_throw_estimators(scene, seed, renderer, opts, &ests).map_err(|e| e.to_string())?;
-        let sidecars = if self.runner.save_measurements {
-            unit_sidecars(&outcome)?
-        } else {
-            Vec::new()
-        };
-        Ok(UnitOutput {
-            rows: outcome.records.iter().map(row).collect(),
-            sidecars,
-        })
+        let outcomes =
+            run_throw_batch(scene, seeds, renderer, opts, &ests).map_err(|e| e.to_string())?;
+        outcomes
+            .iter()
+            .map(|outcome| {
+                let sidecars = if self.runner.save_measurements {
+                    unit_sidecars(outcome)?
+                } else {
+                    Vec::new()
+                };
+                Ok(UnitOutput {
+                    rows: outcome.records.iter().map(row).collect(),
+                    sidecars,
+                })
+            })
+            .collect()
     }
 }
 

@@ -1,4 +1,6 @@
-//! One closed-loop throw.
+//! One closed-loop throw, and a batch of them in lockstep (`lockstep`).
+
+mod lockstep;
 
 use catchbench_camera::{Camera, Frame, Point3, Roi};
 use catchbench_control::{AxisLimits, Gantry, GantryLimits, GantryPlan, GantryState, plan_move};
@@ -20,18 +22,18 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::BenchError;
 use crate::blame::blame_fault_events;
-use crate::calibration::camera_a_for_loop;
 use crate::camera_b::{
     BSeeds, b_frame_times, b_requests, detect_b, expected_passage_s, plane_line,
-    render_until_trigger, widen_until_trigger,
+    widen_until_trigger,
 };
 use crate::faults::{FaultEvents, Lighting};
 pub use crate::record::{
     EstimatorInputs, GantryRow, MissReason, ObservationRow, StageTimes, ThrowOutcome, ThrowRecord,
 };
 use crate::setup::{ball_samples, sensor_model};
-use catchbench_recorded::params::{estimator_of, paper_estimator, tracker_params};
+use catchbench_recorded::params::{estimator_of, paper_estimator};
 use catchbench_study::{Stream, stream};
+use lockstep::{ThrowRun, render_alone};
 
 /// Options of one throw.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -445,102 +447,43 @@ pub fn run_throw_estimators(
     opts: ThrowOptions,
     estimators: &[Box<dyn Estimator>],
 ) -> Result<ThrowOutcome, BenchError> {
-    let mut outcome = run_closed_loop(scene, seed, renderer, opts, estimators)?;
+    run_throw_batch(scene, &[seed], renderer, opts, estimators)?
+        .pop()
+        .ok_or_else(|| BenchError::Scene {
+            scene: scene.name.clone(),
+            reason: "the throw gave no outcome".to_owned(),
+        })
+}
+
+/// [`run_throw_estimators`] for a batch of throws, one per seed, in lockstep: each
+/// stage runs for every throw of the batch before the next, and every render it needs
+/// goes to the renderer in one submission (`lockstep`). The outcomes come in the order
+/// of `seeds`, each the same as its throw run alone. A throw whose miss is blamed on a
+/// fault event is run again alone.
+pub fn run_throw_batch(
+    scene: &Scene,
+    seeds: &[u64],
+    renderer: &mut Renderer,
+    opts: ThrowOptions,
+    estimators: &[Box<dyn Estimator>],
+) -> Result<Vec<ThrowOutcome>, BenchError> {
+    let mut outcomes = lockstep::run_closed_loop(scene, seeds, renderer, opts, estimators)?;
     let rerun_opts = ThrowOptions {
         keep_frames: false,
         ..opts
     };
-    blame_fault_events(scene, &mut outcome.records, |without, i| {
-        let one = std::slice::from_ref(&estimators[i]);
-        let again = run_closed_loop(without, seed, renderer, rerun_opts, one)?;
-        Ok::<bool, BenchError>(again.records.first().is_some_and(|r| r.caught))
-    })?;
-    Ok(outcome)
-}
-
-/// One closed-loop throw; each record carries the events that happened in it.
-fn run_closed_loop(
-    scene: &Scene,
-    seed: u64,
-    renderer: &mut Renderer,
-    opts: ThrowOptions,
-    estimators: &[Box<dyn Estimator>],
-) -> Result<ThrowOutcome, BenchError> {
-    check_throwable(scene, estimators)?;
-    let mut clock = StageTimes::default();
-    let readback_before = renderer.total_timings().readback_s;
-    let physics = timed(&mut clock.physics_s, || physics_throw(scene, seed))?;
-    let schedule = Schedule::new(scene, seed, &physics, opts);
-    let home = scene.cameras.a.sees_gripper.then(|| gripper_home(scene));
-    let shots = CameraAShots::new(scene, &physics.flight, home)
-        .seen_from(schedule.a_pose)
-        .lit_by(schedule.a_lighting);
-    let mut upfront = render_upfront(renderer, scene, &schedule, &shots, &mut clock)?;
-    // The calibrated camera (Section IV-A), never the renderer's ground truth.
-    let cal_cam: Camera = camera_a_for_loop(scene, renderer.context())?;
-    let hinter = Hinter::new(scene, &cal_cam, schedule.v0_measured_m_s);
-    let throw = ThrowStages {
-        scene,
-        physics: &physics,
-        schedule: &schedule,
-        shots: &shots,
-        hinter: &hinter,
-        cal_cam: &cal_cam,
-        seed,
-        keep_frames: opts.keep_frames,
-    };
-    let (width, height) = shots.size_px();
-    let mut rig = Rig {
-        renderer,
-        tracker: Tracker::new(width, height, tracker_params(scene)),
-        clock,
-    };
-    let mut log = ThrowLog::default();
-    let chains = throw.track_and_move(&mut rig, &mut upfront, &mut log, estimators)?;
-    let Some((tracked, _)) = chains.first() else {
-        return Err(throw.no_frame("no estimator".to_owned()));
-    };
-    let tracked = tracked.clone();
-    let passage = throw.measure_passage(&mut rig, upfront.b_frames, &tracked, &mut log)?;
-    let (mut records, gantry) = throw.judge(&mut rig.clock, chains, &passage, estimators);
-    let m = throw.measurements(&tracked.detections);
-    let inputs = EstimatorInputs {
-        t_launch_s: m.t_launch_s,
-        v0_m_s: m.v0_m_s,
-        barrier_times_s: m.barrier_times_s,
-        detections: tracked.detections,
-        latency_s: schedule.latency_s,
-    };
-    let mut times = rig.clock;
-    times.readback_s = rig.renderer.total_timings().readback_s - readback_before;
-    let last_frame_s = schedule.a_times_s.last().copied();
-    let events = FaultEvents {
-        frames_lost: tracked.dropped,
-        late_edges: physics.barriers.late_edges.iter().filter(|&&l| l).count(),
-        light_step_s: schedule
-            .a_lighting
-            .step_time_s()
-            .filter(|&t| last_frame_s.is_some_and(|last| t < last)),
-        frames_hidden: 0,
-    };
-    for r in &mut records {
-        // The gripper's events are the record's own (under `replan`, its own frames).
-        r.fault_events = FaultEvents {
-            frames_hidden: r.fault_events.frames_hidden,
-            ..events
-        };
+    for (outcome, &seed) in outcomes.iter_mut().zip(seeds) {
+        blame_fault_events(scene, &mut outcome.records, |without, i| {
+            let one = std::slice::from_ref(&estimators[i]);
+            let again = lockstep::run_closed_loop(without, &[seed], renderer, rerun_opts, one)?;
+            let caught = again
+                .first()
+                .and_then(ThrowOutcome::record)
+                .is_some_and(|r| r.caught);
+            Ok::<bool, BenchError>(caught)
+        })?;
     }
-    let outcome = ThrowOutcome {
-        records,
-        trajectory: physics.flight.states().to_vec(),
-        observations: log.observations,
-        gantry,
-        frames: log.frames,
-        background: upfront.background.filter(|_| opts.keep_frames),
-        times,
-        inputs,
-    };
-    Ok(outcome)
+    Ok(outcomes)
 }
 
 /// Refuses what the loop cannot run: no estimator, or an object the renderer and the
@@ -902,76 +845,14 @@ impl FrameErrors {
     }
 }
 
-/// The frames rendered before tracking starts.
+/// Camera A's frames rendered before tracking starts (full-frame mode only: window mode
+/// crops a background per frame and renders each frame as it is tracked).
+#[derive(Default)]
 struct Upfront {
-    /// Camera A's background (full-frame mode only; window mode crops one per frame).
+    /// Camera A's background.
     background: Option<Frame>,
-    /// Camera A's frames in time order (full-frame mode; taken as they are tracked).
+    /// Camera A's frames in time order (taken as they are tracked).
     a_frames: Vec<Option<Frame>>,
-    /// Camera B's background then its frames.
-    b_frames: Vec<Frame>,
-}
-
-/// Camera B's strips, as far as its trigger needs; then camera A: in full-frame mode its
-/// background and frames in one batch, in window mode nothing yet (its windows follow
-/// the hints, frame by frame). B renders the same frames in both modes, so the records
-/// of a throw do not depend on the mode.
-fn render_upfront(
-    renderer: &mut Renderer,
-    scene: &Scene,
-    schedule: &Schedule,
-    shots: &CameraAShots,
-    clock: &mut StageTimes,
-) -> Result<Upfront, BenchError> {
-    let b_frames = match schedule.b {
-        Some(b) if !schedule.b_requests.is_empty() => timed(&mut clock.render_b_s, || {
-            render_until_trigger(renderer, scene, b, &schedule.b_requests)
-        })?,
-        _ => Vec::new(),
-    };
-    if schedule.window_half_px.is_some() {
-        return Ok(Upfront {
-            background: None,
-            a_frames: Vec::new(),
-            b_frames,
-        });
-    }
-    let full = shots.full();
-    let mut requests =
-        vec![shots.request(schedule.t_launch_s, false, schedule.a_background_seed, full)];
-    // The gripper rests at home through the frames the `paper` policy uses; under
-    // `replan` it leaves with the first estimate, differently for each estimator, and
-    // under `oracle` at the launch: their frames are rendered as they are tracked.
-    if scene.gantry.policy == GantryPolicy::Paper {
-        requests.extend(
-            schedule
-                .a_times_s
-                .iter()
-                .zip(&schedule.a_frame_seeds)
-                .map(|(&t, &s)| shots.request(t, true, s, full)),
-        );
-    }
-    let frames = timed(&mut clock.render_a_s, || renderer.render(&requests))?;
-    if frames.len() != requests.len() {
-        return Err(BenchError::Scene {
-            scene: scene.name.clone(),
-            reason: format!(
-                "the renderer returned {} frames for {} requests",
-                frames.len(),
-                requests.len()
-            ),
-        });
-    }
-    let mut frames = frames.into_iter();
-    let background = frames.next().ok_or_else(|| BenchError::Scene {
-        scene: scene.name.clone(),
-        reason: "the renderer returned no background frame".to_owned(),
-    })?;
-    Ok(Upfront {
-        background: Some(background),
-        a_frames: frames.map(Some).collect(),
-        b_frames,
-    })
 }
 
 /// The tracker's hints (Section IV-B): where the paper's predictor expects the ball at
@@ -1053,14 +934,6 @@ struct ThrowStages<'a> {
     keep_frames: bool,
 }
 
-/// What a throw's stages use: the renderer (both cameras), camera A's tracker, and the
-/// stopwatch of the stages.
-struct Rig<'r> {
-    renderer: &'r mut Renderer,
-    tracker: Tracker,
-    clock: StageTimes,
-}
-
 /// The throw's record of what the cameras saw (ground truth beside it), and its frames
 /// when they are kept.
 #[derive(Default)]
@@ -1070,7 +943,7 @@ struct ThrowLog {
 }
 
 /// Camera A's tracking: its detections in time order, and how many frames it had.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 struct TrackedA {
     detections: Vec<PixelObservation>,
     frames_rendered: usize,
@@ -1080,90 +953,128 @@ struct TrackedA {
     hidden: usize,
 }
 
+/// The gantry's plans in one throw while camera A's frames are tracked: under `paper`
+/// and `oracle` the first estimator's move (made once a frame needs it), under
+/// `replan` a chain per estimator.
+enum Plans {
+    Deadline(DeadlineMove),
+    Replan(Vec<ReplanChain>),
+}
+
+/// Camera A's frame k of one throw, for each of its lanes: the hints and grippers, the
+/// frames already at hand and the requests for the others.
+struct FrameK {
+    k: usize,
+    t_s: f64,
+    tracker_seed: u64,
+    hints: Vec<Option<Hint>>,
+    grippers: Vec<Option<[f64; 3]>>,
+    /// By lane, in full-frame mode: the frame rendered up front, where its gripper is
+    /// the one drawn there (else rendered now).
+    ready: Vec<Option<Frame>>,
+    requests: Vec<FrameRequest>,
+}
+
+/// Camera A's shot triggered by camera B, asked of the renderer: the shot and its
+/// background.
+struct PendingShot {
+    t_s: f64,
+    hint: Option<Hint>,
+    requests: Vec<FrameRequest>,
+}
+
 impl ThrowStages<'_> {
-    /// Camera A tracked for each estimator, with the gripper in each frame where that
-    /// estimator's gantry has it by then, and each estimator's gantry moves. Under
-    /// `paper` and `oracle` the estimators share one sequence (the gripper rests at home
-    /// until the deadline, or moves from the launch for `oracle`; after that it is where
-    /// the first estimator's gantry takes it, in frames no estimator uses). Under `replan`
-    /// each estimator's gantry moves with its own estimates, so each has its own frames,
-    /// on the same noise seeds (common random numbers: the comparison stays paired). The
-    /// first sequence is the one the throw's log keeps.
-    fn track_and_move(
-        &self,
-        rig: &mut Rig,
-        upfront: &mut Upfront,
-        log: &mut ThrowLog,
-        estimators: &[Box<dyn Estimator>],
-    ) -> Result<Vec<(TrackedA, Motion)>, BenchError> {
-        let policy = self.scene.gantry.policy;
-        if policy != GantryPolicy::Replan {
-            let to_truth = policy == GantryPolicy::Oracle;
-            let Some(first) = estimators.first() else {
-                return Ok(Vec::new());
-            };
-            let mut path = DeadlineMove::default();
-            let lane = |t: f64, dets: &[PixelObservation], clock: &mut StageTimes| {
-                // The paper policy's gantry rests at home until the deadline.
-                let moved = to_truth || t > self.schedule.deadline_s;
-                let gantry = moved
-                    .then(|| {
-                        path.gantry(|| self.at_deadline(clock, first.as_ref(), dets, to_truth))
-                    })
-                    .flatten();
-                self.gripper_at(gantry, t)
-            };
-            let tracked = self
-                .track_camera_a(rig, upfront, log, &mut [Box::new(lane)])?
-                .pop()
-                .ok_or_else(|| self.no_frame("no tracked sequence".to_owned()))?;
-            return Ok(estimators
-                .iter()
-                .map(|est| {
-                    let m = self.at_deadline(
-                        &mut rig.clock,
-                        est.as_ref(),
-                        &tracked.detections,
-                        to_truth,
-                    );
-                    (tracked.clone(), m)
-                })
-                .collect());
+    /// The gantry policy's plans before the first frame.
+    fn plans(&self, estimators: &[Box<dyn Estimator>]) -> Plans {
+        match self.scene.gantry.policy {
+            GantryPolicy::Replan => Plans::Replan(
+                estimators
+                    .iter()
+                    .map(|e| self.replan_chain(e.as_ref()))
+                    .collect(),
+            ),
+            GantryPolicy::Paper | GantryPolicy::Oracle => Plans::Deadline(DeadlineMove::default()),
         }
-        // One lane per estimator, in lockstep: frame k of every estimator is rendered in
-        // one submission (each with its own gripper), then tracked.
-        let mut chains: Vec<ReplanChain> = estimators
-            .iter()
-            .map(|e| self.replan_chain(e.as_ref()))
-            .collect();
-        let mut lanes: Vec<Box<GripperPath>> = chains
-            .iter_mut()
-            .zip(estimators)
-            .map(|(chain, est)| {
-                let lane = move |t: f64, dets: &[PixelObservation], clock: &mut StageTimes| {
-                    self.advance(chain, clock, est.as_ref(), dets);
-                    self.gripper_at(Some(&chain.gantry), t)
+    }
+
+    /// Camera A's lanes: where the gripper is in each sequence of frames, as `plans`
+    /// follow the detections. Under `paper` and `oracle` the estimators share one
+    /// sequence (the gripper rests at home until the deadline, or moves from the launch
+    /// for `oracle`; after that it is where the first estimator's gantry takes it, in
+    /// frames no estimator uses). Under `replan` each estimator's gantry moves with its
+    /// own estimates, so each has its own frames, on the same noise seeds (common random
+    /// numbers: the comparison stays paired). The first sequence is the one the throw's
+    /// log keeps.
+    fn lanes<'p>(
+        &'p self,
+        plans: &'p mut Plans,
+        estimators: &'p [Box<dyn Estimator>],
+    ) -> Vec<Box<GripperPath<'p>>> {
+        match plans {
+            Plans::Deadline(path) => {
+                let Some(first) = estimators.first() else {
+                    return Vec::new();
                 };
-                Box::new(lane) as Box<GripperPath>
-            })
-            .collect();
-        let tracked = self.track_camera_a(rig, upfront, log, &mut lanes)?;
-        // The lanes borrow the chains: done with them, the chains finish.
-        drop(lanes);
-        Ok(chains
-            .into_iter()
-            .zip(estimators)
-            .zip(tracked)
-            .map(|((mut chain, est), tracked)| {
-                self.advance(
-                    &mut chain,
-                    &mut rig.clock,
-                    est.as_ref(),
-                    &tracked.detections,
-                );
-                (tracked, chain.motion())
-            })
-            .collect())
+                let to_truth = self.scene.gantry.policy == GantryPolicy::Oracle;
+                let lane = move |t: f64, dets: &[PixelObservation], clock: &mut StageTimes| {
+                    // The paper policy's gantry rests at home until the deadline.
+                    let moved = to_truth || t > self.schedule.deadline_s;
+                    let gantry = moved
+                        .then(|| {
+                            path.gantry(|| self.at_deadline(clock, first.as_ref(), dets, to_truth))
+                        })
+                        .flatten();
+                    self.gripper_at(gantry, t)
+                };
+                vec![Box::new(lane)]
+            }
+            Plans::Replan(chains) => chains
+                .iter_mut()
+                .zip(estimators)
+                .map(|(chain, est)| {
+                    let lane = move |t: f64, dets: &[PixelObservation], clock: &mut StageTimes| {
+                        self.advance(chain, clock, est.as_ref(), dets);
+                        self.gripper_at(Some(&chain.gantry), t)
+                    };
+                    Box::new(lane) as Box<GripperPath>
+                })
+                .collect(),
+        }
+    }
+
+    /// Each estimator's sequence of camera A and its gantry's motion, once `tracked`
+    /// (one per lane) holds all the frames.
+    fn finish_plans(
+        &self,
+        plans: Plans,
+        tracked: Vec<TrackedA>,
+        clock: &mut StageTimes,
+        estimators: &[Box<dyn Estimator>],
+    ) -> Vec<(TrackedA, Motion)> {
+        match plans {
+            Plans::Deadline(_) => {
+                let to_truth = self.scene.gantry.policy == GantryPolicy::Oracle;
+                let Some(seen) = tracked.into_iter().next() else {
+                    return Vec::new();
+                };
+                estimators
+                    .iter()
+                    .map(|est| {
+                        let m = self.at_deadline(clock, est.as_ref(), &seen.detections, to_truth);
+                        (seen.clone(), m)
+                    })
+                    .collect()
+            }
+            Plans::Replan(chains) => chains
+                .into_iter()
+                .zip(estimators)
+                .zip(tracked)
+                .map(|((mut chain, est), tracked)| {
+                    self.advance(&mut chain, clock, est.as_ref(), &tracked.detections);
+                    (tracked, chain.motion())
+                })
+                .collect(),
+        }
     }
 
     /// The gripper's centre in camera A's view at `t_s` under `gantry`'s plans (at home
@@ -1196,112 +1107,114 @@ impl ThrowStages<'_> {
         (y - g[1]).hypot(z - g[2]) <= self.scene.gantry.gripper_radius_m
     }
 
-    /// Camera A's frames, each tracked with only its pixels, its time and the hint
-    /// from the detections that had arrived by then, once per lane: lane `i`'s gripper is
-    /// where `lanes[i](t, its detections so far, clock)` says. The lanes go in lockstep:
-    /// frame k of every lane is rendered in one submission. The log keeps the first.
-    fn track_camera_a(
-        &self,
-        rig: &mut Rig,
-        upfront: &mut Upfront,
-        log: &mut ThrowLog,
-        lanes: &mut [Box<GripperPath>],
-    ) -> Result<Vec<TrackedA>, BenchError> {
-        let s = self.schedule;
-        let mut tracked = vec![
-            TrackedA {
-                detections: Vec::new(),
-                frames_rendered: 0,
-                dropped: 0,
-                hidden: 0,
-            };
-            lanes.len()
-        ];
-        let frames = s
-            .a_times_s
-            .iter()
-            .zip(&s.a_frame_seeds)
-            .zip(&s.a_tracker_seeds);
-        for (k, ((&t, &frame_seed), &tracker_seed)) in frames.enumerate() {
-            if s.a_errors.is_dropped(k) {
-                // Lost on the way to the PC: the tracker never sees it.
-                log.observations.push(self.a_row(t, None));
-                for lane in &mut tracked {
-                    lane.dropped += 1;
-                }
-                continue;
-            }
-            let mut hints = Vec::with_capacity(lanes.len());
-            let mut grippers = Vec::with_capacity(lanes.len());
-            for (lane, seen) in lanes.iter_mut().zip(&tracked) {
-                hints.push(timed(&mut rig.clock.estimators_s, || {
-                    self.hinter.at(t, &seen.detections)
-                }));
-                grippers.push(lane(t, &seen.detections, &mut rig.clock));
-            }
-            let shots = self.camera_a_frames(rig, upfront, k, t, frame_seed, &hints, &grippers)?;
-            for (i, ((frame, crop), seen)) in shots.into_iter().zip(&mut tracked).enumerate() {
-                let Some(bg) = crop.as_ref().or(upfront.background.as_ref()) else {
-                    return Err(self.no_frame("no background frame".to_owned()));
-                };
-                seen.frames_rendered += 1;
-                seen.hidden += usize::from(self.ball_behind(grippers[i], t));
-                let detection = match &hints[i] {
-                    Some(h) => timed(&mut rig.clock.tracker_s, || {
-                        rig.tracker.detect(&frame, bg, h, tracker_seed)
-                    })?,
-                    None => None,
-                };
-                let detection = s.a_errors.with_centre_error(k, detection);
-                if let Some(d) = detection {
-                    seen.detections.push(PixelObservation {
-                        t_s: s.a_errors.stamped(k, t),
-                        u_px: d.u_px,
-                        v_px: d.v_px,
-                    });
-                }
-                if i == 0 {
-                    log.observations.push(self.a_row(t, detection.as_ref()));
-                    if self.keep_frames {
-                        log.frames.push(frame);
-                    }
-                }
-            }
+    /// Camera A's frames rendered before tracking: in full-frame mode its background
+    /// and, under `paper`, its frames (the gripper rests at home through the frames the
+    /// policy uses; under `replan` it leaves with the first estimate, differently for
+    /// each estimator, and under `oracle` at the launch: their frames are rendered as
+    /// they are tracked). None in window mode.
+    fn upfront_requests(&self) -> Vec<FrameRequest> {
+        let (s, shots) = (self.schedule, self.shots);
+        if s.window_half_px.is_some() {
+            return Vec::new();
         }
-        Ok(tracked)
+        let full = shots.full();
+        let mut requests = vec![shots.request(s.t_launch_s, false, s.a_background_seed, full)];
+        if self.scene.gantry.policy == GantryPolicy::Paper {
+            requests.extend(
+                s.a_times_s
+                    .iter()
+                    .zip(&s.a_frame_seeds)
+                    .map(|(&t, &seed)| shots.request(t, true, seed, full)),
+            );
+        }
+        requests
     }
 
-    /// Camera A's frame `k` at `t_s` for each lane, the gripper where that lane has it,
-    /// and the background crop when only the tracker's window is rendered: exactly the
+    /// The frames of [`Self::upfront_requests`], rendered.
+    fn upfront(&self, frames: Vec<Frame>) -> Result<Upfront, BenchError> {
+        if self.schedule.window_half_px.is_some() {
+            return Ok(Upfront::default());
+        }
+        let mut frames = frames.into_iter();
+        let background = frames
+            .next()
+            .ok_or_else(|| self.no_frame("the renderer returned no background frame".to_owned()))?;
+        Ok(Upfront {
+            background: Some(background),
+            a_frames: frames.map(Some).collect(),
+        })
+    }
+
+    /// Camera A's frame `k` for each lane, its hint from the detections that lane had by
+    /// then and its gripper where the lane says. None past this throw's last frame, or
+    /// when the frame is lost on the way to the PC (the tracker never sees it: logged
+    /// and counted).
+    fn frame_k(
+        &self,
+        k: usize,
+        run: &mut ThrowRun,
+        lanes: &mut [Box<GripperPath>],
+        tracked: &mut [TrackedA],
+    ) -> Option<FrameK> {
+        let s = self.schedule;
+        let t_s = *s.a_times_s.get(k)?;
+        let frame_seed = *s.a_frame_seeds.get(k)?;
+        let tracker_seed = *s.a_tracker_seeds.get(k)?;
+        if s.a_errors.is_dropped(k) {
+            run.log.observations.push(self.a_row(t_s, None));
+            for lane in tracked {
+                lane.dropped += 1;
+            }
+            return None;
+        }
+        let mut hints = Vec::with_capacity(lanes.len());
+        let mut grippers = Vec::with_capacity(lanes.len());
+        for (lane, seen) in lanes.iter_mut().zip(tracked.iter()) {
+            hints.push(timed(&mut run.clock.estimators_s, || {
+                self.hinter.at(t_s, &seen.detections)
+            }));
+            grippers.push(lane(t_s, &seen.detections, &mut run.clock));
+        }
+        let (ready, requests) =
+            self.camera_a_requests(&mut run.upfront, k, t_s, frame_seed, &hints, &grippers);
+        Some(FrameK {
+            k,
+            t_s,
+            tracker_seed,
+            hints,
+            grippers,
+            ready,
+            requests,
+        })
+    }
+
+    /// What frame `k` at `t_s` needs rendered for each lane, the gripper where that lane
+    /// has it: in full-frame mode the frame (unless the one rendered up front shows the
+    /// same gripper); in window mode the background crop and the frame's, exactly the
     /// pixels a full frame's crop has (the sensor noise is keyed by sensor pixel), far
     /// fewer to render. The background is the set-up's before the throw, with the
-    /// gripper at home. All are rendered in one submission.
-    #[allow(clippy::too_many_arguments)]
-    fn camera_a_frames(
+    /// gripper at home.
+    fn camera_a_requests(
         &self,
-        rig: &mut Rig,
         upfront: &mut Upfront,
         k: usize,
         t_s: f64,
         frame_seed: u64,
         hints: &[Option<Hint>],
         grippers: &[Option<[f64; 3]>],
-    ) -> Result<Vec<(Frame, Option<Frame>)>, BenchError> {
-        let no_frame = || self.no_frame(format!("the renderer returned no frame for t = {t_s} s"));
+    ) -> (Vec<Option<Frame>>, Vec<FrameRequest>) {
         let shots = self.shots;
         let Some(half) = self.schedule.window_half_px else {
-            // Rendered up front with the gripper at home (the one lane of `paper`); else
-            // now, where it is.
             let upfront_frame = upfront.a_frames.get_mut(k).and_then(Option::take);
             let mut requests = Vec::new();
-            let mut out: Vec<Option<Frame>> = Vec::with_capacity(grippers.len());
-            for &g in grippers {
-                match upfront_frame
-                    .as_ref()
-                    .filter(|_| shots.gripper_center_m == g)
-                {
-                    Some(f) => out.push(Some(f.clone())),
-                    None => {
+            let ready = grippers
+                .iter()
+                .map(|&g| {
+                    let ready = upfront_frame
+                        .as_ref()
+                        .filter(|_| shots.gripper_center_m == g)
+                        .cloned();
+                    if ready.is_none() {
                         requests.push(shots.request_with_gripper(
                             t_s,
                             true,
@@ -1309,26 +1222,13 @@ impl ThrowStages<'_> {
                             shots.full(),
                             g,
                         ));
-                        out.push(None);
                     }
-                }
-            }
-            let mut rendered = if requests.is_empty() {
-                Vec::new()
-            } else {
-                timed(&mut rig.clock.render_a_s, || rig.renderer.render(&requests))?
-            }
-            .into_iter();
-            return out
-                .into_iter()
-                .map(|f| {
-                    f.or_else(|| rendered.next())
-                        .map(|f| (f, None))
-                        .ok_or_else(no_frame)
+                    ready
                 })
                 .collect();
+            return (ready, requests);
         };
-        let requests: Vec<FrameRequest> = hints
+        let requests = hints
             .iter()
             .zip(grippers)
             .flat_map(|(hint, &g)| {
@@ -1344,16 +1244,80 @@ impl ThrowStages<'_> {
                 ]
             })
             .collect();
-        let rendered = timed(&mut rig.clock.render_a_s, || rig.renderer.render(&requests))?;
-        if rendered.len() != requests.len() {
-            return Err(no_frame());
-        }
+        (Vec::new(), requests)
+    }
+
+    /// Each lane's frame of `frame` and, in window mode, its background crop, from
+    /// `rendered` (the frames of its requests).
+    fn camera_a_shots(
+        &self,
+        frame: &mut FrameK,
+        rendered: Vec<Frame>,
+    ) -> Result<Vec<(Frame, Option<Frame>)>, BenchError> {
+        let t_s = frame.t_s;
+        let no_frame = || self.no_frame(format!("the renderer returned no frame for t = {t_s} s"));
         let mut rendered = rendered.into_iter();
-        let mut out = Vec::with_capacity(grippers.len());
+        if self.schedule.window_half_px.is_none() {
+            return std::mem::take(&mut frame.ready)
+                .into_iter()
+                .map(|f| {
+                    f.or_else(|| rendered.next())
+                        .map(|f| (f, None))
+                        .ok_or_else(no_frame)
+                })
+                .collect();
+        }
+        let mut out = Vec::with_capacity(frame.grippers.len());
         while let (Some(bg), Some(f)) = (rendered.next(), rendered.next()) {
             out.push((f, Some(bg)));
         }
+        if out.len() != frame.grippers.len() {
+            return Err(no_frame());
+        }
         Ok(out)
+    }
+
+    /// Tracks frame k of each lane (`rendered`: the frames of `frame`'s requests) with
+    /// only its pixels, its time and its hint.
+    fn track_frame_k(
+        &self,
+        mut frame: FrameK,
+        rendered: Vec<Frame>,
+        tracker: &mut Tracker,
+        run: &mut ThrowRun,
+        tracked: &mut [TrackedA],
+    ) -> Result<(), BenchError> {
+        let s = self.schedule;
+        let (k, t) = (frame.k, frame.t_s);
+        let shots = self.camera_a_shots(&mut frame, rendered)?;
+        for (i, ((pixels, crop), seen)) in shots.into_iter().zip(tracked).enumerate() {
+            let Some(bg) = crop.as_ref().or(run.upfront.background.as_ref()) else {
+                return Err(self.no_frame("no background frame".to_owned()));
+            };
+            seen.frames_rendered += 1;
+            seen.hidden += usize::from(self.ball_behind(frame.grippers[i], t));
+            let detection = match &frame.hints[i] {
+                Some(h) => timed(&mut run.clock.tracker_s, || {
+                    tracker.detect(&pixels, bg, h, frame.tracker_seed)
+                })?,
+                None => None,
+            };
+            let detection = s.a_errors.with_centre_error(k, detection);
+            if let Some(d) = detection {
+                seen.detections.push(PixelObservation {
+                    t_s: s.a_errors.stamped(k, t),
+                    u_px: d.u_px,
+                    v_px: d.v_px,
+                });
+            }
+            if i == 0 {
+                run.log.observations.push(self.a_row(t, detection.as_ref()));
+                if self.keep_frames {
+                    run.log.frames.push(pixels);
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The tracker's window around the hint, else the whole sensor.
@@ -1409,21 +1373,24 @@ impl ThrowStages<'_> {
         }
     }
 
-    /// Camera B: its detections, the trigger, and camera A's triggered shot, whose ray
-    /// met with the gate plane is the measured passage (Section II-A, V).
-    fn measure_passage(
+    /// Camera B's part of the measured passage (Section II-A, V): its frames, widened
+    /// until they hold the trigger when they do not (this throw's own renders, rarely
+    /// needed), its detections and the trigger; and when camera A's triggered shot is
+    /// taken, if B triggered.
+    fn b_passage(
         &self,
-        rig: &mut Rig,
+        renderer: &mut Renderer,
+        run: &mut ThrowRun,
         b_frames: Vec<Frame>,
-        tracked: &TrackedA,
-        log: &mut ThrowLog,
-    ) -> Result<MeasuredPassage, BenchError> {
+    ) -> Result<(MeasuredPassage, Option<f64>), BenchError> {
         let s = self.schedule;
         let b_frames = match (s.b, s.t_expected_s) {
-            (Some(b), Some(t)) if !b_frames.is_empty() => timed(&mut rig.clock.render_b_s, || {
-                let flight = &self.physics.flight;
-                widen_until_trigger(rig.renderer, self.scene, b, flight, &s.b_seeds, t, b_frames)
-            })?,
+            (Some(b), Some(t)) if !b_frames.is_empty() => {
+                render_alone(renderer, &mut run.clock, lockstep::render_b, |r| {
+                    let flight = &self.physics.flight;
+                    widen_until_trigger(r, self.scene, b, flight, &s.b_seeds, t, b_frames)
+                })?
+            }
             _ => b_frames,
         };
         let mut passage = MeasuredPassage {
@@ -1431,9 +1398,9 @@ impl ThrowStages<'_> {
             ..MeasuredPassage::default()
         };
         let Some(b) = s.b else {
-            return Ok(passage);
+            return Ok((passage, None));
         };
-        let b_obs = timed(&mut rig.clock.render_b_s, || detect_b(b, &b_frames));
+        let b_obs = timed(&mut run.clock.render_b_s, || detect_b(b, &b_frames));
         passage.frames_b_detected = b_obs.iter().filter(|o| o.detection.is_some()).count();
         let b_true = b.camera();
         for (f, o) in b_frames.iter().skip(1).zip(&b_obs) {
@@ -1441,34 +1408,32 @@ impl ThrowStages<'_> {
             row.detected = o.detection.is_some();
             row.uv_px = o.detection.map(|d| [d.u_px, d.v_px]);
             row.radius_px = o.detection.map(|d| d.radius_px);
-            log.observations.push(row);
+            run.log.observations.push(row);
             if self.keep_frames {
-                log.frames.push(f.clone());
+                run.log.frames.push(f.clone());
             }
         }
         let trigger = plane_line(&b_true, self.scene).and_then(|l| find_trigger(&b_obs, &l));
-        if let Some(tr) = trigger {
-            let t_shot = tr.t_frame_s + b.trigger_latency_s;
-            passage.t_trigger_s = Some(tr.t_frame_s);
-            passage.t_pass_meas_s = tr.t_cross_s;
-            passage.t_shot_a_s = Some(t_shot);
-            passage.pass_meas_m = self.triggered_shot(rig, t_shot, tracked, log)?;
-        }
-        Ok(passage)
+        let Some(tr) = trigger else {
+            return Ok((passage, None));
+        };
+        let t_shot = tr.t_frame_s + b.trigger_latency_s;
+        passage.t_trigger_s = Some(tr.t_frame_s);
+        passage.t_pass_meas_s = tr.t_cross_s;
+        passage.t_shot_a_s = Some(t_shot);
+        Ok((passage, Some(t_shot)))
     }
 
-    /// Camera A's shot at `t_shot_s` (without the gripper, as B's frames, and its own
-    /// background likewise; a crop in window mode), tracked, and its ray met with the
-    /// gate plane: the measured passage [y, z], m.
-    fn triggered_shot(
+    /// Camera A's shot at `t_shot_s` and its background (without the gripper, as B's
+    /// frames; crops around the hint in window mode), to be rendered.
+    fn shot_request(
         &self,
-        rig: &mut Rig,
         t_shot_s: f64,
         tracked: &TrackedA,
-        log: &mut ThrowLog,
-    ) -> Result<Option<[f64; 2]>, BenchError> {
+        clock: &mut StageTimes,
+    ) -> PendingShot {
         let s = self.schedule;
-        let hint = timed(&mut rig.clock.estimators_s, || {
+        let hint = timed(&mut clock.estimators_s, || {
             self.hinter.at(t_shot_s, &tracked.detections)
         });
         let roi = match (s.window_half_px, hint.as_ref().and_then(|h| h.center_px)) {
@@ -1476,37 +1441,114 @@ impl ThrowStages<'_> {
             _ => self.shots.full(),
         };
         let shots = self.shots.without_gripper();
-        let mut shot = timed(&mut rig.clock.render_a_s, || {
-            rig.renderer.render(&[
+        PendingShot {
+            t_s: t_shot_s,
+            hint,
+            requests: vec![
                 shots.request(t_shot_s, true, s.b_seeds.shot(), roi),
                 shots.request(s.t_launch_s, false, s.a_background_seed, roi),
-            ])
-        })?
-        .into_iter();
-        let (Some(frame), Some(bg), Some(h)) = (shot.next(), shot.next(), hint.as_ref()) else {
+            ],
+        }
+    }
+
+    /// The triggered shot tracked (`rendered`: its frames), and its ray met with the gate
+    /// plane: the measured passage [y, z], m.
+    fn shot_taken(
+        &self,
+        shot: PendingShot,
+        rendered: Vec<Frame>,
+        tracker: &mut Tracker,
+        run: &mut ThrowRun,
+    ) -> Result<Option<[f64; 2]>, BenchError> {
+        let s = self.schedule;
+        let mut rendered = rendered.into_iter();
+        let (Some(frame), Some(bg), Some(h)) =
+            (rendered.next(), rendered.next(), shot.hint.as_ref())
+        else {
             return Ok(None);
         };
-        let d = timed(&mut rig.clock.tracker_s, || {
-            rig.tracker.detect(&frame, &bg, h, s.b_seeds.shot_tracker())
+        let d = timed(&mut run.clock.tracker_s, || {
+            tracker.detect(&frame, &bg, h, s.b_seeds.shot_tracker())
         })?;
         let d = s.a_errors.with_centre_error(s.a_times_s.len(), d);
         let measured = d.and_then(|d| {
             spatial::spatial_position(self.cal_cam, d.u_px, d.v_px, self.scene.gate.x_m).ok()
         });
-        let mut row = self.truth_row(t_shot_s, "a_shot", &self.shots.camera);
+        let mut row = self.truth_row(shot.t_s, "a_shot", &self.shots.camera);
         row.detected = d.is_some();
         row.uv_px = d.map(|d| [d.u_px, d.v_px]);
         row.confidence = d.map(|d| d.confidence);
         row.radius_px = d.map(|d| d.radius_px);
         row.est_m = measured;
-        log.observations.push(row);
+        run.log.observations.push(row);
         if self.keep_frames {
-            log.frames.push(Frame {
+            run.log.frames.push(Frame {
                 camera: "a_shot".to_owned(),
                 ..frame
             });
         }
         Ok(measured.map(|p| [p[1], p[2]]))
+    }
+
+    /// The throw's outcome once its stages have run: each estimator's record with the
+    /// verdict and the events that happened in the throw, what the cameras saw, the
+    /// gantry's trace and the estimators' inputs.
+    fn outcome(
+        &self,
+        run: ThrowRun,
+        chains: Vec<(TrackedA, Motion)>,
+        passage: &MeasuredPassage,
+        tracked: TrackedA,
+        estimators: &[Box<dyn Estimator>],
+    ) -> ThrowOutcome {
+        let ThrowRun {
+            mut clock,
+            log,
+            upfront,
+        } = run;
+        let s = self.schedule;
+        let (mut records, gantry) = self.judge(&mut clock, chains, passage, estimators);
+        let m = self.measurements(&tracked.detections);
+        let inputs = EstimatorInputs {
+            t_launch_s: m.t_launch_s,
+            v0_m_s: m.v0_m_s,
+            barrier_times_s: m.barrier_times_s,
+            detections: tracked.detections,
+            latency_s: s.latency_s,
+        };
+        let last_frame_s = s.a_times_s.last().copied();
+        let events = FaultEvents {
+            frames_lost: tracked.dropped,
+            late_edges: self
+                .physics
+                .barriers
+                .late_edges
+                .iter()
+                .filter(|&&l| l)
+                .count(),
+            light_step_s: s
+                .a_lighting
+                .step_time_s()
+                .filter(|&t| last_frame_s.is_some_and(|last| t < last)),
+            frames_hidden: 0,
+        };
+        for r in &mut records {
+            // The gripper's events are the record's own (under `replan`, its own frames).
+            r.fault_events = FaultEvents {
+                frames_hidden: r.fault_events.frames_hidden,
+                ..events
+            };
+        }
+        ThrowOutcome {
+            records,
+            trajectory: self.physics.flight.states().to_vec(),
+            observations: log.observations,
+            gantry,
+            frames: log.frames,
+            background: upfront.background.filter(|_| self.keep_frames),
+            times: clock,
+            inputs,
+        }
     }
 
     /// The gantry's moves under the scene's policy, for each estimator on the same

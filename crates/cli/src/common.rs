@@ -22,6 +22,19 @@ pub(crate) struct SceneArgs {
     pub(crate) set: Vec<String>,
 }
 
+/// How a study's throws are shared out: worker threads, and the throws each runs at once.
+#[derive(Args, Debug, Clone)]
+pub(crate) struct WorkerArgs {
+    /// Worker threads (default: available cores).
+    #[arg(long)]
+    pub(crate) threads: Option<usize>,
+    /// Throws each worker runs together in lockstep: at each stage of the loop one render
+    /// submission holds all of them (the results do not depend on it).
+    #[arg(long, value_name = "K", default_value_t = catchbench_bench::STUDY_BATCH as u32,
+          value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub(crate) batch: u32,
+}
+
 /// Where camera A's checkerboard calibration is cached between processes.
 #[derive(Args, Debug, Clone)]
 pub(crate) struct CacheArgs {

@@ -9,7 +9,7 @@ use catchbench_study::fit::{FitResult, Observed, Role, check_observed};
 use catchbench_study::{Sweep, parse_sweep};
 use clap::Args;
 
-use crate::common::{CacheArgs, Failure, SceneArgs, bad_flag, overrides};
+use crate::common::{CacheArgs, Failure, SceneArgs, WorkerArgs, bad_flag, overrides};
 use crate::study::StudyArgs;
 
 /// `catchbench fit`'s flags.
@@ -41,9 +41,8 @@ pub(crate) struct FitArgs {
     /// Study seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Worker threads (default: available cores).
-    #[arg(long)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    workers: WorkerArgs,
     /// Continue a killed fit: its grid study resumes from what it wrote.
     #[arg(long)]
     resume: bool,
@@ -257,7 +256,7 @@ pub(crate) fn fit(a: FitArgs) -> Result<(), Failure> {
         throws: a.throws,
         out: study_dir.clone(),
         seed: a.seed,
-        threads: a.threads,
+        workers: a.workers.clone(),
         sweep: sweeps
             .iter()
             .map(|s| format!("{}={}", s.key, s.values.join(",")))

@@ -8,8 +8,8 @@ use catchbench_render::GpuContext;
 use clap::Args;
 
 use crate::common::{
-    CacheArgs, Failure, SceneArgs, backend, bad_flag, needs_rerun, overrides, print_summary,
-    provenance, worker_threads,
+    CacheArgs, Failure, SceneArgs, WorkerArgs, backend, bad_flag, needs_rerun, overrides,
+    print_summary, provenance, worker_threads,
 };
 
 /// `catchbench study`'s flags.
@@ -26,9 +26,8 @@ pub(crate) struct StudyArgs {
     /// Study seed; throw i uses a seed derived from (seed, i).
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
-    /// Worker threads (default: available cores).
-    #[arg(long)]
-    pub(crate) threads: Option<usize>,
+    #[command(flatten)]
+    pub(crate) workers: WorkerArgs,
     /// Sweep a field: k=v1,v2,... or k=a:b:step (repeatable: cartesian product).
     #[arg(long = "sweep", value_name = "K=VALUES")]
     pub(crate) sweep: Vec<String>,
@@ -223,9 +222,10 @@ pub(crate) fn run(a: StudyArgs) -> Result<u64, Failure> {
         scene_digest: catchbench_bench::scene_digest(runner.scenes())?,
         code_version: env!("CARGO_PKG_VERSION").to_owned(),
     };
-    let threads = worker_threads(a.threads);
+    let threads = worker_threads(a.workers.threads);
     let opts = st::RunOptions {
         threads,
+        batch: a.workers.batch as usize,
         shard,
         resume: a.resume,
         provenance: provenance.clone(),

@@ -16,6 +16,12 @@
 //! thread writes units in order as soon as they are contiguous, so the bytes do not
 //! depend on the thread count.
 //!
+//! # Batches
+//! With `batch` K > 1 a worker claims up to K consecutive units at once and runs them in
+//! one call of [`ThrowWorker::run_batch`] (the bench renders a batch's throws in lockstep,
+//! one submission per stage). A worker's rows must not depend on which units share its
+//! batch, so the bytes do not depend on the batch size either.
+//!
 //! # Durability and resume
 //! Rows are appended; after each batch of units written (or, with a
 //! `min_sync_interval`, at most that often) the file is `fsync`ed, and only then do the
@@ -58,6 +64,20 @@ pub trait ThrowWorker {
         estimators: &[String],
     ) -> Result<Vec<ThrowRow>, String>;
 
+    /// Runs several units at once, `units` consecutive in the study's order, and returns
+    /// each one's output in that order. Each output must be the one
+    /// [`Self::run_unit`] gives for that unit alone. The default runs them one by one.
+    fn run_batch(
+        &mut self,
+        units: &[Unit<'_>],
+        estimators: &[String],
+    ) -> Vec<Result<UnitOutput, String>> {
+        units
+            .iter()
+            .map(|u| self.run_unit(u.index, u.seed, u.point, estimators))
+            .collect()
+    }
+
     /// [`Self::run`] with the unit's sidecar objects ([`RunOptions::sidecars`]: one JSON
     /// object per sidecar file, on one line, without the unit's key, which the engine
     /// writes). The default has none.
@@ -73,6 +93,17 @@ pub trait ThrowWorker {
             sidecars: Vec::new(),
         })
     }
+}
+
+/// One unit of a batch: throw `index` with its seed, at a sweep point.
+#[derive(Clone, Copy, Debug)]
+pub struct Unit<'a> {
+    /// The throw's index in the study.
+    pub index: u64,
+    /// The throw's seed.
+    pub seed: u64,
+    /// The sweep point (its overrides).
+    pub point: &'a SweepPoint,
 }
 
 /// What a worker returns for one unit: a row per estimator, and an object per sidecar.
@@ -139,7 +170,9 @@ pub struct RunOptions {
     pub progress: bool,
     /// How often the plain progress line is printed off a terminal.
     pub progress_interval: Duration,
-    /// Units allowed to wait in the reorder buffer; `None`: 4 × threads.
+    /// Units a worker claims and runs at once ([`ThrowWorker::run_batch`], ≥ 1).
+    pub batch: usize,
+    /// Units allowed to wait in the reorder buffer; `None`: 4 × threads × batch.
     pub reorder_window: Option<usize>,
     /// fsync at most this often (zero: after every batch of units written). Units
     /// count as done only once synced, whatever this is.
@@ -166,6 +199,7 @@ impl Default for RunOptions {
             resume: false,
             progress: true,
             progress_interval: PROGRESS_LINE_EVERY,
+            batch: 1,
             reorder_window: None,
             min_sync_interval: Duration::ZERO,
             report: true,
@@ -302,7 +336,11 @@ pub fn run_study(
         (file, 0, create_sidecars(out, &opts.sidecars)?)
     };
 
-    let window = opts.reorder_window.unwrap_or(4 * opts.threads).max(1);
+    let batch = opts.batch.max(1);
+    let window = opts
+        .reorder_window
+        .unwrap_or(4 * opts.threads * batch)
+        .max(1);
     let files = Outputs {
         csv: file,
         csv_path: &csv_path,
@@ -532,6 +570,7 @@ fn execute(
     });
     let cv = Condvar::new();
     let estimators = &layout.spec.estimators;
+    let batch = opts.batch.max(1);
     let (tx, rx) = mpsc::channel::<UnitResult>();
 
     std::thread::scope(|s| {
@@ -553,7 +592,7 @@ fn execute(
                     }
                 };
                 loop {
-                    let u = {
+                    let (first, last) = {
                         let mut c = lock(claims);
                         while !c.abort && c.next < end && c.next >= c.written + window as u64 {
                             c = cv.wait(c).unwrap_or_else(PoisonError::into_inner);
@@ -561,16 +600,30 @@ fn execute(
                         if c.abort || c.next >= end {
                             return;
                         }
-                        c.next += 1;
-                        c.next - 1
+                        let last = (c.next + batch as u64)
+                            .min(end)
+                            .min(c.written + window as u64);
+                        let first = c.next;
+                        c.next = last;
+                        (first, last)
                     };
-                    let (i, seed, point) = layout.unit(u);
-                    let result = catch_unwind(AssertUnwindSafe(|| {
-                        worker.run_unit(i, seed, point, estimators)
-                    }))
-                    .unwrap_or_else(|_| Err("the runner panicked".to_owned()));
-                    if tx.send((u, result)).is_err() {
-                        return;
+                    let units: Vec<Unit> = (first..last)
+                        .map(|u| {
+                            let (index, seed, point) = layout.unit(u);
+                            Unit { index, seed, point }
+                        })
+                        .collect();
+                    let results =
+                        catch_unwind(AssertUnwindSafe(|| worker.run_batch(&units, estimators)))
+                            .unwrap_or_else(|_| Vec::new());
+                    let mut results = results.into_iter();
+                    for u in first..last {
+                        let result = results.next().unwrap_or_else(|| {
+                            Err("the runner panicked or returned too few units".to_owned())
+                        });
+                        if tx.send((u, result)).is_err() {
+                            return;
+                        }
                     }
                 }
             });

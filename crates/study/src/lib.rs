@@ -39,7 +39,7 @@ mod sweep;
 
 pub use engine::{
     FnRunner, MANIFEST_FILE, PROGRESS_LINE_EVERY, RunOptions, SUMMARY_FILE, StudyOutcome,
-    THROWS_FILE, ThrowFn, ThrowRunner, ThrowWorker, UnitOutput, run_study,
+    THROWS_FILE, ThrowFn, ThrowRunner, ThrowWorker, Unit, UnitOutput, run_study,
 };
 pub use error::StudyError;
 pub use extend::with_estimators;

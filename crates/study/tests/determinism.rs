@@ -122,3 +122,136 @@ fn existing_output_without_resume_is_refused() {
     let err = run_study(&spec, &opts(1), &dir, &runner(false)).unwrap_err();
     assert!(err.to_string().contains("--resume"), "{err}");
 }
+
+/// A worker that runs whole batches and notes each batch's units, to see what the
+/// engine hands it.
+struct BatchRunner {
+    batches: std::sync::Mutex<Vec<Vec<(u64, u32)>>>,
+}
+
+struct BatchWorker<'a>(&'a BatchRunner);
+
+impl catchbench_study::ThrowWorker for BatchWorker<'_> {
+    fn run(
+        &mut self,
+        _index: u64,
+        seed: u64,
+        point: &catchbench_study::SweepPoint,
+        estimators: &[String],
+    ) -> Result<Vec<catchbench_study::ThrowRow>, String> {
+        Ok(fake_throw(seed, point, estimators))
+    }
+
+    fn run_batch(
+        &mut self,
+        units: &[catchbench_study::Unit<'_>],
+        estimators: &[String],
+    ) -> Vec<Result<catchbench_study::UnitOutput, String>> {
+        let noted = units.iter().map(|u| (u.index, u.point.index)).collect();
+        self.0.batches.lock().unwrap().push(noted);
+        units
+            .iter()
+            .map(|u| {
+                Ok(catchbench_study::UnitOutput {
+                    rows: fake_throw(u.seed, u.point, estimators),
+                    sidecars: Vec::new(),
+                })
+            })
+            .collect()
+    }
+}
+
+impl catchbench_study::ThrowRunner for BatchRunner {
+    fn worker(&self) -> Result<Box<dyn catchbench_study::ThrowWorker + '_>, String> {
+        Ok(Box::new(BatchWorker(self)))
+    }
+}
+
+#[test]
+fn batches_of_any_size_give_identical_bytes() {
+    let spec = spec(13);
+    let reference = scratch("batch_reference");
+    run_study(&spec, &opts(1), &reference, &runner(false)).unwrap();
+    let expected = read(&reference.join("throws.csv"));
+    for (threads, batch) in [(1, 1), (1, 5), (3, 7), (2, 64)] {
+        let dir = scratch(&format!("batch_{threads}_{batch}"));
+        let r = BatchRunner {
+            batches: std::sync::Mutex::new(Vec::new()),
+        };
+        let o = RunOptions {
+            batch,
+            ..opts(threads)
+        };
+        let out = run_study(&spec, &o, &dir, &r).unwrap();
+        assert_eq!(out.units_run, 13 * 4);
+        assert_eq!(out.reorder_window, 4 * threads * batch);
+        assert_eq!(
+            read(&dir.join("throws.csv")),
+            expected,
+            "{threads} threads, batch {batch}"
+        );
+        let batches = r.batches.into_inner().unwrap();
+        // Every unit once, in batches of at most `batch` consecutive units (throw-major,
+        // sweep point 0..4), and the first batch full.
+        assert_eq!(batches.iter().map(Vec::len).sum::<usize>(), 13 * 4);
+        assert!(batches.iter().all(|b| b.len() <= batch));
+        assert_eq!(batches.iter().map(Vec::len).max(), Some(batch.min(13 * 4)));
+        for b in &batches {
+            let units: Vec<u64> = b.iter().map(|&(i, p)| i * 4 + u64::from(p)).collect();
+            assert!(units.windows(2).all(|w| w[1] == w[0] + 1), "{units:?}");
+        }
+    }
+}
+
+#[test]
+fn a_batch_with_too_few_outputs_is_an_error_naming_the_throw() {
+    struct Short;
+    struct ShortWorker;
+    impl catchbench_study::ThrowWorker for ShortWorker {
+        fn run(
+            &mut self,
+            _index: u64,
+            seed: u64,
+            point: &catchbench_study::SweepPoint,
+            estimators: &[String],
+        ) -> Result<Vec<catchbench_study::ThrowRow>, String> {
+            Ok(fake_throw(seed, point, estimators))
+        }
+        fn run_batch(
+            &mut self,
+            units: &[catchbench_study::Unit<'_>],
+            estimators: &[String],
+        ) -> Vec<Result<catchbench_study::UnitOutput, String>> {
+            // Drops the batch's last unit.
+            let keep = units.len().saturating_sub(1);
+            units[..keep]
+                .iter()
+                .map(|u| {
+                    Ok(catchbench_study::UnitOutput {
+                        rows: fake_throw(u.seed, u.point, estimators),
+                        sidecars: Vec::new(),
+                    })
+                })
+                .collect()
+        }
+    }
+    impl catchbench_study::ThrowRunner for Short {
+        fn worker(&self) -> Result<Box<dyn catchbench_study::ThrowWorker + '_>, String> {
+            Ok(Box::new(ShortWorker))
+        }
+    }
+    let dir = scratch("batch_short");
+    let o = RunOptions {
+        batch: 3,
+        ..opts(1)
+    };
+    let err = run_study(&spec(4), &o, &dir, &Short)
+        .unwrap_err()
+        .to_string();
+    // Units 0..3 are one batch: throw 0 at points 0, 1, 2; point 2's is missing.
+    assert!(
+        err.contains("throw 0") && err.contains("sweep point 2"),
+        "{err}"
+    );
+    assert!(err.contains("too few"), "{err}");
+}
