@@ -278,7 +278,9 @@ fn paired(rows: &[ThrowRow], reference: &[ThrowRow]) -> Paired {
 }
 
 /// Runs the budget: 2 + 2 x sources configurations of `throws` throws each, written
-/// as studies under `out/<configuration>/`, and `out/budget.json`.
+/// as studies under `out/<configuration>/`, and `out/budget.json`. Each study runs on
+/// `workers.threads` threads in lockstep batches of `workers.batch` (the rest of
+/// `workers` is the budget's: it resumes and writes no report).
 #[allow(clippy::too_many_arguments)]
 pub fn run_budget(
     ctx: &GpuContext,
@@ -286,7 +288,7 @@ pub fn run_budget(
     base: &[Override],
     throws: u64,
     seed: u64,
-    threads: usize,
+    workers: &RunOptions,
     estimator: &str,
     out: &Path,
 ) -> Result<Budget, BenchError> {
@@ -325,7 +327,8 @@ pub fn run_budget(
         };
         let dir: PathBuf = out.join(name);
         let opts = RunOptions {
-            threads,
+            threads: workers.threads,
+            batch: workers.batch,
             resume: true,
             report: false,
             ..RunOptions::default()

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use catchbench_render::GpuContext;
 use clap::Args;
 
-use crate::common::{CacheArgs, Failure, backend, bad_flag, overrides, worker_threads};
+use crate::common::{CacheArgs, Failure, WorkerArgs, backend, bad_flag, overrides, worker_threads};
 
 /// `catchbench budget`'s flags.
 #[derive(Args, Debug)]
@@ -22,9 +22,8 @@ pub(crate) struct BudgetArgs {
     /// Study seed (the same throws in every configuration).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Worker threads (default: available cores).
-    #[arg(long)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    workers: WorkerArgs,
     /// Estimator to evaluate (paper, lsq, ekf).
     #[arg(long, default_value = "paper")]
     estimator: String,
@@ -46,7 +45,7 @@ pub(crate) fn run(args: BudgetArgs) -> Result<(), Failure> {
         throws,
         set,
         seed,
-        threads,
+        workers,
         estimator,
         out,
         backend: backend_flag,
@@ -67,9 +66,13 @@ pub(crate) fn run(args: BudgetArgs) -> Result<(), Failure> {
     }
     let overrides = overrides(&set)?;
     let ctx = GpuContext::new_blocking(backend(backend_flag.as_deref())?)?;
-    let threads = worker_threads(threads);
+    let workers = catchbench_study::RunOptions {
+        threads: worker_threads(workers.threads),
+        batch: workers.batch as usize,
+        ..catchbench_study::RunOptions::default()
+    };
     let b = catchbench_bench::run_budget(
-        &ctx, &scene, &overrides, throws, seed, threads, &estimator, &out,
+        &ctx, &scene, &overrides, throws, seed, &workers, &estimator, &out,
     )?;
     let pct = |p: &catchbench_bench::Paired| {
         format!(
