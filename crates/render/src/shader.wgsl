@@ -1,5 +1,6 @@
-// catchbench-render: analytic ray caster of the bench's scene. Four entry points, gid.y
-// being the frame's index in the batch:
+// catchbench-render: analytic ray caster of the bench's scene. Four entry points (the
+// first three run over all frames' jobs end to end, see `frame_of`; in `main`, gid.y is
+// the frame's index in the batch):
 // - `background`: one invocation per pixel of the frame's background job (a rectangle of
 //   the sensor not yet in the renderer's cache): the noise-free radiance of the static
 //   scene (everything but the ball and the gripper) averaged over the pixel's 2x2
