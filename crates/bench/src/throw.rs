@@ -983,6 +983,18 @@ struct PendingShot {
     requests: Vec<FrameRequest>,
 }
 
+impl lockstep::AsksFrames for FrameK {
+    fn take_requests(&mut self) -> Vec<FrameRequest> {
+        std::mem::take(&mut self.requests)
+    }
+}
+
+impl lockstep::AsksFrames for PendingShot {
+    fn take_requests(&mut self) -> Vec<FrameRequest> {
+        std::mem::take(&mut self.requests)
+    }
+}
+
 impl ThrowStages<'_> {
     /// The gantry policy's plans before the first frame.
     fn plans(&self, estimators: &[Box<dyn Estimator>]) -> Plans {

@@ -123,10 +123,27 @@ fn existing_output_without_resume_is_refused() {
     assert!(err.to_string().contains("--resume"), "{err}");
 }
 
+/// The fake throws of `units`, each unit's output.
+fn fake_outputs(
+    units: &[catchbench_study::Unit<'_>],
+    estimators: &[String],
+) -> Vec<Result<catchbench_study::UnitOutput, String>> {
+    units
+        .iter()
+        .map(|u| {
+            Ok(catchbench_study::UnitOutput {
+                rows: fake_throw(u.seed, u.point, estimators),
+                sidecars: Vec::new(),
+            })
+        })
+        .collect()
+}
+
 /// A worker that runs whole batches and notes each batch's units, to see what the
-/// engine hands it.
+/// engine hands it; with `drop_last`, it leaves out each batch's last unit.
 struct BatchRunner {
     batches: std::sync::Mutex<Vec<Vec<(u64, u32)>>>,
+    drop_last: bool,
 }
 
 struct BatchWorker<'a>(&'a BatchRunner);
@@ -149,15 +166,8 @@ impl catchbench_study::ThrowWorker for BatchWorker<'_> {
     ) -> Vec<Result<catchbench_study::UnitOutput, String>> {
         let noted = units.iter().map(|u| (u.index, u.point.index)).collect();
         self.0.batches.lock().unwrap().push(noted);
-        units
-            .iter()
-            .map(|u| {
-                Ok(catchbench_study::UnitOutput {
-                    rows: fake_throw(u.seed, u.point, estimators),
-                    sidecars: Vec::new(),
-                })
-            })
-            .collect()
+        let kept = units.len().saturating_sub(usize::from(self.0.drop_last));
+        fake_outputs(&units[..kept], estimators)
     }
 }
 
@@ -177,6 +187,7 @@ fn batches_of_any_size_give_identical_bytes() {
         let dir = scratch(&format!("batch_{threads}_{batch}"));
         let r = BatchRunner {
             batches: std::sync::Mutex::new(Vec::new()),
+            drop_last: false,
         };
         let o = RunOptions {
             batch,
@@ -205,47 +216,16 @@ fn batches_of_any_size_give_identical_bytes() {
 
 #[test]
 fn a_batch_with_too_few_outputs_is_an_error_naming_the_throw() {
-    struct Short;
-    struct ShortWorker;
-    impl catchbench_study::ThrowWorker for ShortWorker {
-        fn run(
-            &mut self,
-            _index: u64,
-            seed: u64,
-            point: &catchbench_study::SweepPoint,
-            estimators: &[String],
-        ) -> Result<Vec<catchbench_study::ThrowRow>, String> {
-            Ok(fake_throw(seed, point, estimators))
-        }
-        fn run_batch(
-            &mut self,
-            units: &[catchbench_study::Unit<'_>],
-            estimators: &[String],
-        ) -> Vec<Result<catchbench_study::UnitOutput, String>> {
-            // Drops the batch's last unit.
-            let keep = units.len().saturating_sub(1);
-            units[..keep]
-                .iter()
-                .map(|u| {
-                    Ok(catchbench_study::UnitOutput {
-                        rows: fake_throw(u.seed, u.point, estimators),
-                        sidecars: Vec::new(),
-                    })
-                })
-                .collect()
-        }
-    }
-    impl catchbench_study::ThrowRunner for Short {
-        fn worker(&self) -> Result<Box<dyn catchbench_study::ThrowWorker + '_>, String> {
-            Ok(Box::new(ShortWorker))
-        }
-    }
+    let short = BatchRunner {
+        batches: std::sync::Mutex::new(Vec::new()),
+        drop_last: true,
+    };
     let dir = scratch("batch_short");
     let o = RunOptions {
         batch: 3,
         ..opts(1)
     };
-    let err = run_study(&spec(4), &o, &dir, &Short)
+    let err = run_study(&spec(4), &o, &dir, &short)
         .unwrap_err()
         .to_string();
     // Units 0..3 are one batch: throw 0 at points 0, 1, 2; point 2's is missing.

@@ -101,6 +101,29 @@ impl Rig<'_> {
     }
 }
 
+/// What a throw of a batch asks camera A's renderer for at a stage (a frame of each
+/// lane, a triggered shot), its requests taken out when they are rendered.
+pub(super) trait AsksFrames {
+    /// The requests, taken out.
+    fn take_requests(&mut self) -> Vec<FrameRequest>;
+}
+
+impl Rig<'_> {
+    /// Camera A's renders that each throw of `runs` asks for (none where `asked` has
+    /// none), in one submission.
+    fn render_asked<A: AsksFrames>(
+        &mut self,
+        runs: &mut [ThrowRun],
+        asked: &mut [Option<A>],
+    ) -> Result<Vec<Vec<Frame>>, BenchError> {
+        let requests = asked
+            .iter_mut()
+            .map(|a| a.as_mut().map_or_else(Vec::new, AsksFrames::take_requests))
+            .collect();
+        self.render_shared(runs, requests, render_a)
+    }
+}
+
 /// `f`'s renders for one throw alone, timed on `stage` of its clock (their readback too).
 pub(super) fn render_alone<T>(
     renderer: &mut Renderer,
@@ -301,14 +324,7 @@ fn track_camera_a(
             .zip(&mut tracked)
             .map(|(((throw, run), lanes), seen)| throw.frame_k(k, run, lanes, seen))
             .collect();
-        let requests = pending
-            .iter_mut()
-            .map(|p| {
-                p.as_mut()
-                    .map_or_else(Vec::new, |p| std::mem::take(&mut p.requests))
-            })
-            .collect();
-        let rendered = rig.render_shared(runs, requests, render_a)?;
+        let rendered = rig.render_asked(runs, &mut pending)?;
         let each = throws.iter().zip(runs.iter_mut()).zip(&mut tracked);
         for (((throw, run), seen), (frame, rendered)) in each.zip(pending.into_iter().zip(rendered))
         {
@@ -342,14 +358,7 @@ fn measure_passages(
         passages.push(passage);
         shots.push(t_shot_s.map(|t| throw.shot_request(t, tracked, &mut run.clock)));
     }
-    let requests = shots
-        .iter_mut()
-        .map(|s| {
-            s.as_mut()
-                .map_or_else(Vec::new, |s| std::mem::take(&mut s.requests))
-        })
-        .collect();
-    let rendered = rig.render_shared(runs, requests, render_a)?;
+    let rendered = rig.render_asked(runs, &mut shots)?;
     let each = throws.iter().zip(runs.iter_mut()).zip(&mut passages);
     for (((throw, run), passage), (shot, rendered)) in each.zip(shots.into_iter().zip(rendered)) {
         if let Some(shot) = shot {
