@@ -488,9 +488,45 @@ fn frame_of(q: u32, which: u32) -> u32 {
     return lo;
 }
 
-// All frames' job pixels of pass `which` (`px` the last frame's).
-fn pass_pixels(which: u32, last: FrameParams, px: u32) -> u32 {
-    return last.starts[which] + px;
+// Pass `which`'s job of frame `fr`: its rectangle's corner and width on the sensor, and
+// its pixels.
+fn job_rect(fr: FrameParams, which: u32) -> vec3<u32> {
+    switch which {
+        case 0u: { return fr.job.xyz; }
+        case 1u: { return fr.grip_job.xyz; }
+        default: { return fr.ball_job.xyz; }
+    }
+}
+
+fn job_px(fr: FrameParams, which: u32) -> u32 {
+    switch which {
+        case 0u: { return fr.cache.y; }
+        case 1u: { return fr.grip.y; }
+        default: { return fr.cache.w; }
+    }
+}
+
+// All frames' job pixels of pass `which`.
+fn pass_pixels(which: u32) -> u32 {
+    let last = frames[frames[0].starts.w - 1u];
+    return last.starts[which] + job_px(last, which);
+}
+
+// Pixel q of pass `which`'s jobs laid end to end: its frame, its index in that frame's
+// job, and the sensor pixel (sx, sy).
+struct JobPixel {
+    frame: u32,
+    p: u32,
+    sx: u32,
+    sy: u32,
+}
+
+fn job_pixel(q: u32, which: u32) -> JobPixel {
+    let i = frame_of(q, which);
+    let fr = frames[i];
+    let p = q - fr.starts[which];
+    let r = job_rect(fr, which);
+    return JobPixel(i, p, r.x + p % r.z, r.y + p / r.z);
 }
 
 @compute @workgroup_size(64)
@@ -498,14 +534,13 @@ fn gripper(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
-    let last = frames[frames[0].starts.w - 1u];
-    let total = pass_pixels(1u, last, last.grip.y);
+    let total = pass_pixels(1u);
     let stride = groups.x * 64u;
     for (var q = gid.x; q < total; q = q + stride) {
-        let fr = frames[frame_of(q, 1u)];
-        let p = q - fr.starts.y;
-        let sx = fr.grip_job.x + p % fr.grip_job.z;
-        let sy = fr.grip_job.y + p / fr.grip_job.z;
+        let pix = job_pixel(q, 1u);
+        let fr = frames[pix.frame];
+        let sx = pix.sx;
+        let sy = pix.sy;
         let c = coarse_rays(fr, undistort(fr, sx, sy), true);
         let at = grip_at(fr, sx, sy);
         out_words[at] = bitcast<u32>(c.mean);
@@ -521,14 +556,13 @@ fn background(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
-    let last = frames[frames[0].starts.w - 1u];
-    let total = pass_pixels(0u, last, last.cache.y);
+    let total = pass_pixels(0u);
     let stride = groups.x * 64u;
     for (var q = gid.x; q < total; q = q + stride) {
-        let fr = frames[frame_of(q, 0u)];
-        let p = q - fr.starts.x;
-        let sx = fr.job.x + p % fr.job.z;
-        let sy = fr.job.y + p / fr.job.z;
+        let pix = job_pixel(q, 0u);
+        let fr = frames[pix.frame];
+        let sx = pix.sx;
+        let sy = pix.sy;
         let lens = undistort(fr, sx, sy);
         let cos2 = 1.0 / (1.0 + dot2(lens.n0, lens.n0));
         let at = cache_at(fr, sx, sy);
@@ -637,15 +671,12 @@ fn ball(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
-    let last = frames[frames[0].starts.w - 1u];
-    let total = pass_pixels(2u, last, last.cache.w);
+    let total = pass_pixels(2u);
     let stride = groups.x * 64u;
     for (var q = gid.x; q < total; q = q + stride) {
-        let fr = frames[frame_of(q, 2u)];
-        let p = q - fr.starts.z;
-        let sx = fr.ball_job.x + p % fr.ball_job.z;
-        let sy = fr.ball_job.y + p / fr.ball_job.z;
-        out_words[fr.cache.z + p] = bitcast<u32>(ball_radiance(fr, sx, sy));
+        let pix = job_pixel(q, 2u);
+        let fr = frames[pix.frame];
+        out_words[fr.cache.z + pix.p] = bitcast<u32>(ball_radiance(fr, pix.sx, pix.sy));
     }
 }
 
