@@ -142,11 +142,7 @@ fn tracker_full_frame(b: divan::Bencher, with_hint: bool) {
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn closed_loop_throw(b: divan::Bencher) {
     let mut r = Renderer::new(ctx(), &render_geometry(scene())).unwrap();
-    let opts = ThrowOptions {
-        keep_frames: false,
-        frames_until_pass: false,
-        render_roi: true,
-    };
+    let opts = ThrowOptions::STUDY;
     let mut seed = 0;
     b.bench_local(|| {
         seed += 1;
@@ -160,11 +156,7 @@ fn closed_loop_throw(b: divan::Bencher) {
 fn closed_loop_throws_in_batches(b: divan::Bencher, batch: usize) {
     let scene = scene();
     let mut r = Renderer::new(ctx(), &render_geometry(scene)).unwrap();
-    let opts = ThrowOptions {
-        keep_frames: false,
-        frames_until_pass: false,
-        render_roi: true,
-    };
+    let opts = ThrowOptions::STUDY;
     let ests: Vec<_> = [EstimatorKind::Paper, EstimatorKind::Lsq, EstimatorKind::Ekf]
         .into_iter()
         .map(|k| estimator_of(scene, k))

@@ -64,11 +64,7 @@ fn study_throws(
     batch: usize,
     per_thread: usize,
 ) -> Result<(f64, StageTimes), BenchError> {
-    let opts = ThrowOptions {
-        keep_frames: false,
-        frames_until_pass: false,
-        render_roi: true,
-    };
+    let opts = ThrowOptions::STUDY;
     let geometry = render_geometry(scene);
     let mut renderers = (0..threads)
         .map(|_| Renderer::new(ctx, &geometry))

@@ -210,11 +210,7 @@ impl BenchWorker<'_> {
                     .map_err(|e| e.to_string())?,
             ),
         };
-        let opts = ThrowOptions {
-            keep_frames: false,
-            frames_until_pass: false,
-            render_roi: true,
-        };
+        let opts = ThrowOptions::STUDY;
         let outcomes =
             run_throw_batch(scene, seeds, renderer, opts, &ests).map_err(|e| e.to_string())?;
         outcomes

@@ -48,6 +48,16 @@ pub struct ThrowOptions {
     pub render_roi: bool,
 }
 
+impl ThrowOptions {
+    /// How a study runs its throws: only the tracker's windows, frames until the policy's
+    /// last use of them, none kept.
+    pub const STUDY: Self = Self {
+        keep_frames: false,
+        frames_until_pass: false,
+        render_roi: true,
+    };
+}
+
 impl Default for ThrowOptions {
     fn default() -> Self {
         Self {

@@ -139,11 +139,7 @@ fn the_loop_records_the_trigger_and_the_measured_passage() {
     let seed = 5;
     let (passages, _) = range_experiment(&scene, 1, seed, Some(&mut r)).unwrap();
     let o = passages[0].observed.unwrap();
-    let opts = ThrowOptions {
-        keep_frames: false,
-        frames_until_pass: false,
-        render_roi: true,
-    };
+    let opts = ThrowOptions::STUDY;
     let out = run_throw(&scene, throw_seed(seed, 0), &mut r, opts).unwrap();
     let rec = out.record().unwrap();
     // B renders only until its trigger: the frame before it and the trigger frame at
@@ -190,11 +186,7 @@ fn a_scene_without_camera_b_runs_without_it() {
     let mut scene = scene("paper-device-a.toml");
     scene.cameras.b = None;
     let mut r = renderer(&scene);
-    let opts = ThrowOptions {
-        keep_frames: false,
-        frames_until_pass: false,
-        render_roi: true,
-    };
+    let opts = ThrowOptions::STUDY;
     let out = run_throw(&scene, 3, &mut r, opts).unwrap();
     let rec = out.record().unwrap();
     assert_eq!(rec.frames_b_rendered, 0);

@@ -8,8 +8,6 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::Path;
-
 use catchbench_bench::{
     ThrowOptions, ball_samples, physics_throw, render_geometry, run_throw, run_throw_estimators,
     sensor_model,
@@ -17,26 +15,20 @@ use catchbench_bench::{
 use catchbench_camera::Point3;
 use catchbench_recorded::params::estimator_of;
 use catchbench_render::{BackendChoice, FrameRequest, GpuContext, Renderer};
-use catchbench_scene::{EstimatorKind, load_scene, parse_override};
+use catchbench_scene::EstimatorKind;
 
 mod common;
-use common::gripper_at;
+use common::{gripper_at, paper_scene};
 
 #[test]
 fn the_gripper_is_drawn_where_the_gantry_is() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
-    let set = |k: &str, v: &str| parse_override(&format!("{k}={v}")).unwrap();
-    let scene = load_scene(
-        &path,
-        &[
-            set("gantry.policy", "\"replan\""),
-            set("predictor.estimator", "\"ekf\""),
-            set("cameras.a.calibration", "\"ground_truth\""),
-            // Without noise the frames can be compared pixel by pixel.
-            set("cameras.a.sensor.noise", "false"),
-        ],
-    )
-    .unwrap();
+    let scene = paper_scene(&[
+        ("gantry.policy", "\"replan\""),
+        ("predictor.estimator", "\"ekf\""),
+        ("cameras.a.calibration", "\"ground_truth\""),
+        // Without noise the frames can be compared pixel by pixel.
+        ("cameras.a.sensor.noise", "false"),
+    ]);
     let ctx = GpuContext::new_blocking(BackendChoice::from_env().unwrap()).unwrap();
     let mut renderer = Renderer::new(&ctx, &render_geometry(&scene)).unwrap();
     let seed = 1;
@@ -138,23 +130,13 @@ fn the_gripper_is_drawn_where_the_gantry_is() {
 /// the same whether it runs alone or beside another.
 #[test]
 fn an_estimator_s_replanned_throw_does_not_depend_on_the_others() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
-    let set = |k: &str, v: &str| parse_override(&format!("{k}={v}")).unwrap();
-    let scene = load_scene(
-        &path,
-        &[
-            set("gantry.policy", "\"replan\""),
-            set("cameras.a.calibration", "\"ground_truth\""),
-        ],
-    )
-    .unwrap();
+    let scene = paper_scene(&[
+        ("gantry.policy", "\"replan\""),
+        ("cameras.a.calibration", "\"ground_truth\""),
+    ]);
     let ctx = GpuContext::new_blocking(BackendChoice::from_env().unwrap()).unwrap();
     let mut renderer = Renderer::new(&ctx, &render_geometry(&scene)).unwrap();
-    let opts = ThrowOptions {
-        keep_frames: false,
-        frames_until_pass: false,
-        render_roi: true,
-    };
+    let opts = ThrowOptions::STUDY;
     let of = |kind| estimator_of(&scene, kind);
     for seed in [1, 2] {
         let alone =

@@ -7,34 +7,25 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::Path;
-
 use catchbench_bench::{ThrowOptions, render_geometry, run_throw_batch, run_throw_estimators};
 use catchbench_recorded::params::estimator_of;
 use catchbench_render::{BackendChoice, GpuContext, Renderer};
-use catchbench_scene::{EstimatorKind, load_scene, parse_override};
+use catchbench_scene::EstimatorKind;
+
+mod common;
+use common::paper_scene;
 
 #[test]
 fn a_throw_s_outcome_does_not_depend_on_its_batch() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
-    let set = |k: &str, v: &str| parse_override(&format!("{k}={v}")).unwrap();
     let ctx = GpuContext::new_blocking(BackendChoice::from_env().unwrap()).unwrap();
-    let opts = ThrowOptions {
-        keep_frames: false,
-        frames_until_pass: false,
-        render_roi: true,
-    };
+    let opts = ThrowOptions::STUDY;
     for policy in ["paper", "replan"] {
-        let scene = load_scene(
-            &path,
-            &[
-                set("gantry.policy", &format!("\"{policy}\"")),
-                set("cameras.a.calibration", "\"ground_truth\""),
-                set("cameras.a.drop_probability", "0.15"),
-                set("cameras.a.bump_sd_mm", "0.5"),
-            ],
-        )
-        .unwrap();
+        let scene = paper_scene(&[
+            ("gantry.policy", &format!("\"{policy}\"")),
+            ("cameras.a.calibration", "\"ground_truth\""),
+            ("cameras.a.drop_probability", "0.15"),
+            ("cameras.a.bump_sd_mm", "0.5"),
+        ]);
         let mut renderer = Renderer::new(&ctx, &render_geometry(&scene)).unwrap();
         let ests: Vec<_> = [EstimatorKind::Paper, EstimatorKind::Ekf]
             .into_iter()
