@@ -191,6 +191,13 @@ pub struct RunOptions {
     pub sidecars: Vec<String>,
 }
 
+impl RunOptions {
+    /// The units a worker claims at once: `batch`, at least one.
+    fn units_per_claim(&self) -> usize {
+        self.batch.max(1)
+    }
+}
+
 impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
@@ -336,10 +343,9 @@ pub fn run_study(
         (file, 0, create_sidecars(out, &opts.sidecars)?)
     };
 
-    let batch = opts.batch.max(1);
     let window = opts
         .reorder_window
-        .unwrap_or(4 * opts.threads * batch)
+        .unwrap_or(4 * opts.threads * opts.units_per_claim())
         .max(1);
     let files = Outputs {
         csv: file,
@@ -570,7 +576,7 @@ fn execute(
     });
     let cv = Condvar::new();
     let estimators = &layout.spec.estimators;
-    let batch = opts.batch.max(1);
+    let batch = opts.units_per_claim();
     let (tx, rx) = mpsc::channel::<UnitResult>();
 
     std::thread::scope(|s| {
@@ -615,11 +621,15 @@ fn execute(
                         .collect();
                     let results =
                         catch_unwind(AssertUnwindSafe(|| worker.run_batch(&units, estimators)))
-                            .unwrap_or_else(|_| Vec::new());
+                            .unwrap_or_else(|_| run_alone(worker.as_mut(), &units, estimators));
+                    let returned = results.len();
                     let mut results = results.into_iter();
                     for u in first..last {
                         let result = results.next().unwrap_or_else(|| {
-                            Err("the runner panicked or returned too few units".to_owned())
+                            Err(format!(
+                                "the runner returned too few outputs: {returned} for a batch of {} units",
+                                units.len()
+                            ))
                         });
                         if tx.send((u, result)).is_err() {
                             return;
@@ -634,6 +644,24 @@ fn execute(
         cv.notify_all();
         result
     })
+}
+
+/// `units` one by one, after their batch panicked: the error names the unit that
+/// panics, and the units before it keep their rows.
+fn run_alone(
+    worker: &mut dyn ThrowWorker,
+    units: &[Unit],
+    estimators: &[String],
+) -> Vec<Result<UnitOutput, String>> {
+    units
+        .iter()
+        .map(|u| {
+            catch_unwind(AssertUnwindSafe(|| {
+                worker.run_unit(u.index, u.seed, u.point, estimators)
+            }))
+            .unwrap_or_else(|_| Err("the runner panicked".to_owned()))
+        })
+        .collect()
 }
 
 #[allow(clippy::too_many_arguments)]

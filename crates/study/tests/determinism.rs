@@ -235,3 +235,20 @@ fn a_batch_with_too_few_outputs_is_an_error_naming_the_throw() {
     );
     assert!(err.contains("too few"), "{err}");
 }
+
+#[test]
+fn a_panicking_runner_is_an_error_naming_the_throw_in_any_batch() {
+    let r = catchbench_study::FnRunner(
+        |i: u64, seed: u64, p: &catchbench_study::SweepPoint, e: &[String]| {
+            assert!(i != 2, "no throw 2");
+            Ok(fake_throw(seed, p, e))
+        },
+    );
+    for batch in [1, 3] {
+        let dir = scratch(&format!("batch_panic_{batch}"));
+        let o = RunOptions { batch, ..opts(1) };
+        let err = run_study(&spec(4), &o, &dir, &r).unwrap_err().to_string();
+        assert!(err.contains("the runner panicked"), "batch {batch}: {err}");
+        assert!(err.contains("throw 2"), "batch {batch}: {err}");
+    }
+}
