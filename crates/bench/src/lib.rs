@@ -19,6 +19,7 @@ mod misses;
 mod output;
 mod perf;
 mod range;
+mod observer;
 mod record;
 #[cfg(feature = "rerun")]
 mod rerun_log;

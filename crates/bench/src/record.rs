@@ -135,6 +135,11 @@ pub struct ThrowRecord {
     pub err_meas_y_m: Option<f64>,
     /// Predicted minus measured crossing, vertical, m.
     pub err_meas_z_m: Option<f64>,
+    /// The error as the scene's observer measured it (`[observer]`): the disc on the
+    /// gantry minus the ball on the observer's picture nearest the crossing, each as
+    /// clicked, [y, z], m; left out of throw.json without an observer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub obs_err_m: Option<[f64; 2]>,
     /// The fault events of the throw (frames lost, late barrier edges, the lighting's
     /// step); left out of throw.json when there were none.
     #[serde(skip_serializing_if = "FaultEvents::is_none")]

@@ -252,6 +252,8 @@ pub fn row(r: &ThrowRecord) -> ThrowRow {
         pass_meas_z_m: r.pass_meas_z_m,
         err_meas_y_m: r.err_meas_y_m,
         err_meas_z_m: r.err_meas_z_m,
+        obs_err_y_m: r.obs_err_m.map(|e| e[0]),
+        obs_err_z_m: r.obs_err_m.map(|e| e[1]),
         ..ThrowRow::default()
     }
 }

@@ -1878,6 +1878,7 @@ impl ThrowStages<'_> {
             pass_meas_z_m: passage.pass_meas_m.map(|p| p[1]),
             err_meas_y_m: meas_err.map(|e| e[0]),
             err_meas_z_m: meas_err.map(|e| e[1]),
+            obs_err_m: None,
             fault_events: FaultEvents::default(),
         }
     }

@@ -261,6 +261,7 @@ pub(crate) fn fit(a: FitArgs) -> Result<(), Failure> {
             .iter()
             .map(|s| format!("{}={}", s.key, s.values.join(",")))
             .collect(),
+        installations: None,
         estimators,
         shard: None,
         resume: a.resume && study_dir.exists(),

@@ -31,6 +31,11 @@ pub(crate) struct StudyArgs {
     /// Sweep a field: k=v1,v2,... or k=a:b:step (repeatable: cartesian product).
     #[arg(long = "sweep", value_name = "K=VALUES")]
     pub(crate) sweep: Vec<String>,
+    /// Run N installations of the scene's fleet ([fleet]: per-installation quantities
+    /// drawn once per installation), each with the same --throws throws: a sweep of
+    /// `installation` over 0..N (the last sweep); summary.json gives the spread across them.
+    #[arg(long, value_name = "N")]
+    pub(crate) installations: Option<u32>,
     /// Estimators to evaluate on the same throws, comma-separated (paper, lsq, ekf).
     #[arg(long, value_delimiter = ',', default_value = "paper")]
     pub(crate) estimators: Vec<String>,
@@ -133,6 +138,40 @@ fn enforce(
     }
 }
 
+/// `--installations N`: the sweep of `installation` over 0..N, refused where it would
+/// run N copies of one cell (no `[fleet]`) or sweeps the key twice.
+fn installation_sweep(
+    n: u32,
+    sweeps: &[catchbench_study::Sweep],
+    scene: &crate::common::SceneArgs,
+) -> Result<catchbench_study::Sweep, Failure> {
+    let key = catchbench_study::INSTALLATION_KEY;
+    if n == 0 {
+        return Err(bad_flag("--installations", "must be at least 1"));
+    }
+    if sweeps.iter().any(|s| s.key == key) {
+        return Err(bad_flag(
+            "--installations",
+            format!("--sweep {key}=... sweeps the installations already"),
+        ));
+    }
+    let base = catchbench_scene::load_scene(&scene.scene, &overrides(&scene.set)?)?;
+    if base.fleet.as_ref().is_none_or(|f| f.spread_sd.is_empty()) {
+        return Err(bad_flag(
+            "--installations",
+            format!(
+                "{} declares no per-installation quantity ([fleet] spread_sd), so every \
+                 installation would be the same cell",
+                scene.scene.display()
+            ),
+        ));
+    }
+    Ok(catchbench_study::Sweep {
+        key: key.to_owned(),
+        values: (0..n).map(|k| k.to_string()).collect(),
+    })
+}
+
 /// `catchbench study`; returns the throw units this run ran (not those resumed).
 pub(crate) fn run(a: StudyArgs) -> Result<u64, Failure> {
     a.cache.configure();
@@ -168,7 +207,7 @@ pub(crate) fn run(a: StudyArgs) -> Result<u64, Failure> {
             ));
         }
     }
-    let sweeps = a
+    let mut sweeps = a
         .sweep
         .iter()
         .map(|f| st::parse_sweep(f))
@@ -177,6 +216,9 @@ pub(crate) fn run(a: StudyArgs) -> Result<u64, Failure> {
             status: 2,
             error: e.into(),
         })?;
+    if let Some(n) = a.installations {
+        sweeps.push(installation_sweep(n, &sweeps, &a.scene)?);
+    }
     let points = st::sweep_points(&sweeps).map_err(|e| Failure {
         status: 2,
         error: e.into(),

@@ -4,6 +4,7 @@
 //! range is a [`SceneError`] that names the file, line, column and dotted field path
 //! (or the `--set` flag that introduced it). Nothing here panics on any input.
 
+mod fleet;
 mod inherit;
 mod load;
 mod types;
@@ -16,6 +17,7 @@ pub use load::{
     Location, Override, SceneError, SceneIssue, load_camera, load_checked, load_scene,
     load_scene_str, parse_override,
 };
+pub use fleet::{SPREAD_REACH_SD, observer_camera};
 pub use types::*;
 
 impl Scene {
@@ -69,6 +71,9 @@ impl Scene {
         self.cameras.a.bump_sd_mm = None;
         self.cameras.a.bump_deg = None;
         self.cameras.a.bump_mm = None;
+        self.gantry.registration_offset_y_m = None;
+        self.gantry.registration_offset_z_m = None;
+        self.barriers.spacing_error_m = None;
         self.cameras.a.light_step_probability = None;
         self.cameras.a.light_flicker_amplitude = None;
         if let Some(b) = self.cameras.b.as_mut() {

@@ -248,10 +248,19 @@ pub fn load_scene_str(
         all.extend(crate::inherit::layer_values(layer, path)?);
     }
     all.extend_from_slice(overrides);
-    if !all.is_empty() {
-        let mut table: toml::Table = toml::from_str(root_text)
-            .map_err(|e| invalid(vec![file_issue(root_text, None, &e)]))?;
-        for o in &all {
+    let mut table: Option<toml::Table> = None;
+    let mut apply = |scene: &mut Scene, values: &[Override]| -> Result<(), SceneError> {
+        if values.is_empty() {
+            return Ok(());
+        }
+        let table = match &mut table {
+            Some(t) => t,
+            None => table.insert(
+                toml::from_str(root_text)
+                    .map_err(|e| invalid(vec![file_issue(root_text, None, &e)]))?,
+            ),
+        };
+        for o in values {
             let blame = |message| {
                 invalid(vec![SceneIssue {
                     field: Some(o.path.clone()),
@@ -259,10 +268,28 @@ pub fn load_scene_str(
                     location: o.location(),
                 }])
             };
-            set_path(&mut table, &o.path, o.value.clone()).map_err(blame)?;
-            scene = Scene::deserialize_from(&table).map_err(blame)?;
+            set_path(table, &o.path, o.value.clone()).map_err(blame)?;
+            *scene = Scene::deserialize_from(table).map_err(blame)?;
         }
+        Ok(())
+    };
+    apply(&mut scene, &all)?;
+    // 2b. The installation's draws (`[fleet]`), applied like flags after all the values
+    //     they draw about.
+    let drawn = crate::fleet::installation_overrides(&scene).map_err(|(field, message)| {
+        invalid(vec![SceneIssue {
+            field: Some(field),
+            message,
+            location: Location::Whole,
+        }])
+    })?;
+    apply(&mut scene, &drawn)?;
+    if !drawn.is_empty()
+        && let Some(f) = scene.fleet.as_mut()
+    {
+        f.resolved_installation = Some(scene.installation);
     }
+    all.extend(drawn);
     // 3. Physical ranges and geometry.
     let source = Source {
         text: root_text,
@@ -391,6 +418,18 @@ pub(crate) fn set_path(
     let last = keys.pop().ok_or_else(|| "empty field path".to_owned())?;
     let mut cur = table;
     for (i, k) in keys.iter().enumerate() {
+        // `field.N` sets element N of an array (`cameras.a.bump_deg.0`).
+        if i + 1 == keys.len()
+            && let Ok(n) = last.parse::<usize>()
+            && let Some(toml::Value::Array(a)) = cur.get_mut(*k)
+        {
+            let len = a.len();
+            let slot = a.get_mut(n).ok_or_else(|| {
+                format!("`{}` has {len} elements, not an element {n}", keys.join("."))
+            })?;
+            *slot = value;
+            return Ok(());
+        }
         let entry = cur
             .entry((*k).to_owned())
             .or_insert_with(|| toml::Value::Table(toml::Table::new()));

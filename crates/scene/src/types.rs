@@ -34,6 +34,163 @@ pub struct Scene {
     pub tracker: TrackerSpec,
     /// The interception predictor (Sections IV-C, IV-D).
     pub predictor: PredictorSpec,
+    /// Which installation of the scene's fleet this is (`[fleet]`): the per-installation
+    /// quantities are drawn for this index. 0 by default; `study --installations N` runs
+    /// 0 to N - 1 (a sweep of this key).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub installation: u32,
+    /// Per-installation quantities: values that are off by a fixed amount in one real
+    /// cell, drawn once per installation (none: every installation is the scene as
+    /// written).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fleet: Option<FleetSpec>,
+    /// Several balls, each throw using one of them (none: the one `[object]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub balls: Option<BallSetSpec>,
+    /// A model of how the real set-up measured the passage (Section V: a second camera
+    /// at 10 ms a picture, the catching points clicked by hand); none: the errors are
+    /// scored against the true passage only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub observer: Option<ObserverSpec>,
+}
+
+fn is_zero(v: &u32) -> bool {
+    *v == 0
+}
+
+/// Per-installation quantities (`[fleet]`).
+///
+/// Each key of `spread_sd` is a numeric field of the scene (a number or an array of
+/// numbers; an optional field that is unset counts as zeros), and its value the
+/// standard deviation (one per element for an array) of the normal error added to it
+/// once per installation. Installation `k` of fleet seed `s` draws the errors, in the
+/// keys' sorted order and each array in its order, from ChaCha8 seeded with `s` on
+/// stream `k` (`crate::fleet`): the same installation in every command and study,
+/// whatever the throws' seed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FleetSpec {
+    /// The fleet's seed.
+    #[serde(default)]
+    pub seed: u64,
+    /// Field → standard deviation of its per-installation error (same unit as the field).
+    #[serde(default)]
+    pub spread_sd: std::collections::BTreeMap<String, Spread>,
+    /// Set when the scene is written resolved: the installation whose draws its values
+    /// already hold (so that a resolved scene read back is not drawn again).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolved_installation: Option<u32>,
+}
+
+/// The standard deviation of one field's per-installation error.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Spread {
+    /// For a number.
+    Scalar(f64),
+    /// For an array of numbers, element by element.
+    Array(Vec<f64>),
+}
+
+impl Spread {
+    /// The standard deviations, element by element.
+    pub fn sds(&self) -> Vec<f64> {
+        match self {
+            Spread::Scalar(v) => vec![*v],
+            Spread::Array(v) => v.clone(),
+        }
+    }
+}
+
+/// Several balls (`[balls]`): Section V threw three tennis balls, each with its own mass,
+/// diameter, felt and wear, so its own drag. The estimators know only the nominal
+/// `[object]` and `air.drag_coefficient`; the world flies the throw's ball.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallSetSpec {
+    /// How a throw picks its ball.
+    pub order: BallOrder,
+    /// Each ball's mass, kg.
+    pub mass_kg: Vec<f64>,
+    /// Each ball's radius, m.
+    pub radius_m: Vec<f64>,
+    /// Each ball's mean drag coefficient c_w (the per-throw `air.drag_coefficient_sd`
+    /// scatters about it).
+    pub drag_coefficient: Vec<f64>,
+    /// `order = "in_turn"`: the ball of a single throw (`catchbench throw`); a study sets
+    /// it to throw i mod n for its throw i.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ball: Option<u32>,
+}
+
+/// How a throw picks its ball (`balls.order`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BallOrder {
+    /// Throw i of a study uses ball i mod n.
+    InTurn,
+    /// Each throw draws its ball uniformly from its own stream.
+    Random,
+}
+
+/// One ball of a set, as the world flies it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ball {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Mean drag coefficient.
+    pub drag_coefficient: f64,
+}
+
+impl BallSetSpec {
+    /// The number of balls (the arrays' common length; validation checks they agree).
+    pub fn len(&self) -> usize {
+        self.mass_kg.len()
+    }
+
+    /// Whether the set is empty (validation refuses that).
+    pub fn is_empty(&self) -> bool {
+        self.mass_kg.is_empty()
+    }
+
+    /// Ball `i` (wrapping round the set).
+    pub fn ball(&self, i: usize) -> Ball {
+        let n = self.len().max(1);
+        let at = |v: &[f64]| v.get(i % n).copied().unwrap_or(f64::NAN);
+        Ball {
+            mass_kg: at(&self.mass_kg),
+            radius_m: at(&self.radius_m),
+            drag_coefficient: at(&self.drag_coefficient),
+        }
+    }
+}
+
+/// Section V's measurement of the passage (`[observer]`): a second camera photographs
+/// the gate plane every `frame_interval_s`; on the picture nearest the ball's crossing
+/// the ball's centre and the disc on the gantry are clicked by hand, and mapped to the
+/// plane through the camera's calibration against the gantry's traverse (so the disc
+/// is measured in the gantry's own frame, and a ball off the plane is seen where its
+/// ray meets the plane: the perspective error the paper names).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObserverSpec {
+    /// The observer camera's centre, world m.
+    pub position_m: [f64; 3],
+    /// Time between two pictures, s (Section V: 10 ms).
+    pub frame_interval_s: f64,
+    /// Focal length, m.
+    pub focal_length_m: f64,
+    /// Pixel pitch, m (Section V: 6 um).
+    pub pixel_pitch_m: f64,
+    /// Image width, px (the gantry's workspace must be in view).
+    pub width_px: u32,
+    /// Image height, px.
+    pub height_px: u32,
+    /// SD of a point clicked by hand, px, each axis (the ball's centre and the disc's
+    /// each get one).
+    pub click_sd_px: f64,
 }
 
 /// Simulation clock and gravity.
@@ -197,6 +354,10 @@ pub struct BarrierSpec {
     /// How late a late edge comes, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub late_edge_s: Option<f64>,
+    /// The real spacing minus `spacing_m`: the second barrier stands this much further
+    /// (a per-installation quantity; the predictors take `spacing_m`), m; unset: 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing_error_m: Option<f64>,
 }
 
 /// The measurement plane: the gantry portal / gripper plane.
@@ -245,6 +406,23 @@ pub struct GantrySpec {
     /// correction that ends just after the ball turns a catch into a miss.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub replan_margin_s: Option<f64>,
+    /// The gantry's registration to the world, y: where the gripper really is minus
+    /// where the gantry was commanded (a per-installation quantity), m; unset: 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub registration_offset_y_m: Option<f64>,
+    /// The same, z, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub registration_offset_z_m: Option<f64>,
+}
+
+impl GantrySpec {
+    /// Where the gripper really is minus where it was commanded, [y, z], m.
+    pub fn registration_offset_m(&self) -> [f64; 2] {
+        [
+            self.registration_offset_y_m.unwrap_or(0.0),
+            self.registration_offset_z_m.unwrap_or(0.0),
+        ]
+    }
 }
 
 /// When the gantry is commanded (`gantry.policy`).

@@ -351,6 +351,7 @@ pub fn validate(s: &Scene) -> Vec<(String, String)> {
         );
     }
     survivable(&mut c, s);
+    c.problems.extend(crate::fleet::problems(s));
     c.problems
 }
 

@@ -58,5 +58,8 @@ pub use report::{
 pub use require::{Judgement, Requirement, judge};
 pub use row::{COLUMNS, CSV_COLUMNS, Column, ColumnKind, ColumnValue, ThrowRow, csv_header};
 pub use seed::{Stream, stream, throw_seed};
-pub use stats::{GroupSummary, Summary, summarize, wilson_interval};
+pub use stats::{
+    FleetSpread, FleetSummary, GroupSummary, INSTALLATION_KEY, ScoredAgainst, Summary,
+    scored_error_m, summarize, wilson_interval,
+};
 pub use sweep::{Shard, Sweep, SweepPoint, parse_sweep, sweep_points};

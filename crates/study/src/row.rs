@@ -48,6 +48,8 @@ pub const COLUMNS: &[Column] = &[
     column!(pass_meas_z_m, "m"),
     column!(err_meas_y_m, "m"),
     column!(err_meas_z_m, "m"),
+    column!(obs_err_y_m, "m"),
+    column!(obs_err_z_m, "m"),
 ];
 
 /// The names of [`COLUMNS`], in their order.
@@ -369,6 +371,12 @@ pub struct ThrowRow {
     pub err_meas_y_m: Option<f64>,
     /// Predicted minus measured passage, vertical (m).
     pub err_meas_z_m: Option<f64>,
+    /// The error as the scene's observer measured it (`[observer]`, Section V's second
+    /// camera and hand-clicked points): the disc on the gantry minus the ball on the
+    /// picture nearest the crossing, horizontal, m; empty without an observer.
+    pub obs_err_y_m: Option<f64>,
+    /// The same, vertical, m.
+    pub obs_err_z_m: Option<f64>,
     /// The swept values of this sweep point, written as extra CSV columns.
     pub swept: Vec<(String, String)>,
 }
@@ -522,6 +530,8 @@ mod tests {
             pass_meas_z_m: None,
             err_meas_y_m: Some(1e-300),
             err_meas_z_m: Some(-0.0179),
+            obs_err_y_m: Some(0.0042),
+            obs_err_z_m: None,
             swept: vec![("a.b".into(), "\"x,y\"".into()), ("c".into(), "0.5".into())],
         };
         let keys = vec!["a.b".to_owned(), "c".to_owned()];

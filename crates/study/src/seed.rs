@@ -35,6 +35,10 @@ pub enum Stream {
     /// Camera A's lighting: whether and when it steps, the flicker's phase
     /// (`light_step_probability`, `light_flicker_amplitude`).
     Lighting = 12,
+    /// Which ball of the scene's `[balls]` a throw uses (`order = "random"`).
+    Ball = 13,
+    /// The observer's picture times and its hand-clicked points (`[observer]`).
+    Observer = 14,
 }
 
 /// The generator of one stream of one throw.

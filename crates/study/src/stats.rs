@@ -176,6 +176,71 @@ pub struct GroupSummary {
     pub tolerance_for_95pct_m: Option<f64>,
     /// Smallest gripper tolerance (full width, m) that catches ≥ 99 % of the throws.
     pub tolerance_for_99pct_m: Option<f64>,
+    /// Set when the errors above are the observer's (`obs_err_*`, the scene's
+    /// `[observer]`: scored against the observed position, as Section V's were), with the
+    /// true errors' rates beside them; absent: the errors above are the true ones
+    /// (predicted minus true passage).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scored_against: Option<ScoredAgainst>,
+}
+
+/// The true errors of a group scored against the observer's ([`GroupSummary`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScoredAgainst {
+    /// Throws whose error the observer measured.
+    pub observed_throws: u64,
+    /// |true err_y| ≤ 12.5 mm, over the group's throws.
+    pub true_within_12_5mm_y_rate: Rate,
+    /// |true err_z| ≤ 12.5 mm.
+    pub true_within_12_5mm_z_rate: Rate,
+    /// Either true error over 20 mm.
+    pub true_over_20mm_rate: Rate,
+    /// The true horizontal error (predicted minus true passage), m.
+    pub true_err_y_m: ErrorStats,
+    /// The true vertical error, m.
+    pub true_err_z_m: ErrorStats,
+}
+
+/// The error a throw is scored by: the observer's (`obs_err_*`) where the scene has one,
+/// else the true error (predicted minus true passage), (y, z) in m.
+pub fn scored_error_m(r: &ThrowRow) -> (Option<f64>, Option<f64>) {
+    if r.obs_err_y_m.is_some() || r.obs_err_z_m.is_some() {
+        (r.obs_err_y_m, r.obs_err_z_m)
+    } else {
+        (r.err_y_m, r.err_z_m)
+    }
+}
+
+/// The within-12.5 mm and over-20 mm counts of one error, throw by throw.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ErrorAcc {
+    pub with_error: u64,
+    pub within_y: u64,
+    pub within_z: u64,
+    pub within_both: u64,
+    pub over: u64,
+    pub err_y: Vec<f64>,
+    pub err_z: Vec<f64>,
+}
+
+impl ErrorAcc {
+    fn add(&mut self, y: Option<f64>, z: Option<f64>) {
+        if let Some(y) = y {
+            self.err_y.push(y);
+            self.within_y += u64::from(y.abs() <= WITHIN_M);
+        }
+        if let Some(z) = z {
+            self.err_z.push(z);
+            self.within_z += u64::from(z.abs() <= WITHIN_M);
+        }
+        let over_y = y.is_some_and(|y| y.abs() > OVER_M);
+        let over_z = z.is_some_and(|z| z.abs() > OVER_M);
+        self.over += u64::from(over_y || over_z);
+        if let (Some(y), Some(z)) = (y, z) {
+            self.with_error += 1;
+            self.within_both += u64::from(y.abs() <= WITHIN_M && z.abs() <= WITHIN_M);
+        }
+    }
 }
 
 /// `summary.json`: one entry per sweep point × estimator, sweep point major, estimators
@@ -184,6 +249,128 @@ pub struct GroupSummary {
 pub struct Summary {
     /// The groups.
     pub groups: Vec<GroupSummary>,
+    /// With an `installation` sweep (`study --installations N`): for each estimator and
+    /// each point of the other sweeps, the spread of the groups' figures across the
+    /// installations (the cell a user builds is one draw; the fleet is the distribution).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fleet: Vec<FleetSummary>,
+}
+
+/// The sweep key of the installations (`study --installations N` sweeps it over 0..N).
+pub const INSTALLATION_KEY: &str = "installation";
+
+impl Summary {
+    /// The summary of these groups, with the fleet's spread where they sweep
+    /// [`INSTALLATION_KEY`].
+    pub fn of_groups(groups: Vec<GroupSummary>) -> Summary {
+        let fleet = fleet_summaries(&groups);
+        Summary { groups, fleet }
+    }
+}
+
+/// The median, the 5th and 95th percentiles (type 7, as `quantile_sorted`), the least
+/// and the most of one figure over a fleet's installations.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FleetSpread {
+    /// Installations with the figure defined.
+    pub n: u64,
+    /// Median.
+    pub median: Option<f64>,
+    /// 5th percentile.
+    pub p5: Option<f64>,
+    /// 95th percentile.
+    pub p95: Option<f64>,
+    /// Least.
+    pub min: Option<f64>,
+    /// Most.
+    pub max: Option<f64>,
+}
+
+impl FleetSpread {
+    fn of(values: impl IntoIterator<Item = f64>) -> FleetSpread {
+        let mut v: Vec<f64> = values.into_iter().collect();
+        v.sort_by(f64::total_cmp);
+        FleetSpread {
+            n: v.len() as u64,
+            median: quantile_sorted(&v, 0.5),
+            p5: quantile_sorted(&v, 0.05),
+            p95: quantile_sorted(&v, 0.95),
+            min: v.first().copied(),
+            max: v.last().copied(),
+        }
+    }
+}
+
+/// One estimator's figures across the installations of one point of the other sweeps.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FleetSummary {
+    /// The other sweeps' values, key → TOML literal.
+    pub swept: BTreeMap<String, String>,
+    /// The estimator.
+    pub estimator: String,
+    /// Installations.
+    pub installations: u64,
+    /// Throws of each installation (the same seeds in every one: common random numbers,
+    /// so the spread is the installations', not the throws' sampling).
+    pub throws_per_installation: u64,
+    /// The catch rate.
+    pub catch_rate: FleetSpread,
+    /// |error| ≤ 12.5 mm horizontally (the scored error, [`scored_error_m`]).
+    pub within_12_5mm_y_rate: FleetSpread,
+    /// |error| ≤ 12.5 mm vertically.
+    pub within_12_5mm_z_rate: FleetSpread,
+    /// Either error over 20 mm.
+    pub over_20mm_rate: FleetSpread,
+    /// Each installation's smallest tolerance (full width, m) for a 95 % catch rate.
+    pub tolerance_for_95pct_m: FleetSpread,
+    /// The gripper width (full, m) with which 95 % of the installations catch 95 % of
+    /// their throws: the ⌈0.95 N⌉-th smallest of the installations' tolerances (none
+    /// when fewer installations reach 95 % at any width).
+    pub tolerance_for_95pct_of_installations_m: Option<f64>,
+}
+
+fn fleet_summaries(groups: &[GroupSummary]) -> Vec<FleetSummary> {
+    let mut by: BTreeMap<(Vec<(String, String)>, String), Vec<&GroupSummary>> = BTreeMap::new();
+    for g in groups {
+        if !g.swept.contains_key(INSTALLATION_KEY) {
+            continue;
+        }
+        let others: Vec<(String, String)> = g
+            .swept
+            .iter()
+            .filter(|(k, _)| k.as_str() != INSTALLATION_KEY)
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        by.entry((others, g.estimator.clone())).or_default().push(g);
+    }
+    // In the order the groups came (sweep point major, the study's estimator order).
+    let mut out: Vec<(usize, FleetSummary)> = by
+        .into_iter()
+        .map(|((others, estimator), gs)| {
+            let first = groups
+                .iter()
+                .position(|g| std::ptr::eq(g, gs[0]))
+                .unwrap_or(0);
+            let mut tol: Vec<f64> = gs.iter().filter_map(|g| g.tolerance_for_95pct_m).collect();
+            tol.sort_by(f64::total_cmp);
+            let n = gs.len() as u64;
+            let summary = FleetSummary {
+                swept: others.into_iter().collect(),
+                estimator,
+                installations: n,
+                throws_per_installation: gs.iter().map(|g| g.throws).max().unwrap_or(0),
+                catch_rate: FleetSpread::of(gs.iter().map(|g| g.catch_rate)),
+                within_12_5mm_y_rate: FleetSpread::of(gs.iter().map(|g| g.within_12_5mm_y_rate.rate)),
+                within_12_5mm_z_rate: FleetSpread::of(gs.iter().map(|g| g.within_12_5mm_z_rate.rate)),
+                over_20mm_rate: FleetSpread::of(gs.iter().map(|g| g.over_20mm_rate.rate)),
+                tolerance_for_95pct_m: FleetSpread::of(tol.iter().copied()),
+                tolerance_for_95pct_of_installations_m: tolerance_for(&tol, n, 95),
+            };
+            (first, summary)
+        })
+        .collect();
+    out.sort_by_key(|(first, _)| *first);
+    out.into_iter().map(|(_, s)| s).collect()
 }
 
 /// The gripper tolerance (full width, m) a throw needs to be caught: the gripper error
@@ -227,13 +414,12 @@ pub(crate) struct GroupAcc {
     pub estimator: String,
     pub throws: u64,
     pub caught: u64,
-    pub with_error: u64,
-    pub within_y: u64,
-    pub within_z: u64,
-    pub within_both: u64,
-    pub over: u64,
-    pub err_y: Vec<f64>,
-    pub err_z: Vec<f64>,
+    /// The scored error's counts ([`scored_error_m`]).
+    pub scored: ErrorAcc,
+    /// Throws whose error is the observer's.
+    pub observed: u64,
+    /// The true error of the observed throws.
+    pub true_error: ErrorAcc,
     pub miss: BTreeMap<String, u64>,
     pub in_reach: u64,
     pub caught_in_reach: u64,
@@ -248,20 +434,13 @@ impl GroupAcc {
         if let Some(m) = &r.miss_reason {
             *self.miss.entry(m.clone()).or_insert(0) += 1;
         }
-        if let Some(y) = r.err_y_m {
-            self.err_y.push(y);
-            self.within_y += u64::from(y.abs() <= WITHIN_M);
+        let (y, z) = scored_error_m(r);
+        if y.is_some() || z.is_some() {
+            self.scored.add(y, z);
         }
-        if let Some(z) = r.err_z_m {
-            self.err_z.push(z);
-            self.within_z += u64::from(z.abs() <= WITHIN_M);
-        }
-        let over_y = r.err_y_m.is_some_and(|y| y.abs() > OVER_M);
-        let over_z = r.err_z_m.is_some_and(|z| z.abs() > OVER_M);
-        self.over += u64::from(over_y || over_z);
-        if let (Some(y), Some(z)) = (r.err_y_m, r.err_z_m) {
-            self.with_error += 1;
-            self.within_both += u64::from(y.abs() <= WITHIN_M && z.abs() <= WITHIN_M);
+        if r.obs_err_y_m.is_some() || r.obs_err_z_m.is_some() {
+            self.observed += 1;
+            self.true_error.add(r.err_y_m, r.err_z_m);
         }
         if r.in_reach {
             self.in_reach += 1;
@@ -284,17 +463,25 @@ impl GroupAcc {
             caught: self.caught,
             catch_rate: catch.rate,
             catch_rate_ci95: catch.ci95,
-            with_error: self.with_error,
-            within_12_5mm_y: self.within_y,
-            within_12_5mm_z: self.within_z,
-            within_12_5mm_both: self.within_both,
-            over_20mm: self.over,
-            within_12_5mm_y_rate: Rate::of(self.within_y, n),
-            within_12_5mm_z_rate: Rate::of(self.within_z, n),
-            within_12_5mm_both_rate: Rate::of(self.within_both, n),
-            over_20mm_rate: Rate::of(self.over, n),
-            err_y_m: ErrorStats::of(&mut self.err_y),
-            err_z_m: ErrorStats::of(&mut self.err_z),
+            with_error: self.scored.with_error,
+            within_12_5mm_y: self.scored.within_y,
+            within_12_5mm_z: self.scored.within_z,
+            within_12_5mm_both: self.scored.within_both,
+            over_20mm: self.scored.over,
+            within_12_5mm_y_rate: Rate::of(self.scored.within_y, n),
+            within_12_5mm_z_rate: Rate::of(self.scored.within_z, n),
+            within_12_5mm_both_rate: Rate::of(self.scored.within_both, n),
+            over_20mm_rate: Rate::of(self.scored.over, n),
+            err_y_m: ErrorStats::of(&mut self.scored.err_y),
+            err_z_m: ErrorStats::of(&mut self.scored.err_z),
+            scored_against: (self.observed > 0).then(|| ScoredAgainst {
+                observed_throws: self.observed,
+                true_within_12_5mm_y_rate: Rate::of(self.true_error.within_y, n),
+                true_within_12_5mm_z_rate: Rate::of(self.true_error.within_z, n),
+                true_over_20mm_rate: Rate::of(self.true_error.over, n),
+                true_err_y_m: ErrorStats::of(&mut self.true_error.err_y),
+                true_err_z_m: ErrorStats::of(&mut self.true_error.err_z),
+            }),
             miss_reasons: self.miss.clone(),
             in_reach: self.in_reach,
             catch_rate_in_reach: (self.in_reach > 0)
@@ -344,9 +531,7 @@ pub fn summarize<'a>(rows: impl IntoIterator<Item = &'a ThrowRow>) -> Summary {
     for r in rows {
         g.add(r);
     }
-    Summary {
-        groups: g.into_groups().into_iter().map(GroupAcc::finish).collect(),
-    }
+    Summary::of_groups(g.into_groups().into_iter().map(GroupAcc::finish).collect())
 }
 
 #[cfg(test)]

@@ -32,7 +32,7 @@ fn threads_1_2_4_give_identical_bytes() {
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 1 + 40 * 4 * 2);
     assert!(lines[0].ends_with(
-        ",in_reach,pass_meas_y_m,pass_meas_z_m,err_meas_y_m,err_meas_z_m,noise.scale,camera_a.fps"
+        ",in_reach,pass_meas_y_m,pass_meas_z_m,err_meas_y_m,err_meas_z_m,obs_err_y_m,obs_err_z_m,noise.scale,camera_a.fps"
     ));
     // Order: throw, then sweep point, then estimator; seeds from throw_seed.
     let second: Vec<&str> = lines[2].split(',').collect();

@@ -211,9 +211,7 @@ pub fn write_passage_scatter(
 /// Computes summary.json from `dir/throws.csv` and writes it; returns it.
 pub fn summarize_dir(dir: &Path) -> Result<Summary, StudyError> {
     let (groups, _) = read_groups(dir)?;
-    let summary = Summary {
-        groups: groups.into_iter().map(GroupAcc::finish).collect(),
-    };
+    let summary = Summary::of_groups(groups.into_iter().map(GroupAcc::finish).collect());
     write_summary(dir, &summary)?;
     Ok(summary)
 }
@@ -342,9 +340,7 @@ fn write_report(dir: &Path) -> Result<(Summary, PathBuf), StudyError> {
             .collect();
         curves.push(pts);
     }
-    let summary = Summary {
-        groups: groups.into_iter().map(GroupAcc::finish).collect(),
-    };
+    let summary = Summary::of_groups(groups.into_iter().map(GroupAcc::finish).collect());
     write_summary(dir, &summary)?;
 
     let rdir = dir.join(REPORT_DIR);

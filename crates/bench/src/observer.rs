@@ -1,0 +1,86 @@
+//! Section V's measurement of a throw (`[observer]`): a second camera photographs the
+//! gate plane every `frame_interval_s`, and on the picture nearest the ball's crossing
+//! the ball's centre and the disc on the gantry are clicked by hand and mapped to the
+//! plane through the camera's calibration against the gantry's traverse. The error the
+//! paper reports is the disc minus the ball so measured: the estimator's error plus the
+//! gantry's registration, the picture's timing (the ball up to half a frame interval
+//! from the plane, seen where its ray meets the plane: the perspective error) and the
+//! clicks.
+
+use catchbench_camera::{Camera, Point3};
+use catchbench_physics::Flight;
+use catchbench_scene::Scene;
+use catchbench_study::{Stream, stream};
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+
+/// What the observer makes of one throw, the same for every estimator of it (one
+/// picture, one click on the ball); each estimator's disc is clicked with the same error.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ObserverPicture {
+    /// The picture's time, s.
+    pub t_s: f64,
+    /// The ball's centre as clicked, mapped to the gate plane, [y, z] m.
+    pub ball_m: [f64; 2],
+    /// The click error on the disc, px.
+    disc_click_px: [f64; 2],
+    /// The gate plane's X, m.
+    gate_x_m: f64,
+}
+
+impl ObserverPicture {
+    /// The observer's picture of throw `seed`, or `None` without an observer or without
+    /// a crossing. Every value is drawn whether used or not (its own stream).
+    pub fn take(scene: &Scene, flight: &Flight, seed: u64) -> Option<(Self, Camera)> {
+        let cam = catchbench_scene::observer_camera(scene)?;
+        let o = scene.observer?;
+        let mut rng = stream(seed, Stream::Observer);
+        let phase = rng.random::<f64>() * o.frame_interval_s;
+        let click = |rng: &mut rand_chacha::ChaCha8Rng| {
+            let x: f64 = StandardNormal.sample(rng);
+            let y: f64 = StandardNormal.sample(rng);
+            [x * o.click_sd_px, y * o.click_sd_px]
+        };
+        let ball_click = click(&mut rng);
+        let disc_click_px = click(&mut rng);
+        let crossing = flight.gate()?;
+        let k = ((crossing.t_s - phase) / o.frame_interval_s).round();
+        let t_s = phase + k * o.frame_interval_s;
+        let ball = flight.state_at(t_s).position_m;
+        let ball_m = clicked_on_plane(&cam, scene.gate.x_m, ball, ball_click)?;
+        Some((
+            Self {
+                t_s,
+                ball_m,
+                disc_click_px,
+                gate_x_m: scene.gate.x_m,
+            },
+            cam,
+        ))
+    }
+
+    /// The measured error of a disc (the gripper) at world `disc_m` at the picture's
+    /// time: the disc as clicked minus the ball as clicked, [y, z] m.
+    pub fn error_of(&self, cam: &Camera, disc_m: [f64; 3]) -> Option<[f64; 2]> {
+        let disc = clicked_on_plane(cam, self.gate_x_m, disc_m, self.disc_click_px)?;
+        Some([disc[0] - self.ball_m[0], disc[1] - self.ball_m[1]])
+    }
+}
+
+/// Where the observer's ray through the pixel of `p` (plus the click error) meets the
+/// gate plane x = `gate_x`, [y, z] m.
+fn clicked_on_plane(
+    cam: &Camera,
+    gate_x: f64,
+    p: [f64; 3],
+    click_px: [f64; 2],
+) -> Option<[f64; 2]> {
+    let uv = cam.project(&Point3::from(p)).ok()?;
+    let ray = cam.pixel_to_ray(uv[0] + click_px[0], uv[1] + click_px[1]);
+    let dir = ray.dir.into_inner();
+    if dir.x.abs() < 1e-12 {
+        return None;
+    }
+    let t = (gate_x - ray.origin.x) / dir.x;
+    (t > 0.0).then(|| [ray.origin.y + t * dir.y, ray.origin.z + t * dir.z])
+}
