@@ -69,6 +69,7 @@ fn frame_request(roi: Option<Roi>) -> FrameRequest {
             BallSample {
                 center_m: st.position_m,
                 rotation_xyzw: st.rotation_xyzw,
+                radius_m: flight.object_radius_m(),
             };
             8
         ],

@@ -8,6 +8,7 @@
 
 mod annotate;
 mod blame;
+mod ball_set;
 mod budget;
 pub mod calib_cache;
 mod calibration;

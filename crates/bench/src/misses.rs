@@ -57,6 +57,8 @@ pub fn keep_misses(
             frames_until_pass: false,
             render_roi: false,
         };
+        // The ball study throw `throw` flew (a set thrown in turn).
+        let scene = &crate::ball_set::scene_of_study_throw(scene, throw);
         let ests = runner
             .registry()
             .make(estimators, scene)

@@ -213,6 +213,7 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
         .map(|_| BallSample {
             center_m: s.position_m,
             rotation_xyzw: s.rotation_xyzw,
+            radius_m: scene.object.radius_m,
         })
         .collect();
     let full = Roi::full(cam.intrinsics.width_px, cam.intrinsics.height_px);
@@ -243,7 +244,6 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
         floor_z_m: None,
         back_wall_x_m: None,
         boxes: Vec::new(),
-        ball_radius_m: scene.object.radius_m,
         ..SceneGeometry::default()
     };
     let batch: usize = 8;

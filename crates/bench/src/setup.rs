@@ -86,7 +86,6 @@ pub fn render_geometry(scene: &Scene) -> SceneGeometry {
             thickness_m: 0.01,
             albedo: 0.15,
         },
-        ball_radius_m: scene.object.radius_m,
         lighting: Lighting {
             key_direction: st.key_light_direction,
             key_radiance: st.key_radiance as f32,
@@ -122,6 +121,7 @@ pub fn ball_samples(flight: &Flight, t_mid_s: f64, exposure_s: f64, n: u32) -> V
             BallSample {
                 center_m: s.position_m,
                 rotation_xyzw: s.rotation_xyzw,
+                radius_m: flight.object_radius_m(),
             }
         })
         .collect()

@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 
 use catchbench_render::{GpuContext, Renderer};
 use catchbench_scene::{Override, Scene, SceneError, load_scene, parse_override};
+
+use crate::ball_set::{in_turn_ball, scene_of_study_throw};
 use catchbench_study::{SweepPoint, ThrowRow, ThrowRunner, ThrowWorker, Unit, UnitOutput};
 
 use crate::BenchError;
@@ -138,12 +140,12 @@ impl ThrowWorker for BenchWorker<'_> {
 
     fn run_unit(
         &mut self,
-        _index: u64,
+        index: u64,
         seed: u64,
         point: &SweepPoint,
         estimators: &[String],
     ) -> Result<UnitOutput, String> {
-        self.run_at_point(point, &[seed], estimators)?
+        self.run_at_point(point, &[(index, seed)], estimators)?
             .pop()
             .ok_or_else(|| format!("no outcome for throw seed {seed}"))
     }
@@ -163,8 +165,8 @@ impl ThrowWorker for BenchWorker<'_> {
             let at: Vec<usize> = (0..units.len())
                 .filter(|&k| units[k].point.index == point.index)
                 .collect();
-            let seeds: Vec<u64> = at.iter().map(|&k| units[k].seed).collect();
-            match self.run_at_point(point, &seeds, estimators) {
+            let throws: Vec<(u64, u64)> = at.iter().map(|&k| (units[k].index, units[k].seed)).collect();
+            match self.run_at_point(point, &throws, estimators) {
                 Ok(outputs) if outputs.len() == at.len() => {
                     for (&k, o) in at.iter().zip(outputs) {
                         out[k] = Some(Ok(o));
@@ -190,11 +192,13 @@ impl ThrowWorker for BenchWorker<'_> {
 }
 
 impl BenchWorker<'_> {
-    /// Throws `seeds` at sweep point `point`, in lockstep on the point's renderer.
+    /// Throws `(index, seed)` at sweep point `point`, in lockstep on the point's
+    /// renderer; under a ball set thrown in turn, the throws of each ball together, each
+    /// on its ball (`balls.ball`, throw i's ball i mod n).
     fn run_at_point(
         &mut self,
         point: &SweepPoint,
-        seeds: &[u64],
+        throws: &[(u64, u64)],
         estimators: &[String],
     ) -> Result<Vec<UnitOutput>, String> {
         let scene = self
@@ -202,6 +206,35 @@ impl BenchWorker<'_> {
             .scenes
             .get(point.index as usize)
             .ok_or_else(|| format!("no scene for sweep point {}", point.index))?;
+        let mut balls: Vec<Option<u32>> = throws.iter().map(|t| in_turn_ball(scene, t.0)).collect();
+        balls.sort_unstable();
+        balls.dedup();
+        let mut out: Vec<Option<UnitOutput>> = throws.iter().map(|_| None).collect();
+        for ball in balls {
+            let at: Vec<usize> = (0..throws.len())
+                .filter(|&k| in_turn_ball(scene, throws[k].0) == ball)
+                .collect();
+            let on_ball = scene_of_study_throw(scene, throws[at[0]].0);
+            let seeds: Vec<u64> = at.iter().map(|&k| throws[k].1).collect();
+            for (&k, o) in at.iter().zip(self.run_seeds(point, on_ball, &seeds, estimators)?) {
+                out[k] = Some(o);
+            }
+        }
+        out.into_iter()
+            .map(|o| o.ok_or_else(|| "a throw of the batch was not run".to_owned()))
+            .collect()
+    }
+
+    /// Throws `seeds` of `scene` (sweep point `point`'s) in lockstep on the point's
+    /// renderer.
+    fn run_seeds(
+        &mut self,
+        point: &SweepPoint,
+        scene: Scene,
+        seeds: &[u64],
+        estimators: &[String],
+    ) -> Result<Vec<UnitOutput>, String> {
+        let scene = &scene;
         let ests = self.runner.registry.make(estimators, scene)?;
         let renderer = match self.renderers.entry(point.index) {
             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),

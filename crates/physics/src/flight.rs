@@ -47,6 +47,8 @@ pub struct Flight {
     states: Vec<State>,
     gate: Option<GatePass>,
     termination: Termination,
+    /// The flown object's radius (a sphere's; a cylinder's face), m.
+    object_radius_m: f64,
 }
 
 impl Flight {
@@ -54,12 +56,20 @@ impl Flight {
         states: Vec<State>,
         gate: Option<GatePass>,
         termination: Termination,
+        object_radius_m: f64,
     ) -> Self {
         Self {
             states,
             gate,
             termination,
+            object_radius_m,
         }
+    }
+
+    /// The flown object's radius, m: what a camera sees of it (a throw of a ball set
+    /// flies its own ball, whatever the nominal object).
+    pub fn object_radius_m(&self) -> f64 {
+        self.object_radius_m
     }
 
     /// States at every physics step, release first.

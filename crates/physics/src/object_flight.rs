@@ -309,5 +309,5 @@ pub fn simulate_object_flight<R: Rng + ?Sized>(
             break;
         }
     }
-    Ok(Flight::from_parts(states, gate, termination))
+    Ok(Flight::from_parts(states, gate, termination, p.object.radius_m))
 }

@@ -135,12 +135,6 @@ fn scene_gpu(scene: &SceneGeometry, tex_w: u32, tex_h: u32) -> Result<SceneGpu, 
             max: MAX_BOXES,
         });
     }
-    if !(scene.ball_radius_m.is_finite() && scene.ball_radius_m > 0.0) {
-        return Err(RenderError::InvalidParameter {
-            name: "ball_radius_m",
-            reason: format!("{} is not a positive length", scene.ball_radius_m),
-        });
-    }
     let light = &scene.lighting;
     let key = normalized("lighting.key_direction", light.key_direction)?;
     let mut boxes = [BoxGpu::zeroed(); MAX_BOXES];
@@ -173,7 +167,7 @@ fn scene_gpu(scene: &SceneGeometry, tex_w: u32, tex_h: u32) -> Result<SceneGpu, 
         shade: [
             light.ambient_radiance,
             light.background_radiance,
-            scene.ball_radius_m as f32,
+            0.0,
             scene.ball_albedo,
         ],
         planes: [
@@ -205,8 +199,8 @@ fn scene_gpu(scene: &SceneGeometry, tex_w: u32, tex_h: u32) -> Result<SceneGpu, 
 
 /// Pixel bounding box `[u0, v0, u1, v1]` (inclusive) that surely contains the ball over
 /// all samples; the whole sensor when a sample is too close to (or behind) the camera.
-fn ball_bbox(camera: &Camera, samples: &[crate::BallSample], radius_m: f64) -> [i32; 4] {
-    spheres_bbox(camera, samples.iter().map(|s| s.center_m), radius_m)
+fn ball_bbox(camera: &Camera, samples: &[crate::BallSample]) -> [i32; 4] {
+    spheres_bbox(camera, samples.iter().map(|s| (s.center_m, s.radius_m)))
 }
 
 /// The part `[x0, y0, width, height]` of the inclusive pixel box `b` inside `roi`, if any.
@@ -223,22 +217,17 @@ fn within_roi(b: [i32; 4], roi: catchbench_camera::Roi) -> Option<[u32; 4]> {
 /// of its bounding sphere.
 fn gripper_bbox(camera: &Camera, center_m: [f64; 3], disc: &crate::Disc) -> [i32; 4] {
     let r = disc.radius_m.hypot(0.5 * disc.thickness_m);
-    spheres_bbox(camera, std::iter::once(center_m), r)
+    spheres_bbox(camera, std::iter::once((center_m, r)))
 }
 
-/// Pixel bounding box `[u0, v0, u1, v1]` (inclusive) that surely contains spheres of
-/// `radius_m` at `centers_m`; the whole sensor when one is too close to (or behind) the
-/// camera.
-fn spheres_bbox(
-    camera: &Camera,
-    centers_m: impl Iterator<Item = [f64; 3]>,
-    radius_m: f64,
-) -> [i32; 4] {
+/// Pixel bounding box `[u0, v0, u1, v1]` (inclusive) that surely contains the spheres
+/// (centre, radius, m); the whole sensor when one is too close to (or behind) the camera.
+fn spheres_bbox(camera: &Camera, spheres: impl Iterator<Item = ([f64; 3], f64)>) -> [i32; 4] {
     let w = camera.intrinsics.width_px as i32;
     let h = camera.intrinsics.height_px as i32;
     let full = [0, 0, w - 1, h - 1];
     let mut bbox = [i32::MAX, i32::MAX, i32::MIN, i32::MIN];
-    for center_m in centers_m {
+    for (center_m, radius_m) in spheres {
         let c = Point3::from(center_m);
         if camera.depth(&c) < 2.0 * radius_m {
             return full;
@@ -262,7 +251,6 @@ fn spheres_bbox(
 fn frame_gpu(
     index: usize,
     req: &FrameRequest,
-    radius_m: f64,
     ball_offset: u32,
     word_offset: u32,
     words: u32,
@@ -364,7 +352,7 @@ fn frame_gpu(
         ],
         gripper: v4(gripper, has_gripper),
         roi: [roi.x0, roi.y0, roi.width, roi.height],
-        bbox: ball_bbox(cam, &req.ball_samples, radius_m),
+        bbox: ball_bbox(cam, &req.ball_samples),
         misc: [
             word_offset,
             ball_offset,
@@ -482,6 +470,12 @@ impl BgCache {
 
 fn ball_gpu(camera: &Camera, s: &crate::BallSample) -> Result<BallGpu, RenderError> {
     finite("ball_samples.center_m", &s.center_m)?;
+    if !(s.radius_m.is_finite() && s.radius_m > 0.0) {
+        return Err(RenderError::InvalidParameter {
+            name: "ball_samples.radius_m",
+            reason: format!("{} is not a positive length", s.radius_m),
+        });
+    }
     finite("ball_samples.rotation_xyzw", &s.rotation_xyzw)?;
     let [x, y, z, w] = s.rotation_xyzw;
     let q = Quaternion::new(w, x, y, z);
@@ -503,7 +497,7 @@ fn ball_gpu(camera: &Camera, s: &crate::BallSample) -> Result<BallGpu, RenderErr
         s.center_m[2] - p[2],
     ];
     Ok(BallGpu {
-        center: v4(rel, 0.0),
+        center: v4(rel, s.radius_m as f32),
         m0: row(0),
         m1: row(1),
         m2: row(2),
@@ -539,7 +533,6 @@ pub struct Renderer {
     timings: RenderTimings,
     total: RenderTimings,
     ctx: GpuContext,
-    ball_radius_m: f64,
     pipeline: wgpu::ComputePipeline,
     bg_pipeline: wgpu::ComputePipeline,
     ball_pipeline: wgpu::ComputePipeline,
@@ -721,7 +714,6 @@ impl Renderer {
             total: RenderTimings::default(),
             traced_px: 0,
             ctx: ctx.clone(),
-            ball_radius_m: scene.ball_radius_m,
             pipeline,
             bg_pipeline,
             ball_pipeline,
@@ -970,7 +962,6 @@ impl Renderer {
             frames_gpu.push(frame_gpu(
                 index,
                 req,
-                self.ball_radius_m,
                 ball_offset,
                 offset,
                 words as u32,

@@ -10,6 +10,8 @@ pub struct BallSample {
     pub center_m: [f64; 3],
     /// Orientation (body to world) as a unit quaternion `[x, y, z, w]`.
     pub rotation_xyzw: [f64; 4],
+    /// The ball's radius, m (the flown ball's: a ball set's balls differ).
+    pub radius_m: f64,
 }
 
 /// One frame to render.

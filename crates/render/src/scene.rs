@@ -115,8 +115,6 @@ pub struct SceneGeometry {
     pub boxes: Vec<BoxPrim>,
     /// The gripper disc; drawn where a request gives its centre.
     pub gripper: Disc,
-    /// The ball's radius, metres.
-    pub ball_radius_m: f64,
     /// Multiplier of the ball's texture albedo.
     pub ball_albedo: f32,
     /// Lighting.
@@ -150,7 +148,6 @@ impl Default for SceneGeometry {
                 thickness_m: 0.01,
                 albedo: 0.5,
             },
-            ball_radius_m: TENNIS_BALL_RADIUS_M,
             ball_albedo: 1.0,
             lighting: Lighting::default(),
             checkerboard: None,

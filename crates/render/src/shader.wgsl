@@ -45,7 +45,7 @@ struct BoxGpu {
 
 struct SceneParams {
     light: vec4<f32>,      // xyz: unit direction towards the key light; w: key radiance
-    shade: vec4<f32>,      // ambient radiance, background radiance, ball radius, ball albedo
+    shade: vec4<f32>,      // ambient radiance, background radiance, (unused), ball albedo
     planes: vec4<f32>,     // floor z, wall x, has floor, has wall
     floor_mat: vec4<f32>,  // albedo, contrast, tile size
     wall_mat: vec4<f32>,
@@ -83,7 +83,7 @@ struct FrameParams {
 }
 
 struct BallGpu {
-    center: vec4<f32>,    // relative to the camera
+    center: vec4<f32>,    // relative to the camera; w: the ball's radius
     m0: vec4<f32>,        // rows of R_body_from_world
     m1: vec4<f32>,
     m2: vec4<f32>,
@@ -594,7 +594,6 @@ fn ball_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
     let g = select(0u, grip_at(fr, sx, sy), in_grip);
     let lens = undistort(fr, sx, sy);
     let f = fr.intr.x;
-    let radius = scene.shade.z;
     var dirs: array<vec3<f32>, SUBS>;
     var cell_t: array<f32, 4>;
     var cell_l: array<f32, 4>;
@@ -633,6 +632,7 @@ fn ball_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
     for (var k = 0u; k < n; k = k + 1u) {
         let ball = balls[fr.misc.y + k];
         let c = ball.center.xyz;
+        let radius = ball.center.w;
         var hits = 0u;
         var dsum = vec3<f32>(0.0);
         for (var i = 0u; i < SUBS; i = i + 1u) {

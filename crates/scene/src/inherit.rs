@@ -136,6 +136,9 @@ fn flatten(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value
             format!("{prefix}.{key}")
         };
         match value {
+            // Its keys are dotted field names, not tables: it is inherited whole (an
+            // inheriting file's `[fleet.spread_sd]` replaces the base's).
+            toml::Value::Table(_) if path == "fleet.spread_sd" => out.push((path, value.clone())),
             toml::Value::Table(sub) => flatten(sub, &path, out),
             other => out.push((path, other.clone())),
         }

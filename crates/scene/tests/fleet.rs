@@ -143,3 +143,21 @@ fn bad_balls_and_observers_are_located() {
     let e = with(&bad_sd, &[]).expect_err("accepted");
     assert!(e.contains("standard deviation"), "{e}");
 }
+
+#[test]
+fn an_inheriting_scene_declares_a_fleet() {
+    let dir = std::env::temp_dir().join(format!("catchbench-fleet-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (_, base) = paper();
+    let child = dir.join("child.toml");
+    std::fs::write(
+        &child,
+        format!("base = \"{}\"\n{FLEET}", base.display()),
+    )
+    .unwrap();
+    let s = catchbench_scene::load_scene(&child, &[parse_override("installation=3").unwrap()]).unwrap();
+    let direct = with(FLEET, &["installation=3"]).unwrap();
+    assert_eq!(s.gantry.registration_offset_y_m, direct.gantry.registration_offset_y_m);
+    assert_eq!(s.cameras.a.bump_deg, direct.cameras.a.bump_deg);
+    std::fs::remove_dir_all(&dir).ok();
+}

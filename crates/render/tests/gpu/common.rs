@@ -62,5 +62,6 @@ pub fn ball_at(center_m: [f64; 3]) -> Vec<BallSample> {
     vec![BallSample {
         center_m,
         rotation_xyzw: IDENTITY,
+        radius_m: catchbench_render::TENNIS_BALL_RADIUS_M,
     }]
 }

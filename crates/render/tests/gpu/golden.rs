@@ -42,6 +42,7 @@ pub fn paper_request() -> FrameRequest {
             BallSample {
                 center_m: [1.5 + 6.0 * dt, 0.0, 1.15 + 1.5 * dt],
                 rotation_xyzw: [0.0, (angle / 2.0).sin(), 0.0, (angle / 2.0).cos()],
+                radius_m: catchbench_render::TENNIS_BALL_RADIUS_M,
             }
         })
         .collect();

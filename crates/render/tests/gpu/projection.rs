@@ -147,10 +147,11 @@ fn check(distortion: Distortion) {
             let c = point_at_pixel(&cam, u, v, depth);
             let p = Point3::from(c);
             let uv = cam.project(&p).unwrap();
-            let r = cam.apparent_radius_px(&p, scene.ball_radius_m).unwrap();
+            let radius_m = catchbench_render::TENNIS_BALL_RADIUS_M;
+            let r = cam.apparent_radius_px(&p, radius_m).unwrap();
             let z = cam.depth(&p);
             let f = cam.intrinsics.focal_px();
-            let exact = f * scene.ball_radius_m / (z * z - scene.ball_radius_m.powi(2)).sqrt();
+            let exact = f * radius_m / (z * z - radius_m.powi(2)).sqrt();
             let roi = roi_around(&cam, uv);
             // A rotated ball, so the seam crosses the visible disc.
             let mut samples = ball_at(c);
