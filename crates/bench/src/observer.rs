@@ -84,3 +84,39 @@ fn clicked_on_plane(
     let t = (gate_x - ray.origin.x) / dir.x;
     (t > 0.0).then(|| [ray.origin.y + t * dir.y, ray.origin.z + t * dir.z])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use catchbench_camera::{Intrinsics, Pose};
+
+    /// A camera 1.5 m behind the plane x = 3 m, looking along -X at (3, 0, 1).
+    fn camera() -> Camera {
+        Camera {
+            intrinsics: Intrinsics::ueye(0.008),
+            pose: Pose {
+                position_m: [4.5, 0.0, 1.0],
+                yaw_rad: std::f64::consts::PI,
+                pitch_rad: 0.0,
+                roll_rad: 0.0,
+            },
+        }
+    }
+
+    #[test]
+    fn a_point_is_seen_where_its_ray_meets_the_plane() {
+        let cam = camera();
+        // On the plane: itself.
+        let on = clicked_on_plane(&cam, 3.0, [3.0, 0.12, 0.93], [0.0, 0.0]).unwrap();
+        assert!((on[0] - 0.12).abs() < 1e-9 && (on[1] - 0.93).abs() < 1e-9, "{on:?}");
+        // 50 mm in front of it: scaled towards the camera's axis by (x_c - gate) / (x_c - x).
+        let off = clicked_on_plane(&cam, 3.0, [2.95, 0.12, 0.93], [0.0, 0.0]).unwrap();
+        let k = 1.5 / 1.55;
+        assert!((off[0] - 0.12 * k).abs() < 1e-9, "{off:?}");
+        assert!((off[1] - (1.0 + (0.93 - 1.0) * k)).abs() < 1e-9, "{off:?}");
+        // A click 1 px off moves the point by the pixel's footprint at 1.5 m.
+        let px = clicked_on_plane(&cam, 3.0, [3.0, 0.0, 1.0], [1.0, 0.0]).unwrap();
+        let foot = 1.5 * 6.0e-6 / 0.008;
+        assert!((px[0].abs() - foot).abs() < 1e-6, "{px:?}");
+    }
+}

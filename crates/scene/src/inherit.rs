@@ -105,6 +105,12 @@ pub(crate) fn layer_values(layer: &Layer, scene_path: &Path) -> Result<Vec<Overr
     {
         leaves.push(("object".to_owned(), object));
     }
+    // A ball set and an observer are described whole, each replacing the base's.
+    for whole in WHOLE_TABLES {
+        if let Some(t) = rest.remove(*whole) {
+            leaves.push(((*whole).to_owned(), t));
+        }
+    }
     flatten(&rest, "", &mut leaves);
     Ok(leaves
         .into_iter()
@@ -126,6 +132,10 @@ pub(crate) fn layer_values(layer: &Layer, scene_path: &Path) -> Result<Vec<Overr
         })
         .collect())
 }
+
+/// The optional tables an inheriting file gives whole (their fields only make sense
+/// together): each replaces the base's.
+const WHOLE_TABLES: &[&str] = &["balls", "observer"];
 
 /// Every value that is not a table, with its dotted path (arrays are values).
 fn flatten(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {

@@ -161,3 +161,11 @@ fn an_inheriting_scene_declares_a_fleet() {
     assert_eq!(s.cameras.a.bump_deg, direct.cameras.a.bump_deg);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_section_v_scene_inherits_its_balls_and_observer_whole() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a-section-v.toml");
+    let s = catchbench_scene::load_scene(&p, &[]).unwrap();
+    assert_eq!(s.balls.as_ref().map(|b| b.len()), Some(3));
+    assert_eq!(s.observer.map(|o| o.frame_interval_s), Some(0.010));
+}
