@@ -5,19 +5,20 @@
 //! `plumb_bob`). Neither YAML holds a world pose or a pixel pitch: read as a scene's
 //! `cameras.a.calibration`, those come from the scene's camera A.
 //!
-//! The YAML reader takes the subset both formats use (what OpenCV and ROS write): a
-//! `%YAML` directive and `---`, top-level `key: scalar`, and one level of nested mappings
-//! whose `data` is a flow sequence `[ ... ]` (over several lines, as OpenCV wraps it) or
-//! a block sequence of `- item` lines; comments after `#`. It is not a general YAML
-//! parser (anchors, multi-line scalars and deeper nesting are refused with the line).
+//! The YAML is parsed by saphyr-parser, whose events make the tree read here. What is
+//! OpenCV's own: its `%YAML:1.0` first line, which is not YAML (read as a comment), and
+//! its matrices, tagged `!!opencv-matrix` (rows, cols, dt, data) or `!!opencv-nd-matrix`
+//! (sizes, dt, data), whose shape is checked against their data. Errors name the field and,
+//! where the YAML has one, the line.
 
-use std::collections::HashMap;
+use std::borrow::Cow;
 use std::fmt::Write as _;
 use std::path::Path;
 
 use catchbench_camera::{Camera, Distortion, Intrinsics, Pose};
 use catchbench_scene::CameraSpec;
 use catchbench_vision::calib::Calibration;
+use saphyr_parser::{Event, Parser, Span, StrInput, Tag};
 use serde::{Deserialize, Serialize};
 
 use crate::RecordedError;
@@ -178,228 +179,314 @@ pub fn ros_yaml(k: &PixelIntrinsics, camera_name: &str, comment: &str) -> String
     s
 }
 
-/// A YAML value of the subset [`parse_yaml`] reads.
-#[derive(Clone, Debug, PartialEq)]
-enum Yaml {
-    Scalar(String),
-    Seq(Vec<String>),
-    Map(HashMap<String, Yaml>),
+/// A YAML node as saphyr-parser's events give it: the line it starts on, its tag
+/// (`!!opencv-matrix`: suffix `opencv-matrix`) and its value.
+#[derive(Debug)]
+struct Node<'a> {
+    line: usize,
+    tag: Option<Cow<'a, Tag>>,
+    value: Value<'a>,
 }
 
-/// A line with its number, indentation and text (comment and trailing blanks removed).
-struct Line<'a> {
-    no: usize,
-    indent: usize,
-    text: &'a str,
+#[derive(Debug)]
+enum Value<'a> {
+    /// A scalar's text, plain or quoted.
+    Scalar(Cow<'a, str>),
+    Seq(Vec<Node<'a>>),
+    /// The entries in the file's order (keys are unique).
+    Map(Vec<(Cow<'a, str>, Node<'a>)>),
 }
 
-fn strip_comment(l: &str) -> &str {
-    let mut quote = None;
-    for (i, c) in l.char_indices() {
-        match (quote, c) {
-            (None, '"' | '\'') => quote = Some(c),
-            (Some(q), c) if c == q => quote = None,
-            (None, '#') if i == 0 || l[..i].ends_with([' ', '\t']) => return &l[..i],
+type Events<'a> = Parser<'a, StrInput<'a>>;
+
+/// Nesting far deeper than a camera file's 3 levels (fields, matrix, data) is refused
+/// before the reader's recursion could exhaust the stack.
+const MAX_DEPTH: usize = 16;
+
+/// OpenCV writes `%YAML:1.0`, which YAML does not know, and its aruco samples have no
+/// `---` after it: that first line becomes a comment (the line numbers stay).
+fn without_opencv_directive(text: &str) -> Cow<'_, str> {
+    if text.starts_with("%YAML:") {
+        Cow::Owned(format!("#{text}"))
+    } else {
+        Cow::Borrowed(text)
+    }
+}
+
+/// The next event; a syntax error gives the line and column.
+fn next_event<'a>(events: &mut Events<'a>) -> Result<(Event<'a>, Span), String> {
+    match events.next() {
+        Some(Ok(next)) => Ok(next),
+        Some(Err(e)) => {
+            let (at, info) = (e.marker(), e.info());
+            Err(format!(
+                "line {}, column {}: {info}",
+                at.line(),
+                at.col() + 1
+            ))
+        }
+        None => Err("unexpected end of the YAML".to_owned()),
+    }
+}
+
+/// The one document of `text` (a second one is refused).
+fn load(text: &str) -> Result<Node<'_>, String> {
+    let mut events = Parser::new_from_str(text);
+    let mut root = None;
+    loop {
+        match next_event(&mut events)? {
+            (Event::StreamEnd, _) => return root.ok_or_else(|| "the file holds no YAML".into()),
+            (e @ (Event::MappingStart(..) | Event::SequenceStart(..) | Event::Scalar(..)), s) => {
+                if root.is_some() {
+                    return Err(format!(
+                        "line {}: a second YAML document: a camera file holds one",
+                        s.start.line()
+                    ));
+                }
+                root = Some(node(&mut events, e, s, 0)?);
+            }
             _ => {}
         }
     }
-    l
 }
 
-fn unquote(s: &str) -> String {
-    let s = s.trim();
-    for q in ['"', '\''] {
-        if let Some(inner) = s.strip_prefix(q).and_then(|r| r.strip_suffix(q)) {
-            return inner.to_owned();
-        }
-    }
-    s.to_owned()
-}
-
-/// Drops a YAML tag (`!!opencv-matrix`, `!!float`) in front of a value.
-fn untag(v: &str) -> &str {
-    let v = v.trim();
-    if v.starts_with('!') {
-        v.split_once(char::is_whitespace)
-            .map_or("", |(_, r)| r.trim())
-    } else {
-        v
-    }
-}
-
-/// Parses the YAML subset of OpenCV's and ROS's camera files. Errors give the line.
-fn parse_yaml(text: &str) -> Result<HashMap<String, Yaml>, String> {
-    let lines: Vec<Line> = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !(l.starts_with('%') || l.trim() == "---" || l.trim() == "..."))
-        .map(|(i, l)| {
-            let t = strip_comment(l).trim_end();
-            Line {
-                no: i + 1,
-                indent: t.len() - t.trim_start().len(),
-                text: t.trim_start(),
-            }
-        })
-        .filter(|l| !l.text.is_empty())
-        .collect();
-    let mut i = 0;
-    let (top, _) = parse_map(&lines, &mut i, 0)?;
-    if let Some(l) = lines.get(i) {
-        return Err(format!("line {}: unexpected indentation", l.no));
-    }
-    Ok(top)
-}
-
-/// A block mapping at `indent`, from `lines[*i]` on.
-fn parse_map(
-    lines: &[Line],
-    i: &mut usize,
-    indent: usize,
-) -> Result<(HashMap<String, Yaml>, usize), String> {
-    let mut map = HashMap::new();
-    let first = lines.get(*i).map_or(0, |l| l.no);
-    while let Some(l) = lines.get(*i) {
-        if l.indent < indent {
-            break;
-        }
-        if l.indent > indent {
-            return Err(format!("line {}: unexpected indentation", l.no));
-        }
-        let (key, value) = l
-            .text
-            .split_once(':')
-            .filter(|(k, _)| !k.trim().is_empty())
-            .ok_or_else(|| format!("line {}: expected `key: value`, got `{}`", l.no, l.text))?;
-        let key = unquote(key);
-        let value = untag(value);
-        *i += 1;
-        let v = if let Some(rest) = value.strip_prefix('[') {
-            Yaml::Seq(flow_seq(lines, i, rest, l.no)?)
-        } else if !value.is_empty() {
-            if value.starts_with(['&', '*', '|', '>', '{']) {
-                return Err(format!(
-                    "line {}: `{value}`: anchors, block scalars and flow mappings are not read",
-                    l.no
-                ));
-            }
-            Yaml::Scalar(unquote(value))
-        } else {
-            match lines.get(*i) {
-                Some(n) if n.indent > indent && (n.text.starts_with("- ") || n.text == "-") => {
-                    let mut items = Vec::new();
-                    let child = n.indent;
-                    while let Some(s) = lines.get(*i).filter(|s| s.indent == child) {
-                        let Some(item) = s.text.strip_prefix('-') else {
-                            return Err(format!("line {}: expected `- item`", s.no));
-                        };
-                        items.push(unquote(item));
-                        *i += 1;
-                    }
-                    Yaml::Seq(items)
-                }
-                Some(n) if n.indent > indent => Yaml::Map(parse_map(lines, i, n.indent)?.0),
-                _ => Yaml::Scalar(String::new()),
-            }
-        };
-        if map.insert(key.clone(), v).is_some() {
-            return Err(format!("line {}: `{key}` is given twice", l.no));
-        }
-    }
-    Ok((map, first))
-}
-
-/// The items of a flow sequence whose text after `[` is `rest`, continued on the
-/// following lines up to the closing `]`.
-fn flow_seq(
-    lines: &[Line],
-    i: &mut usize,
-    rest: &str,
-    start: usize,
-) -> Result<Vec<String>, String> {
-    let mut body = rest.to_owned();
-    while !body.contains(']') {
-        let l = lines
-            .get(*i)
-            .ok_or_else(|| format!("line {start}: `[` is never closed"))?;
-        body.push(' ');
-        body += l.text;
-        *i += 1;
-    }
-    let (inside, after) = body.split_once(']').unwrap_or((&body, ""));
-    if !after.trim().is_empty() {
-        return Err(format!("line {start}: text after `]`: `{}`", after.trim()));
-    }
-    Ok(inside
-        .split(',')
-        .map(unquote)
-        .filter(|s| !s.is_empty())
-        .collect())
-}
-
-fn field<'a>(m: &'a HashMap<String, Yaml>, key: &str) -> Result<&'a Yaml, String> {
-    m.get(key).ok_or_else(|| format!("no `{key}`"))
-}
-
-fn uint(m: &HashMap<String, Yaml>, key: &str) -> Result<u32, String> {
-    match field(m, key)? {
-        Yaml::Scalar(s) => s
-            .parse::<u32>()
-            .ok()
-            .or_else(|| {
-                s.parse::<f64>()
-                    .ok()
-                    .filter(|v| v.fract() == 0.0 && *v >= 1.0 && *v < 1e9)
-                    .map(|v| v as u32)
-            })
-            .filter(|v| *v >= 1)
-            .ok_or_else(|| format!("`{key}` is `{s}`, not a size in pixels")),
-        _ => Err(format!("`{key}` is not a number")),
-    }
-}
-
-/// A matrix node's `data` (checked against its `rows` and `cols` when given).
-fn matrix(m: &HashMap<String, Yaml>, key: &str) -> Result<Vec<f64>, String> {
-    let Yaml::Map(node) = field(m, key)? else {
-        return Err(format!("`{key}` is not a matrix (rows, cols, data)"));
-    };
-    let Yaml::Seq(items) = field(node, "data").map_err(|e| format!("`{key}`: {e}"))? else {
-        return Err(format!("`{key}.data` is not a sequence"));
-    };
-    let data = items
-        .iter()
-        .map(|s| s.parse::<f64>().ok().filter(|v| v.is_finite()))
-        .collect::<Option<Vec<f64>>>()
-        .ok_or_else(|| format!("`{key}.data` holds a value that is not a finite number"))?;
-    if let (Ok(r), Ok(c)) = (uint(node, "rows"), uint(node, "cols"))
-        && (r as usize) * (c as usize) != data.len()
-    {
+/// The node that `event` starts, read to its end.
+fn node<'a>(
+    events: &mut Events<'a>,
+    event: Event<'a>,
+    span: Span,
+    depth: usize,
+) -> Result<Node<'a>, String> {
+    let line = span.start.line();
+    if depth > MAX_DEPTH {
         return Err(format!(
-            "`{key}` is {r} x {c} but its data holds {} values",
-            data.len()
+            "line {line}: nested deeper than {MAX_DEPTH} levels"
         ));
     }
+    let (value, tag) = match event {
+        Event::Scalar(text, _, _, tag) => (Value::Scalar(text), tag),
+        Event::SequenceStart(_, tag) => (Value::Seq(items(events, line, depth)?), tag),
+        Event::MappingStart(_, tag) => (Value::Map(entries(events, depth)?), tag),
+        Event::Alias(_) => return Err(format!("line {line}: aliases (`*name`) are not read")),
+        other => return Err(format!("line {line}: unexpected YAML event {other:?}")),
+    };
+    Ok(Node { line, tag, value })
+}
+
+/// The items of a sequence that starts on line `start` (which an error names: an
+/// unclosed `[` is found where the input ends).
+fn items<'a>(events: &mut Events<'a>, start: usize, depth: usize) -> Result<Vec<Node<'a>>, String> {
+    let mut items = Vec::new();
+    loop {
+        let next = next_event(events)
+            .map_err(|e| format!("{e} (in the sequence that starts on line {start})"))?;
+        match next {
+            (Event::SequenceEnd, _) => return Ok(items),
+            (e, s) => items.push(node(events, e, s, depth + 1)?),
+        }
+    }
+}
+
+fn entries<'a>(
+    events: &mut Events<'a>,
+    depth: usize,
+) -> Result<Vec<(Cow<'a, str>, Node<'a>)>, String> {
+    let mut entries: Vec<(Cow<'a, str>, Node<'a>)> = Vec::new();
+    loop {
+        let (key, span) = next_event(events)?;
+        let line = span.start.line();
+        let key = match key {
+            Event::MappingEnd => return Ok(entries),
+            Event::Scalar(key, ..) => key,
+            _ => return Err(format!("line {line}: a key that is not a name")),
+        };
+        if entries.iter().any(|(k, _)| *k == key) {
+            return Err(format!("line {line}: `{key}` is given twice"));
+        }
+        let (e, s) = next_event(events)?;
+        entries.push((key, node(events, e, s, depth + 1)?));
+    }
+}
+
+type Map<'a> = [(Cow<'a, str>, Node<'a>)];
+
+fn get<'m, 'a>(m: &'m Map<'a>, key: &str) -> Option<&'m Node<'a>> {
+    m.iter().find(|(k, _)| k == key).map(|(_, v)| v)
+}
+
+fn field<'m, 'a>(m: &'m Map<'a>, key: &str) -> Result<&'m Node<'a>, String> {
+    get(m, key).ok_or_else(|| format!("no `{key}`"))
+}
+
+/// A size (pixels, rows): a whole number >= 1, written as an integer or a real.
+fn size(n: &Node, key: &str) -> Result<u32, String> {
+    let Value::Scalar(s) = &n.value else {
+        return Err(format!("line {}: `{key}` is not a number", n.line));
+    };
+    s.parse::<u32>()
+        .ok()
+        .or_else(|| {
+            s.parse::<f64>()
+                .ok()
+                .filter(|v| v.fract() == 0.0 && *v >= 1.0 && *v < 1e9)
+                .map(|v| v as u32)
+        })
+        .filter(|v| *v >= 1)
+        .ok_or_else(|| {
+            format!(
+                "line {}: `{key}` is `{s}`, not a size (a whole number >= 1)",
+                n.line
+            )
+        })
+}
+
+fn sequence<'m, 'a>(n: &'m Node<'a>, key: &str) -> Result<&'m [Node<'a>], String> {
+    match &n.value {
+        Value::Seq(items) => Ok(items),
+        _ => Err(format!("line {}: `{key}` is not a sequence", n.line)),
+    }
+}
+
+/// The suffixes of OpenCV's tags for a dense matrix (rows, cols, dt, data) and for an
+/// n-dimensional one (sizes, dt, data: OpenCV 5 writes a 1-D array so).
+const OPENCV_MATRIX: &str = "opencv-matrix";
+const OPENCV_ND_MATRIX: &str = "opencv-nd-matrix";
+
+/// A matrix node's `data`, checked against its shape: `rows` x `cols` for
+/// `!!opencv-matrix` (and for an untagged ROS matrix that gives both), `sizes` for
+/// `!!opencv-nd-matrix`.
+fn matrix(m: &Map, key: &str) -> Result<Vec<f64>, String> {
+    let n = field(m, key)?;
+    let Value::Map(node) = &n.value else {
+        return Err(format!(
+            "line {}: `{key}` is not a matrix (rows, cols, data)",
+            n.line
+        ));
+    };
+    let part = |k: &str| field(node, k).map_err(|e| format!("line {}: `{key}`: {e}", n.line));
+    let dim = |k: &str| part(k).and_then(|d| size(d, &format!("{key}.{k}")));
+    let data_key = format!("{key}.data");
+    let data = sequence(part("data")?, &data_key)?
+        .iter()
+        .map(|i| {
+            match &i.value {
+                Value::Scalar(s) => s.parse::<f64>().ok().filter(|v| v.is_finite()),
+                _ => None,
+            }
+            .ok_or_else(|| {
+                format!(
+                    "line {}: `{data_key}` holds a value that is not a finite number",
+                    i.line
+                )
+            })
+        })
+        .collect::<Result<Vec<f64>, String>>()?;
+    let shape = match n.tag.as_deref().map(|t| t.suffix.as_str()) {
+        Some(OPENCV_MATRIX) => Some(vec![dim("rows")?, dim("cols")?]),
+        Some(OPENCV_ND_MATRIX) => {
+            let sizes_key = format!("{key}.sizes");
+            let sizes = sequence(part("sizes")?, &sizes_key)?;
+            Some(
+                sizes
+                    .iter()
+                    .map(|d| size(d, &sizes_key))
+                    .collect::<Result<_, _>>()?,
+            )
+        }
+        Some(other) => {
+            return Err(format!(
+                "line {}: `{key}` is tagged `{other}`: only {OPENCV_MATRIX}, \
+                 {OPENCV_ND_MATRIX} and untagged matrices (rows, cols, data) are read",
+                n.line
+            ));
+        }
+        None => dim("rows").and_then(|r| Ok(vec![r, dim("cols")?])).ok(),
+    };
+    if let Some(shape) = shape {
+        let values: usize = shape.iter().map(|&d| d as usize).product();
+        if values != data.len() {
+            let dims: Vec<String> = shape.iter().map(u32::to_string).collect();
+            return Err(format!(
+                "line {}: `{key}` is {} but its data holds {} values",
+                n.line,
+                dims.join(" x "),
+                data.len()
+            ));
+        }
+    }
     Ok(data)
+}
+
+/// The numbers of an OpenCV or ROS camera YAML as the file gives them.
+#[derive(Clone, Debug, PartialEq)]
+struct CameraYaml {
+    /// `image_width` and `image_height`, px, when given (OpenCV's aruco sample gives
+    /// neither).
+    image_size_px: Option<(u32, u32)>,
+    /// `camera_matrix`, row by row: [fx s cx; 0 fy cy; 0 0 1].
+    camera_matrix: [f64; 9],
+    /// `distortion_coefficients`: k1, k2, p1, p2[, k3, ...].
+    distortion: Vec<f64>,
+}
+
+/// Reads the fields of an OpenCV FileStorage or ROS `camera_info` YAML; what the camera
+/// model can hold is [`parse_camera_yaml`]'s to check.
+fn read_camera_yaml(text: &str) -> Result<CameraYaml, String> {
+    let text = without_opencv_directive(text);
+    let root = load(&text)?;
+    let Value::Map(m) = &root.value else {
+        return Err(format!(
+            "line {}: not a mapping of fields (image_width, camera_matrix, ...)",
+            root.line
+        ));
+    };
+    let image_size_px = match (get(m, "image_width"), get(m, "image_height")) {
+        (None, None) => None,
+        _ => {
+            let px = |key| field(m, key).and_then(|n| size(n, key));
+            Some((px("image_width")?, px("image_height")?))
+        }
+    };
+    if let Some(n) = get(m, "distortion_model")
+        && let Value::Scalar(model) = &n.value
+        && model != "plumb_bob"
+        && model != "rational_polynomial"
+    {
+        return Err(format!(
+            "line {}: `distortion_model` is `{model}`: only plumb_bob (k1, k2, p1, p2, k3) \
+             is read",
+            n.line
+        ));
+    }
+    let k = matrix(m, "camera_matrix")?;
+    let camera_matrix = <[f64; 9]>::try_from(k.as_slice())
+        .map_err(|_| format!("`camera_matrix` holds {} values, not 3 x 3", k.len()))?;
+    Ok(CameraYaml {
+        image_size_px,
+        camera_matrix,
+        distortion: matrix(m, "distortion_coefficients")?,
+    })
 }
 
 /// Relative difference of fx and fy accepted (and averaged): our model has square pixels.
 const MAX_ASPECT_DIFFERENCE: f64 = 0.01;
 
-/// The intrinsics in an OpenCV FileStorage or ROS `camera_info` YAML.
+/// The intrinsics in an OpenCV FileStorage or ROS `camera_info` YAML. Errors name the
+/// field, and the line where the YAML has one.
 pub fn parse_camera_yaml(text: &str) -> Result<PixelIntrinsics, String> {
-    let m = parse_yaml(text)?;
-    let (w, h) = (uint(&m, "image_width")?, uint(&m, "image_height")?);
-    let k = matrix(&m, "camera_matrix")?;
-    let [fx, skew, cx, z0, fy, cy, z1, z2, one] = k.as_slice() else {
-        return Err(format!(
-            "`camera_matrix` holds {} values, not 3 x 3",
-            k.len()
-        ));
+    let file = read_camera_yaml(text)?;
+    let Some((w, h)) = file.image_size_px else {
+        return Err(
+            "no `image_width` and `image_height`: the camera matrix is of an image \
+                    size the file does not give (add both fields)"
+                .to_owned(),
+        );
     };
-    if (*z0, *z1, *z2, *one) != (0.0, 0.0, 0.0, 1.0) {
+    let [fx, skew, cx, z0, fy, cy, z1, z2, one] = file.camera_matrix;
+    if (z0, z1, z2, one) != (0.0, 0.0, 0.0, 1.0) {
         return Err("`camera_matrix` is not of the form [fx s cx; 0 fy cy; 0 0 1]".to_owned());
     }
-    if !(*fx > 0.0 && *fy > 0.0) {
+    if !(fx > 0.0 && fy > 0.0) {
         return Err(format!("`camera_matrix`: fx = {fx}, fy = {fy} must be > 0"));
     }
     if skew.abs() > 1e-9 * fx {
@@ -407,22 +494,14 @@ pub fn parse_camera_yaml(text: &str) -> Result<PixelIntrinsics, String> {
             "`camera_matrix` has skew {skew}: the camera model has none"
         ));
     }
-    if (fx - fy).abs() > MAX_ASPECT_DIFFERENCE * fx.min(*fy) {
+    if (fx - fy).abs() > MAX_ASPECT_DIFFERENCE * fx.min(fy) {
         return Err(format!(
             "`camera_matrix`: fx = {fx} and fy = {fy} differ by more than {} %: the camera \
              model has square pixels",
             100.0 * MAX_ASPECT_DIFFERENCE
         ));
     }
-    if let Some(Yaml::Scalar(model)) = m.get("distortion_model")
-        && model != "plumb_bob"
-        && model != "rational_polynomial"
-    {
-        return Err(format!(
-            "`distortion_model` is `{model}`: only plumb_bob (k1, k2, p1, p2, k3) is read"
-        ));
-    }
-    let d = matrix(&m, "distortion_coefficients")?;
+    let d = &file.distortion;
     if !(d.len() == 4 || d.len() >= 5) || d.iter().skip(5).any(|&v| v != 0.0) {
         return Err(format!(
             "`distortion_coefficients` holds {} values: the camera model has k1, k2, p1, p2 \
@@ -435,7 +514,7 @@ pub fn parse_camera_yaml(text: &str) -> Result<PixelIntrinsics, String> {
         width_px: w,
         height_px: h,
         focal_length_px: 0.5 * (fx + fy),
-        principal_point_px: [*cx, *cy],
+        principal_point_px: [cx, cy],
         distortion: Distortion {
             k1: at(0),
             k2: at(1),
@@ -582,8 +661,9 @@ pub fn read_camera_toml(path: &Path) -> Result<Camera, RecordedError> {
 
 #[cfg(test)]
 mod tests {
-    //! The YAML subset against hand-written files in both layouts; the files OpenCV
-    //! itself writes are read in `tests/calibration_photos.rs`.
+    //! The reader against hand-written files in both layouts and against OpenCV's own
+    //! files in `tests/camera-files/` (see its README); the files OpenCV wrote for the
+    //! sample photographs are read in `tests/calibration_photos.rs`.
     #![allow(clippy::unwrap_used)]
 
     use super::*;
@@ -693,6 +773,152 @@ mod tests {
         let e = read_camera_file(&p, a).unwrap_err().to_string();
         assert!(e.contains("small.yml") && e.contains("640x480"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    fn camera_file(name: &str) -> (std::path::PathBuf, String) {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/camera-files")
+            .join(name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        (path, text)
+    }
+
+    /// OpenCV's `samples/data/left_intrinsics.yml`, what its calibration sample writes:
+    /// `%YAML:1.0`, and fields the reader passes over (`nframes`, a 13 x 1 `dt: f` matrix,
+    /// the 13 x 6 extrinsics).
+    #[test]
+    #[allow(clippy::excessive_precision)] // the digits as the file writes them
+    fn opencv_sample_left_intrinsics_reads_to_its_numbers() {
+        let text = camera_file("left_intrinsics.yml").1;
+        let (fx, cx, cy) = (
+            5.3591573396163199e+02,
+            3.4228315473308373e+02,
+            2.3557082909788173e+02,
+        );
+        let d = [
+            -2.6637260909660682e-01,
+            -3.8588898922304653e-02,
+            1.7831947042852964e-03,
+            -2.8122100441115472e-04,
+            2.3839153080878486e-01,
+        ];
+        assert_eq!(
+            read_camera_yaml(&text).unwrap(),
+            CameraYaml {
+                image_size_px: Some((640, 480)),
+                camera_matrix: [fx, 0.0, cx, 0.0, fx, cy, 0.0, 0.0, 1.0],
+                distortion: d.to_vec(),
+            }
+        );
+        let k = parse_camera_yaml(&text).unwrap();
+        assert_eq!((k.width_px, k.height_px), (640, 480));
+        assert_eq!(k.focal_length_px, fx);
+        assert_eq!(k.principal_point_px, [cx, cy]);
+        assert_eq!(distortion_vector(&k.distortion), d);
+    }
+
+    /// OpenCV's aruco `tutorial_camera_params.yml`: `%YAML:1.0` with no `---` after it, a
+    /// `0` written as an integer, and no image size, which the camera model needs: its
+    /// numbers read, and as a camera it is refused, naming the file and the fields.
+    #[test]
+    fn opencv_aruco_sample_without_an_image_size_is_refused_by_name() {
+        let (path, text) = camera_file("tutorial_camera_params.yml");
+        assert_eq!(
+            read_camera_yaml(&text).unwrap(),
+            CameraYaml {
+                image_size_px: None,
+                camera_matrix: [628.158, 0.0, 324.099, 0.0, 628.156, 260.908, 0.0, 0.0, 1.0],
+                distortion: vec![0.0995485, -0.206384, 0.00754589, 0.00336531, 0.0],
+            }
+        );
+        let e = parse_camera_yaml(&text).unwrap_err();
+        assert!(e.contains("`image_width` and `image_height`"), "{e}");
+        let scene = catchbench_scene::load_scene(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml"),
+            &[],
+        )
+        .unwrap();
+        let e = read_camera_file(&path, &scene.cameras.a)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("tutorial_camera_params.yml") && e.contains("`image_width`"),
+            "{e}"
+        );
+    }
+
+    /// `opencv5_camera.yml` is what OpenCV 5.1.0's `cv2.FileStorage` writes (`%YAML 1.2`,
+    /// reals such as `1000.`, a 1-D array as `!!opencv-nd-matrix` with `sizes`), made in a
+    /// venv with `pip install opencv-python-headless==5.1.0.95 numpy` by
+    ///
+    /// ```python
+    /// import cv2, numpy as np
+    /// fs = cv2.FileStorage("opencv5_camera.yml", cv2.FILE_STORAGE_WRITE)
+    /// fs.write("calibration_time", "Sat 01 Aug 2026 12:00:00 CEST")
+    /// fs.write("image_width", 1280)
+    /// fs.write("image_height", 720)
+    /// fs.write("camera_matrix", np.array([[1000.0, 0.0, 639.5], [0.0, 1000.0, 359.5], [0.0, 0.0, 1.0]]))
+    /// fs.write("distortion_coefficients", np.array([-0.25, 0.125, 0.001, -0.0005, 0.0]))
+    /// fs.write("avg_reprojection_error", 0.25)
+    /// fs.write("per_view_reprojection_errors", np.array([0.25, 0.5], dtype=np.float32))
+    /// fs.release()
+    /// ```
+    #[test]
+    fn a_file_opencv_5_writes_reads_to_its_numbers() {
+        let text = camera_file("opencv5_camera.yml").1;
+        let d = [-0.25, 0.125, 0.001, -0.0005, 0.0];
+        assert_eq!(
+            read_camera_yaml(&text).unwrap(),
+            CameraYaml {
+                image_size_px: Some((1280, 720)),
+                camera_matrix: [1000.0, 0.0, 639.5, 0.0, 1000.0, 359.5, 0.0, 0.0, 1.0],
+                distortion: d.to_vec(),
+            }
+        );
+        let k = parse_camera_yaml(&text).unwrap();
+        assert_eq!((k.width_px, k.height_px), (1280, 720));
+        assert_eq!(k.focal_length_px, 1000.0);
+        assert_eq!(k.principal_point_px, [639.5, 359.5]);
+        assert_eq!(distortion_vector(&k.distortion), d);
+        // The shape OpenCV gives is checked against the data.
+        let e = parse_camera_yaml(&text.replace("sizes: [ 5 ]", "sizes: [ 4 ]")).unwrap_err();
+        assert!(
+            e.contains("line 11")
+                && e.contains("`distortion_coefficients` is 4 but its data holds 5"),
+            "{e}"
+        );
+    }
+
+    /// What YAML allows but a camera file has no use for is refused with the line: a key
+    /// given twice, an alias, a tag other than OpenCV's matrices, nesting without end.
+    #[test]
+    fn yaml_a_camera_file_does_not_use_is_refused_with_the_line() {
+        let text = opencv_yaml(&k(), "");
+        let twice = text.replace("image_height: 480", "image_width: 480");
+        let e = parse_camera_yaml(&twice).unwrap_err();
+        assert!(
+            e.contains("line 4") && e.contains("`image_width` is given twice"),
+            "{e}"
+        );
+        let alias = text.replace("image_width: 640", "image_width: &w 640\nw: *w");
+        let e = parse_camera_yaml(&alias).unwrap_err();
+        assert!(e.contains("line 4") && e.contains("alias"), "{e}");
+        let sparse = text.replace(
+            "!!opencv-matrix\n   rows: 5",
+            "!!opencv-sparse-matrix\n   rows: 5",
+        );
+        let e = parse_camera_yaml(&sparse).unwrap_err();
+        assert!(e.contains("`opencv-sparse-matrix`"), "{e}");
+        // Deep nesting: the parser's own limit on flow collections, ours on the rest.
+        let e = parse_camera_yaml(&format!("a: {}", "[".repeat(100_000))).unwrap_err();
+        assert!(e.contains("line 1") && e.contains("recursion limit"), "{e}");
+        let block: String = (0..1000)
+            .map(|i| format!("{}k:\n", " ".repeat(i)))
+            .collect();
+        let e = parse_camera_yaml(&block).unwrap_err();
+        assert!(e.contains("line 18: nested deeper than 16 levels"), "{e}");
+        let e = parse_camera_yaml("").unwrap_err();
+        assert!(e.contains("no YAML"), "{e}");
     }
 
     #[test]
