@@ -1,11 +1,9 @@
-//! `catchbench`: the command-line front end.
-//!
-//! Exit status: 0 success, 1 runtime failure, 2 bad input (scene file or flag),
-//! 3 no GPU adapter for rendering, 4 a `study --require` condition failed.
+//! `catchbench`: the command-line front end. Its exit statuses are [`EXIT_STATUS`]
+//! (`--help` shows them); docs/cli.md is this command line as `help-markdown` prints it.
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 mod bench;
 mod budget;
@@ -13,6 +11,7 @@ mod calibrate;
 mod check;
 mod common;
 mod fit;
+mod help_markdown;
 mod merge;
 mod range;
 mod render;
@@ -24,11 +23,25 @@ mod track;
 
 use common::{Failure, one_line};
 
+/// What each exit status means, for every command.
+const EXIT_STATUS: &str = "Exit status:
+- 0: success.
+- 1: a failure at run time.
+- 2: bad input: a scene file, `CAMERA.toml`, a `--times` CSV, `fit`'s `OBS.toml` or a \
+flag (the message names the file, line, column and field, or the flag); a `fit` whose \
+parameters cannot move a fitted observation; or a study folder that `--resume` or \
+`merge` cannot take: a study.json or throws.csv that does not parse or does not fit, \
+another study, shard, commit or adapter (the message names the file and line).
+- 3: no GPU adapter, neither Vulkan nor OpenGL (the message says what to install).
+- 4: a `study --require` condition failed (the message names it; the study's files are \
+written).";
+
 #[derive(Parser, Debug)]
 #[command(
     name = "catchbench",
     version,
-    about = "Test bench for transport by throwing: throw, see, predict, catch."
+    about = "Test bench for transport by throwing: throw, see, predict, catch.",
+    after_long_help = EXIT_STATUS
 )]
 struct Cli {
     #[command(subcommand)]
@@ -75,6 +88,9 @@ enum Command {
     Score(score::ScoreArgs),
     /// (Re)write the figures and index.html of a study directory.
     Report(report::ReportArgs),
+    /// Print this command line as Markdown: docs/cli.md (tests/cli_doc.rs compares them).
+    #[command(hide = true)]
+    HelpMarkdown,
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
@@ -92,6 +108,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Merge(a) => merge::run(a),
         Command::Score(a) => score::run(a),
         Command::Report(a) => report::run(a),
+        Command::HelpMarkdown => {
+            print!("{}", help_markdown::markdown(Cli::command()));
+            Ok(())
+        }
     }
 }
 
