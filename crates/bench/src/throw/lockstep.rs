@@ -12,11 +12,14 @@ use catchbench_render::{FrameRequest, Renderer};
 use catchbench_scene::Scene;
 use catchbench_vision::Tracker;
 
-use super::{
-    CameraAShots, GripperPath, Hinter, Motion, PhysicsThrow, Schedule, ThrowLog, ThrowOptions,
-    ThrowOutcome, ThrowStages, TrackedA, Upfront, check_throwable, gripper_home, physics_throw,
-    timed,
-};
+use super::launch::{PhysicsThrow, physics_throw};
+use super::outcome::ThrowLog;
+use super::passage::MeasuredPassage;
+use super::plan::{GripperPath, Motion};
+use super::schedule::Schedule;
+use super::shots::{CameraAShots, Upfront, gripper_home};
+use super::track::{Hinter, TrackedA};
+use super::{ThrowOptions, ThrowOutcome, ThrowStages, check_throwable, timed};
 use crate::BenchError;
 use crate::calibration::camera_a_for_loop;
 use crate::camera_b::UntilTrigger;
@@ -345,7 +348,7 @@ fn measure_passages(
     runs: &mut [ThrowRun],
     b_frames: Vec<Vec<Frame>>,
     tracked: &[TrackedA],
-) -> Result<Vec<super::MeasuredPassage>, BenchError> {
+) -> Result<Vec<MeasuredPassage>, BenchError> {
     let mut passages = Vec::with_capacity(throws.len());
     let mut shots = Vec::with_capacity(throws.len());
     for (((throw, run), b_frames), tracked) in throws

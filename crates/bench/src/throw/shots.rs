@@ -1,0 +1,298 @@
+//! Camera A's render requests (`CameraAShots`: one place for what a frame of camera A
+//! shows), the frames rendered before tracking, and the tracker's windows.
+
+use catchbench_camera::{Camera, Frame, Roi};
+use catchbench_physics::Flight;
+use catchbench_render::{FrameRequest, SensorModel};
+use catchbench_scene::{GantryPolicy, Scene};
+use catchbench_vision::Hint;
+
+use super::ThrowStages;
+use super::track::FrameK;
+use crate::BenchError;
+use crate::faults::Lighting;
+use crate::setup::{ball_samples, sensor_model};
+
+/// The tracker's search window around a hint, clipped to the sensor: exactly the
+/// pixels `Tracker::detect` reads when given this hint.
+fn tracker_window(center: [f64; 2], half_px: u32, width: u32, height: u32) -> Option<Roi> {
+    let hs = f64::from(half_px);
+    // One pixel more on each side than the tracker's own rounding, to be safe.
+    let x0 = (center[0] - hs).floor() - 1.0;
+    let y0 = (center[1] - hs).floor() - 1.0;
+    let x1 = (center[0] + hs).ceil() + 2.0;
+    let y1 = (center[1] + hs).ceil() + 2.0;
+    let x0 = x0.max(0.0);
+    let y0 = y0.max(0.0);
+    let x1 = x1.min(f64::from(width));
+    let y1 = y1.min(f64::from(height));
+    if !(x1 > x0 && y1 > y0) {
+        return None;
+    }
+    Some(Roi {
+        x0: x0 as u32,
+        y0: y0 as u32,
+        width: (x1 - x0) as u32,
+        height: (y1 - y0) as u32,
+    })
+}
+
+/// Where the gripper waits until the command: its home at the gantry's centre. Frames
+/// are rendered before the plan exists, so frames after the deadline (for the record
+/// only) show it there too.
+pub(crate) fn gripper_home(scene: &Scene) -> [f64; 3] {
+    [
+        scene.gate.x_m,
+        scene.gantry.center_m[0],
+        scene.gantry.center_m[1],
+    ]
+}
+
+/// Camera A's render requests for one throw: the true camera and sensor, the ball over
+/// each exposure, and the gripper where it waits (or none). One place for what a frame
+/// of camera A shows; the loop, the range experiment and the snapshot ask it.
+pub(crate) struct CameraAShots<'a> {
+    pub(super) camera: Camera,
+    sensor: SensorModel,
+    blur_samples: u32,
+    flight: &'a Flight,
+    gripper_center_m: Option<[f64; 3]>,
+    lighting: Lighting,
+}
+
+impl<'a> CameraAShots<'a> {
+    /// Camera A of `scene` watching `flight`, the gripper at `gripper_center_m`.
+    pub(crate) fn new(
+        scene: &Scene,
+        flight: &'a Flight,
+        gripper_center_m: Option<[f64; 3]>,
+    ) -> Self {
+        let a = &scene.cameras.a;
+        Self {
+            camera: a.camera(),
+            sensor: sensor_model(&a.sensor),
+            blur_samples: a.sensor.blur_samples,
+            flight,
+            gripper_center_m,
+            lighting: Lighting::default(),
+        }
+    }
+
+    /// The same shots under a throw's lighting (a step, a flicker).
+    pub(crate) fn lit_by(mut self, lighting: Lighting) -> Self {
+        self.lighting = lighting;
+        self
+    }
+
+    /// The same shots from another pose of the camera (a camera bumped after its
+    /// calibration).
+    pub(crate) fn seen_from(mut self, pose: catchbench_camera::Pose) -> Self {
+        self.camera.pose = pose;
+        self
+    }
+
+    /// The sensor's size, px.
+    pub(crate) fn size_px(&self) -> (u32, u32) {
+        let i = &self.camera.intrinsics;
+        (i.width_px, i.height_px)
+    }
+
+    /// The whole sensor.
+    pub(crate) fn full(&self) -> Roi {
+        let (w, h) = self.size_px();
+        Roi::full(w, h)
+    }
+
+    /// The frame at exposure mid-time `t_s` (the static scene only, without
+    /// `with_ball`), its noise keyed by `noise_seed`, its pixels within `roi`.
+    pub(crate) fn request(
+        &self,
+        t_s: f64,
+        with_ball: bool,
+        noise_seed: u64,
+        roi: Roi,
+    ) -> FrameRequest {
+        self.request_with_gripper(t_s, with_ball, noise_seed, roi, self.gripper_center_m)
+    }
+
+    /// [`Self::request`] with the gripper at `gripper_center_m` in this frame (where the
+    /// gantry has moved it).
+    pub(crate) fn request_with_gripper(
+        &self,
+        t_s: f64,
+        with_ball: bool,
+        noise_seed: u64,
+        roi: Roi,
+        gripper_center_m: Option<[f64; 3]>,
+    ) -> FrameRequest {
+        FrameRequest {
+            camera_name: "a".to_owned(),
+            camera: self.camera,
+            roi,
+            t_mid_s: t_s,
+            ball_samples: if with_ball {
+                ball_samples(self.flight, t_s, self.sensor.exposure_s, self.blur_samples)
+            } else {
+                Vec::new()
+            },
+            gripper_center_m,
+            sensor: self.lighting.expose(self.sensor, t_s),
+            noise_seed,
+        }
+    }
+
+    /// The same shot without the gripper (camera A's triggered shot, as B's frames).
+    pub(crate) fn without_gripper(&self) -> Self {
+        Self {
+            gripper_center_m: None,
+            ..*self
+        }
+    }
+}
+
+/// Camera A's frames rendered before tracking starts (full-frame mode only: window mode
+/// crops a background per frame and renders each frame as it is tracked).
+#[derive(Default)]
+pub(super) struct Upfront {
+    /// Camera A's background.
+    pub(super) background: Option<Frame>,
+    /// Camera A's frames in time order (taken as they are tracked).
+    a_frames: Vec<Option<Frame>>,
+}
+
+impl ThrowStages<'_> {
+    /// Camera A's frames rendered before tracking: in full-frame mode its background
+    /// and, under `paper`, its frames (the gripper rests at home through the frames the
+    /// policy uses; under `replan` it leaves with the first estimate, differently for
+    /// each estimator, and under `oracle` at the launch: their frames are rendered as
+    /// they are tracked). None in window mode.
+    pub(super) fn upfront_requests(&self) -> Vec<FrameRequest> {
+        let (s, shots) = (self.schedule, self.shots);
+        if s.window_half_px.is_some() {
+            return Vec::new();
+        }
+        let full = shots.full();
+        let mut requests = vec![shots.request(s.t_launch_s, false, s.a_background_seed, full)];
+        if self.scene.gantry.policy == GantryPolicy::Paper {
+            requests.extend(
+                s.a_times_s
+                    .iter()
+                    .zip(&s.a_frame_seeds)
+                    .map(|(&t, &seed)| shots.request(t, true, seed, full)),
+            );
+        }
+        requests
+    }
+
+    /// The frames of [`Self::upfront_requests`], rendered.
+    pub(super) fn upfront(&self, frames: Vec<Frame>) -> Result<Upfront, BenchError> {
+        if self.schedule.window_half_px.is_some() {
+            return Ok(Upfront::default());
+        }
+        let mut frames = frames.into_iter();
+        let background = frames
+            .next()
+            .ok_or_else(|| self.no_frame("the renderer returned no background frame".to_owned()))?;
+        Ok(Upfront {
+            background: Some(background),
+            a_frames: frames.map(Some).collect(),
+        })
+    }
+
+    /// What frame `k` at `t_s` needs rendered for each lane, the gripper where that lane
+    /// has it: in full-frame mode the frame (unless the one rendered up front shows the
+    /// same gripper); in window mode the background crop and the frame's, exactly the
+    /// pixels a full frame's crop has (the sensor noise is keyed by sensor pixel), far
+    /// fewer to render. The background is the set-up's before the throw, with the
+    /// gripper at home.
+    pub(super) fn camera_a_requests(
+        &self,
+        upfront: &mut Upfront,
+        k: usize,
+        t_s: f64,
+        frame_seed: u64,
+        hints: &[Option<Hint>],
+        grippers: &[Option<[f64; 3]>],
+    ) -> (Vec<Option<Frame>>, Vec<FrameRequest>) {
+        let shots = self.shots;
+        let Some(half) = self.schedule.window_half_px else {
+            let upfront_frame = upfront.a_frames.get_mut(k).and_then(Option::take);
+            let mut requests = Vec::new();
+            let ready = grippers
+                .iter()
+                .map(|&g| {
+                    let ready = upfront_frame
+                        .as_ref()
+                        .filter(|_| shots.gripper_center_m == g)
+                        .cloned();
+                    if ready.is_none() {
+                        requests.push(shots.request_with_gripper(
+                            t_s,
+                            true,
+                            frame_seed,
+                            shots.full(),
+                            g,
+                        ));
+                    }
+                    ready
+                })
+                .collect();
+            return (ready, requests);
+        };
+        let requests = hints
+            .iter()
+            .zip(grippers)
+            .flat_map(|(hint, &g)| {
+                let roi = self.window(half, hint.as_ref());
+                [
+                    shots.request(
+                        self.schedule.t_launch_s,
+                        false,
+                        self.schedule.a_background_seed,
+                        roi,
+                    ),
+                    shots.request_with_gripper(t_s, true, frame_seed, roi, g),
+                ]
+            })
+            .collect();
+        (Vec::new(), requests)
+    }
+
+    /// Each lane's frame of `frame` and, in window mode, its background crop, from
+    /// `rendered` (the frames of its requests).
+    pub(super) fn camera_a_shots(
+        &self,
+        frame: &mut FrameK,
+        rendered: Vec<Frame>,
+    ) -> Result<Vec<(Frame, Option<Frame>)>, BenchError> {
+        let t_s = frame.t_s;
+        let no_frame = || self.no_frame(format!("the renderer returned no frame for t = {t_s} s"));
+        let mut rendered = rendered.into_iter();
+        if self.schedule.window_half_px.is_none() {
+            return std::mem::take(&mut frame.ready)
+                .into_iter()
+                .map(|f| {
+                    f.or_else(|| rendered.next())
+                        .map(|f| (f, None))
+                        .ok_or_else(no_frame)
+                })
+                .collect();
+        }
+        let mut out = Vec::with_capacity(frame.grippers.len());
+        while let (Some(bg), Some(f)) = (rendered.next(), rendered.next()) {
+            out.push((f, Some(bg)));
+        }
+        if out.len() != frame.grippers.len() {
+            return Err(no_frame());
+        }
+        Ok(out)
+    }
+
+    /// The tracker's window around the hint, else the whole sensor.
+    pub(super) fn window(&self, half_px: u32, hint: Option<&Hint>) -> Roi {
+        let (width, height) = self.shots.size_px();
+        hint.and_then(|h| h.center_px)
+            .and_then(|c| tracker_window(c, half_px, width, height))
+            .unwrap_or_else(|| self.shots.full())
+    }
+}
