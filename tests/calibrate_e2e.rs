@@ -143,9 +143,34 @@ fn images_path_equals_the_rendered_path_and_skips_a_non_board() {
 fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("calibrate_e2e_photos");
     let _ = std::fs::remove_dir_all(&dir);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let photos = Photos {
+        dir: photos_with_two_bad_files(&dir, &root),
+        scene: root.join("scenes/paper-device-a.toml"),
+    };
+    let yml = dir.join("cam.yml");
+    let k = opencv_yaml_names_the_bad_files_and_calibrates_the_rest(&photos, &yml);
+    ros_and_pixel_files_hold_the_same_camera(&photos, &dir, &k);
+    // No image shows a 7 x 5 board: each one is named.
+    let o = photos.calibrate(&[
+        "--board".as_ref(),
+        "7x5".as_ref(),
+        "--out".as_ref(),
+        yml.as_os_str(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    for i in 1..=9 {
+        assert!(stderr.contains(&format!("left{i:02}.jpg")), "{stderr}");
+    }
+    a_turn_symmetric_board_cannot_anchor_the_world_pose(&photos, &dir, &yml);
+}
+
+/// OpenCV's nine sample photographs, a corrupt JPEG and an image of another size, in
+/// `dir/photos/`.
+fn photos_with_two_bad_files(dir: &Path, root: &Path) -> std::path::PathBuf {
     let photos = dir.join("photos");
     std::fs::create_dir_all(&photos).unwrap();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     for i in 1..=9 {
         let name = format!("left{i:02}.jpg");
         std::fs::copy(
@@ -156,19 +181,36 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
     }
     std::fs::write(photos.join("broken.jpg"), b"\xff\xd8\xff not a jpeg").unwrap();
     catchbench_vision::save_grey(photos.join("small.pgm"), &[128u8; 64 * 48], 64, 48).unwrap();
-    let scene = root.join("scenes/paper-device-a.toml");
-    let run = |extra: &[&std::ffi::OsStr]| {
+    photos
+}
+
+/// The photographs' folder and the scene `calibrate --images` runs with.
+struct Photos {
+    dir: std::path::PathBuf,
+    scene: std::path::PathBuf,
+}
+
+impl Photos {
+    /// `catchbench calibrate SCENE --images DIR` with the `extra` flags.
+    fn calibrate(&self, extra: &[&std::ffi::OsStr]) -> std::process::Output {
         let mut a: Vec<&std::ffi::OsStr> = vec![
             "calibrate".as_ref(),
-            scene.as_os_str(),
+            self.scene.as_os_str(),
             "--images".as_ref(),
-            photos.as_os_str(),
+            self.dir.as_os_str(),
         ];
         a.extend_from_slice(extra);
         catchbench(&a)
-    };
-    let yml = dir.join("cam.yml");
-    let o = run(&[
+    }
+}
+
+/// The 9 x 6 board's calibration as OpenCV YAML in `yml`: the two bad files named with
+/// the reason, the camera near OpenCV's. Returns the camera read back.
+fn opencv_yaml_names_the_bad_files_and_calibrates_the_rest(
+    photos: &Photos,
+    yml: &Path,
+) -> catchbench_recorded::camera_file::PixelIntrinsics {
+    let o = photos.calibrate(&[
         "--board".as_ref(),
         "9x6".as_ref(),
         "--square-mm".as_ref(),
@@ -188,15 +230,23 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
     };
     assert!(skipped("broken.jpg", "unreadable"), "{stderr}");
     assert!(skipped("small.pgm", "64x48 px"), "{stderr}");
-    let k = catchbench_recorded::camera_file::parse_camera_yaml(
-        &std::fs::read_to_string(&yml).unwrap(),
-    )
-    .unwrap();
+    let k =
+        catchbench_recorded::camera_file::parse_camera_yaml(&std::fs::read_to_string(yml).unwrap())
+            .unwrap();
     assert_eq!((k.width_px, k.height_px), (640, 480));
     // OpenCV gives 537.7 px for these photographs (the precise comparison is in
     // crates/bench/tests/calibration_photos.rs).
     assert!((k.focal_length_px - 537.7).abs() < 5.4, "{k:?}");
+    k
+}
 
+/// The same calibration as ROS camera_info and as CAMERA.toml in pixels (in `dir`):
+/// the camera `k` again.
+fn ros_and_pixel_files_hold_the_same_camera(
+    photos: &Photos,
+    dir: &Path,
+    k: &catchbench_recorded::camera_file::PixelIntrinsics,
+) {
     let ros = dir.join("cam.yaml");
     let toml_px = dir.join("cam.toml");
     for (out, format) in [(&ros, Some("ros")), (&toml_px, None)] {
@@ -211,7 +261,7 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
         if let Some(f) = format {
             a.extend_from_slice(&["--format".as_ref(), f.as_ref()]);
         }
-        let o = run(&a);
+        let o = photos.calibrate(&a);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     let ros_text = std::fs::read_to_string(&ros).unwrap();
@@ -220,7 +270,7 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
         "{ros_text}"
     );
     assert_eq!(
-        catchbench_recorded::camera_file::parse_camera_yaml(&ros_text).unwrap(),
+        &catchbench_recorded::camera_file::parse_camera_yaml(&ros_text).unwrap(),
         k
     );
     let t = camera(&toml_px);
@@ -229,20 +279,11 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
         k.focal_length_px
     );
     assert!(!t.contains_key("pose"));
+}
 
-    // No image shows a 7 x 5 board: each one is named.
-    let o = run(&[
-        "--board".as_ref(),
-        "7x5".as_ref(),
-        "--out".as_ref(),
-        yml.as_os_str(),
-    ]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{stderr}");
-    for i in 1..=9 {
-        assert!(stderr.contains(&format!("left{i:02}.jpg")), "{stderr}");
-    }
-    // An 8 x 6-corner board cannot anchor the world pose; the CSV is named.
+/// An 8 x 6-corner board (symmetric under a 180 degree turn) cannot anchor the world
+/// pose; the world-views CSV is named.
+fn a_turn_symmetric_board_cannot_anchor_the_world_pose(photos: &Photos, dir: &Path, yml: &Path) {
     let csv = dir.join("world.csv");
     std::fs::write(
         &csv,
@@ -252,7 +293,7 @@ fn photographs_of_another_camera_write_opencv_ros_and_pixel_files() {
         ),
     )
     .unwrap();
-    let o = run(&[
+    let o = photos.calibrate(&[
         "--board".as_ref(),
         "8x6".as_ref(),
         "--world-views".as_ref(),

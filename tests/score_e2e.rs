@@ -94,14 +94,22 @@ fn jsonl<T: serde::de::DeserializeOwned>(p: &Path) -> Vec<T> {
 fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop() {
     let one = fresh_dir("score_e2e", "single");
     study(&one, &["--threads", "2"]);
+    let csv = rows(&one);
+    builtin_estimators_give_the_studys_predictions(&one, &csv);
+    let pred_path = predictions_from_elsewhere_are_scored_like_the_loops(&one, &csv);
+    a_throw_without_a_prediction_is_named(&one, &pred_path);
+    shards_merge_into_the_single_runs_files(&one);
+    resuming_without_save_measurements_is_refused(&one);
+}
+
+/// The built-in estimators on the saved measurements of the study in `one`: throws.csv's
+/// (`csv`) predictions exactly.
+fn builtin_estimators_give_the_studys_predictions(one: &Path, csv: &[HashMap<String, String>]) {
     let measured: Vec<SavedMeasurements> = jsonl(&one.join(MEASUREMENTS_FILE));
     let truth: Vec<SavedTruth> = jsonl(&one.join(TRUTH_FILE));
     let setup: Vec<SavedSetup> = serde_json::from_str(&text(&one.join(SETUP_FILE))).unwrap();
     assert_eq!((measured.len(), truth.len(), setup.len()), (4, 4, 1));
     let saved_scene = load_scene(&one.join(scene_file(0)), &[]).unwrap();
-    let csv = rows(&one);
-
-    // The built-in estimators on the saved measurements: throws.csv's predictions exactly.
     let cam = setup[0].camera_a;
     for (k, m) in measured.iter().enumerate() {
         assert_eq!((m.throw, m.sweep_point), (k as u64, 0));
@@ -140,9 +148,15 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
             assert_eq!(truth[k].pass_m.unwrap()[1], pass_y, "throw {k}");
         }
     }
+}
 
-    // Predictions from elsewhere: the paper estimator's, under another name, and those
-    // moved 3 cm aside (beyond any gripper's tolerance).
+/// Predictions from elsewhere: the paper estimator's, under another name, and those
+/// moved 3 cm aside (beyond any gripper's tolerance), scored on the study in `one`.
+/// Returns the predictions' file.
+fn predictions_from_elsewhere_are_scored_like_the_loops(
+    one: &Path,
+    csv: &[HashMap<String, String>],
+) -> PathBuf {
     let mut pred = String::from("# made elsewhere\nestimator,throw,y_m,z_m\n");
     for r in csv.iter().filter(|r| r["estimator"] == "paper") {
         let y: f64 = r["pred_y_m"].parse().unwrap();
@@ -153,7 +167,7 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
     std::fs::write(&pred_path, &pred).unwrap();
     let scored = fresh_dir("score_e2e", "scored");
     ok(
-        &catchbench(&["score"], &[&one, &pred_path, Path::new("--out"), &scored]),
+        &catchbench(&["score"], &[one, &pred_path, Path::new("--out"), &scored]),
         "score",
     );
     let out = rows(&scored);
@@ -173,17 +187,22 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
     assert!(scored.join("report/index.html").exists());
     let summary = text(&scored.join("summary.json"));
     assert!(summary.contains("\"estimator\": \"aside\""), "{summary}");
+    pred_path
+}
 
-    // A throw without a prediction is named, and nothing is written.
-    std::fs::write(&pred_path, "throw,estimator,y_m,z_m\n0,mine,0.1,1.0\n").unwrap();
+/// A throw without a prediction is named, and nothing is written.
+fn a_throw_without_a_prediction_is_named(one: &Path, pred_path: &Path) {
+    std::fs::write(pred_path, "throw,estimator,y_m,z_m\n0,mine,0.1,1.0\n").unwrap();
     let bad = fresh_dir("score_e2e", "scored_bad");
-    let o = catchbench(&["score"], &[&one, &pred_path, Path::new("--out"), &bad]);
+    let o = catchbench(&["score"], &[one, pred_path, Path::new("--out"), &bad]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("pred.csv") && err.contains("throw 1"), "{err}");
     assert!(!bad.join("throws.csv").exists());
+}
 
-    // Two shards merged: the single run's measurement files, byte for byte.
+/// Two shards merged: the single run's (`one`) measurement files, byte for byte.
+fn shards_merge_into_the_single_runs_files(one: &Path) {
     let root = fresh_dir("score_e2e", "shards");
     let shards: Vec<PathBuf> = (0..2).map(|k| root.join(format!("s{k}"))).collect();
     for (k, s) in shards.iter().enumerate() {
@@ -202,8 +221,10 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
     ] {
         assert_eq!(text(&merged.join(f)), text(&one.join(f)), "{f}");
     }
+}
 
-    // Resuming a study that saves its measurements without the flag is refused.
+/// Resuming a study that saves its measurements (`one`) without the flag is refused.
+fn resuming_without_save_measurements_is_refused(one: &Path) {
     let o = catchbench(
         &[
             "study",
@@ -216,7 +237,7 @@ fn saved_measurements_are_what_the_estimators_saw_and_score_judges_as_the_loop()
             "--resume",
             "--out",
         ],
-        &[&one, &paper_scene()],
+        &[one, &paper_scene()],
     );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");

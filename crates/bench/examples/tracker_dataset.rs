@@ -46,7 +46,9 @@ use std::time::Instant;
 use catchbench_bench::{ball_samples, frame_times, physics_throw, render_geometry, sensor_model};
 use catchbench_camera::{Camera, Frame, Point3, Roi};
 use catchbench_recorded::params::tracker_params;
-use catchbench_render::{BackendChoice, FrameRequest, GpuContext, Renderer, write_png_grey};
+use catchbench_render::{
+    BackendChoice, FrameRequest, GpuContext, Renderer, SensorModel, write_png_grey,
+};
 use catchbench_scene::{Scene, load_scene};
 use catchbench_study::{Stream, stream};
 use catchbench_vision::{Hint, Refine, Tracker, TrackerParams, VoteMode};
@@ -282,36 +284,84 @@ fn run() -> Result<(), String> {
     let mut renderer = Renderer::new(&ctx, &render_geometry(&scene)).map_err(|e| e.to_string())?;
     eprintln!("adapter: {}", ctx.describe());
 
-    let cam = scene.cameras.a.camera();
-    let (width, height) = (cam.intrinsics.width_px, cam.intrinsics.height_px);
-    let full = Roi::full(width, height);
-    let sensor = sensor_model(&scene.cameras.a.sensor);
-    let gripper_home = [
-        scene.gate.x_m,
-        scene.gantry.center_m[0],
-        scene.gantry.center_m[1],
-    ];
-    let gripper = Point3::new(gripper_home[0], gripper_home[1], gripper_home[2]);
-    let modes = modes(&scene);
-    let mut trackers: Vec<Tracker> = modes
-        .iter()
-        .map(|m| Tracker::new(width, height, m.params))
-        .collect();
-    let mut rows: Vec<Row> = Vec::new();
-    let mut answers: Vec<Vec<Answer>> = vec![Vec::new(); modes.len()];
+    let mut data = Dataset::new(args, scene);
     let t_render = Instant::now();
     let mut rendered = 0usize;
+    for i in 0..data.args.throws {
+        rendered += data.throw(&mut renderer, data.args.first_seed + i)?;
+    }
+    eprintln!(
+        "rendered {rendered} frames in {:.1} s",
+        t_render.elapsed().as_secs_f64()
+    );
+    data.write_truth()?;
+    data.write_answers()
+}
 
-    for i in 0..args.throws {
-        let seed = args.first_seed + i;
-        let phys = physics_throw(&scene, seed).map_err(|e| format!("throw {seed}: {e}"))?;
+/// The truth of one ball frame: the ball's pixel centre and radius (where it projects),
+/// the direction of the ROI mode's hint offset, and whether the gripper covers it.
+#[derive(Clone, Copy, Default)]
+struct FrameTruth {
+    uv: Option<[f64; 2]>,
+    r: Option<f64>,
+    angle: f64,
+    occluded: bool,
+}
+
+/// The dataset being written: what every throw shares, and the rows and answers so far.
+struct Dataset {
+    args: Args,
+    scene: Scene,
+    cam: Camera,
+    sensor: SensorModel,
+    /// The gripper at home, in the gate plane.
+    gripper_home: [f64; 3],
+    modes: Vec<Mode>,
+    /// One per mode.
+    trackers: Vec<Tracker>,
+    rows: Vec<Row>,
+    /// Per mode, one per row.
+    answers: Vec<Vec<Answer>>,
+}
+
+impl Dataset {
+    fn new(args: Args, scene: Scene) -> Self {
+        let cam = scene.cameras.a.camera();
+        let (width, height) = (cam.intrinsics.width_px, cam.intrinsics.height_px);
+        let modes = modes(&scene);
+        let trackers = modes
+            .iter()
+            .map(|m| Tracker::new(width, height, m.params))
+            .collect();
+        Self {
+            sensor: sensor_model(&scene.cameras.a.sensor),
+            gripper_home: [
+                scene.gate.x_m,
+                scene.gantry.center_m[0],
+                scene.gantry.center_m[1],
+            ],
+            answers: vec![Vec::new(); modes.len()],
+            args,
+            scene,
+            cam,
+            modes,
+            trackers,
+            rows: Vec::new(),
+        }
+    }
+
+    /// Renders throw `seed`'s frames, writes them, and runs every mode on each; returns
+    /// the frames rendered.
+    fn throw(&mut self, renderer: &mut Renderer, seed: u64) -> Result<usize, String> {
+        let scene = &self.scene;
+        let phys = physics_throw(scene, seed).map_err(|e| format!("throw {seed}: {e}"))?;
         let flight = &phys.flight;
         let t_end = flight
             .gate()
             .map(|g| g.t_s)
             .or_else(|| flight.states().last().map(|s| s.t_s))
             .unwrap_or(scene.launcher.release_time_s + scene.gantry.deadline_s);
-        let times = frame_times(&scene, t_end);
+        let times = frame_times(scene, t_end);
         // The loop's noise seeds: the background first, then one per frame.
         let mut sensor_rng = stream(seed, Stream::Sensor);
         let background_seed: u64 = sensor_rng.random();
@@ -320,26 +370,10 @@ fn run() -> Result<(), String> {
         let tracker_seeds: Vec<u64> = times.iter().map(|_| tracker_rng.random()).collect();
         let mut no_ball_rng = stream(seed | NO_BALL_KEY, Stream::Sensor);
         let mut offset_rng = stream(seed | NO_BALL_KEY, Stream::Tracker);
-        let n_no_ball = args.no_ball.unwrap_or(times.len()).min(times.len());
+        let n_no_ball = self.args.no_ball.unwrap_or(times.len()).min(times.len());
 
-        let request = |t: f64, with_ball: bool, noise_seed: u64| FrameRequest {
-            camera_name: "a".to_owned(),
-            camera: cam,
-            roi: full,
-            t_mid_s: t,
-            ball_samples: if with_ball {
-                ball_samples(
-                    flight,
-                    t,
-                    sensor.exposure_s,
-                    scene.cameras.a.sensor.blur_samples,
-                )
-            } else {
-                Vec::new()
-            },
-            gripper_center_m: Some(gripper_home),
-            sensor,
-            noise_seed,
+        let request = |t: f64, with_ball: bool, noise_seed: u64| {
+            self.request(flight, t, with_ball, noise_seed)
         };
         let mut requests = vec![request(
             scene.launcher.release_time_s,
@@ -361,39 +395,114 @@ fn run() -> Result<(), String> {
         let frames = renderer
             .render(&requests)
             .map_err(|e| format!("throw {seed}: {e}"))?;
-        rendered += frames.len();
         let Some((bg, rest)) = frames.split_first() else {
             return Err(format!("throw {seed}: the renderer returned no frame"));
         };
         let bg_name = format!("s{seed:03}-bg.png");
-        write_png_grey(bg, args.out.join(&bg_name)).map_err(|e| e.to_string())?;
+        write_png_grey(bg, self.args.out.join(&bg_name)).map_err(|e| e.to_string())?;
 
-        // Ground truth and hints per ball frame.
-        let mut truths = Vec::with_capacity(times.len());
-        for &t in &times {
-            let p = flight.state_at(t).position_m;
-            let c = Point3::new(p[0], p[1], p[2]);
-            let uv = cam.project(&c).ok();
-            let r = cam.apparent_radius_px(&c, scene.object.radius_m).ok();
-            let angle: f64 = offset_rng.random::<f64>() * std::f64::consts::TAU;
-            let occluded = uv.zip(r).is_some_and(|(uv, r)| {
-                gripper_covers(&cam, &c, uv, r, &gripper, scene.gantry.gripper_radius_m)
-            });
-            truths.push((uv, r, angle, occluded));
-        }
+        let truths: Vec<FrameTruth> = times
+            .iter()
+            .map(|&t| self.truth(flight, t, &mut offset_rng))
+            .collect();
         let (ball_frames, no_ball_frames) = rest.split_at(times.len().min(rest.len()));
-        let mut new_rows: Vec<(Row, &Frame)> = Vec::new();
+        let mut new_rows = self.ball_rows(seed, &bg_name, ball_frames, &truths, &tracker_seeds);
+        let no_ball = no_ball_rows(seed, &bg_name, no_ball_frames, &new_rows);
+        new_rows.extend(no_ball);
+        for (row, frame) in new_rows {
+            write_png_grey(frame, self.args.out.join(&row.file)).map_err(|e| e.to_string())?;
+            self.track(&row, frame, bg)?;
+            self.rows.push(row);
+        }
+        eprintln!("throw {seed}: {} frames", frames.len());
+        Ok(frames.len())
+    }
+
+    /// Camera A's full frame at `t` as the loop requests it, the gripper at home, with
+    /// the ball of `flight` or without.
+    fn request(
+        &self,
+        flight: &catchbench_physics::Flight,
+        t: f64,
+        with_ball: bool,
+        noise_seed: u64,
+    ) -> FrameRequest {
+        let cam = self.cam;
+        FrameRequest {
+            camera_name: "a".to_owned(),
+            camera: cam,
+            roi: Roi::full(cam.intrinsics.width_px, cam.intrinsics.height_px),
+            t_mid_s: t,
+            ball_samples: if with_ball {
+                ball_samples(
+                    flight,
+                    t,
+                    self.sensor.exposure_s,
+                    self.scene.cameras.a.sensor.blur_samples,
+                )
+            } else {
+                Vec::new()
+            },
+            gripper_center_m: Some(self.gripper_home),
+            sensor: self.sensor,
+            noise_seed,
+        }
+    }
+
+    /// The truth of the ball frame at `t`, and its hint offset's direction drawn from
+    /// `offset_rng`.
+    fn truth(
+        &self,
+        flight: &catchbench_physics::Flight,
+        t: f64,
+        offset_rng: &mut impl RngExt,
+    ) -> FrameTruth {
+        let (cam, scene) = (&self.cam, &self.scene);
+        let g = self.gripper_home;
+        let gripper = Point3::new(g[0], g[1], g[2]);
+        let p = flight.state_at(t).position_m;
+        let c = Point3::new(p[0], p[1], p[2]);
+        let uv = cam.project(&c).ok();
+        let r = cam.apparent_radius_px(&c, scene.object.radius_m).ok();
+        let angle: f64 = offset_rng.random::<f64>() * std::f64::consts::TAU;
+        let occluded = uv.zip(r).is_some_and(|(uv, r)| {
+            gripper_covers(cam, &c, uv, r, &gripper, scene.gantry.gripper_radius_m)
+        });
+        FrameTruth {
+            uv,
+            r,
+            angle,
+            occluded,
+        }
+    }
+
+    /// The rows of throw `seed`'s ball frames, with their truths and tracker seeds.
+    fn ball_rows<'f>(
+        &self,
+        seed: u64,
+        bg_name: &str,
+        ball_frames: &'f [Frame],
+        truths: &[FrameTruth],
+        tracker_seeds: &[u64],
+    ) -> Vec<(Row, &'f Frame)> {
+        let cam = &self.cam;
+        let (width, height) = (cam.intrinsics.width_px, cam.intrinsics.height_px);
+        let mut rows = Vec::new();
         for (k, frame) in ball_frames.iter().enumerate() {
-            let (uv, r, angle, occluded) =
-                truths.get(k).copied().unwrap_or((None, None, 0.0, false));
+            let FrameTruth {
+                uv,
+                r,
+                angle,
+                occluded,
+            } = truths.get(k).copied().unwrap_or_default();
             let truth = uv.zip(r);
             let in_view = !occluded
                 && truth.is_some_and(|(uv, r)| cam.in_view(uv, r + IN_VIEW_EXTRA_MARGIN_PX));
             let (c, r) = truth.unwrap_or(([f64::from(width) / 2.0, f64::from(height) / 2.0], 8.0));
-            new_rows.push((
+            rows.push((
                 Row {
                     file: format!("s{seed:03}-f{k:02}.png"),
-                    background: bg_name.clone(),
+                    background: bg_name.to_owned(),
                     throw: seed,
                     t_s: frame.t_mid_s,
                     truth,
@@ -409,106 +518,129 @@ fn run() -> Result<(), String> {
                 frame,
             ));
         }
-        for (k, frame) in no_ball_frames.iter().enumerate() {
-            let Some((paired, _)) = new_rows.get(k) else {
-                break;
-            };
-            let row = Row {
-                file: format!("s{seed:03}-n{k:02}.png"),
-                truth: None,
-                in_view: false,
-                occluded: false,
-                background: bg_name.clone(),
-                ..paired.clone()
-            };
-            new_rows.push((row, frame));
-        }
-        for (row, frame) in new_rows {
-            write_png_grey(frame, args.out.join(&row.file)).map_err(|e| e.to_string())?;
-            for ((mode, tracker), out) in modes.iter().zip(&mut trackers).zip(&mut answers) {
-                let hint = Hint {
-                    radius_px: row.hint_radius_px,
-                    center_px: mode.centre_hint.then_some(row.hint_centre_px),
-                };
-                let mut best = f64::INFINITY;
-                let mut det = None;
-                for _ in 0..args.reps {
-                    let t0 = Instant::now();
-                    det = tracker
-                        .detect(frame, bg, &hint, row.tracker_seed)
-                        .map_err(|e| format!("{}: {e}", row.file))?;
-                    best = best.min(t0.elapsed().as_secs_f64() * 1e3);
-                }
-                out.push(Answer {
-                    uv: det.map(|d| ([d.u_px, d.v_px], d.confidence)),
-                    ms: best,
-                });
-            }
-            rows.push(row);
-        }
-        eprintln!("throw {seed}: {} frames", frames.len());
+        rows
     }
-    eprintln!(
-        "rendered {rendered} frames in {:.1} s",
-        t_render.elapsed().as_secs_f64()
-    );
 
-    let mut truth = String::from(
-        "file,throw,t_s,in_view,u_px,v_px,radius_px,kind,background,hint_radius_px,occluded\n",
-    );
-    for r in &rows {
-        let _ = writeln!(
-            truth,
-            "{},{},{},{},{},{},{},{},{},{},{}",
-            r.file,
-            r.throw,
-            r.t_s,
-            r.in_view,
-            opt(r.truth.map(|t| t.0[0])),
-            opt(r.truth.map(|t| t.0[1])),
-            opt(r.truth.map(|t| t.1)),
-            if r.truth.is_some() { "ball" } else { "no_ball" },
-            r.background,
-            r.hint_radius_px,
-            r.occluded,
-        );
+    /// Every mode's answer on `frame` (against `bg`), the fastest of `--reps` runs.
+    fn track(&mut self, row: &Row, frame: &Frame, bg: &Frame) -> Result<(), String> {
+        let reps = self.args.reps;
+        for ((mode, tracker), out) in self
+            .modes
+            .iter()
+            .zip(&mut self.trackers)
+            .zip(&mut self.answers)
+        {
+            let hint = Hint {
+                radius_px: row.hint_radius_px,
+                center_px: mode.centre_hint.then_some(row.hint_centre_px),
+            };
+            let mut best = f64::INFINITY;
+            let mut det = None;
+            for _ in 0..reps {
+                let t0 = Instant::now();
+                det = tracker
+                    .detect(frame, bg, &hint, row.tracker_seed)
+                    .map_err(|e| format!("{}: {e}", row.file))?;
+                best = best.min(t0.elapsed().as_secs_f64() * 1e3);
+            }
+            out.push(Answer {
+                uv: det.map(|d| ([d.u_px, d.v_px], d.confidence)),
+                ms: best,
+            });
+        }
+        Ok(())
     }
-    write_file(&args.out.join("truth.csv"), &truth)?;
-    let mut summary = format!(
-        "{} throws of {} (seeds {}..={}), {} frames ({} with the ball fully in view, {} no-ball)\n",
-        args.throws,
-        scene.name,
-        args.first_seed,
-        args.first_seed + args.throws.saturating_sub(1),
-        rows.len(),
-        rows.iter().filter(|r| r.in_view).count(),
-        rows.iter().filter(|r| r.truth.is_none()).count(),
-    );
-    for (mode, ans) in modes.iter().zip(&answers) {
-        let mut csv = String::from("file,detected,u_px,v_px,confidence,ms\n");
-        for (r, a) in rows.iter().zip(ans) {
+
+    /// `truth.csv`.
+    fn write_truth(&self) -> Result<(), String> {
+        let mut truth = String::from(
+            "file,throw,t_s,in_view,u_px,v_px,radius_px,kind,background,hint_radius_px,occluded\n",
+        );
+        for r in &self.rows {
             let _ = writeln!(
-                csv,
-                "{},{},{},{},{},{}",
+                truth,
+                "{},{},{},{},{},{},{},{},{},{},{}",
                 r.file,
-                a.uv.is_some(),
-                opt(a.uv.map(|d| d.0[0])),
-                opt(a.uv.map(|d| d.0[1])),
-                opt(a.uv.map(|d| d.1)),
-                a.ms
+                r.throw,
+                r.t_s,
+                r.in_view,
+                opt(r.truth.map(|t| t.0[0])),
+                opt(r.truth.map(|t| t.0[1])),
+                opt(r.truth.map(|t| t.1)),
+                if r.truth.is_some() { "ball" } else { "no_ball" },
+                r.background,
+                r.hint_radius_px,
+                r.occluded,
             );
         }
-        let name = if mode.name == "ours" {
-            "ours.csv".to_owned()
-        } else {
-            format!("ours-{}.csv", mode.name)
-        };
-        write_file(&args.out.join(name), &csv)?;
-        summary.push_str(&stats_line(mode.name, &rows, ans));
-        summary.push('\n');
+        write_file(&self.args.out.join("truth.csv"), &truth)
     }
-    print!("{summary}");
-    write_file(&args.out.join("summary.txt"), &summary)
+
+    /// Each mode's CSV, and the summary (printed and in `summary.txt`).
+    fn write_answers(&self) -> Result<(), String> {
+        let (args, rows) = (&self.args, &self.rows);
+        let mut summary = format!(
+            "{} throws of {} (seeds {}..={}), {} frames ({} with the ball fully in view, {} no-ball)\n",
+            args.throws,
+            self.scene.name,
+            args.first_seed,
+            args.first_seed + args.throws.saturating_sub(1),
+            rows.len(),
+            rows.iter().filter(|r| r.in_view).count(),
+            rows.iter().filter(|r| r.truth.is_none()).count(),
+        );
+        for (mode, ans) in self.modes.iter().zip(&self.answers) {
+            let mut csv = String::from("file,detected,u_px,v_px,confidence,ms\n");
+            for (r, a) in rows.iter().zip(ans) {
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},{},{},{}",
+                    r.file,
+                    a.uv.is_some(),
+                    opt(a.uv.map(|d| d.0[0])),
+                    opt(a.uv.map(|d| d.0[1])),
+                    opt(a.uv.map(|d| d.1)),
+                    a.ms
+                );
+            }
+            let name = if mode.name == "ours" {
+                "ours.csv".to_owned()
+            } else {
+                format!("ours-{}.csv", mode.name)
+            };
+            write_file(&args.out.join(name), &csv)?;
+            summary.push_str(&stats_line(mode.name, rows, ans));
+            summary.push('\n');
+        }
+        print!("{summary}");
+        write_file(&args.out.join("summary.txt"), &summary)
+    }
+}
+
+/// The no-ball frames' rows: each a copy of its paired ball frame's row (same time,
+/// hint and tracker seed), without the ball.
+fn no_ball_rows<'f>(
+    seed: u64,
+    bg_name: &str,
+    no_ball_frames: &'f [Frame],
+    ball_rows: &[(Row, &Frame)],
+) -> Vec<(Row, &'f Frame)> {
+    let mut rows = Vec::new();
+    for (k, frame) in no_ball_frames.iter().enumerate() {
+        let Some((paired, _)) = ball_rows.get(k) else {
+            break;
+        };
+        let row = Row {
+            file: format!("s{seed:03}-n{k:02}.png"),
+            truth: None,
+            in_view: false,
+            occluded: false,
+            background: bg_name.to_owned(),
+            ..paired.clone()
+        };
+        rows.push((row, frame));
+    }
+    rows
 }
 
 fn main() {

@@ -4,8 +4,10 @@
 
 use std::time::Instant;
 
-use catchbench_camera::Roi;
-use catchbench_render::{BallSample, FrameRequest, GpuContext, Renderer, SceneGeometry};
+use catchbench_camera::{Camera, Roi};
+use catchbench_render::{
+    BallSample, FrameRequest, GpuContext, Renderer, SceneGeometry, SensorModel,
+};
 use catchbench_scene::{EstimatorKind, Scene};
 use catchbench_vision::{Hint, Tracker};
 use serde::Serialize;
@@ -188,58 +190,118 @@ fn render_threads(
 /// a few seconds).
 pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfReport, BenchError> {
     let scale = scale.max(1);
-    let mut figures = Vec::new();
+    let mut figures = vec![physics_figure(scene, scale)?];
+    let shot = PerfShot::new(scene)?;
+    figures.extend(render_figures(scene, ctx, scale, &shot)?);
+    figures.extend(tracker_figures(scene, ctx, scale, &shot)?);
+    figures.extend(closed_loop_figures(scene, ctx, scale)?);
+    let (study, stages) = study_figures(scene, ctx, scale)?;
+    figures.extend(study);
+    Ok(PerfReport {
+        adapter: ctx.describe(),
+        figures,
+        stages_per_throw: stages.mean_over(STUDY_BATCH * scale),
+        peak_rss_mib: peak_rss_mib(),
+    })
+}
 
-    // Physics only: launch, rapier flight to the gate, barriers.
+/// Physics only: launch, rapier flight to the gate, barriers.
+fn physics_figure(scene: &Scene, scale: usize) -> Result<Figure, BenchError> {
     let n = 200 * scale;
     let mut seed = 0_u64;
     let secs = time(n, || {
         seed += 1;
         physics_throw(scene, seed).map(|_| ())
     })?;
-    figures.push(figure(
+    Ok(figure(
         "physics-only throw (launch to gate, 1 thread)",
         n,
         secs,
-    ));
+    ))
+}
 
-    // Rendering: the paper scene vs a trivial one-disc scene, same camera and sensor.
-    let cam = scene.cameras.a.camera();
-    let sensor = sensor_model(&scene.cameras.a.sensor);
-    let flight = physics_throw(scene, 1)?.flight;
-    let t = scene.gantry.deadline_s * 0.9;
-    let s = flight.state_at(t);
-    let samples: Vec<BallSample> = (0..scene.cameras.a.sensor.blur_samples)
-        .map(|_| BallSample {
-            center_m: s.position_m,
-            rotation_xyzw: s.rotation_xyzw,
-            radius_m: scene.object.radius_m,
+/// The frame the render and tracker figures render: camera A at 90 % of the deadline of
+/// throw 1, whole or in a 128x128 window around the ball, the gripper at home.
+struct PerfShot {
+    cam: Camera,
+    sensor: SensorModel,
+    t: f64,
+    samples: Vec<BallSample>,
+    full: Roi,
+    roi: Roi,
+    /// The ball's centre, px (a stand-in where it does not project).
+    uv: [f64; 2],
+    /// The ball's centre, m.
+    position_m: [f64; 3],
+    gripper_m: [f64; 3],
+}
+
+impl PerfShot {
+    fn new(scene: &Scene) -> Result<Self, BenchError> {
+        let cam = scene.cameras.a.camera();
+        let sensor = sensor_model(&scene.cameras.a.sensor);
+        let flight = physics_throw(scene, 1)?.flight;
+        let t = scene.gantry.deadline_s * 0.9;
+        let s = flight.state_at(t);
+        let samples: Vec<BallSample> = (0..scene.cameras.a.sensor.blur_samples)
+            .map(|_| BallSample {
+                center_m: s.position_m,
+                rotation_xyzw: s.rotation_xyzw,
+                radius_m: scene.object.radius_m,
+            })
+            .collect();
+        let full = Roi::full(cam.intrinsics.width_px, cam.intrinsics.height_px);
+        let uv = cam
+            .project(&catchbench_camera::Point3::from(s.position_m))
+            .unwrap_or([375.5, 239.5]);
+        let roi = Roi {
+            x0: (uv[0] - 64.0).clamp(0.0, f64::from(full.width - 128)) as u32,
+            y0: (uv[1] - 64.0).clamp(0.0, f64::from(full.height - 128)) as u32,
+            width: 128,
+            height: 128,
+        };
+        Ok(Self {
+            cam,
+            sensor,
+            t,
+            samples,
+            full,
+            roi,
+            uv,
+            position_m: s.position_m,
+            gripper_m: [
+                scene.gate.x_m,
+                scene.gantry.center_m[0],
+                scene.gantry.center_m[1],
+            ],
         })
-        .collect();
-    let full = Roi::full(cam.intrinsics.width_px, cam.intrinsics.height_px);
-    let uv = cam
-        .project(&catchbench_camera::Point3::from(s.position_m))
-        .unwrap_or([375.5, 239.5]);
-    let roi = Roi {
-        x0: (uv[0] - 64.0).clamp(0.0, f64::from(full.width - 128)) as u32,
-        y0: (uv[1] - 64.0).clamp(0.0, f64::from(full.height - 128)) as u32,
-        width: 128,
-        height: 128,
-    };
-    let req = |roi: Roi, k: u64| FrameRequest {
-        camera_name: "a".to_owned(),
-        camera: cam,
-        roi,
-        t_mid_s: t,
-        ball_samples: samples.clone(),
-        gripper_center_m: Some([
-            scene.gate.x_m,
-            scene.gantry.center_m[0],
-            scene.gantry.center_m[1],
-        ]),
-        sensor,
-        noise_seed: k,
-    };
+    }
+
+    /// The request of the frame within `roi`, noise seed `k`.
+    fn request(&self, roi: Roi, k: u64) -> FrameRequest {
+        FrameRequest {
+            camera_name: "a".to_owned(),
+            camera: self.cam,
+            roi,
+            t_mid_s: self.t,
+            ball_samples: self.samples.clone(),
+            gripper_center_m: Some(self.gripper_m),
+            sensor: self.sensor,
+            noise_seed: k,
+        }
+    }
+}
+
+/// Rendering: the paper scene vs a trivial one-disc scene, same camera and sensor, full
+/// frames and windows. One thread: one renderer; two threads: one renderer each on the
+/// shared context.
+fn render_figures(
+    scene: &Scene,
+    ctx: &GpuContext,
+    scale: usize,
+    shot: &PerfShot,
+) -> Result<Vec<Figure>, BenchError> {
+    let mut figures = Vec::new();
     let trivial = SceneGeometry {
         floor_z_m: None,
         back_wall_x_m: None,
@@ -252,15 +314,15 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
         ("paper scene", render_geometry(scene)),
     ];
     let cases = [
-        ("full 752x480 frame", full, 10 * scale),
-        ("128x128 ROI", roi, 100 * scale),
+        ("full 752x480 frame", shot.full, 10 * scale),
+        ("128x128 ROI", shot.roi, 100 * scale),
     ];
-    // One thread: one renderer; two threads: one renderer each on the shared context.
     for threads in [1_usize, 2] {
         let mut floor: Vec<Figure> = Vec::new();
         for (s_index, (label, geometry)) in scenes.iter().enumerate() {
             for (c, &(what, roi, reps)) in cases.iter().enumerate() {
-                let reqs: Vec<FrameRequest> = (0..batch as u64).map(|k| req(roi, k)).collect();
+                let reqs: Vec<FrameRequest> =
+                    (0..batch as u64).map(|k| shot.request(roi, k)).collect();
                 let secs = render_threads(ctx, geometry, &reqs, reps, threads)?;
                 let thread_s = if threads == 1 { "thread" } else { "threads" };
                 let f = figure(
@@ -277,24 +339,34 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
             }
         }
     }
+    Ok(figures)
+}
 
-    // The tracker on a rendered full frame: with the predictor's hint (its window) and
-    // without (whole frame).
+/// The tracker on a rendered full frame: with the predictor's hint (its window) and
+/// without (whole frame).
+fn tracker_figures(
+    scene: &Scene,
+    ctx: &GpuContext,
+    scale: usize,
+    shot: &PerfShot,
+) -> Result<Vec<Figure>, BenchError> {
+    let mut figures = Vec::new();
     let mut r = Renderer::new(ctx, &render_geometry(scene))?;
-    let mut bg_req = req(full, 99);
+    let mut bg_req = shot.request(shot.full, 99);
     bg_req.ball_samples.clear();
-    let frames = r.render(&[bg_req, req(full, 7)])?;
+    let frames = r.render(&[bg_req, shot.request(shot.full, 7)])?;
     if let [bg, frame] = frames.as_slice() {
-        let radius = cam
+        let radius = shot
+            .cam
             .apparent_radius_px(
-                &catchbench_camera::Point3::from(s.position_m),
+                &catchbench_camera::Point3::from(shot.position_m),
                 scene.object.radius_m,
             )
             .unwrap_or(8.0);
         let reps = 200 * scale;
         for (what, center) in [
             ("whole frame, no position hint", None),
-            ("with the predictor's hint", Some(uv)),
+            ("with the predictor's hint", Some(shot.uv)),
         ] {
             let hint = Hint {
                 radius_px: radius,
@@ -304,7 +376,7 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
             if center.is_none() {
                 params.roi_half_size_px = None;
             }
-            let mut tracker = Tracker::new(full.width, full.height, params);
+            let mut tracker = Tracker::new(shot.full.width, shot.full.height, params);
             let secs = time(reps, || {
                 tracker
                     .detect(frame, bg, &hint, 1)
@@ -318,8 +390,15 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
             ));
         }
     }
+    Ok(figures)
+}
 
-    // The closed loop: full frames vs rendering only the tracker's window.
+/// The closed loop: full frames vs rendering only the tracker's window.
+fn closed_loop_figures(
+    scene: &Scene,
+    ctx: &GpuContext,
+    scale: usize,
+) -> Result<Vec<Figure>, BenchError> {
     let mut r = Renderer::new(ctx, &render_geometry(scene))?;
     let reps = 3 * scale;
     let mut results = Vec::new();
@@ -340,13 +419,22 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
             secs,
         ));
     }
+    let mut figures = Vec::new();
     if let [a, b] = results.as_slice() {
         figures.push(a.clone());
         figures.push(versus(b.clone(), a));
     }
+    Ok(figures)
+}
 
-    // The closed loop as a study runs it: one throw at a time on one worker thread,
-    // then in lockstep batches on one and on two.
+/// The closed loop as a study runs it: one throw at a time on one worker thread, then
+/// in lockstep batches on one and on two. Also returns the stage times of the batches
+/// on one thread.
+fn study_figures(
+    scene: &Scene,
+    ctx: &GpuContext,
+    scale: usize,
+) -> Result<(Vec<Figure>, StageTimes), BenchError> {
     let per_thread = STUDY_BATCH * scale;
     let name = |threads: usize, batch: usize| {
         let thread_s = if threads == 1 { "thread" } else { "threads" };
@@ -360,13 +448,10 @@ pub fn run_perf(scene: &Scene, ctx: &GpuContext, scale: usize) -> Result<PerfRep
     let one = figure(&name(1, STUDY_BATCH), per_thread, secs);
     let (secs, _) = study_throws(scene, ctx, 2, STUDY_BATCH, per_thread)?;
     let two = figure(&name(2, STUDY_BATCH), 2 * per_thread, secs);
-    figures.push(alone.clone());
-    figures.push(versus(one.clone(), &alone));
-    figures.push(versus(two, &one));
-    Ok(PerfReport {
-        adapter: ctx.describe(),
-        figures,
-        stages_per_throw: stages.mean_over(per_thread),
-        peak_rss_mib: peak_rss_mib(),
-    })
+    let figures = vec![
+        alone.clone(),
+        versus(one.clone(), &alone),
+        versus(two, &one),
+    ];
+    Ok((figures, stages))
 }

@@ -35,8 +35,8 @@ use catchbench_bench::{
 };
 use catchbench_camera::{Camera, Point3, Roi};
 use catchbench_recorded::params::tracker_params;
-use catchbench_render::{BackendChoice, FrameRequest, GpuContext, Renderer};
-use catchbench_scene::load_scene;
+use catchbench_render::{BackendChoice, FrameRequest, GpuContext, Renderer, SensorModel};
+use catchbench_scene::{Scene, load_scene};
 use catchbench_study::{Stream, stream};
 use catchbench_vision::{Hint, Tracker};
 use rand::RngExt;
@@ -79,122 +79,60 @@ fn fully_in_view(
     (!covered).then_some((uv, r))
 }
 
+/// The counts the targets are judged on.
+#[derive(Default)]
+struct Tally {
+    /// Squared centre errors of the detected in-view frames, px².
+    errs_sq: Vec<f64>,
+    in_view: usize,
+    detected: usize,
+    no_ball: usize,
+    false_det: usize,
+    /// The largest centre error, px, its throw and its time, s.
+    worst: (f64, u64, f64),
+}
+
+/// What every frame of the test shares: the paper scene, its camera A, the renderer, the
+/// tracker at the scene's parameters and camera A's sensor.
+struct Bench {
+    scene: Scene,
+    cam: Camera,
+    renderer: Renderer,
+    tracker: Tracker,
+    /// The tracker's search window's half-size, px.
+    half: u32,
+    sensor: SensorModel,
+}
+
 #[test]
 fn tracker_meets_its_targets_on_rendered_frames() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a.toml");
     let scene = load_scene(&path, &[]).unwrap();
     let ctx = GpuContext::new_blocking(BackendChoice::from_env().unwrap()).unwrap();
-    let mut renderer = Renderer::new(&ctx, &render_geometry(&scene)).unwrap();
+    let renderer = Renderer::new(&ctx, &render_geometry(&scene)).unwrap();
     let cam = scene.cameras.a.camera();
-    let (w, h) = (cam.intrinsics.width_px, cam.intrinsics.height_px);
-    let gripper = [
-        scene.gate.x_m,
-        scene.gantry.center_m[0],
-        scene.gantry.center_m[1],
-    ];
     let params = tracker_params(&scene);
-    let half = params.roi_half_size_px.unwrap_or(64);
-    let mut tracker = Tracker::new(w, h, params);
-    let sensor = sensor_model(&scene.cameras.a.sensor);
-
-    let mut errs_sq = Vec::new();
-    let (mut in_view, mut detected, mut no_ball, mut false_det) = (0usize, 0usize, 0usize, 0);
-    let mut worst = (0.0f64, 0u64, 0.0f64);
+    let mut bench = Bench {
+        cam,
+        renderer,
+        tracker: Tracker::new(cam.intrinsics.width_px, cam.intrinsics.height_px, params),
+        half: params.roi_half_size_px.unwrap_or(64),
+        sensor: sensor_model(&scene.cameras.a.sensor),
+        scene,
+    };
+    let mut tally = Tally::default();
     for seed in 1..=THROWS {
-        // Ball frames: the closed loop's detections against the truth.
-        let opts = ThrowOptions {
-            keep_frames: false,
-            frames_until_pass: true,
-            render_roi: true,
-        };
-        let out = run_throw(&scene, seed, &mut renderer, opts).unwrap();
-        // Camera A's frames only (the records also hold camera B's frames and camera
-        // A's triggered shot, when the scene observes the passage).
-        for row in out.observations.iter().filter(|r| r.camera == "a") {
-            let Some((uv, _r)) = fully_in_view(
-                &cam,
-                row.true_m,
-                scene.object.radius_m,
-                // After the deadline the gripper moves to the prediction, where the ball comes.
-                gripper_at(&scene, &out.gantry, row.t_s),
-                scene.gantry.gripper_radius_m,
-            ) else {
-                continue;
-            };
-            in_view += 1;
-            if let Some(d) = row.uv_px {
-                detected += 1;
-                let e = (d[0] - uv[0]).hypot(d[1] - uv[1]);
-                errs_sq.push(e * e);
-                if e > worst.0 {
-                    worst = (e, seed, row.t_s);
-                }
-            }
-        }
-
-        // No-ball frames at the same times, windows where the ball would be.
-        let flight = physics_throw(&scene, seed).unwrap().flight;
-        let t_end = flight.gate().map_or(0.3, |g| g.t_s);
-        let times = frame_times(&scene, t_end);
-        let background_seed: u64 = stream(seed, Stream::Sensor).random();
-        let mut noise = stream(seed | NO_BALL_KEY, Stream::Sensor);
-        let mut tracker_rng = stream(seed | NO_BALL_KEY, Stream::Tracker);
-        let mut requests = Vec::new();
-        let mut hints = Vec::new();
-        for &t in &times {
-            let noise_seed: u64 = noise.random();
-            let tracker_seed: u64 = tracker_rng.random();
-            let p = point(flight.state_at(t).position_m);
-            let (Ok(uv), Ok(r)) = (
-                cam.project(&p),
-                cam.apparent_radius_px(&p, scene.object.radius_m),
-            ) else {
-                continue;
-            };
-            let x0 = (uv[0] - f64::from(half) - 2.0).clamp(0.0, f64::from(w - 1)) as u32;
-            let y0 = (uv[1] - f64::from(half) - 2.0).clamp(0.0, f64::from(h - 1)) as u32;
-            let roi = Roi {
-                x0,
-                y0,
-                width: (2 * half + 5).min(w - x0),
-                height: (2 * half + 5).min(h - y0),
-            };
-            for (seed, t) in [
-                (background_seed, scene.launcher.release_time_s),
-                (noise_seed, t),
-            ] {
-                requests.push(FrameRequest {
-                    camera_name: "a".to_owned(),
-                    camera: cam,
-                    roi,
-                    t_mid_s: t,
-                    ball_samples: Vec::new(),
-                    gripper_center_m: Some(gripper),
-                    sensor,
-                    noise_seed: seed,
-                });
-            }
-            hints.push((
-                Hint {
-                    radius_px: r,
-                    center_px: Some(uv),
-                },
-                tracker_seed,
-            ));
-        }
-        let frames = renderer.render(&requests).unwrap();
-        for (pair, (hint, tracker_seed)) in frames.chunks_exact(2).zip(&hints) {
-            let [bg, frame] = pair else { unreachable!() };
-            no_ball += 1;
-            if let Some(d) = tracker.detect(frame, bg, hint, *tracker_seed).unwrap() {
-                false_det += 1;
-                println!(
-                    "false detection: throw {seed}, t {} s: {d:?}",
-                    frame.t_mid_s
-                );
-            }
-        }
+        ball_frames_of_the_closed_loop(&mut bench, seed, &mut tally);
+        no_ball_frames(&mut bench, seed, &mut tally);
     }
+    let Tally {
+        errs_sq,
+        in_view,
+        detected,
+        no_ball,
+        false_det,
+        worst,
+    } = tally;
     let rms = (errs_sq.iter().sum::<f64>() / errs_sq.len().max(1) as f64).sqrt();
     let rate = detected as f64 / in_view.max(1) as f64;
     let false_rate = false_det as f64 / no_ball.max(1) as f64;
@@ -224,4 +162,115 @@ fn tracker_meets_its_targets_on_rendered_frames() {
         "{false_det} false detections in {no_ball} no-ball frames ({:.2} % > 0.1 %)",
         100.0 * false_rate
     );
+}
+
+/// Ball frames: throw `seed`'s closed-loop detections against the truth.
+fn ball_frames_of_the_closed_loop(bench: &mut Bench, seed: u64, tally: &mut Tally) {
+    let scene = &bench.scene;
+    let opts = ThrowOptions {
+        keep_frames: false,
+        frames_until_pass: true,
+        render_roi: true,
+    };
+    let out = run_throw(scene, seed, &mut bench.renderer, opts).unwrap();
+    // Camera A's frames only (the records also hold camera B's frames and camera
+    // A's triggered shot, when the scene observes the passage).
+    for row in out.observations.iter().filter(|r| r.camera == "a") {
+        let Some((uv, _r)) = fully_in_view(
+            &bench.cam,
+            row.true_m,
+            scene.object.radius_m,
+            // After the deadline the gripper moves to the prediction, where the ball comes.
+            gripper_at(scene, &out.gantry, row.t_s),
+            scene.gantry.gripper_radius_m,
+        ) else {
+            continue;
+        };
+        tally.in_view += 1;
+        if let Some(d) = row.uv_px {
+            tally.detected += 1;
+            let e = (d[0] - uv[0]).hypot(d[1] - uv[1]);
+            tally.errs_sq.push(e * e);
+            if e > tally.worst.0 {
+                tally.worst = (e, seed, row.t_s);
+            }
+        }
+    }
+}
+
+/// No-ball frames at throw `seed`'s frame times, windows where the ball would be, the
+/// tracker told the ball's true radius and centre.
+fn no_ball_frames(bench: &mut Bench, seed: u64, tally: &mut Tally) {
+    let (scene, cam, half) = (&bench.scene, bench.cam, bench.half);
+    let (w, h) = (cam.intrinsics.width_px, cam.intrinsics.height_px);
+    let gripper = [
+        scene.gate.x_m,
+        scene.gantry.center_m[0],
+        scene.gantry.center_m[1],
+    ];
+    let flight = physics_throw(scene, seed).unwrap().flight;
+    let t_end = flight.gate().map_or(0.3, |g| g.t_s);
+    let times = frame_times(scene, t_end);
+    let background_seed: u64 = stream(seed, Stream::Sensor).random();
+    let mut noise = stream(seed | NO_BALL_KEY, Stream::Sensor);
+    let mut tracker_rng = stream(seed | NO_BALL_KEY, Stream::Tracker);
+    let mut requests = Vec::new();
+    let mut hints = Vec::new();
+    for &t in &times {
+        let noise_seed: u64 = noise.random();
+        let tracker_seed: u64 = tracker_rng.random();
+        let p = point(flight.state_at(t).position_m);
+        let (Ok(uv), Ok(r)) = (
+            cam.project(&p),
+            cam.apparent_radius_px(&p, scene.object.radius_m),
+        ) else {
+            continue;
+        };
+        let x0 = (uv[0] - f64::from(half) - 2.0).clamp(0.0, f64::from(w - 1)) as u32;
+        let y0 = (uv[1] - f64::from(half) - 2.0).clamp(0.0, f64::from(h - 1)) as u32;
+        let roi = Roi {
+            x0,
+            y0,
+            width: (2 * half + 5).min(w - x0),
+            height: (2 * half + 5).min(h - y0),
+        };
+        for (seed, t) in [
+            (background_seed, scene.launcher.release_time_s),
+            (noise_seed, t),
+        ] {
+            requests.push(FrameRequest {
+                camera_name: "a".to_owned(),
+                camera: cam,
+                roi,
+                t_mid_s: t,
+                ball_samples: Vec::new(),
+                gripper_center_m: Some(gripper),
+                sensor: bench.sensor,
+                noise_seed: seed,
+            });
+        }
+        hints.push((
+            Hint {
+                radius_px: r,
+                center_px: Some(uv),
+            },
+            tracker_seed,
+        ));
+    }
+    let frames = bench.renderer.render(&requests).unwrap();
+    for (pair, (hint, tracker_seed)) in frames.chunks_exact(2).zip(&hints) {
+        let [bg, frame] = pair else { unreachable!() };
+        tally.no_ball += 1;
+        if let Some(d) = bench
+            .tracker
+            .detect(frame, bg, hint, *tracker_seed)
+            .unwrap()
+        {
+            tally.false_det += 1;
+            println!(
+                "false detection: throw {seed}, t {} s: {d:?}",
+                frame.t_mid_s
+            );
+        }
+    }
 }

@@ -176,60 +176,8 @@ fn installation_sweep(
 pub(crate) fn run(a: StudyArgs) -> Result<u64, Failure> {
     a.cache.configure();
     use catchbench_study as st;
-    if a.throws == 0 {
-        return Err(bad_flag("--throws", "must be at least 1"));
-    }
-    let known = catchbench_recorded::registry::EstimatorRegistry::builtin();
-    for e in &a.estimators {
-        if !known.contains(e) {
-            return Err(bad_flag(
-                "--estimators",
-                format!(
-                    "unknown estimator `{e}` (known: {})",
-                    known.names().join(", ")
-                ),
-            ));
-        }
-    }
-    if !(a.progress_every.is_finite() && a.progress_every >= 0.0) {
-        return Err(bad_flag(
-            "--progress-every",
-            format!("{}: must be a time >= 0 s", a.progress_every),
-        ));
-    }
-    let reqs = requirements(&a.require, &a.estimators)?;
-    if a.rerun_misses.is_some() {
-        needs_rerun("--rerun-misses")?;
-        if a.keep_misses == 0 {
-            return Err(bad_flag(
-                "--rerun-misses",
-                "needs --keep-misses N: the misses it records",
-            ));
-        }
-    }
-    let mut sweeps = a
-        .sweep
-        .iter()
-        .map(|f| st::parse_sweep(f))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| Failure {
-            status: 2,
-            error: e.into(),
-        })?;
-    if let Some(n) = a.installations {
-        sweeps.push(installation_sweep(n, &sweeps, &a.scene)?);
-    }
-    let points = st::sweep_points(&sweeps).map_err(|e| Failure {
-        status: 2,
-        error: e.into(),
-    })?;
-    let shard = match &a.shard {
-        Some(s) => st::Shard::parse(s).map_err(|e| Failure {
-            status: 2,
-            error: e.into(),
-        })?,
-        None => st::Shard::WHOLE,
-    };
+    let reqs = check_flags(&a)?;
+    let (sweeps, points, shard) = sweeps_and_shard(&a)?;
     let overrides = overrides(&a.scene.set)?;
     let ctx = GpuContext::new_blocking(backend(a.backend.as_deref())?)?;
     let provenance = provenance(&ctx);
@@ -264,9 +212,114 @@ pub(crate) fn run(a: StudyArgs) -> Result<u64, Failure> {
         scene_digest: catchbench_bench::scene_digest(runner.scenes())?,
         code_version: env!("CARGO_PKG_VERSION").to_owned(),
     };
-    let threads = worker_threads(a.workers.threads);
-    let opts = st::RunOptions {
-        threads,
+    let opts = run_options(&a, shard, &provenance);
+    let started = std::time::Instant::now();
+    let outcome = st::run_study(&spec, &opts, &a.out, &runner)?;
+    if a.save_measurements {
+        catchbench_bench::write_measurement_setup(&runner, &points, &a.out)?;
+    }
+    let secs = started.elapsed().as_secs_f64();
+    if !a.quiet {
+        eprintln!(
+            "{} throw units in {secs:.1} s ({:.2} units/s, {} threads); {} resumed",
+            outcome.units_run,
+            outcome.units_run as f64 / secs.max(1e-9),
+            opts.threads,
+            outcome.units_resumed
+        );
+    }
+    if a.keep_misses > 0 {
+        keep_misses(&a, &runner, &provenance)?;
+    }
+    print_outcome(&a, &outcome.summary)?;
+    enforce(&reqs, &outcome.summary)?;
+    Ok(outcome.units_run)
+}
+
+/// The flags checked before anything runs: throws, estimators, the progress interval,
+/// `--rerun-misses`; returns the `--require` conditions.
+fn check_flags(a: &StudyArgs) -> Result<Vec<catchbench_study::Requirement>, Failure> {
+    if a.throws == 0 {
+        return Err(bad_flag("--throws", "must be at least 1"));
+    }
+    let known = catchbench_recorded::registry::EstimatorRegistry::builtin();
+    for e in &a.estimators {
+        if !known.contains(e) {
+            return Err(bad_flag(
+                "--estimators",
+                format!(
+                    "unknown estimator `{e}` (known: {})",
+                    known.names().join(", ")
+                ),
+            ));
+        }
+    }
+    if !(a.progress_every.is_finite() && a.progress_every >= 0.0) {
+        return Err(bad_flag(
+            "--progress-every",
+            format!("{}: must be a time >= 0 s", a.progress_every),
+        ));
+    }
+    let reqs = requirements(&a.require, &a.estimators)?;
+    if a.rerun_misses.is_some() {
+        needs_rerun("--rerun-misses")?;
+        if a.keep_misses == 0 {
+            return Err(bad_flag(
+                "--rerun-misses",
+                "needs --keep-misses N: the misses it records",
+            ));
+        }
+    }
+    Ok(reqs)
+}
+
+/// The sweeps (`--sweep`, then `--installations`), their points and the shard.
+fn sweeps_and_shard(
+    a: &StudyArgs,
+) -> Result<
+    (
+        Vec<catchbench_study::Sweep>,
+        Vec<catchbench_study::SweepPoint>,
+        catchbench_study::Shard,
+    ),
+    Failure,
+> {
+    use catchbench_study as st;
+    let mut sweeps = a
+        .sweep
+        .iter()
+        .map(|f| st::parse_sweep(f))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| Failure {
+            status: 2,
+            error: e.into(),
+        })?;
+    if let Some(n) = a.installations {
+        sweeps.push(installation_sweep(n, &sweeps, &a.scene)?);
+    }
+    let points = st::sweep_points(&sweeps).map_err(|e| Failure {
+        status: 2,
+        error: e.into(),
+    })?;
+    let shard = match &a.shard {
+        Some(s) => st::Shard::parse(s).map_err(|e| Failure {
+            status: 2,
+            error: e.into(),
+        })?,
+        None => st::Shard::WHOLE,
+    };
+    Ok((sweeps, points, shard))
+}
+
+/// How the engine runs the study: threads, batches, shard, resume, progress, the
+/// report and the sidecars.
+fn run_options(
+    a: &StudyArgs,
+    shard: catchbench_study::Shard,
+    provenance: &catchbench_study::Provenance,
+) -> catchbench_study::RunOptions {
+    catchbench_study::RunOptions {
+        threads: worker_threads(a.workers.threads),
         batch: a.workers.batch as usize,
         shard,
         resume: a.resume,
@@ -281,40 +334,41 @@ pub(crate) fn run(a: StudyArgs) -> Result<u64, Failure> {
         } else {
             Vec::new()
         },
-        ..st::RunOptions::default()
-    };
-    let started = std::time::Instant::now();
-    let outcome = st::run_study(&spec, &opts, &a.out, &runner)?;
-    if a.save_measurements {
-        catchbench_bench::write_measurement_setup(&runner, &points, &a.out)?;
+        ..catchbench_study::RunOptions::default()
     }
-    let secs = started.elapsed().as_secs_f64();
+}
+
+/// `--keep-misses N`: replays the first missed throws into DIR/misses/, then writes the
+/// report with their gallery.
+fn keep_misses(
+    a: &StudyArgs,
+    runner: &catchbench_bench::BenchRunner,
+    provenance: &catchbench_study::Provenance,
+) -> Result<(), Failure> {
+    use catchbench_study as st;
+    let kept = catchbench_bench::keep_misses(
+        runner,
+        &a.estimators,
+        &a.out,
+        a.keep_misses,
+        provenance,
+        a.rerun_misses.as_deref(),
+    )?;
+    st::report(&a.out)?;
     if !a.quiet {
         eprintln!(
-            "{} throw units in {secs:.1} s ({:.2} units/s, {threads} threads); {} resumed",
-            outcome.units_run,
-            outcome.units_run as f64 / secs.max(1e-9),
-            outcome.units_resumed
+            "kept {} missed throws in {}",
+            kept.len(),
+            a.out.join(st::MISSES_DIR).display()
         );
     }
-    if a.keep_misses > 0 {
-        let kept = catchbench_bench::keep_misses(
-            &runner,
-            &a.estimators,
-            &a.out,
-            a.keep_misses,
-            &provenance,
-            a.rerun_misses.as_deref(),
-        )?;
-        st::report(&a.out)?;
-        if !a.quiet {
-            eprintln!(
-                "kept {} missed throws in {}",
-                kept.len(),
-                a.out.join(st::MISSES_DIR).display()
-            );
-        }
-    }
+    Ok(())
+}
+
+/// The summary on stdout: summary.json's text with `--json`, else the table and where
+/// the summary and the report are.
+fn print_outcome(a: &StudyArgs, summary: &catchbench_study::Summary) -> Result<(), Failure> {
+    use catchbench_study as st;
     if a.json {
         // summary.json's very text (with its format and provenance), not a second
         // serialisation of the summary.
@@ -323,13 +377,12 @@ pub(crate) fn run(a: StudyArgs) -> Result<u64, Failure> {
             .with_context(|| format!("reading {}", path.display()))?;
         print!("{text}");
     } else {
-        print_summary(&outcome.summary);
+        print_summary(summary);
         println!("summary: {}", a.out.join(st::SUMMARY_FILE).display());
         println!(
             "report:  {}",
             catchbench_bench::report_index(&a.out).display()
         );
     }
-    enforce(&reqs, &outcome.summary)?;
-    Ok(outcome.units_run)
+    Ok(())
 }

@@ -373,6 +373,43 @@ pub fn track_frames(
     background: &Path,
     opts: &TrackOptions,
 ) -> Result<TrackOutcome, RecordedError> {
+    let (bg, bg_bits) = read_background(background, opts)?;
+    let mut params = opts.tracker.unwrap_or_else(|| match &opts.radius {
+        RadiusHint::Nominal { scene, .. } => tracker_params(scene),
+        RadiusHint::Fixed(_) | RadiusHint::FromMotion => TrackerParams::default(),
+    });
+    params.roi_half_size_px = opts.roi_half_px;
+    let mut sequence = Sequence {
+        tracker: Tracker::new(bg.roi.width, bg.roi.height, params),
+        params,
+        bg,
+        background,
+        opts,
+        recent: Vec::new(),
+    };
+    let mut rng = stream(opts.seed, Stream::Tracker);
+    let mut out = TrackOutcome::default();
+    out.source_bits.insert(bg_bits);
+    for f in frames {
+        // Drawn for every frame, tracked or not, so a skipped frame changes no other.
+        let seed: u64 = rng.random();
+        match sequence.track(f, seed, &mut out.detect_s) {
+            Ok((row, bits)) => {
+                out.source_bits.insert(bits);
+                out.rows.push(row);
+            }
+            Err(reason) => out.skipped.push(Skipped {
+                path: f.path.clone(),
+                reason,
+            }),
+        }
+    }
+    Ok(out)
+}
+
+/// The background frame and its bits per sample, checked against the radius hint: a
+/// fixed radius is a length, a nominal one's camera has the background's size.
+fn read_background(background: &Path, opts: &TrackOptions) -> Result<(Frame, u8), RecordedError> {
     let bg_image = read_grey_image(background).map_err(|reason| RecordedError::Input {
         what: "--background".to_owned(),
         reason,
@@ -406,67 +443,63 @@ pub fn track_frames(
         roi: Roi::full(width, height),
         pixels: bg_image.pixels,
     };
-    let mut params = opts.tracker.unwrap_or_else(|| match &opts.radius {
-        RadiusHint::Nominal { scene, .. } => tracker_params(scene),
-        RadiusHint::Fixed(_) | RadiusHint::FromMotion => TrackerParams::default(),
-    });
-    params.roi_half_size_px = opts.roi_half_px;
-    let mut tracker = Tracker::new(width, height, params);
-    let mut rng = stream(opts.seed, Stream::Tracker);
-    let mut out = TrackOutcome::default();
-    out.source_bits.insert(bg_image.source_bits);
-    // Detections of the frames just before, while unbroken (for the ROI hint).
-    let mut recent: Vec<(f64, [f64; 2])> = Vec::new();
-    for f in frames {
-        // Drawn for every frame, tracked or not, so a skipped frame changes no other.
-        let seed: u64 = rng.random();
-        let skip = |reason: String| Skipped {
-            path: f.path.clone(),
-            reason,
-        };
-        let (pixels, w, h, bits) = match read_grey_image(&f.path) {
-            Ok(g) => (g.pixels, g.width, g.height, g.source_bits),
-            Err(e) => {
-                out.skipped.push(skip(e));
-                continue;
-            }
-        };
+    Ok((bg, bg_image.source_bits))
+}
+
+/// A recorded sequence being tracked frame by frame against one background.
+struct Sequence<'a> {
+    tracker: Tracker,
+    params: TrackerParams,
+    bg: Frame,
+    /// The background's file, for messages.
+    background: &'a Path,
+    opts: &'a TrackOptions,
+    /// Detections of the frames just before, while unbroken (for the ROI hint).
+    recent: Vec<(f64, [f64; 2])>,
+}
+
+impl Sequence<'_> {
+    /// Tracks the next frame `f` with the tracker's `seed`, adding the tracker's time to
+    /// `detect_s`: its row and its file's bits per sample, or why it is skipped.
+    fn track(
+        &mut self,
+        f: &FrameFile,
+        seed: u64,
+        detect_s: &mut f64,
+    ) -> Result<(TrackRow, u8), String> {
+        let (width, height) = (self.bg.roi.width, self.bg.roi.height);
+        let GreyImage {
+            pixels,
+            width: w,
+            height: h,
+            source_bits: bits,
+            ..
+        } = read_grey_image(&f.path)?;
         if (w, h) != (width, height) {
-            out.skipped.push(skip(format!(
+            return Err(format!(
                 "{}: {w}x{h} px, but the background {} is {width}x{height} px",
                 f.path.display(),
-                background.display()
-            )));
-            continue;
+                self.background.display()
+            ));
         }
-        let radius_px = match &opts.radius {
-            RadiusHint::Fixed(r) => *r,
-            RadiusHint::Nominal { scene, camera } => match nominal_radius(scene, camera, f.t_s) {
-                Ok(r) => r,
-                Err(e) => {
-                    out.skipped.push(skip(format!("{}: {e}", f.path.display())));
-                    continue;
-                }
-            },
-            RadiusHint::FromMotion => {
-                moving_radius_px(&pixels, &bg.pixels, params.motion_threshold_dn)
-            }
+        let radius_px = self.radius_hint(f, &pixels)?;
+        let row = |detection| TrackRow {
+            frame: file_name(&f.path),
+            t_s: f.t_s,
+            radius_hint_px: radius_px,
+            detection,
         };
-        if matches!(opts.radius, RadiusHint::FromMotion) && radius_px < MIN_MOVING_RADIUS_PX {
+        if matches!(self.opts.radius, RadiusHint::FromMotion) && radius_px < MIN_MOVING_RADIUS_PX {
             // Nothing moved (or only noise): there is no ball to look for.
-            recent.clear();
-            out.source_bits.insert(bits);
-            out.rows.push(TrackRow {
-                frame: file_name(&f.path),
-                t_s: f.t_s,
-                radius_hint_px: radius_px,
-                detection: None,
-            });
-            continue;
+            self.recent.clear();
+            return Ok((row(None), bits));
         }
         let hint = Hint {
             radius_px,
-            center_px: opts.roi_half_px.and_then(|_| extrapolate(&recent, f.t_s)),
+            center_px: self
+                .opts
+                .roi_half_px
+                .and_then(|_| extrapolate(&self.recent, f.t_s)),
         };
         let frame = Frame {
             camera: file_name(&f.path),
@@ -475,36 +508,33 @@ pub fn track_frames(
             pixels,
         };
         let started = Instant::now();
-        let detection = tracker.detect(&frame, &bg, &hint, seed);
-        out.detect_s += started.elapsed().as_secs_f64();
-        let detection = match detection {
-            Ok(d) => d,
-            Err(e) => {
-                out.skipped.push(skip(format!(
-                    "{}: the tracker refused it: {e}",
-                    f.path.display()
-                )));
-                continue;
-            }
-        };
+        let detection = self.tracker.detect(&frame, &self.bg, &hint, seed);
+        *detect_s += started.elapsed().as_secs_f64();
+        let detection =
+            detection.map_err(|e| format!("{}: the tracker refused it: {e}", f.path.display()))?;
         match &detection {
             Some(d) => {
-                recent.push((f.t_s, [d.u_px, d.v_px]));
-                if recent.len() > 2 {
-                    recent.remove(0);
+                self.recent.push((f.t_s, [d.u_px, d.v_px]));
+                if self.recent.len() > 2 {
+                    self.recent.remove(0);
                 }
             }
-            None => recent.clear(),
+            None => self.recent.clear(),
         }
-        out.source_bits.insert(bits);
-        out.rows.push(TrackRow {
-            frame: file_name(&f.path),
-            t_s: f.t_s,
-            radius_hint_px: radius_px,
-            detection,
-        });
+        Ok((row(detection), bits))
     }
-    Ok(out)
+
+    /// The radius hint for frame `f` (whose pixels are `pixels`), px.
+    fn radius_hint(&self, f: &FrameFile, pixels: &[u8]) -> Result<f64, String> {
+        Ok(match &self.opts.radius {
+            RadiusHint::Fixed(r) => *r,
+            RadiusHint::Nominal { scene, camera } => nominal_radius(scene, camera, f.t_s)
+                .map_err(|e| format!("{}: {e}", f.path.display()))?,
+            RadiusHint::FromMotion => {
+                moving_radius_px(pixels, &self.bg.pixels, self.params.motion_threshold_dn)
+            }
+        })
+    }
 }
 
 /// A CSV field, quoted when it holds a comma, a quote or a line break.

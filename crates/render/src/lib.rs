@@ -23,7 +23,7 @@
 //!   nearer); each sample is shaded once per pixel, at the centroid of the sub-rays that
 //!   hit it (MSAA-style centroid sampling). So the ball's edge is anti-aliased and
 //!   blurred along its path while static pixels stay bit-identical to a ball-free frame.
-//! - **Passes** (see `renderer.rs`): the static scene's noise-free radiance (all but the
+//! - **Passes** (see `renderer/`): the static scene's noise-free radiance (all but the
 //!   ball and the gripper) is traced once per camera pose into a cache on the device
 //!   (tiles of 8x8 pixels, as requests first need them); per frame, a gripper pass
 //!   re-traces the gripper's bounding box with the gripper where the request puts it, a

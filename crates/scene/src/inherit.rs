@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 
 use toml::de::{DeTable, DeValue};
 
-use crate::load::{
-    Override, SceneError, SceneIssue, in_file, scene_text, span_of_path, syntax_context,
-};
+use crate::error::{SceneError, SceneIssue};
+use crate::overrides::Override;
+use crate::positions::{in_file, scene_text, span_of_path, syntax_context};
 
 /// Longest chain of `base` files followed before giving up.
 const MAX_DEPTH: usize = 16;

@@ -4,20 +4,22 @@
 //! range is a [`SceneError`] that names the file, line, column and dotted field path
 //! (or the `--set` flag that introduced it). Nothing here panics on any input.
 
+mod error;
 mod fleet;
 mod inherit;
 mod load;
+mod overrides;
+mod positions;
 mod types;
 mod validate;
 
 /// The devices' own parameters (the physics stage's), as `[launcher.device_a]` and
 /// `[launcher.device_b]` write them, and the physics stage's Table I objects.
 pub use catchbench_physics::{DeviceA, DeviceB, ObjectKind};
-pub use load::{
-    Location, Override, SceneError, SceneIssue, load_camera, load_checked, load_scene,
-    load_scene_str, parse_override,
-};
+pub use error::{Location, SceneError, SceneIssue};
 pub use fleet::{SPREAD_REACH_SD, observer_camera};
+pub use load::{load_camera, load_checked, load_scene, load_scene_str};
+pub use overrides::{Override, parse_override};
 pub use types::*;
 
 impl Scene {

@@ -2,7 +2,7 @@
 
 use std::f64::consts::PI;
 
-use catchbench_camera::Frame;
+use catchbench_camera::{Frame, Roi};
 
 use crate::error::VisionError;
 use crate::params::{Detection, Hint, Refine, TrackerParams};
@@ -84,6 +84,49 @@ fn ensure<T: Copy>(v: &mut Vec<T>, n: usize, fill: T) {
     if v.len() < n {
         v.resize(n, fill);
     }
+}
+
+/// The box-filtered accumulator's maximum: its cell (fractional on a plateau of ties),
+/// its votes, and the accumulator it lies in.
+#[derive(Clone, Copy, Debug)]
+struct Peak {
+    x: f64,
+    y: f64,
+    votes: u32,
+    geom: AccGeometry,
+}
+
+/// The region R (frame-local) in which motion is looked for: the window of half-size
+/// `half_size_px` around the hint's centre within the frame `roi`, or the whole frame
+/// without either; `None` when it holds no pixel.
+fn search_region(hint: &Hint, roi: Roi, half_size_px: Option<u32>) -> Option<Rect> {
+    let region = match (hint.center_px, half_size_px) {
+        (Some([u, v]), Some(hs)) => {
+            let hs = f64::from(hs);
+            let lo = |c: f64, o: u32| (c - hs - f64::from(o)).floor().max(0.0);
+            let hi = |c: f64, o: u32, n: u32| {
+                (c + hs - f64::from(o)).ceil().min(f64::from(n) - 1.0) + 1.0
+            };
+            let (x0, x1) = (lo(u, roi.x0), hi(u, roi.x0, roi.width));
+            let (y0, y1) = (lo(v, roi.y0), hi(v, roi.y0, roi.height));
+            if x1 <= x0 || y1 <= y0 {
+                return None;
+            }
+            Rect {
+                x0: x0 as u32,
+                y0: y0 as u32,
+                width: (x1 - x0) as u32,
+                height: (y1 - y0) as u32,
+            }
+        }
+        _ => Rect {
+            x0: 0,
+            y0: 0,
+            width: roi.width,
+            height: roi.height,
+        },
+    };
+    (!region.is_empty()).then_some(region)
 }
 
 impl Tracker {
@@ -189,7 +232,62 @@ impl Tracker {
         seed: u64,
     ) -> Result<Option<Detection>, VisionError> {
         let kernel = self.check_params()?.clone();
-        let p = self.params;
+        self.check_inputs(frame, background, hint)?;
+        let r = hint.radius_px;
+        let Some(region) = search_region(hint, frame.roi, self.params.roi_half_size_px) else {
+            return Ok(None);
+        };
+        let (rw, rh) = (region.width as usize, region.height as usize);
+
+        // Step 1: motion.
+        let Some((offset, bbox)) = self.moving_box(frame, background, region, r)? else {
+            return Ok(None);
+        };
+        // The mask over the whole region, the difference image only where the later
+        // steps read it: the work rectangle grown by the LoG kernel's reach (the LoG)
+        // and by one pixel (the Sobel at edge points, which lie inside it). The same
+        // values as `steps::motion` writes, without a full-frame f32 pass.
+        let margin = (kernel.radius() + EDGE_MASK_BOUNDARY_RADIUS_PX + 2) as u32;
+        let work = bbox.grown_within(margin, region.width, region.height);
+        let reach = work.grown_within(kernel.radius().max(1) as u32, region.width, region.height);
+        steps::abs_diff(frame, background, region, reach, offset, &mut self.diff)?;
+
+        // Step 2: LoG and its zero crossings.
+        let n_edges = self.edge_points(&kernel, work, rw, rh)?;
+        if n_edges == 0 {
+            return Ok(None);
+        }
+
+        // Steps 3–6: sample, Sobel, vote, box filter and maximum.
+        let Some(peak) = self.vote_peak(work, rw, rh, r, seed)? else {
+            return Ok(None);
+        };
+
+        // Refinement and confidence.
+        let ball = self.refined(&peak, work, r);
+        let confidence = self.confidence(peak.votes, ball, r, rw, rh);
+        if confidence < self.params.min_confidence {
+            return Ok(None);
+        }
+        let roi = frame.roi;
+        Ok(Some(Detection {
+            u_px: ball.x + f64::from(roi.x0) + f64::from(region.x0),
+            v_px: ball.y + f64::from(roi.y0) + f64::from(region.y0),
+            radius_px: ball.r,
+            confidence,
+            votes: peak.votes,
+            edge_points: n_edges,
+        }))
+    }
+
+    /// The frame lies on the sensor and its background covers it; the hint's radius is a
+    /// length up to half the sensor and its centre, if any, is finite.
+    fn check_inputs(
+        &self,
+        frame: &Frame,
+        background: &Frame,
+        hint: &Hint,
+    ) -> Result<(), VisionError> {
         let roi = frame.roi;
         if u64::from(roi.x0) + u64::from(roi.width) > u64::from(self.width)
             || u64::from(roi.y0) + u64::from(roi.height) > u64::from(self.height)
@@ -217,46 +315,43 @@ impl Tracker {
         {
             return Err(VisionError::InvalidCenter { u_px: u, v_px: v });
         }
+        Ok(())
+    }
 
-        // The region R (frame-local) in which motion is looked for.
-        let region = match (hint.center_px, p.roi_half_size_px) {
-            (Some([u, v]), Some(hs)) => {
-                let hs = f64::from(hs);
-                let lo = |c: f64, o: u32| (c - hs - f64::from(o)).floor().max(0.0);
-                let hi = |c: f64, o: u32, n: u32| {
-                    (c + hs - f64::from(o)).ceil().min(f64::from(n) - 1.0) + 1.0
-                };
-                let (x0, x1) = (lo(u, roi.x0), hi(u, roi.x0, roi.width));
-                let (y0, y1) = (lo(v, roi.y0), hi(v, roi.y0, roi.height));
-                if x1 <= x0 || y1 <= y0 {
-                    return Ok(None);
-                }
-                Rect {
-                    x0: x0 as u32,
-                    y0: y0 as u32,
-                    width: (x1 - x0) as u32,
-                    height: (y1 - y0) as u32,
-                }
-            }
-            _ => Rect {
-                x0: 0,
-                y0: 0,
-                width: roi.width,
-                height: roi.height,
-            },
+    /// Step 1: the motion mask over `region` and the bounding box of its supported
+    /// pixels, with the brightness offset the mask was made with; `None` when fewer
+    /// pixels moved than a ball of radius `r` px needs.
+    fn moving_box(
+        &mut self,
+        frame: &Frame,
+        background: &Frame,
+        region: Rect,
+        r: f64,
+    ) -> Result<Option<(i32, Rect)>, VisionError> {
+        let (rw, rh) = (region.width as usize, region.height as usize);
+        let offset = self.mask_with_offset(frame, background, region)?;
+        let rows = self.row_motion.get(..rh).unwrap_or(&[]);
+        let Some((bbox, supported)) = steps::motion_bbox_in_rows(&self.mask, rw, rh, rows)? else {
+            return Ok(None);
         };
-        if region.is_empty() {
+        if f64::from(supported) < MIN_MOTION_AREA_FRACTION * PI * r * r {
             return Ok(None);
         }
-        let (rw, rh) = (region.width as usize, region.height as usize);
+        Ok(Some((offset, bbox)))
+    }
 
-        // Step 1: motion.
+    /// The motion mask over `region` into `mask`, each row's motion pixels into
+    /// `row_motion`; returns the brightness offset removed (0 without compensation).
+    fn mask_with_offset(
+        &mut self,
+        frame: &Frame,
+        background: &Frame,
+        region: Rect,
+    ) -> Result<i32, VisionError> {
+        let p = self.params;
+        let rh = region.height as usize;
         let thr = p.motion_threshold_dn as f32;
         let mut offset = 0;
-        // The mask over the whole region, the difference image only where the later
-        // steps read it: the work rectangle grown by the LoG kernel's reach (the LoG)
-        // and by one pixel (the Sobel at edge points, which lie inside it). The same
-        // values as `steps::motion` writes, without a full-frame f32 pass.
         // With the brightness offset: its candidate from a subsample, checked to be the
         // region's exact median in the mask's own pass (else the exact median and the
         // mask again), so the frame is read once instead of twice.
@@ -305,20 +400,20 @@ impl Tracker {
                 rows,
             )?;
         }
-        let rows = self.row_motion.get(..rh).unwrap_or(&[]);
-        let Some((bbox, supported)) = steps::motion_bbox_in_rows(&self.mask, rw, rh, rows)? else {
-            return Ok(None);
-        };
-        if f64::from(supported) < MIN_MOTION_AREA_FRACTION * PI * r * r {
-            return Ok(None);
-        }
-        let margin = (kernel.radius() + EDGE_MASK_BOUNDARY_RADIUS_PX + 2) as u32;
-        let work = bbox.grown_within(margin, region.width, region.height);
-        let reach = work.grown_within(kernel.radius().max(1) as u32, region.width, region.height);
-        steps::abs_diff(frame, background, region, reach, offset, &mut self.diff)?;
+        Ok(offset)
+    }
 
-        // Step 2: LoG and its zero crossings.
-        let tw = steps::log_tmp_width(work, rw, &kernel);
+    /// Step 2: the LoG of the difference image over `work` (in the `rw × rh` region) and
+    /// its zero crossings on the motion mask's boundary, into `points` and `crossings`;
+    /// returns the number of edge pixels.
+    fn edge_points(
+        &mut self,
+        kernel: &LogKernel,
+        work: Rect,
+        rw: usize,
+        rh: usize,
+    ) -> Result<u32, VisionError> {
+        let tw = steps::log_tmp_width(work, rw, kernel);
         ensure(&mut self.tmp_a, tw * work.height as usize, 0.0);
         ensure(&mut self.tmp_b, tw * work.height as usize, 0.0);
         steps::laplacian_of_gaussian(
@@ -326,27 +421,36 @@ impl Tracker {
             rw,
             rh,
             work,
-            &kernel,
+            kernel,
             &mut self.tmp_a,
             &mut self.tmp_b,
             &mut self.log,
         )?;
-        let n_edges = steps::zero_crossings(
+        steps::zero_crossings(
             &self.log,
             work,
-            p.edge_threshold_dn as f32,
+            self.params.edge_threshold_dn as f32,
             &self.mask,
             rw,
             rh,
             &mut self.edges,
             &mut self.points,
             &mut self.crossings,
-        )?;
-        if n_edges == 0 {
-            return Ok(None);
-        }
+        )
+    }
 
-        // Steps 3–5: sample, Sobel, vote.
+    /// Steps 3–6: a seeded random share of the edge points votes at radius `r` px along
+    /// the Sobel gradient into an accumulator around `work`, which is box-filtered; its
+    /// maximum, `None` without a vote.
+    fn vote_peak(
+        &mut self,
+        work: Rect,
+        rw: usize,
+        rh: usize,
+        r: f64,
+        seed: u64,
+    ) -> Result<Option<Peak>, VisionError> {
+        let p = self.params;
         let k = steps::sample_points(&mut self.points, p.sample_fraction, seed);
         let pad = r.ceil() as usize + p.box_radius_px as usize + 2;
         let geom = AccGeometry {
@@ -372,11 +476,23 @@ impl Tracker {
             &mut self.acc_box,
         )?;
         let tie_radius = 2 * p.box_radius_px as usize + 1;
-        let Some((axf, ayf, votes)) =
+        Ok(
             steps::argmax(&self.acc_box, geom.width, geom.height, tie_radius)
-        else {
-            return Ok(None);
-        };
+                .map(|(x, y, votes)| Peak { x, y, votes, geom }),
+        )
+    }
+
+    /// The ball's circle (region coordinates) from the accumulator's maximum, refined as
+    /// the parameters ask; the hint's radius `r` px unless a circle fit measured it.
+    fn refined(&mut self, peak: &Peak, work: Rect, r: f64) -> Circle {
+        let p = self.params;
+        let Peak {
+            x: axf,
+            y: ayf,
+            geom,
+            ..
+        } = *peak;
+        let pad = geom.pad;
         let (ax, ay) = (axf.round() as usize, ayf.round() as usize);
         let to_region = |x: f64, y: f64| {
             (
@@ -385,8 +501,6 @@ impl Tracker {
             )
         };
         let (hx, hy) = to_region(axf, ayf);
-
-        // Refinement.
         let para = || {
             // On a plateau the tie centre is kept; else a parabola through the maximum.
             if axf.fract() != 0.0 || ayf.fract() != 0.0 {
@@ -395,7 +509,7 @@ impl Tracker {
             let [dx, dy] = parabolic_peak(&self.acc_box, geom.width, geom.height, ax, ay);
             (hx + dx, hy + dy)
         };
-        let (cx, cy, radius) = match p.refine {
+        let (x, y, r) = match p.refine {
             Refine::None => (hx, hy, r),
             Refine::Parabolic => {
                 let (x, y) = para();
@@ -416,23 +530,18 @@ impl Tracker {
                 }
             }
         };
+        Circle { x, y, r }
+    }
 
-        // Confidence.
+    /// The detection's confidence: the peak's `votes` against those a clean ball of the
+    /// hint's radius `r` px gives, times the share of `ball`'s disc (within the `rw × rh`
+    /// region) covered by motion pixels.
+    fn confidence(&self, votes: u32, ball: Circle, r: f64, rw: usize, rh: usize) -> f64 {
+        let p = &self.params;
         let expected = p.sample_fraction * EDGE_PX_PER_RADIUS * r * EXPECTED_VOTE_SHARE;
         let vote_ratio = (f64::from(votes) / expected.max(1.0)).min(1.0);
-        let coverage = self.coverage(cx, cy, COVERAGE_RADIUS_FRACTION * radius, rw, rh);
-        let confidence = (vote_ratio * coverage).clamp(0.0, 1.0);
-        if confidence < p.min_confidence {
-            return Ok(None);
-        }
-        Ok(Some(Detection {
-            u_px: cx + f64::from(roi.x0) + f64::from(region.x0),
-            v_px: cy + f64::from(roi.y0) + f64::from(region.y0),
-            radius_px: radius,
-            confidence,
-            votes,
-            edge_points: n_edges,
-        }))
+        let coverage = self.coverage(ball.x, ball.y, COVERAGE_RADIUS_FRACTION * ball.r, rw, rh);
+        (vote_ratio * coverage).clamp(0.0, 1.0)
     }
 
     /// Two passes of the robust circle fit through the zero crossings in the band

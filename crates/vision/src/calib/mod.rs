@@ -128,6 +128,54 @@ pub fn calibrate(
     world: &[WorldBoard],
     options: &RefineOptions,
 ) -> Result<Calibration, CalibError> {
+    let object = checked_object_points(views, board, sensor, world)?;
+    let (intrinsics0, extr0) = closed_form(views, &object, sensor)?;
+    let observed: Vec<Vec<[f64; 2]>> = views.iter().map(|v| v.image_points_px.clone()).collect();
+    let mut known = Vec::with_capacity(world.len());
+    for w in world {
+        known.push(zhang::KnownBoard {
+            view: w.view,
+            world_from_board: w.pose.world_from_board()?,
+            origin_m: nalgebra::Vector3::from(w.pose.origin_m),
+        });
+    }
+    let camera0 = initial_camera(&known, world, &extr0, views.len())?;
+    let refined = zhang::refine(
+        &object,
+        &observed,
+        intrinsics0,
+        &extr0,
+        &known,
+        camera0,
+        options,
+    );
+    let k = refined.intrinsics;
+    if !(k.iter().all(|v| v.is_finite()) && k[model::I_F] > 0.0) {
+        return Err(CalibError::Degenerate {
+            what: "refinement diverged",
+        });
+    }
+    let (per_view_rms_px, rms_px) =
+        zhang::reprojection_rms(&object, &observed, &k, &refined.extrinsics);
+    Ok(Calibration {
+        intrinsics: intrinsics_of(&k, sensor),
+        pose: refined.camera.map(|c| world_pose(&c)),
+        rms_px,
+        per_view_rms_px,
+        extrinsics: refined.extrinsics,
+        iterations: refined.iterations,
+    })
+}
+
+/// Checks what [`calibrate`] is given (the board, the sensor, enough views, world boards
+/// that name a view and can fix the pose, every view's corners complete and finite) and
+/// returns the board's corners in its own plane.
+fn checked_object_points(
+    views: &[View],
+    board: &Board,
+    sensor: &SensorGeometry,
+    world: &[WorldBoard],
+) -> Result<Vec<[f64; 2]>, CalibError> {
     board.validate()?;
     if sensor.width_px < 2
         || sensor.height_px < 2
@@ -178,12 +226,22 @@ pub fn calibrate(
             return Err(CalibError::NonFinitePoint { view: v, point });
         }
     }
+    Ok(object)
+}
+
+/// Zhang's closed form: the pinhole intrinsics (no distortion) and each view's board
+/// pose, from one homography per view.
+fn closed_form(
+    views: &[View],
+    object: &[[f64; 2]],
+    sensor: &SensorGeometry,
+) -> Result<(model::IntrVec, Vec<Extrinsics>), CalibError> {
     let w = f64::from(sensor.width_px);
     let h = f64::from(sensor.height_px);
     let centre = [(w - 1.0) / 2.0, (h - 1.0) / 2.0];
     let homographies = views
         .iter()
-        .map(|v| zhang::homography(&object, &v.image_points_px))
+        .map(|v| zhang::homography(object, &v.image_points_px))
         .collect::<Result<Vec<_>, _>>()?;
     let (f0, cx0, cy0) =
         zhang::closed_form_intrinsics(&homographies, centre, 0.5 * (w + h), [w, h])?;
@@ -191,49 +249,35 @@ pub fn calibrate(
         .iter()
         .map(|hm| zhang::extrinsics_from_homography(hm, f0, cx0, cy0))
         .collect::<Result<Vec<_>, _>>()?;
-    let observed: Vec<Vec<[f64; 2]>> = views.iter().map(|v| v.image_points_px.clone()).collect();
-    let mut known = Vec::with_capacity(world.len());
-    for w in world {
-        known.push(zhang::KnownBoard {
-            view: w.view,
-            world_from_board: w.pose.world_from_board()?,
-            origin_m: nalgebra::Vector3::from(w.pose.origin_m),
-        });
-    }
-    // The camera's initial world pose from the first known board's closed-form pose.
-    let camera0 = match (known.first(), world.first()) {
-        (Some(k), Some(w)) => {
-            let e = extr0.get(k.view).ok_or(CalibError::WorldViewOutOfRange {
-                index: k.view,
-                views: views.len(),
-            })?;
-            let p = pose::camera_pose(&w.pose, e)?;
-            let r_wc = p.world_from_camera();
-            Some(zhang::CameraInWorld {
-                camera_from_world: r_wc.inverse(),
-                center_m: nalgebra::Vector3::from(p.position_m),
-            })
-        }
-        _ => None,
+    Ok((zhang::pinhole(f0, cx0, cy0), extr0))
+}
+
+/// The camera's initial world pose from the first known board's closed-form pose (none
+/// without a known board).
+fn initial_camera(
+    known: &[zhang::KnownBoard],
+    world: &[WorldBoard],
+    extr0: &[Extrinsics],
+    views: usize,
+) -> Result<Option<zhang::CameraInWorld>, CalibError> {
+    let (Some(k), Some(w)) = (known.first(), world.first()) else {
+        return Ok(None);
     };
-    let refined = zhang::refine(
-        &object,
-        &observed,
-        zhang::pinhole(f0, cx0, cy0),
-        &extr0,
-        &known,
-        camera0,
-        options,
-    );
-    let k = refined.intrinsics;
-    if !(k.iter().all(|v| v.is_finite()) && k[model::I_F] > 0.0) {
-        return Err(CalibError::Degenerate {
-            what: "refinement diverged",
-        });
-    }
-    let (per_view_rms_px, rms_px) =
-        zhang::reprojection_rms(&object, &observed, &k, &refined.extrinsics);
-    let intrinsics = Intrinsics {
+    let e = extr0.get(k.view).ok_or(CalibError::WorldViewOutOfRange {
+        index: k.view,
+        views,
+    })?;
+    let p = pose::camera_pose(&w.pose, e)?;
+    let r_wc = p.world_from_camera();
+    Ok(Some(zhang::CameraInWorld {
+        camera_from_world: r_wc.inverse(),
+        center_m: nalgebra::Vector3::from(p.position_m),
+    }))
+}
+
+/// The refined intrinsic array `k` in `catchbench_camera`'s model, on `sensor`.
+fn intrinsics_of(k: &model::IntrVec, sensor: &SensorGeometry) -> Intrinsics {
+    Intrinsics {
         width_px: sensor.width_px,
         height_px: sensor.height_px,
         pixel_pitch_m: sensor.pixel_pitch_m,
@@ -246,23 +290,17 @@ pub fn calibrate(
             p1: k[model::I_P1],
             p2: k[model::I_P2],
         },
-    };
-    let pose = refined.camera.map(|c| {
-        let r_wc = c.camera_from_world.inverse();
-        let (yaw_rad, pitch_rad, roll_rad) = pose::yaw_pitch_roll(&r_wc);
-        Pose {
-            position_m: c.center_m.into(),
-            yaw_rad,
-            pitch_rad,
-            roll_rad,
-        }
-    });
-    Ok(Calibration {
-        intrinsics,
-        pose,
-        rms_px,
-        per_view_rms_px,
-        extrinsics: refined.extrinsics,
-        iterations: refined.iterations,
-    })
+    }
+}
+
+/// The refined camera's world pose as the paper's yaw, pitch, roll and focal point.
+fn world_pose(c: &zhang::CameraInWorld) -> Pose {
+    let r_wc = c.camera_from_world.inverse();
+    let (yaw_rad, pitch_rad, roll_rad) = pose::yaw_pitch_roll(&r_wc);
+    Pose {
+        position_m: c.center_m.into(),
+        yaw_rad,
+        pitch_rad,
+        roll_rad,
+    }
 }
