@@ -43,10 +43,26 @@ fn installations_are_swept_and_summarised_and_replayable() {
     let out = fresh_dir("installations_e2e", "study");
     let s = scene.to_str().unwrap();
     let o = out.to_str().unwrap();
-    let mut args = vec!["study", s, "--throws", "3", "--seed", "2", "--installations", "3", "--out", o, "--quiet"];
+    let mut args = vec![
+        "study",
+        s,
+        "--throws",
+        "3",
+        "--seed",
+        "2",
+        "--installations",
+        "3",
+        "--out",
+        o,
+        "--quiet",
+    ];
     args.extend(FAST);
     let run = catchbench(&args);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let csv = std::fs::read_to_string(out.join("throws.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -77,12 +93,24 @@ fn installations_are_swept_and_summarised_and_replayable() {
         .unwrap();
     let one = fresh_dir("installations_e2e", "one");
     let mut args = vec![
-        "throw", s, "--seed", r[col("seed")], "--set", "installation=2", "--set", "balls.ball=1",
-        "--out", one.to_str().unwrap(),
+        "throw",
+        s,
+        "--seed",
+        r[col("seed")],
+        "--set",
+        "installation=2",
+        "--set",
+        "balls.ball=1",
+        "--out",
+        one.to_str().unwrap(),
     ];
     args.extend(&FAST[..4]);
     let run = catchbench(&args);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let rec: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(one.join("throw.json")).unwrap()).unwrap();
     // throw.json holds the first estimator's record at its top level.
@@ -98,17 +126,32 @@ fn bad_installation_counts_are_refused_by_flag() {
     let scene = fleet_scene(&dir);
     let out = fresh_dir("installations_e2e", "bad-out");
     let zero = catchbench(&[
-        "study", scene.to_str().unwrap(), "--throws", "1", "--installations", "0", "--out",
+        "study",
+        scene.to_str().unwrap(),
+        "--throws",
+        "1",
+        "--installations",
+        "0",
+        "--out",
         out.to_str().unwrap(),
     ]);
     assert_eq!(zero.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&zero.stderr).contains("--installations"));
     let paper = repo("scenes/paper-device-a.toml");
     let none = catchbench(&[
-        "study", paper.to_str().unwrap(), "--throws", "1", "--installations", "2", "--out",
+        "study",
+        paper.to_str().unwrap(),
+        "--throws",
+        "1",
+        "--installations",
+        "2",
+        "--out",
         out.to_str().unwrap(),
     ]);
     assert_eq!(none.status.code(), Some(2));
     let e = String::from_utf8_lossy(&none.stderr);
-    assert!(e.contains("--installations") && e.contains("[fleet]"), "{e}");
+    assert!(
+        e.contains("--installations") && e.contains("[fleet]"),
+        "{e}"
+    );
 }

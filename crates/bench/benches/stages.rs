@@ -52,7 +52,8 @@ fn physics_only_throw(b: divan::Bencher) {
 fn frame_request(roi: Option<Roi>) -> FrameRequest {
     let s = scene();
     let cam = s.cameras.a.camera();
-    let st = physics_throw(s, 1).unwrap().flight.state_at(0.144);
+    let flight = physics_throw(s, 1).unwrap().flight;
+    let st = flight.state_at(0.144);
     let uv = cam.project(&Point3::from(st.position_m)).unwrap();
     let full = Roi::full(cam.intrinsics.width_px, cam.intrinsics.height_px);
     let roi = roi.map(|r| Roi {

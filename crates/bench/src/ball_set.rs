@@ -24,7 +24,10 @@ pub(crate) fn ball_of_throw(scene: &Scene, seed: u64) -> Option<Ball> {
 /// without such a set. The one place of the rule: the study runner and the replay of
 /// kept misses both use it.
 pub fn in_turn_ball(scene: &Scene, index: u64) -> Option<u32> {
-    let set = scene.balls.as_ref().filter(|b| b.order == BallOrder::InTurn)?;
+    let set = scene
+        .balls
+        .as_ref()
+        .filter(|b| b.order == BallOrder::InTurn)?;
     u32::try_from(index % set.len().max(1) as u64).ok()
 }
 

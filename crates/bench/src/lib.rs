@@ -7,8 +7,8 @@
 //! records and the verdict, and hands each stage only what its real counterpart would see (ARCHITECTURE.md).
 
 mod annotate;
-mod blame;
 mod ball_set;
+mod blame;
 mod budget;
 pub mod calib_cache;
 mod calibration;
@@ -17,10 +17,10 @@ mod check;
 mod faults;
 mod measurements;
 mod misses;
+mod observer;
 mod output;
 mod perf;
 mod range;
-mod observer;
 mod record;
 #[cfg(feature = "rerun")]
 mod rerun_log;

@@ -108,7 +108,10 @@ mod tests {
         let cam = camera();
         // On the plane: itself.
         let on = clicked_on_plane(&cam, 3.0, [3.0, 0.12, 0.93], [0.0, 0.0]).unwrap();
-        assert!((on[0] - 0.12).abs() < 1e-9 && (on[1] - 0.93).abs() < 1e-9, "{on:?}");
+        assert!(
+            (on[0] - 0.12).abs() < 1e-9 && (on[1] - 0.93).abs() < 1e-9,
+            "{on:?}"
+        );
         // 50 mm in front of it: scaled towards the camera's axis by (x_c - gate) / (x_c - x).
         let off = clicked_on_plane(&cam, 3.0, [2.95, 0.12, 0.93], [0.0, 0.0]).unwrap();
         let k = 1.5 / 1.55;

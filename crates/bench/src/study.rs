@@ -165,7 +165,10 @@ impl ThrowWorker for BenchWorker<'_> {
             let at: Vec<usize> = (0..units.len())
                 .filter(|&k| units[k].point.index == point.index)
                 .collect();
-            let throws: Vec<(u64, u64)> = at.iter().map(|&k| (units[k].index, units[k].seed)).collect();
+            let throws: Vec<(u64, u64)> = at
+                .iter()
+                .map(|&k| (units[k].index, units[k].seed))
+                .collect();
             match self.run_at_point(point, &throws, estimators) {
                 Ok(outputs) if outputs.len() == at.len() => {
                     for (&k, o) in at.iter().zip(outputs) {
@@ -216,7 +219,10 @@ impl BenchWorker<'_> {
                 .collect();
             let on_ball = scene_of_study_throw(scene, throws[at[0]].0);
             let seeds: Vec<u64> = at.iter().map(|&k| throws[k].1).collect();
-            for (&k, o) in at.iter().zip(self.run_seeds(point, on_ball, &seeds, estimators)?) {
+            for (&k, o) in at
+                .iter()
+                .zip(self.run_seeds(point, on_ball, &seeds, estimators)?)
+            {
                 out[k] = Some(o);
             }
         }

@@ -57,13 +57,19 @@ fn the_observer_measures_the_true_gripper_error_at_the_crossing() {
         for (r, real) in at_crossing.records.iter().zip(&real.records) {
             let (g, o) = (r.gripper_err_m.unwrap(), r.obs_err_m.unwrap());
             // A picture within 0.05 us of the crossing: the ball is 0.5 um off the plane.
-            assert!((g[0] - o[0]).abs() < 1e-5 && (g[1] - o[1]).abs() < 1e-5, "{g:?} {o:?}");
+            assert!(
+                (g[0] - o[0]).abs() < 1e-5 && (g[1] - o[1]).abs() < 1e-5,
+                "{g:?} {o:?}"
+            );
             // At 10 ms a picture, the picture is up to 5 ms from the crossing: the ball's
             // height has changed by up to |vz| * 5 ms (vz is about -1.8 m/s at the gate),
             // and two clicks of 1 px (1.1 mm at 1.5 m) move it further.
             let d = real.obs_err_m.unwrap();
             assert!((d[1] - g[1]).abs() < 0.0125, "{d:?} against {g:?}");
-            assert_ne!(d, o, "the picture's timing and the clicks change the measurement");
+            assert_ne!(
+                d, o,
+                "the picture's timing and the clicks change the measurement"
+            );
             // The observer measures; it decides nothing.
             assert_eq!(r.caught, real.caught);
         }
@@ -103,14 +109,24 @@ fn a_ball_flies_its_own_drag_and_the_nominal_ball_is_the_nominal_throw() {
         )
     };
     let plain = throw(&ctx, &nominal, 4);
-    let same = throw(&ctx, &scene(&[("balls", &one(nominal.air.drag_coefficient))]), 4);
+    let same = throw(
+        &ctx,
+        &scene(&[("balls", &one(nominal.air.drag_coefficient))]),
+        4,
+    );
     assert_eq!(plain.records, same.records);
     assert_eq!(plain.observations, same.observations);
     let worn = throw(&ctx, &scene(&[("balls", &one(0.62))]), 4);
     let scatter = plain.records[0].drag_coefficient_true - nominal.air.drag_coefficient;
     let flown = worn.records[0].drag_coefficient_true - 0.62;
-    assert!((scatter - flown).abs() < 1e-12, "the same per-throw scatter on its own mean");
-    assert!(worn.records[0].t_pass_s > plain.records[0].t_pass_s, "more drag, later");
+    assert!(
+        (scatter - flown).abs() < 1e-12,
+        "the same per-throw scatter on its own mean"
+    );
+    assert!(
+        worn.records[0].t_pass_s > plain.records[0].t_pass_s,
+        "more drag, later"
+    );
 }
 
 #[test]

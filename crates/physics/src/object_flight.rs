@@ -309,5 +309,10 @@ pub fn simulate_object_flight<R: Rng + ?Sized>(
             break;
         }
     }
-    Ok(Flight::from_parts(states, gate, termination, p.object.radius_m))
+    Ok(Flight::from_parts(
+        states,
+        gate,
+        termination,
+        p.object.radius_m,
+    ))
 }

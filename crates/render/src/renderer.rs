@@ -959,13 +959,7 @@ impl Renderer {
                 frames: requests.len(),
                 bytes: word_offset * 4,
             })?;
-            frames_gpu.push(frame_gpu(
-                index,
-                req,
-                ball_offset,
-                offset,
-                words as u32,
-            )?);
+            frames_gpu.push(frame_gpu(index, req, ball_offset, offset, words as u32)?);
             for s in &req.ball_samples {
                 balls_gpu.push(ball_gpu(&req.camera, s)?);
             }

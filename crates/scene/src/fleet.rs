@@ -107,33 +107,11 @@ fn numbers_at(table: &toml::Value, key: &str, len: usize) -> Result<Vec<f64>, St
     let not_numeric = || format!("`{key}` is not a numeric field of the scene");
     match cur {
         None => Ok(vec![0.0; len]),
-        Some(toml::Value::Array(a)) => a.iter().map(|v| number(v).ok_or_else(not_numeric)).collect(),
+        Some(toml::Value::Array(a)) => a
+            .iter()
+            .map(|v| number(v).ok_or_else(not_numeric))
+            .collect(),
         Some(v) => number(v).map(|f| vec![f]).ok_or_else(not_numeric),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The draws follow the stated rule: ChaCha8 seeded with the fleet's seed, stream k,
-    /// standard normals in the keys' sorted order.
-    #[test]
-    fn installation_draws_follow_the_seed_rule() {
-        let fleet = FleetSpec {
-            seed: 7,
-            spread_sd: Default::default(),
-            resolved_installation: None,
-        };
-        let mut a = installation_rng(&fleet, 3);
-        let mut b = ChaCha8Rng::seed_from_u64(7);
-        b.set_stream(3);
-        let x: f64 = StandardNormal.sample(&mut a);
-        let y: f64 = StandardNormal.sample(&mut b);
-        assert_eq!(x, y);
-        let mut c = installation_rng(&fleet, 4);
-        let z: f64 = StandardNormal.sample(&mut c);
-        assert_ne!(x, z, "another installation draws another error");
     }
 }
 
@@ -160,14 +138,20 @@ fn fleet_problems(s: &Scene, fail: &mut impl FnMut(&str, String)) {
     for (key, spread) in &f.spread_sd {
         let field = format!("fleet.spread_sd.\"{key}\"");
         if key == "installation" || key.starts_with("fleet") {
-            fail(&field, "the installation and the fleet itself cannot be drawn".to_owned());
+            fail(
+                &field,
+                "the installation and the fleet itself cannot be drawn".to_owned(),
+            );
         }
         if spread.sds().is_empty() {
             fail(&field, "give at least one standard deviation".to_owned());
         }
         for sd in spread.sds() {
             if !(sd.is_finite() && sd >= 0.0) {
-                fail(&field, format!("a standard deviation must be a finite number >= 0 (got {sd})"));
+                fail(
+                    &field,
+                    format!("a standard deviation must be a finite number >= 0 (got {sd})"),
+                );
             }
         }
     }
@@ -178,18 +162,30 @@ fn ball_problems(s: &Scene, fail: &mut impl FnMut(&str, String)) {
     if !s.object.kind.is_sphere() {
         fail(
             "balls",
-            format!("a ball set needs a spherical object, not a {:?}", s.object.kind),
+            format!(
+                "a ball set needs a spherical object, not a {:?}",
+                s.object.kind
+            ),
         );
     }
     let n = b.mass_kg.len();
     if n == 0 {
-        fail("balls.mass_kg", "a ball set needs at least one ball".to_owned());
+        fail(
+            "balls.mass_kg",
+            "a ball set needs at least one ball".to_owned(),
+        );
     }
-    for (name, v) in [("radius_m", &b.radius_m), ("drag_coefficient", &b.drag_coefficient)] {
+    for (name, v) in [
+        ("radius_m", &b.radius_m),
+        ("drag_coefficient", &b.drag_coefficient),
+    ] {
         if v.len() != n {
             fail(
                 &format!("balls.{name}"),
-                format!("{} values for {n} balls (balls.mass_kg): give one per ball", v.len()),
+                format!(
+                    "{} values for {n} balls (balls.mass_kg): give one per ball",
+                    v.len()
+                ),
             );
         }
     }
@@ -208,7 +204,10 @@ fn ball_problems(s: &Scene, fail: &mut impl FnMut(&str, String)) {
         let sds = spread(name).unwrap_or_default();
         for (i, x) in v.iter().enumerate() {
             if !(x.is_finite() && (lo..=hi).contains(x) && *x > 0.0) {
-                fail(&field, format!("ball {i}: must lie in ({lo}, {hi}] {unit} (got {x})"));
+                fail(
+                    &field,
+                    format!("ball {i}: must lie in ({lo}, {hi}] {unit} (got {x})"),
+                );
             }
             let sd = sds.get(i).or(sds.first()).copied().unwrap_or(0.0);
             if x.is_finite() && *x > 0.0 && x - SPREAD_REACH_SD * sd <= 0.0 {
@@ -237,14 +236,23 @@ fn observer_problems(s: &Scene, fail: &mut impl FnMut(&str, String)) {
         ("pixel_pitch_m", o.pixel_pitch_m),
     ] {
         if !positive(v) {
-            fail(&format!("observer.{name}"), format!("must be > 0 (got {v})"));
+            fail(
+                &format!("observer.{name}"),
+                format!("must be > 0 (got {v})"),
+            );
         }
     }
     if !(o.click_sd_px.is_finite() && o.click_sd_px >= 0.0) {
-        fail("observer.click_sd_px", format!("must be >= 0 (got {})", o.click_sd_px));
+        fail(
+            "observer.click_sd_px",
+            format!("must be >= 0 (got {})", o.click_sd_px),
+        );
     }
     if o.width_px == 0 || o.height_px == 0 {
-        fail("observer", "width_px and height_px must be at least 1".to_owned());
+        fail(
+            "observer",
+            "width_px and height_px must be at least 1".to_owned(),
+        );
     }
     if !o.position_m.iter().all(|v| v.is_finite()) {
         fail("observer.position_m", "must be finite".to_owned());
@@ -285,8 +293,14 @@ fn observer_problems(s: &Scene, fail: &mut impl FnMut(&str, String)) {
 
 fn cell_problems(s: &Scene, fail: &mut impl FnMut(&str, String)) {
     for (name, v) in [
-        ("gantry.registration_offset_y_m", s.gantry.registration_offset_y_m),
-        ("gantry.registration_offset_z_m", s.gantry.registration_offset_z_m),
+        (
+            "gantry.registration_offset_y_m",
+            s.gantry.registration_offset_y_m,
+        ),
+        (
+            "gantry.registration_offset_z_m",
+            s.gantry.registration_offset_z_m,
+        ),
     ] {
         if let Some(v) = v
             && !(v.is_finite() && v.abs() <= 0.5)
@@ -295,7 +309,9 @@ fn cell_problems(s: &Scene, fail: &mut impl FnMut(&str, String)) {
         }
     }
     if let Some(e) = s.barriers.spacing_error_m
-        && !(e.is_finite() && s.barriers.spacing_m + e > 0.0 && e.abs() <= 0.5 * s.barriers.spacing_m)
+        && !(e.is_finite()
+            && s.barriers.spacing_m + e > 0.0
+            && e.abs() <= 0.5 * s.barriers.spacing_m)
     {
         fail(
             "barriers.spacing_error_m",
@@ -336,4 +352,29 @@ pub fn observer_camera(s: &Scene) -> Option<Camera> {
             roll_rad: 0.0,
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The draws follow the stated rule: ChaCha8 seeded with the fleet's seed, stream k,
+    /// standard normals in the keys' sorted order.
+    #[test]
+    fn installation_draws_follow_the_seed_rule() {
+        let fleet = FleetSpec {
+            seed: 7,
+            spread_sd: Default::default(),
+            resolved_installation: None,
+        };
+        let mut a = installation_rng(&fleet, 3);
+        let mut b = ChaCha8Rng::seed_from_u64(7);
+        b.set_stream(3);
+        let x: f64 = StandardNormal.sample(&mut a);
+        let y: f64 = StandardNormal.sample(&mut b);
+        assert_eq!(x, y);
+        let mut c = installation_rng(&fleet, 4);
+        let z: f64 = StandardNormal.sample(&mut c);
+        assert_ne!(x, z, "another installation draws another error");
+    }
 }

@@ -13,11 +13,11 @@ mod validate;
 /// The devices' own parameters (the physics stage's), as `[launcher.device_a]` and
 /// `[launcher.device_b]` write them, and the physics stage's Table I objects.
 pub use catchbench_physics::{DeviceA, DeviceB, ObjectKind};
+pub use fleet::{SPREAD_REACH_SD, observer_camera};
 pub use load::{
     Location, Override, SceneError, SceneIssue, load_camera, load_checked, load_scene,
     load_scene_str, parse_override,
 };
-pub use fleet::{SPREAD_REACH_SD, observer_camera};
 pub use types::*;
 
 impl Scene {

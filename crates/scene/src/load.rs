@@ -425,7 +425,10 @@ pub(crate) fn set_path(
         {
             let len = a.len();
             let slot = a.get_mut(n).ok_or_else(|| {
-                format!("`{}` has {len} elements, not an element {n}", keys.join("."))
+                format!(
+                    "`{}` has {len} elements, not an element {n}",
+                    keys.join(".")
+                )
             })?;
             *slot = value;
             return Ok(());

@@ -49,15 +49,23 @@ fn an_installation_draws_by_the_seed_rule() {
     }
     let a = with(FLEET, &["installation=1"]).unwrap();
     let b = with(FLEET, &["installation=2"]).unwrap();
-    assert_ne!(a.gantry.registration_offset_y_m, b.gantry.registration_offset_y_m);
-    assert_eq!(a, with(FLEET, &["installation=1"]).unwrap(), "the same cell every time");
+    assert_ne!(
+        a.gantry.registration_offset_y_m,
+        b.gantry.registration_offset_y_m
+    );
+    assert_eq!(
+        a,
+        with(FLEET, &["installation=1"]).unwrap(),
+        "the same cell every time"
+    );
 }
 
 #[test]
 fn a_spread_adds_to_the_value_the_scene_gives() {
     let base = with(FLEET, &[]).unwrap();
     let shifted = with(FLEET, &["gantry.registration_offset_y_m=0.01"]).unwrap();
-    let d = shifted.gantry.registration_offset_y_m.unwrap() - base.gantry.registration_offset_y_m.unwrap();
+    let d = shifted.gantry.registration_offset_y_m.unwrap()
+        - base.gantry.registration_offset_y_m.unwrap();
     assert!((d - 0.01).abs() < 1e-15, "{d}");
 }
 
@@ -73,14 +81,31 @@ fn a_resolved_scene_read_back_is_not_drawn_again() {
         &[parse_override("installation=5").unwrap()],
     );
     let e = other.unwrap_err().to_string();
-    assert!(e.contains("installation 4") && e.contains("installation"), "{e}");
+    assert!(
+        e.contains("installation 4") && e.contains("installation"),
+        "{e}"
+    );
 }
 
 #[test]
 fn one_element_of_an_array_is_set_alone() {
-    let s = with("", &["cameras.a.bump_deg=[0.0, 0.0, 0.0]", "cameras.a.bump_deg.1=0.25"]).unwrap();
+    let s = with(
+        "",
+        &[
+            "cameras.a.bump_deg=[0.0, 0.0, 0.0]",
+            "cameras.a.bump_deg.1=0.25",
+        ],
+    )
+    .unwrap();
     assert_eq!(s.cameras.a.bump_deg, Some([0.0, 0.25, 0.0]));
-    let e = with("", &["cameras.a.bump_deg=[0.0, 0.0, 0.0]", "cameras.a.bump_deg.3=1"]).unwrap_err();
+    let e = with(
+        "",
+        &[
+            "cameras.a.bump_deg=[0.0, 0.0, 0.0]",
+            "cameras.a.bump_deg.3=1",
+        ],
+    )
+    .unwrap_err();
     assert!(e.contains("3 elements"), "{e}");
 }
 
@@ -130,16 +155,37 @@ fn refused(extra: &str, field: &str, needle: &str) {
 
 #[test]
 fn bad_balls_and_observers_are_located() {
-    refused(&BALLS.replace("0.0565,", "0.0,"), "balls.mass_kg", "mass_kg = [0.0");
-    refused(&BALLS.replace("0.0334, ", ""), "balls.radius_m", "radius_m = [");
-    refused(&OBSERVER.replace("0.010", "0.0"), "observer.frame_interval_s", "frame_interval_s");
-    refused(&OBSERVER.replace("[4.5, 0.0, 1.0]", "[3.0, 0.0, 1.0]"), "observer.position_m", "position_m = [3.0");
+    refused(
+        &BALLS.replace("0.0565,", "0.0,"),
+        "balls.mass_kg",
+        "mass_kg = [0.0",
+    );
+    refused(
+        &BALLS.replace("0.0334, ", ""),
+        "balls.radius_m",
+        "radius_m = [",
+    );
+    refused(
+        &OBSERVER.replace("0.010", "0.0"),
+        "observer.frame_interval_s",
+        "frame_interval_s",
+    );
+    refused(
+        &OBSERVER.replace("[4.5, 0.0, 1.0]", "[3.0, 0.0, 1.0]"),
+        "observer.position_m",
+        "position_m = [3.0",
+    );
     refused(&OBSERVER.replace("0.008", "0.1"), "observer", "[observer]");
     // A spread that reaches a non-positive drag within 5 SD.
-    let spread = format!("{BALLS}\n[fleet]\n[fleet.spread_sd]\n\"balls.drag_coefficient\" = [0.2, 0.01, 0.01]\n");
+    let spread = format!(
+        "{BALLS}\n[fleet]\n[fleet.spread_sd]\n\"balls.drag_coefficient\" = [0.2, 0.01, 0.01]\n"
+    );
     let e = with(&spread, &[]).expect_err("accepted");
-    assert!(e.contains("balls.drag_coefficient") && e.contains("non-positive"), "{e}");
-    let bad_sd = format!("{FLEET}").replace("0.004", "-0.004");
+    assert!(
+        e.contains("balls.drag_coefficient") && e.contains("non-positive"),
+        "{e}"
+    );
+    let bad_sd = FLEET.replace("0.004", "-0.004");
     let e = with(&bad_sd, &[]).expect_err("accepted");
     assert!(e.contains("standard deviation"), "{e}");
 }
@@ -150,21 +196,22 @@ fn an_inheriting_scene_declares_a_fleet() {
     std::fs::create_dir_all(&dir).unwrap();
     let (_, base) = paper();
     let child = dir.join("child.toml");
-    std::fs::write(
-        &child,
-        format!("base = \"{}\"\n{FLEET}", base.display()),
-    )
-    .unwrap();
-    let s = catchbench_scene::load_scene(&child, &[parse_override("installation=3").unwrap()]).unwrap();
+    std::fs::write(&child, format!("base = \"{}\"\n{FLEET}", base.display())).unwrap();
+    let s =
+        catchbench_scene::load_scene(&child, &[parse_override("installation=3").unwrap()]).unwrap();
     let direct = with(FLEET, &["installation=3"]).unwrap();
-    assert_eq!(s.gantry.registration_offset_y_m, direct.gantry.registration_offset_y_m);
+    assert_eq!(
+        s.gantry.registration_offset_y_m,
+        direct.gantry.registration_offset_y_m
+    );
     assert_eq!(s.cameras.a.bump_deg, direct.cameras.a.bump_deg);
     std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn the_section_v_scene_inherits_its_balls_and_observer_whole() {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a-section-v.toml");
+    let p =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-a-section-v.toml");
     let s = catchbench_scene::load_scene(&p, &[]).unwrap();
     assert_eq!(s.balls.as_ref().map(|b| b.len()), Some(3));
     assert_eq!(s.observer.map(|o| o.frame_interval_s), Some(0.010));

@@ -329,8 +329,11 @@ pub struct FleetSummary {
     pub tolerance_for_95pct_of_installations_m: Option<f64>,
 }
 
+/// A fleet's groups: the other sweeps' values and the estimator.
+type FleetKey = (Vec<(String, String)>, String);
+
 fn fleet_summaries(groups: &[GroupSummary]) -> Vec<FleetSummary> {
-    let mut by: BTreeMap<(Vec<(String, String)>, String), Vec<&GroupSummary>> = BTreeMap::new();
+    let mut by: BTreeMap<FleetKey, Vec<&GroupSummary>> = BTreeMap::new();
     for g in groups {
         if !g.swept.contains_key(INSTALLATION_KEY) {
             continue;
@@ -360,8 +363,12 @@ fn fleet_summaries(groups: &[GroupSummary]) -> Vec<FleetSummary> {
                 installations: n,
                 throws_per_installation: gs.iter().map(|g| g.throws).max().unwrap_or(0),
                 catch_rate: FleetSpread::of(gs.iter().map(|g| g.catch_rate)),
-                within_12_5mm_y_rate: FleetSpread::of(gs.iter().map(|g| g.within_12_5mm_y_rate.rate)),
-                within_12_5mm_z_rate: FleetSpread::of(gs.iter().map(|g| g.within_12_5mm_z_rate.rate)),
+                within_12_5mm_y_rate: FleetSpread::of(
+                    gs.iter().map(|g| g.within_12_5mm_y_rate.rate),
+                ),
+                within_12_5mm_z_rate: FleetSpread::of(
+                    gs.iter().map(|g| g.within_12_5mm_z_rate.rate),
+                ),
                 over_20mm_rate: FleetSpread::of(gs.iter().map(|g| g.over_20mm_rate.rate)),
                 tolerance_for_95pct_m: FleetSpread::of(tol.iter().copied()),
                 tolerance_for_95pct_of_installations_m: tolerance_for(&tol, n, 95),

@@ -194,12 +194,12 @@ fn draw_launch(scene: &Scene, seed: u64) -> Result<Launch, BenchError> {
             // The device is triggered early enough that its nominal release (of the
             // nominal object) falls at the scene's (known) release time.
             let lead = nominal_lead_s(scene)?;
-            run_device(scene, object, l.release_time_s - lead, false, &mut rng)?.ok_or_else(|| {
-                BenchError::Scene {
+            run_device(scene, object, l.release_time_s - lead, false, &mut rng)?.ok_or_else(
+                || BenchError::Scene {
                     scene: scene.name.clone(),
                     reason: "launcher.model = \"spring\" needs the device's table".to_owned(),
-                }
-            })?
+                },
+            )?
         }
     };
     Ok(Launch {

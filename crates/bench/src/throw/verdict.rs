@@ -7,10 +7,10 @@ use catchbench_predict::{Estimator, PredictError, Prediction};
 use catchbench_scene::{GantryPolicy, Scene};
 
 use super::ThrowStages;
-use super::shots::gripper_in_world;
 use super::outcome::gantry_trace;
 use super::passage::MeasuredPassage;
 use super::plan::{Motion, gantry_limits};
+use super::shots::gripper_in_world;
 use super::track::TrackedA;
 use crate::faults::FaultEvents;
 use crate::observer::ObserverPicture;
@@ -62,7 +62,10 @@ impl ThrowStages<'_> {
                 scene,
             );
             if let Some((pic, cam)) = &picture {
-                let at = motion.gantry.as_ref().map_or_else(|| self.home(), |g| g.state_at(pic.t_s));
+                let at = motion
+                    .gantry
+                    .as_ref()
+                    .map_or_else(|| self.home(), |g| g.state_at(pic.t_s));
                 record.obs_err_m = pic.error_of(cam, gripper_in_world(scene, at));
             }
             if record.miss_reason == Some(MissReason::NotDetected) && tracked.dropped > 0 {
