@@ -1,10 +1,12 @@
 //! `catchbench fit` through the binary on the real loop (camera A calibrated by the
 //! ground truth, so that no run waits for the checkerboard): the likelihood of every grid
-//! point against the closed form recomputed here from the study's own counts, the grid
-//! on common random numbers, the fitted scene loading as its base with the fitted value;
-//! bad observations and parameter ranges refused before any throw runs, and a parameter
-//! that cannot move an observation refused after the grid. `tracker.centre_noise_px`
-//! moves camera A's detected centres by its SD and nothing else.
+//! point and of every Nelder–Mead evaluation against the beta-binomial predictive
+//! integrated numerically here from the studies' own counts, the points on common random
+//! numbers, the fitted scene loading as its base with the fitted value, a resumed search
+//! giving the same fit.json; bad observations, parameter ranges, methods and budgets
+//! refused before any throw runs, and a parameter that cannot move an observation
+//! refused after the grid. `tracker.centre_noise_px` moves camera A's detected centres
+//! by its SD and nothing else.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -40,11 +42,26 @@ fn observations(d: &Path, k_z: u64) -> PathBuf {
     p
 }
 
-/// ln P(K = k | n, p) with p the Jeffreys-smoothed simulated rate, written out here.
-fn binomial_log_likelihood(k: u64, n: u64, count: u64, sim_n: u64) -> f64 {
-    let p = (count as f64 + 0.5) / (sim_n as f64 + 1.0);
+/// B(a, b) = ∫₀^{π/2} 2 sin^{2a−1}θ cos^{2b−1}θ dθ (p = sin²θ), by Simpson's rule: for
+/// a, b = m + ½ the integrand is a polynomial in sin θ and cos θ, smooth at both ends.
+fn beta_integral(a: f64, b: f64) -> f64 {
+    let n = 4000;
+    let h = std::f64::consts::FRAC_PI_2 / f64::from(n);
+    let f = |t: f64| 2.0 * t.sin().powf(2.0 * a - 1.0) * t.cos().powf(2.0 * b - 1.0);
+    let inner: f64 = (1..n)
+        .map(|i| f64::from(if i % 2 == 1 { 4 } else { 2 }) * f(f64::from(i) * h))
+        .sum();
+    (f(0.0) + inner + f(std::f64::consts::FRAC_PI_2)) * h / 3.0
+}
+
+/// ln P(K = k) of the observed count given `count` of `sim_n` simulated: the binomial
+/// averaged over Jeffreys' posterior Beta(count + ½, sim_n − count + ½) of the rate,
+/// C(n, k) B(k + α, n − k + β) / B(α, β), the Beta functions integrated numerically.
+fn predictive_log_likelihood(k: u64, n: u64, count: u64, sim_n: u64) -> f64 {
+    let (a, b) = (count as f64 + 0.5, (sim_n - count) as f64 + 0.5);
     let ln_fact = |m: u64| (1..=m).map(|i| (i as f64).ln()).sum::<f64>();
-    ln_fact(n) - ln_fact(k) - ln_fact(n - k) + k as f64 * p.ln() + (n - k) as f64 * (1.0 - p).ln()
+    ln_fact(n) - ln_fact(k) - ln_fact(n - k)
+        + (beta_integral(k as f64 + a, (n - k) as f64 + b) / beta_integral(a, b)).ln()
 }
 
 /// `catchbench fit` of [`observations`] (3 of 8 within 12.5 mm vertically) on the paper
@@ -73,7 +90,7 @@ fn fit_ground_truth(d: &Path, params: &str, grid: &str, throws: &str, out: &Path
 }
 
 #[test]
-fn the_fit_maximises_the_binomial_likelihood_of_the_counts_on_common_throws() {
+fn the_fit_maximises_the_predictive_likelihood_of_the_counts_on_common_throws() {
     let d = made_dir("fit_e2e", "fit");
     let out = d.join("fitted.toml");
     let o = fit_ground_truth(&d, "tracker.centre_noise_px=0:0.8", "3", "8", &out);
@@ -84,7 +101,7 @@ fn the_fit_maximises_the_binomial_likelihood_of_the_counts_on_common_throws() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(work.join("study/summary.json")).unwrap())
             .unwrap();
-    // Each grid point's log-likelihood is the closed form of its simulated count.
+    // Each grid point's log-likelihood is the predictive's of its simulated count.
     let grid = fit["grid"].as_array().unwrap();
     assert_eq!(grid.len(), 3);
     let groups = summary["groups"].as_array().unwrap();
@@ -99,7 +116,7 @@ fn the_fit_maximises_the_binomial_likelihood_of_the_counts_on_common_throws() {
         let throws = group["throws"].as_u64().unwrap();
         assert_eq!(throws, 8);
         counts.push(count);
-        let expected = binomial_log_likelihood(3, 8, count, throws);
+        let expected = predictive_log_likelihood(3, 8, count, throws);
         let got = g["log_likelihood"].as_f64().unwrap();
         assert!(
             (got - expected).abs() < 1e-9,
@@ -160,6 +177,7 @@ fn refused(args: &[String], work: &Path, needles: &[&str]) {
         assert!(t.contains(n), "`{n}` not in: {t}");
     }
     assert!(!work.join("study").exists(), "a study ran: {t}");
+    assert!(!work.join("evals").exists(), "a search ran: {t}");
 }
 
 #[test]
@@ -207,6 +225,130 @@ fn bad_observations_and_ranges_are_refused_before_any_throw() {
     refused(&v, &work, &["--params", "tracker.centre_noise_px", "9"]);
     let v = run(&good, "tracker.no_such_field=0:1");
     refused(&v, &work, &["--params", "no_such_field"]);
+    let method = |extra: &[&str]| {
+        let mut v = run(&good, "tracker.centre_noise_px=0:0.5,air.turbulence_coefficient_rms=0.1:0.3");
+        v.extend(extra.iter().map(|x| (*x).to_owned()));
+        v
+    };
+    refused(&method(&["--method", "simplex"]), &work, &["--method", "simplex"]);
+    // Two parameters: the simplex's 3 and the surface's 6.
+    refused(
+        &method(&["--method", "nelder-mead", "--budget", "8"]),
+        &work,
+        &["--budget", "8", "at least 9"],
+    );
+    refused(&method(&["--budget", "20"]), &work, &["--budget", "nelder-mead"]);
+    refused(
+        &method(&["--method", "nelder-mead", "--start", "tracker.centre_noise_px=0.9"]),
+        &work,
+        &["--start", "outside"],
+    );
+    refused(
+        &method(&["--method", "nelder-mead", "--grid", "3"]),
+        &work,
+        &["--grid", "nelder-mead"],
+    );
+}
+
+/// fit.json without its wall time, which differs from run to run.
+fn fit_json_without_wall_time(work: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(work.join("fit.json")).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("wall_s");
+    v
+}
+
+#[test]
+fn nelder_mead_fits_on_common_throws_and_resumes_to_the_same_fit() {
+    let d = made_dir("fit_e2e", "nelder_mead");
+    let out = d.join("fitted.toml");
+    let obs = observations(&d, 3);
+    let args = |resume: bool| {
+        let mut v = vec![
+            "fit",
+            s(&paper_scene()),
+            "--set",
+            GT,
+            "--observed",
+            s(&obs),
+            "--params",
+            "tracker.centre_noise_px=0:0.8",
+            "--method",
+            "nelder-mead",
+            "--budget",
+            "6",
+            "--throws",
+            "8",
+            "--threads",
+            "2",
+            "--quiet",
+            "--out",
+            s(&out),
+        ];
+        if resume {
+            v.push("--resume");
+        }
+        catchbench(&v)
+    };
+    let o = args(false);
+    assert!(o.status.success(), "{}", text(&o));
+    let work = d.join("fitted.fit");
+    let fit = fit_json_without_wall_time(&work);
+    assert_eq!(fit["search"], "nelder-mead");
+    let path = fit["path"].as_array().unwrap();
+    let n = fit["evaluations"].as_u64().unwrap();
+    assert!(n as usize == path.len() && (5..=6).contains(&n), "{n} evaluations");
+    assert_eq!(fit["throws"].as_u64(), Some(8 * n));
+    assert!(
+        String::from_utf8_lossy(&o.stdout)
+            .contains(&format!("fit: {n} evaluations × 8 throws = {} throws in", 8 * n)),
+        "{}",
+        text(&o)
+    );
+    // Each evaluation's log-likelihood is the predictive's of its study's count, and
+    // every evaluation flew the same throws (common random numbers).
+    let mut passages = Vec::new();
+    for e in path {
+        let dir = work.join(format!("evals/{:04}", e["evaluation"].as_u64().unwrap()));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        let group = &summary["groups"][0];
+        let count = group["within_12_5mm_z"].as_u64().unwrap();
+        let expected = predictive_log_likelihood(3, 8, count, group["throws"].as_u64().unwrap());
+        let got = e["log_likelihood"].as_f64().unwrap();
+        assert!((got - expected).abs() < 1e-9, "{e}: {got} vs {expected}");
+        let csv = std::fs::read_to_string(dir.join("throws.csv")).unwrap();
+        let throws: Vec<String> = csv
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let c: Vec<&str> = l.split(',').collect();
+                format!("{} {} {}", c[0], c[8], c[9])
+            })
+            .collect();
+        passages.push(throws);
+    }
+    assert!(passages.windows(2).all(|w| w[0] == w[1]));
+    let best = fit["best"]["log_likelihood"].as_f64().unwrap();
+    assert!(path.iter().all(|e| e["log_likelihood"].as_f64().unwrap() <= best));
+    assert!(work.join("fit-profiles.png").exists());
+    // The fitted scene holds the best evaluation's value.
+    let value = fit["params"][0]["value"].as_str().unwrap();
+    let fitted = catchbench(&["check", s(&out)]);
+    let expected = catchbench(&[
+        "check",
+        s(&paper_scene()),
+        "--set",
+        GT,
+        "--set",
+        &format!("tracker.centre_noise_px={value}"),
+    ]);
+    assert_eq!(fitted.stdout, expected.stdout);
+    // Resumed, every evaluation is reused: the same fit.json.
+    let o = args(true);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(fit_json_without_wall_time(&work), fit);
 }
 
 #[test]

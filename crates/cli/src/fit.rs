@@ -1,13 +1,18 @@
 //! `catchbench fit SCENE --observed OBS.toml --params P1,P2 --out FITTED.toml`: one swept
-//! study over the parameters' grid (common random numbers), then the likelihood fit of
+//! study over the parameters' grid, or one study per point of a Nelder–Mead search
+//! (common random numbers either way), then the likelihood fit of
 //! `catchbench_study::fit`, the fitted scene, `fit.json` and the figures.
 
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use catchbench_scene::{load_checked, load_scene, parse_override};
-use catchbench_study::fit::{FitResult, Observed, Role, check_observed};
+use catchbench_study::fit::{
+    EVALS_DIR, Evaluation, FitResult, Observed, ParamRange, Role, SearchSpec, check_observed,
+    default_budget, min_budget,
+};
 use catchbench_study::{Sweep, parse_sweep};
-use clap::Args;
+use clap::{Args, ValueEnum};
 
 use crate::common::{CacheArgs, Failure, SceneArgs, WorkerArgs, bad_flag, overrides};
 use crate::study::StudyArgs;
@@ -21,13 +26,26 @@ pub(crate) struct FitArgs {
     /// each `use = "fit"` or `use = "check"`.
     #[arg(long, value_name = "OBS.toml")]
     observed: PathBuf,
-    /// The scene fields to fit, each with its range: KEY=LO:HI (--grid values) or
-    /// KEY=LO:HI:STEP, comma-separated.
+    /// The scene fields to fit, each with its range: KEY=LO:HI (--grid values, or the
+    /// box Nelder–Mead searches) or KEY=LO:HI:STEP (grid only), comma-separated.
     #[arg(long, value_delimiter = ',', required = true, value_name = "K=LO:HI")]
     params: Vec<String>,
-    /// Grid values of a KEY=LO:HI range, ends included.
-    #[arg(long, default_value_t = 5)]
-    grid: usize,
+    /// How the parameter points are chosen: a grid (one study over their cartesian
+    /// product) or a Nelder–Mead search in their box (one study per point).
+    #[arg(long, value_enum, default_value_t = Method::Grid)]
+    method: Method,
+    /// Grid values of a KEY=LO:HI range, ends included (grid only; default 5).
+    #[arg(long)]
+    grid: Option<usize>,
+    /// Evaluations (studies) Nelder–Mead may run, its search and its response surface
+    /// together (nelder-mead only; default 10 (k + 1) + (k + 1)(k + 2)/2 for k
+    /// parameters; at least k + 1 + (k + 1)(k + 2)/2).
+    #[arg(long)]
+    budget: Option<usize>,
+    /// Where Nelder–Mead starts, KEY=VALUE for any of the parameters, comma-separated
+    /// (nelder-mead only; default the centre of each range).
+    #[arg(long, value_delimiter = ',', value_name = "K=V")]
+    start: Vec<String>,
     /// The fitted scene to write (TOML, `base =` the scene).
     #[arg(long, value_name = "FITTED.toml")]
     out: PathBuf,
@@ -35,7 +53,7 @@ pub(crate) struct FitArgs {
     /// `.fit` instead of `.toml`, beside it).
     #[arg(long, value_name = "DIR")]
     work: Option<PathBuf>,
-    /// Throws at each grid point (the same throws at every point).
+    /// Throws at each point (the same throws at every point).
     #[arg(long, default_value_t = 200)]
     throws: u64,
     /// Study seed.
@@ -43,7 +61,8 @@ pub(crate) struct FitArgs {
     seed: u64,
     #[command(flatten)]
     workers: WorkerArgs,
-    /// Continue a killed fit: its grid study resumes from what it wrote.
+    /// Continue a killed fit: its grid study resumes from what it wrote, or its
+    /// search reuses the evaluations it finished (the same path, given the same results).
     #[arg(long)]
     resume: bool,
     /// wgpu backend: auto, vulkan or gl.
@@ -56,18 +75,28 @@ pub(crate) struct FitArgs {
     quiet: bool,
 }
 
+/// How `fit` chooses its points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Method {
+    /// One study over the cartesian product of the parameters' values.
+    Grid,
+    /// Nelder–Mead in the parameters' box, one study per point.
+    NelderMead,
+}
+
+/// Grid values of a range when `--grid` is not given.
+const DEFAULT_GRID: usize = 5;
+
 /// The fit's grid: one sweep per parameter, each value checked against the scene.
 fn grid(a: &FitArgs) -> Result<Vec<Sweep>, Failure> {
-    if a.grid < 2 {
-        return Err(bad_flag(
-            "--grid",
-            format!("{}: needs at least 2 values", a.grid),
-        ));
+    let n = a.grid.unwrap_or(DEFAULT_GRID);
+    if n < 2 {
+        return Err(bad_flag("--grid", format!("{n}: needs at least 2 values")));
     }
     let sweeps = a
         .params
         .iter()
-        .map(|p| param_sweep(p, a.grid))
+        .map(|p| param_sweep(p, n))
         .collect::<Result<Vec<_>, _>>()?;
     for (i, s) in sweeps.iter().enumerate() {
         if sweeps[..i].iter().any(|t| t.key == s.key) {
@@ -235,12 +264,93 @@ pub(crate) fn fit(a: FitArgs) -> Result<(), Failure> {
             ),
         ));
     }
-    let sweeps = grid(&a)?;
+    let started = Instant::now();
     let work = work_dir(&a);
-    std::fs::create_dir_all(&work).map_err(|e| Failure {
+    let (mut result, units_run) = match a.method {
+        Method::Grid => {
+            refuse_for_grid(&a)?;
+            let sweeps = grid(&a)?;
+            create_dir(&work)?;
+            grid_fit(&a, &work, &obs, &estimators, &sweeps)?
+        }
+        Method::NelderMead => {
+            if a.grid.is_some() {
+                return Err(bad_flag(
+                    "--grid",
+                    "is for --method grid: nelder-mead searches each KEY=LO:HI box",
+                ));
+            }
+            let spec = search_spec(&a)?;
+            create_dir(&work)?;
+            nelder_mead_fit(&a, &work, &obs, &estimators, &spec)?
+        }
+    };
+    result.wall_s = started.elapsed().as_secs_f64();
+    write_results(&a, &work, &result)?;
+    print_result(&result, units_run);
+    println!("fitted scene: {}", a.out.display());
+    println!("fit:          {}", work.join("fit.json").display());
+    Ok(())
+}
+
+fn create_dir(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir).map_err(|e| Failure {
         status: 1,
-        error: anyhow::anyhow!("{}: cannot create: {e}", work.display()),
-    })?;
+        error: anyhow::anyhow!("{}: cannot create: {e}", dir.display()),
+    })
+}
+
+/// `--budget` and `--start` belong to the search.
+fn refuse_for_grid(a: &FitArgs) -> Result<(), Failure> {
+    if a.budget.is_some() {
+        return Err(bad_flag("--budget", "is for --method nelder-mead"));
+    }
+    if !a.start.is_empty() {
+        return Err(bad_flag("--start", "is for --method nelder-mead"));
+    }
+    Ok(())
+}
+
+/// The study of a fit's points: the scene (camera B's passage off), seed, throws and
+/// workers of the fit, at `sweep`, into `out`.
+fn point_study(
+    a: &FitArgs,
+    estimators: &[String],
+    sweep: Vec<String>,
+    out: PathBuf,
+    quiet: bool,
+) -> Result<StudyArgs, Failure> {
+    Ok(StudyArgs {
+        scene: grid_scene(&a.scene)?,
+        throws: a.throws,
+        resume: a.resume && out.exists(),
+        out,
+        seed: a.seed,
+        workers: a.workers.clone(),
+        sweep,
+        estimators: estimators.to_vec(),
+        shard: None,
+        allow_mixed: false,
+        backend: a.backend.clone(),
+        cache: a.cache.clone(),
+        quiet,
+        json: false,
+        progress_every: catchbench_study::PROGRESS_LINE_EVERY.as_secs_f64(),
+        require: Vec::new(),
+        keep_misses: 0,
+        save_measurements: false,
+        rerun_misses: None,
+    })
+}
+
+/// The grid: one study over every point, then the fit on it.
+fn grid_fit(
+    a: &FitArgs,
+    work: &Path,
+    obs: &Observed,
+    estimators: &[String],
+    sweeps: &[Sweep],
+) -> Result<(FitResult, u64), Failure> {
     let study_dir = work.join("study");
     let points: usize = sweeps.iter().map(|s| s.values.len()).product();
     if !a.quiet {
@@ -250,45 +360,127 @@ pub(crate) fn fit(a: FitArgs) -> Result<(), Failure> {
             study_dir.display()
         );
     }
-    let started = std::time::Instant::now();
-    let units_run = crate::study::run(StudyArgs {
-        scene: grid_scene(&a.scene)?,
-        throws: a.throws,
-        out: study_dir.clone(),
-        seed: a.seed,
-        workers: a.workers.clone(),
-        sweep: sweeps
-            .iter()
-            .map(|s| format!("{}={}", s.key, s.values.join(",")))
-            .collect(),
+    let sweep = sweeps
+        .iter()
+        .map(|s| format!("{}={}", s.key, s.values.join(",")))
+        .collect();
+    let units_run = crate::study::run(point_study(
+        a,
         estimators,
-        shard: None,
-        resume: a.resume && study_dir.exists(),
-        allow_mixed: false,
-        backend: a.backend.clone(),
-        cache: a.cache.clone(),
-        quiet: a.quiet,
-        json: false,
-        progress_every: catchbench_study::PROGRESS_LINE_EVERY.as_secs_f64(),
-        require: Vec::new(),
-        keep_misses: 0,
-        save_measurements: false,
-        rerun_misses: None,
-    })?;
-    let secs = started.elapsed().as_secs_f64();
-    let result = catchbench_study::fit::fit(&study_dir, &obs, &sweeps)?;
-    write_results(&a, &work, &result)?;
-    print_result(&result);
+        sweep,
+        study_dir.clone(),
+        a.quiet,
+    )?)?;
+    Ok((
+        catchbench_study::fit::fit(&study_dir, obs, sweeps)?,
+        units_run,
+    ))
+}
+
+/// Each parameter's box from `KEY=LO:HI` (its ends checked against the scene), the
+/// start and the budget, all before any throw runs.
+fn search_spec(a: &FitArgs) -> Result<SearchSpec, Failure> {
+    let mut ranges: Vec<ParamRange> = Vec::new();
+    for p in &a.params {
+        if p.split_once('=').is_some_and(|(_, r)| r.split(':').count() == 3) {
+            return Err(bad_flag(
+                "--params",
+                format!("`{p}`: nelder-mead searches a box KEY=LO:HI; a STEP is for --method grid"),
+            ));
+        }
+        let s = param_sweep(p, 2)?;
+        if ranges.iter().any(|r| r.key == s.key) {
+            return Err(bad_flag("--params", format!("`{}` is given twice", s.key)));
+        }
+        check_values(&a.scene, &s)?;
+        let num = |v: &str| v.parse::<f64>().unwrap_or(f64::NAN);
+        ranges.push(ParamRange {
+            key: s.key.clone(),
+            lo: num(&s.values[0]),
+            hi: num(&s.values[1]),
+        });
+    }
+    let k = ranges.len();
+    let budget = a.budget.unwrap_or_else(|| default_budget(k));
+    if budget < min_budget(k) {
+        return Err(bad_flag(
+            "--budget",
+            format!(
+                "{budget}: nelder-mead over {k} parameter{} needs at least {} evaluations                  (the simplex's {} and the response surface's {})",
+                if k == 1 { "" } else { "s" },
+                min_budget(k),
+                k + 1,
+                min_budget(k) - k - 1
+            ),
+        ));
+    }
+    let mut start = vec![0.5; k];
+    for flag in &a.start {
+        let bad = |m: String| bad_flag("--start", format!("`{flag}`: {m}"));
+        let (key, v) = flag
+            .split_once('=')
+            .ok_or_else(|| bad("expected KEY=VALUE".to_owned()))?;
+        let j = ranges
+            .iter()
+            .position(|r| r.key == key.trim())
+            .ok_or_else(|| bad("not one of --params".to_owned()))?;
+        let r = &ranges[j];
+        let v: f64 = v
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| bad("not a number".to_owned()))?;
+        if !(r.lo..=r.hi).contains(&v) {
+            return Err(bad(format!("outside the range searched, {}:{}", r.lo, r.hi)));
+        }
+        start[j] = r.unit(v);
+    }
+    Ok(SearchSpec {
+        ranges,
+        start,
+        budget,
+    })
+}
+
+/// Nelder–Mead: each evaluation one study in `WORK/evals/NNNN`, reused on `--resume`.
+fn nelder_mead_fit(
+    a: &FitArgs,
+    work: &Path,
+    obs: &Observed,
+    estimators: &[String],
+    spec: &SearchSpec,
+) -> Result<(FitResult, u64), Failure> {
     if !a.quiet {
         eprintln!(
-            "fit: the grid study ran {units_run} throws (throw × point) in {secs:.0} s: \
-             {:.2} a second",
-            units_run as f64 / secs.max(1e-9)
+            "fit: nelder-mead over {} parameters, at most {} evaluations × {} throws into {}",
+            spec.ranges.len(),
+            spec.budget,
+            a.throws,
+            work.join(EVALS_DIR).display()
         );
     }
-    println!("fitted scene: {}", a.out.display());
-    println!("fit:          {}", work.join("fit.json").display());
-    Ok(())
+    let mut units_run = 0;
+    let mut run = |dir: &Path, values: &[(String, String)]| -> Result<(), Failure> {
+        let sweep = values.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        units_run += crate::study::run(point_study(a, estimators, sweep, dir.to_owned(), true)?)?;
+        Ok(())
+    };
+    let quiet = a.quiet;
+    let mut tell = |e: &Evaluation, best: f64| {
+        if !quiet {
+            let values: Vec<String> = e.values.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            eprintln!(
+                "fit: evaluation {:04} ({}) {}: log-likelihood {:.3} (best {best:.3})",
+                e.evaluation,
+                e.step,
+                values.join(" "),
+                e.log_likelihood
+            );
+        }
+    };
+    let result = catchbench_study::fit::nelder_mead(work, obs, spec, &mut run, &mut tell)?;
+    Ok((result, units_run))
 }
 
 /// fit.json and the figures into the work folder; the fitted scene to `--out`, loaded
@@ -325,8 +517,37 @@ fn write_results(a: &FitArgs, work: &Path, result: &FitResult) -> Result<(), Fai
     Ok(())
 }
 
-fn print_result(r: &FitResult) {
-    println!("fitted (grid point {}):", r.best.sweep_point);
+fn print_result(r: &FitResult, units_run: u64) {
+    let what = match r.search {
+        catchbench_study::fit::Search::Grid => "grid points",
+        catchbench_study::fit::Search::NelderMead => "evaluations",
+    };
+    println!(
+        "fit: {} {what} × {} throws = {} throws in {:.1} s ({units_run} run now: {:.2} a second)",
+        r.evaluations,
+        r.throws_per_point,
+        r.throws,
+        r.wall_s,
+        units_run as f64 / r.wall_s.max(1e-9)
+    );
+    if let Some(s) = &r.nelder_mead {
+        println!(
+            "nelder-mead: {} after {} restart{} (simplex {:.3} of each range); budget {}",
+            s.stop,
+            s.restarts,
+            if s.restarts == 1 { "" } else { "s" },
+            s.simplex_size,
+            s.budget
+        );
+    }
+    match r.search {
+        catchbench_study::fit::Search::Grid => {
+            println!("fitted (grid point {}):", r.best.sweep_point);
+        }
+        catchbench_study::fit::Search::NelderMead => {
+            println!("fitted (evaluation {:04}):", r.best.sweep_point);
+        }
+    }
     for p in &r.params {
         println!(
             "  {} = {}   {}",

@@ -1,15 +1,22 @@
 //! `catchbench fit`: scene parameters inferred from what was measured on a real set-up.
 //!
 //! The observations are counts ("28 of 45 within 12.5 mm vertically") and spans of
-//! passages. The bench runs one study over a grid of parameter values, every grid point
-//! on the same throws (common random numbers: throw i has the same seed at every point,
-//! so a difference between points is the parameters', not the draws'). Each point's
-//! simulated rates give the binomial likelihood of the observed counts marked
-//! `use = "fit"`; the fit is the grid point of highest likelihood, and each parameter's
-//! 95 % interval is where its profile likelihood (the best over the other parameters)
-//! lies within χ²₁(0.95)/2 = 1.92 of the maximum (the likelihood-ratio interval). The
-//! observations marked `use = "check"` are set against the fitted point's prediction,
-//! not fitted.
+//! passages. The bench simulates parameter points, every point on the same throws
+//! (common random numbers: throw i has the same seed at every point, so a difference
+//! between points is the parameters', not the draws'): one study over a grid of values
+//! ([`fit`]), or one study per point of a Nelder–Mead search ([`nelder_mead`]). Each
+//! point's simulated rates give the likelihood of the observed counts marked
+//! `use = "fit"` (beta-binomial: the binomial with the simulated rate's own Monte Carlo
+//! error, [`likelihood`]); the fit is the point of highest likelihood, and each
+//! parameter's 95 % interval is where its profile likelihood (the best over the other
+//! parameters: on the grid, or of a quadratic response surface) lies within
+//! χ²₁(0.95)/2 = 1.92 of the maximum (the likelihood-ratio interval). The observations
+//! marked `use = "check"` are set against the fitted point's prediction, not fitted.
+
+mod likelihood;
+pub mod search;
+mod simplex;
+mod surface;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -21,6 +28,11 @@ use crate::engine::THROWS_FILE;
 use crate::require::Metric;
 use crate::stats::{GroupSummary, Grouper, Z_95, quantile_sorted, wilson_interval};
 use crate::{StudyError, Sweep};
+use likelihood::{Predictive, rate_log_likelihood};
+pub use search::{
+    EVALS_DIR, Evaluation, ParamRange, SearchSpec, SearchSummary, SurfaceSummary, default_budget,
+    min_budget, nelder_mead,
+};
 
 /// χ²₁'s 95 % quantile: a profile deviance below it is inside the 95 % interval.
 pub const CHI2_1_95: f64 = 3.841_458_820_694_124;
@@ -198,12 +210,13 @@ pub struct FittedParam {
     pub key: String,
     /// The fitted value (TOML literal).
     pub value: String,
-    /// The 95 % likelihood-ratio interval, interpolated between grid values; `None` for
-    /// values that are not numbers.
+    /// The 95 % likelihood-ratio interval, interpolated between grid values (or of the
+    /// response surface); `None` for values that are not numbers.
     pub ci95: Option<[f64; 2]>,
     /// Whether the interval runs into the end of the range searched (it may be wider).
     pub ci95_at_edge: [bool; 2],
-    /// The profile's deviance at each grid value: `(value, 2 (max − profile))`.
+    /// The profile's deviance at each grid value (or at 21 values across the range, of
+    /// the response surface): `(value, 2 (max − profile))`.
     pub profile: Vec<(String, f64)>,
 }
 
@@ -224,11 +237,22 @@ pub struct Comparison {
     /// Throws simulated at the fitted point.
     pub simulated: u64,
     /// How likely a set-up like the fitted bench gives the observation or one farther
-    /// off: the two-sided exact binomial p-value of `k` (one-sided for `k_max`), or the
-    /// two-sided tail of the span among the subsampled spans.
+    /// off: the two-sided p-value of `k` under the predictive (beta-binomial:
+    /// [`likelihood`]; one-sided for `k_max`), or the two-sided tail of the span among
+    /// the subsampled spans.
     pub p_value: f64,
     /// `p_value >= 0.05`.
     pub consistent: bool,
+}
+
+/// How the parameter points are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Search {
+    /// One study over the cartesian product of the parameters' values.
+    Grid,
+    /// Nelder–Mead in the parameters' box, one study per point ([`search`]).
+    NelderMead,
 }
 
 /// What `fit.json` holds.
@@ -236,10 +260,32 @@ pub struct Comparison {
 pub struct FitResult {
     /// The method, in words.
     pub method: String,
-    /// The grid point of highest likelihood.
+    /// How the points were chosen.
+    pub search: Search,
+    /// Parameter points simulated (grid points, or evaluations).
+    pub evaluations: u64,
+    /// Throws simulated at each point.
+    pub throws_per_point: u64,
+    /// Throws simulated in all: `evaluations × throws_per_point`.
+    pub throws: u64,
+    /// Wall time of the `catchbench fit` run that wrote this, s (a resumed run counts
+    /// only its own).
+    pub wall_s: f64,
+    /// The point of highest likelihood: a grid point, or an evaluation (its number in
+    /// `sweep_point`).
     pub best: GridPoint,
-    /// Every grid point, in sweep order.
+    /// Every grid point, in sweep order (grid only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub grid: Vec<GridPoint>,
+    /// Every evaluation, in the order run (Nelder–Mead only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub path: Vec<Evaluation>,
+    /// How the search went (Nelder–Mead only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nelder_mead: Option<SearchSummary>,
+    /// The response surface the intervals come from (Nelder–Mead only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<SurfaceSummary>,
     /// Each parameter.
     pub params: Vec<FittedParam>,
     /// Each observation against the fitted point, in the file's order.
@@ -277,54 +323,6 @@ fn read_grid(study: &Path) -> Result<GridData, StudyError> {
             .collect(),
         passages,
     })
-}
-
-/// ln C(n, k).
-fn ln_choose(n: u64, k: u64) -> f64 {
-    let k = k.min(n - k);
-    (0..k).map(|i| ((n - i) as f64 / (i + 1) as f64).ln()).sum()
-}
-
-/// ln P(K = k) for K ~ Binomial(n, p).
-fn ln_binomial_pmf(k: u64, n: u64, p: f64) -> f64 {
-    let p = p.clamp(f64::MIN_POSITIVE, 1.0 - f64::EPSILON);
-    ln_choose(n, k) + k as f64 * p.ln() + (n - k) as f64 * (1.0 - p).ln()
-}
-
-/// P(K ≤ k) for K ~ Binomial(n, p).
-fn binomial_cdf(k: u64, n: u64, p: f64) -> f64 {
-    (0..=k.min(n))
-        .map(|j| ln_binomial_pmf(j, n, p).exp())
-        .sum::<f64>()
-        .min(1.0)
-}
-
-/// The exact two-sided binomial p-value of `k` of `n` at `p`: the probability of every
-/// count no more likely than `k`.
-fn binomial_two_sided_p(k: u64, n: u64, p: f64) -> f64 {
-    let at_k = ln_binomial_pmf(k, n, p);
-    (0..=n)
-        .map(|j| ln_binomial_pmf(j, n, p))
-        .filter(|&l| l <= at_k + 1e-7)
-        .map(f64::exp)
-        .sum::<f64>()
-        .min(1.0)
-}
-
-/// The simulated rate a likelihood uses: Jeffreys' (count + ½) / (n + 1), so that a rate
-/// never simulated is improbable, not impossible.
-fn smoothed_rate(count: u64, n: u64) -> f64 {
-    (count as f64 + 0.5) / (n as f64 + 1.0)
-}
-
-/// The observation's log-likelihood at a simulated rate of `count` of `sim_n`.
-fn rate_log_likelihood(o: &Observation, count: u64, sim_n: u64) -> f64 {
-    let p = smoothed_rate(count, sim_n);
-    match (o.k, o.k_max) {
-        (Some(k), _) => ln_binomial_pmf(k, o.n, p),
-        (None, Some(k)) => binomial_cdf(k, o.n, p).max(f64::MIN_POSITIVE).ln(),
-        (None, None) => 0.0,
-    }
 }
 
 impl GridData {
@@ -405,14 +403,23 @@ pub fn fit(study: &Path, observed: &Observed, sweeps: &[Sweep]) -> Result<FitRes
         .iter()
         .map(|o| compare(&data, best.sweep_point, o))
         .collect::<Result<_, _>>()?;
+    let throws_per_point = data.groups.iter().map(|g| g.throws).max().unwrap_or(0);
     Ok(FitResult {
-        method: "binomial likelihood of the observed counts (Jeffreys-smoothed simulated \
-                 rates), maximised on the grid, common random numbers across grid points; \
-                 95 % profile likelihood-ratio intervals (deviance ≤ 3.84), interpolated \
-                 between grid values"
+        method: "beta-binomial predictive likelihood of the observed counts (the simulated \
+                 rates' Monte Carlo error included), maximised on the grid, common random \
+                 numbers across grid points; 95 % profile likelihood-ratio intervals \
+                 (deviance ≤ 3.84), interpolated between grid values"
             .to_owned(),
+        search: Search::Grid,
+        evaluations: grid.len() as u64,
+        throws_per_point,
+        throws: grid.len() as u64 * throws_per_point,
+        wall_s: 0.0,
         best,
         grid,
+        path: Vec::new(),
+        nelder_mead: None,
+        surface: None,
         params,
         observations,
     })
@@ -538,19 +545,15 @@ fn compare_rate(o: &Observation, count: u64, sim_n: u64) -> Comparison {
         count as f64 / sim_n as f64
     };
     let (plo, phi) = wilson_interval(count, sim_n, Z_95);
-    let p = smoothed_rate(count, sim_n);
+    let pred = Predictive::new(o.n, count, sim_n);
     let (observed, observed_ci95, p_value) = match (o.k, o.k_max) {
         (Some(k), _) => {
             let (lo, hi) = wilson_interval(k, o.n, Z_95);
-            (
-                k as f64 / o.n as f64,
-                [lo, hi],
-                binomial_two_sided_p(k, o.n, p),
-            )
+            (k as f64 / o.n as f64, [lo, hi], pred.two_sided_p(k))
         }
         (None, Some(k)) => {
             let (_, hi) = wilson_interval(k, o.n, Z_95);
-            (k as f64 / o.n as f64, [0.0, hi], binomial_cdf(k, o.n, p))
+            (k as f64 / o.n as f64, [0.0, hi], pred.cdf(k))
         }
         (None, None) => (f64::NAN, [f64::NAN; 2], f64::NAN),
     };
@@ -635,10 +638,14 @@ pub fn fitted_scene_toml(
     observed_path: &Path,
     given: &[(String, String)],
 ) -> String {
+    let (how, holds) = match result.search {
+        Search::Grid => ("maximised on a grid", "the grid"),
+        Search::NelderMead => ("maximised by Nelder–Mead", "the search's path"),
+    };
     let mut text = format!(
-        "# Fitted by `catchbench fit` to {}: the binomial likelihood of its counts,\n\
-         # maximised on a grid, with 95 % profile likelihood intervals (docs/fit.md).\n\
-         # fit.json holds the grid, the profiles and each observation against this scene.\n\n\
+        "# Fitted by `catchbench fit` to {}: the likelihood of its counts,\n\
+         # {how}, with 95 % profile likelihood intervals (docs/fit.md).\n\
+         # fit.json holds {holds}, the profiles and each observation against this scene.\n\n\
          base = \"{}\"\n",
         observed_path.display(),
         relative_path(base, out.parent().unwrap_or(Path::new("."))).display()
@@ -729,22 +736,6 @@ fn relative_path(target: &Path, from: &Path) -> PathBuf {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-
-    #[test]
-    fn binomial_pieces_match_closed_forms() {
-        // C(45, 28) = 1 103 068 603 890 (exact).
-        assert!((ln_choose(45, 28) - 1_103_068_603_890f64.ln()).abs() < 1e-9);
-        // The pmf sums to one, and the cdf at n is one.
-        let s: f64 = (0..=45).map(|k| ln_binomial_pmf(k, 45, 0.3).exp()).sum();
-        assert!((s - 1.0).abs() < 1e-12);
-        assert!((binomial_cdf(45, 45, 0.3) - 1.0).abs() < 1e-12);
-        // P(K <= 1 | 3, 1/2) = 4/8.
-        assert!((binomial_cdf(1, 3, 0.5) - 0.5).abs() < 1e-12);
-        // Two-sided exact test of 0 of 4 at 1/2: P(0) + P(4) = 2/16.
-        assert!((binomial_two_sided_p(0, 4, 0.5) - 0.125).abs() < 1e-12);
-        // The most likely count has p-value 1 at a symmetric p.
-        assert!((binomial_two_sided_p(2, 4, 0.5) - 1.0).abs() < 1e-12);
-    }
 
     #[test]
     fn a_quadratic_deviance_gives_its_analytic_interval() {
