@@ -226,20 +226,36 @@ fn bad_observations_and_ranges_are_refused_before_any_throw() {
     let v = run(&good, "tracker.no_such_field=0:1");
     refused(&v, &work, &["--params", "no_such_field"]);
     let method = |extra: &[&str]| {
-        let mut v = run(&good, "tracker.centre_noise_px=0:0.5,air.turbulence_coefficient_rms=0.1:0.3");
+        let mut v = run(
+            &good,
+            "tracker.centre_noise_px=0:0.5,air.turbulence_coefficient_rms=0.1:0.3",
+        );
         v.extend(extra.iter().map(|x| (*x).to_owned()));
         v
     };
-    refused(&method(&["--method", "simplex"]), &work, &["--method", "simplex"]);
+    refused(
+        &method(&["--method", "simplex"]),
+        &work,
+        &["--method", "simplex"],
+    );
     // Two parameters: the simplex's 3 and the surface's 6.
     refused(
         &method(&["--method", "nelder-mead", "--budget", "8"]),
         &work,
         &["--budget", "8", "at least 9"],
     );
-    refused(&method(&["--budget", "20"]), &work, &["--budget", "nelder-mead"]);
     refused(
-        &method(&["--method", "nelder-mead", "--start", "tracker.centre_noise_px=0.9"]),
+        &method(&["--budget", "20"]),
+        &work,
+        &["--budget", "nelder-mead"],
+    );
+    refused(
+        &method(&[
+            "--method",
+            "nelder-mead",
+            "--start",
+            "tracker.centre_noise_px=0.9",
+        ]),
         &work,
         &["--start", "outside"],
     );
@@ -263,10 +279,11 @@ fn nelder_mead_fits_on_common_throws_and_resumes_to_the_same_fit() {
     let d = made_dir("fit_e2e", "nelder_mead");
     let out = d.join("fitted.toml");
     let obs = observations(&d, 3);
+    let scene = paper_scene();
     let args = |resume: bool| {
         let mut v = vec![
             "fit",
-            s(&paper_scene()),
+            s(&scene),
             "--set",
             GT,
             "--observed",
@@ -297,11 +314,17 @@ fn nelder_mead_fits_on_common_throws_and_resumes_to_the_same_fit() {
     assert_eq!(fit["search"], "nelder-mead");
     let path = fit["path"].as_array().unwrap();
     let n = fit["evaluations"].as_u64().unwrap();
-    assert!(n as usize == path.len() && (5..=6).contains(&n), "{n} evaluations");
+    // Points met again (on 8 throws, plateaus are wide) are not run again.
+    assert!(
+        n as usize == path.len() && (2..=6).contains(&n),
+        "{n} evaluations"
+    );
     assert_eq!(fit["throws"].as_u64(), Some(8 * n));
     assert!(
-        String::from_utf8_lossy(&o.stdout)
-            .contains(&format!("fit: {n} evaluations × 8 throws = {} throws in", 8 * n)),
+        String::from_utf8_lossy(&o.stdout).contains(&format!(
+            "fit: {n} evaluations × 8 throws = {} throws in",
+            8 * n
+        )),
         "{}",
         text(&o)
     );
@@ -331,7 +354,10 @@ fn nelder_mead_fits_on_common_throws_and_resumes_to_the_same_fit() {
     }
     assert!(passages.windows(2).all(|w| w[0] == w[1]));
     let best = fit["best"]["log_likelihood"].as_f64().unwrap();
-    assert!(path.iter().all(|e| e["log_likelihood"].as_f64().unwrap() <= best));
+    assert!(
+        path.iter()
+            .all(|e| e["log_likelihood"].as_f64().unwrap() <= best)
+    );
     assert!(work.join("fit-profiles.png").exists());
     // The fitted scene holds the best evaluation's value.
     let value = fit["params"][0]["value"].as_str().unwrap();

@@ -382,7 +382,9 @@ fn grid_fit(
 fn search_spec(a: &FitArgs) -> Result<SearchSpec, Failure> {
     let mut ranges: Vec<ParamRange> = Vec::new();
     for p in &a.params {
-        if p.split_once('=').is_some_and(|(_, r)| r.split(':').count() == 3) {
+        if p.split_once('=')
+            .is_some_and(|(_, r)| r.split(':').count() == 3)
+        {
             return Err(bad_flag(
                 "--params",
                 format!("`{p}`: nelder-mead searches a box KEY=LO:HI; a STEP is for --method grid"),
@@ -432,7 +434,10 @@ fn search_spec(a: &FitArgs) -> Result<SearchSpec, Failure> {
             .filter(|v: &f64| v.is_finite())
             .ok_or_else(|| bad("not a number".to_owned()))?;
         if !(r.lo..=r.hi).contains(&v) {
-            return Err(bad(format!("outside the range searched, {}:{}", r.lo, r.hi)));
+            return Err(bad(format!(
+                "outside the range searched, {}:{}",
+                r.lo, r.hi
+            )));
         }
         start[j] = r.unit(v);
     }

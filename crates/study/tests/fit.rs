@@ -15,7 +15,7 @@ use catchbench_study::fit::{
     Observation, Observed, ParamRange, Role, SearchSpec, min_budget, nelder_mead,
 };
 use catchbench_study::{
-    FnRunner, StudyError, StudySpec, SweepPoint, ThrowRow, Sweep, run_study, sweep_points,
+    FnRunner, StudyError, StudySpec, Sweep, SweepPoint, ThrowRow, run_study, sweep_points,
 };
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -26,7 +26,8 @@ fn phi(x: f64) -> f64 {
     let t = 1.0 / (1.0 + 0.327_591_1 * z);
     let poly = t
         * (0.254_829_592
-            + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
     let erf = 1.0 - poly * (-z * z).exp();
     if x >= 0.0 {
         0.5 * (1.0 + erf)
@@ -99,7 +100,12 @@ fn run_point(dir: &Path, values: &[(String, String)], throws: u64) -> Result<(),
         min_sync_interval: std::time::Duration::from_secs(3600),
         ..common::opts(2)
     };
-    run_study(&spec, &opts, dir, &FnRunner(|_i, seed, p: &SweepPoint, e: &[String]| Ok(throw(seed, p, e))))?;
+    run_study(
+        &spec,
+        &opts,
+        dir,
+        &FnRunner(|_i, seed, p: &SweepPoint, e: &[String]| Ok(throw(seed, p, e))),
+    )?;
     Ok(())
 }
 
@@ -151,10 +157,17 @@ fn nelder_mead_finds_known_parameters_in_3_dimensions_and_its_intervals_cover_th
     assert_eq!(r.path.len() as u64, r.evaluations);
     assert_eq!(r.throws, r.evaluations * 800);
     // The best point is the path's maximum, and every evaluation has its study.
-    let top = r.path.iter().map(|e| e.log_likelihood).fold(f64::MIN, f64::max);
+    let top = r
+        .path
+        .iter()
+        .map(|e| e.log_likelihood)
+        .fold(f64::MIN, f64::max);
     assert_eq!(r.best.log_likelihood, top);
     for e in &r.path {
-        assert!(work.join(format!("evals/{:04}/throws.csv", e.evaluation)).exists());
+        assert!(
+            work.join(format!("evals/{:04}/throws.csv", e.evaluation))
+                .exists()
+        );
     }
     // The fitted values are near the truth (the simulated rates' own error at 800
     // throws is about ±1.7 points, which is ±0.6 mm of SD or ±0.02 of the catch rate),
@@ -177,20 +190,48 @@ fn nelder_mead_finds_known_parameters_in_3_dimensions_and_its_intervals_cover_th
     ];
     for (((p, truth), tol), want) in r.params.iter().zip([y, z, c]).zip(tolerance).zip(widths) {
         let fitted: f64 = p.value.parse().unwrap();
-        assert!((fitted - truth).abs() < tol, "{}: {fitted} vs {truth}", p.key);
+        assert!(
+            (fitted - truth).abs() < tol,
+            "{}: {fitted} vs {truth}",
+            p.key
+        );
         let [lo, hi] = p.ci95.unwrap();
-        assert!(lo <= truth && truth <= hi, "{}: [{lo}, {hi}] misses {truth}", p.key);
+        assert!(
+            lo <= truth && truth <= hi,
+            "{}: [{lo}, {hi}] misses {truth}",
+            p.key
+        );
         assert_eq!(p.ci95_at_edge, [false, false], "{}", p.key);
         // The surface's curvature is the likelihood's: the width is the delta method's
         // within a quarter.
         let ratio = (hi - lo) / want;
-        assert!((0.75..1.33).contains(&ratio), "{}: [{lo}, {hi}] against {want}", p.key);
+        assert!(
+            (0.75..1.33).contains(&ratio),
+            "{}: [{lo}, {hi}] against {want}",
+            p.key
+        );
     }
     let surface = r.surface.as_ref().unwrap();
     assert!(surface.concave);
     assert!(surface.points >= 10);
     // Every fitted observation is consistent with the fitted point.
-    assert!(r.observations.iter().all(|o| o.consistent), "{:?}", r.observations);
+    assert!(
+        r.observations.iter().all(|o| o.consistent),
+        "{:?}",
+        r.observations
+    );
+    // The figures: the rates, each pair's evaluated points, the profiles.
+    catchbench_study::report::write_fit_figures(&r, &work).unwrap();
+    for stem in [
+        "fit-rates",
+        "fit-surface-1-2",
+        "fit-surface-1-3",
+        "fit-surface-2-3",
+        "fit-profiles",
+    ] {
+        assert!(work.join(format!("{stem}.png")).exists(), "{stem}");
+        assert!(work.join(format!("{stem}.svg")).exists(), "{stem}");
+    }
 }
 
 #[test]
@@ -202,7 +243,10 @@ fn a_killed_fit_resumes_to_the_same_result() {
         ],
     };
     let spec = SearchSpec {
-        ranges: vec![range("noise.y_mm", 5.0, 30.0), range("noise.z_mm", 5.0, 30.0)],
+        ranges: vec![
+            range("noise.y_mm", 5.0, 30.0),
+            range("noise.z_mm", 5.0, 30.0),
+        ],
         start: vec![0.3, 0.6],
         budget: 24,
     };
@@ -242,7 +286,11 @@ fn a_killed_fit_resumes_to_the_same_result() {
     assert_eq!(fresh as u64, expected.evaluations - 8);
     for e in &expected.path {
         let name = format!("evals/{:04}/throws.csv", e.evaluation);
-        assert_eq!(common::read(&work.join(&name)), common::read(&whole.join(&name)), "{name}");
+        assert_eq!(
+            common::read(&work.join(&name)),
+            common::read(&whole.join(&name)),
+            "{name}"
+        );
     }
 }
 
@@ -253,7 +301,9 @@ fn a_budget_below_the_dimensions_minimum_is_refused_before_any_study() {
     };
     for k in 1..=5 {
         let spec = SearchSpec {
-            ranges: (0..k).map(|i| range(&format!("noise.p{i}"), 0.0, 1.0)).collect(),
+            ranges: (0..k)
+                .map(|i| range(&format!("noise.p{i}"), 0.0, 1.0))
+                .collect(),
             start: vec![0.5; k],
             budget: min_budget(k) - 1,
         };
@@ -269,5 +319,8 @@ fn a_budget_below_the_dimensions_minimum_is_refused_before_any_study() {
         assert_eq!(studies, 0);
     }
     // k + 1 + (k + 1)(k + 2)/2: 5, 9, 14, 20, 27.
-    assert_eq!((1..=5).map(min_budget).collect::<Vec<_>>(), [5, 9, 14, 20, 27]);
+    assert_eq!(
+        (1..=5).map(min_budget).collect::<Vec<_>>(),
+        [5, 9, 14, 20, 27]
+    );
 }

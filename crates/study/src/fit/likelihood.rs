@@ -123,7 +123,13 @@ mod tests {
     #[test]
     fn the_predictive_has_the_binomial_mean_and_the_variance_widened_by_the_mc_error() {
         // n p̄ (1 − p̄) (1 + (n − 1) / (M + 2)), derived in the module's doc.
-        for (n, count, m) in [(45, 29, 300), (45, 29, 40), (8, 0, 5), (100, 97, 100), (1, 3, 7)] {
+        for (n, count, m) in [
+            (45, 29, 300),
+            (45, 29, 40),
+            (8, 0, 5),
+            (100, 97, 100),
+            (1, 3, 7),
+        ] {
             let p = Predictive::new(n, count, m);
             let (total, mean, var) = moments(&p);
             let pbar = (count as f64 + 0.5) / (m as f64 + 1.0);

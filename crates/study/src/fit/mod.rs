@@ -215,7 +215,7 @@ pub struct FittedParam {
     pub ci95: Option<[f64; 2]>,
     /// Whether the interval runs into the end of the range searched (it may be wider).
     pub ci95_at_edge: [bool; 2],
-    /// The profile's deviance at each grid value (or at 21 values across the range, of
+    /// The profile's deviance at each grid value (or at 101 values across the range, of
     /// the response surface): `(value, 2 (max − profile))`.
     pub profile: Vec<(String, f64)>,
 }

@@ -34,7 +34,7 @@ use super::simplex::{self, Move, Stop};
 use super::surface::{self, Quadratic};
 use super::{
     CHI2_1_95, FitResult, FittedParam, GridPoint, Observation, Observed, Role, check_observed,
-    compare, deviance_interval, read_grid, rate_log_likelihood,
+    compare, deviance_interval, rate_log_likelihood, read_grid,
 };
 use crate::StudyError;
 
@@ -45,7 +45,7 @@ pub const MAX_RESTARTS: usize = 2;
 pub const WINDOW_DEVIANCE: f64 = 16.0;
 
 /// Points of each parameter's profile in fit.json (the interval uses 201).
-const PROFILE_POINTS: usize = 21;
+const PROFILE_POINTS: usize = 101;
 
 /// Folder of the evaluations' studies in the work folder.
 pub const EVALS_DIR: &str = "evals";
@@ -272,8 +272,7 @@ impl<E: From<StudyError>> Evaluator<'_, '_, E> {
         let top = self.evals[self.best()].log_likelihood;
         (0..self.evals.len())
             .filter(|i| {
-                always.contains(i)
-                    || 2.0 * (top - self.evals[*i].log_likelihood) <= WINDOW_DEVIANCE
+                always.contains(i) || 2.0 * (top - self.evals[*i].log_likelihood) <= WINDOW_DEVIANCE
             })
             .map(|i| (self.units[i].clone(), self.evals[i].log_likelihood))
             .collect()

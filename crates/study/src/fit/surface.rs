@@ -20,7 +20,11 @@ pub fn terms(k: usize) -> usize {
 /// positive definite (a pivot at or below `1e-12` of the largest diagonal entry).
 pub(crate) fn cholesky(a: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
     let n = a.len();
-    let tiny = 1e-12 * a.iter().enumerate().map(|(i, r)| r[i].abs()).fold(0.0, f64::max);
+    let tiny = 1e-12
+        * a.iter()
+            .enumerate()
+            .map(|(i, r)| r[i].abs())
+            .fold(0.0, f64::max);
     let mut l = vec![vec![0.0; n]; n];
     for i in 0..n {
         for j in 0..=i {
@@ -90,24 +94,26 @@ impl Quadratic {
 
     /// The surface at `u`.
     pub fn value(&self, u: &[f64]) -> f64 {
-        self.basis(u).iter().zip(&self.coef).map(|(a, b)| a * b).sum()
+        self.basis(u)
+            .iter()
+            .zip(&self.coef)
+            .map(|(a, b)| a * b)
+            .sum()
     }
 
     /// Its Hessian in box coordinates.
     pub fn hessian(&self) -> Vec<Vec<f64>> {
         let k = self.k();
         let mut h = vec![vec![0.0; k]; k];
-        let mut m = 1 + k;
-        for i in 0..k {
-            for j in i..k {
-                let c = self.coef[m] / (self.scale[i] * self.scale[j]);
-                if i == j {
-                    h[i][i] = 2.0 * c;
-                } else {
-                    h[i][j] = c;
-                    h[j][i] = c;
-                }
-                m += 1;
+        // The quadratic terms follow the constant and the k linear ones, in basis order.
+        let pairs = (0..k).flat_map(|i| (i..k).map(move |j| (i, j)));
+        for ((i, j), c) in pairs.zip(&self.coef[1 + k..]) {
+            let c = c / (self.scale[i] * self.scale[j]);
+            if i == j {
+                h[i][i] = 2.0 * c;
+            } else {
+                h[i][j] = c;
+                h[j][i] = c;
             }
         }
         h
@@ -142,7 +148,11 @@ impl Quadratic {
                 cholesky_solve(&l, &e)
             })
             .collect();
-        Some((0..k).map(|i| (0..k).map(|j| cols[j][i]).collect()).collect())
+        Some(
+            (0..k)
+                .map(|i| (0..k).map(|j| cols[j][i]).collect())
+                .collect(),
+        )
     }
 
     /// The surface's maximum within the box, from `from`, with coordinate `fixed` (if
@@ -264,7 +274,9 @@ mod tests {
     fn a_quadratic_is_recovered_and_profiled_analytically() {
         let (m, a, top) = ([0.4, 0.55], [[200.0, 120.0], [120.0, 100.0]], -3.0);
         let pts: Vec<(Vec<f64>, f64)> = (0..5)
-            .flat_map(|i| (0..5).map(move |j| vec![0.2 + 0.1 * f64::from(i), 0.3 + 0.1 * f64::from(j)]))
+            .flat_map(|i| {
+                (0..5).map(move |j| vec![0.2 + 0.1 * f64::from(i), 0.3 + 0.1 * f64::from(j)])
+            })
             .map(|u| {
                 let v = exact(&u, &m, &a, top);
                 (u, v)
@@ -279,14 +291,20 @@ mod tests {
         assert!((cov[0][0] - 100.0 / det).abs() < 1e-10);
         assert!((cov[0][1] + 120.0 / det).abs() < 1e-10);
         let best = q.maximise(&[0.5, 0.5], None);
-        assert!((best[0] - m[0]).abs() < 1e-8 && (best[1] - m[1]).abs() < 1e-8, "{best:?}");
+        assert!(
+            (best[0] - m[0]).abs() < 1e-8 && (best[1] - m[1]).abs() < 1e-8,
+            "{best:?}"
+        );
         // The profile deviance of u_0 is (u_0 − m_0)² / Σ_00 (the others free inside
         // the box).
         let values: Vec<f64> = (0..=20).map(|i| 0.3 + 0.01 * f64::from(i)).collect();
         let prof = profile(&q, &best, 0, &values);
         for (t, p) in values.iter().zip(&prof) {
             let dev = 2.0 * (top - p);
-            assert!((dev - (t - m[0]).powi(2) / cov[0][0]).abs() < 1e-7, "{t}: {dev}");
+            assert!(
+                (dev - (t - m[0]).powi(2) / cov[0][0]).abs() < 1e-7,
+                "{t}: {dev}"
+            );
         }
     }
 
@@ -297,7 +315,8 @@ mod tests {
             &(0..4)
                 .flat_map(|i| (0..4).map(move |j| vec![f64::from(i) / 3.0, f64::from(j) / 3.0]))
                 .map(|u| {
-                    let v = -(u[0] - 1.3).powi(2) - (u[1] - 0.5).powi(2) - (u[0] - 1.3) * (u[1] - 0.5);
+                    let v =
+                        -(u[0] - 1.3).powi(2) - (u[1] - 0.5).powi(2) - (u[0] - 1.3) * (u[1] - 0.5);
                     (u, v)
                 })
                 .collect::<Vec<_>>(),
@@ -310,7 +329,9 @@ mod tests {
         // On u_0 = 1 the best u_1 solves −2(u_1 − 0.5) + 0.3 = 0.
         assert!((best[1] - 0.65).abs() < 1e-8, "{best:?}");
         // Too few points, or points on a line, determine no quadratic.
-        let line: Vec<(Vec<f64>, f64)> = (0..10).map(|i| (vec![0.1 * f64::from(i), 0.5], 1.0)).collect();
+        let line: Vec<(Vec<f64>, f64)> = (0..10)
+            .map(|i| (vec![0.1 * f64::from(i), 0.5], 1.0))
+            .collect();
         assert!(Quadratic::fit(&line, &[0.5, 0.5], &[0.1, 0.1]).is_none());
         assert!(Quadratic::fit(&line[..3], &[0.5, 0.5], &[0.1, 0.1]).is_none());
         // A saddle is not concave.
@@ -321,6 +342,11 @@ mod tests {
                 (u, v)
             })
             .collect();
-        assert!(Quadratic::fit(&saddle, &[0.5, 0.5], &[0.5, 0.5]).unwrap().covariance().is_none());
+        assert!(
+            Quadratic::fit(&saddle, &[0.5, 0.5], &[0.5, 0.5])
+                .unwrap()
+                .covariance()
+                .is_none()
+        );
     }
 }

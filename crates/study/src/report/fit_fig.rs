@@ -121,9 +121,8 @@ const DEVIANCE_CLASSES: [(f64, Rgb, &str); 5] = [
 /// coloured by its deviance from the best, the path between them in grey, the best
 /// point crossed.
 fn evaluated_points(result: &FitResult, ranges: &[ParamRange], (i, j): (usize, usize)) -> Canvas {
-    let value = |e: &crate::fit::Evaluation, m: usize| {
-        e.values[m].1.parse::<f64>().unwrap_or(f64::NAN)
-    };
+    let value =
+        |e: &crate::fit::Evaluation, m: usize| e.values[m].1.parse::<f64>().unwrap_or(f64::NAN);
     let a = Axes::new(
         nice_range(ranges[i].lo, ranges[i].hi),
         nice_range(ranges[j].lo, ranges[j].hi),
@@ -154,7 +153,11 @@ fn evaluated_points(result: &FitResult, ranges: &[ParamRange], (i, j): (usize, u
             .unwrap_or(DEVIANCE_CLASSES.len() - 1);
         used[class] = true;
         let col = DEVIANCE_CLASSES[class].1;
-        c.rect((p.0 - 4.0, p.1 - 4.0, 8.0, 8.0), Some((col, 1.0)), Some(Rgb::DARK_GREY));
+        c.rect(
+            (p.0 - 4.0, p.1 - 4.0, 8.0, 8.0),
+            Some((col, 1.0)),
+            Some(Rgb::DARK_GREY),
+        );
         c.data_at(p, p, 5.0);
     }
     let b = a.p(value_of(result, i), value_of(result, j));
@@ -214,7 +217,10 @@ fn profiles(result: &FitResult, ranges: &[ParamRange]) -> Canvas {
     let (l, rgt) = (a.p(0.0, CHI2_1_95), a.p(1.0, CHI2_1_95));
     c.dashed(l, rgt, Rgb::DARK_GREY, 1.2);
     c.data_at(l, rgt, 1.0);
-    entries.push((Mark::Dashed(Rgb::DARK_GREY), "3.84: the 95 % interval".to_owned()));
+    entries.push((
+        Mark::Dashed(Rgb::DARK_GREY),
+        "3.84: the 95 % interval".to_owned(),
+    ));
     legend(&mut c, &a, &entries);
     c
 }
