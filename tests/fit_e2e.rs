@@ -64,6 +64,23 @@ fn predictive_log_likelihood(k: u64, n: u64, count: u64, sim_n: u64) -> f64 {
         + (beta_integral(k as f64 + a, (n - k) as f64 + b) / beta_integral(a, b)).ln()
 }
 
+/// The fitted scene `out` loads as the paper scene calibrated by the ground truth with
+/// the fitted centre noise of `fit` (fit.json).
+fn assert_fitted_scene_holds_the_fit(out: &Path, fit: &serde_json::Value) {
+    let value = fit["params"][0]["value"].as_str().unwrap();
+    let fitted = catchbench(&["check", s(out)]);
+    assert!(fitted.status.success(), "{}", text(&fitted));
+    let expected = catchbench(&[
+        "check",
+        s(&paper_scene()),
+        "--set",
+        GT,
+        "--set",
+        &format!("tracker.centre_noise_px={value}"),
+    ]);
+    assert_eq!(fitted.stdout, expected.stdout);
+}
+
 /// `catchbench fit` of [`observations`] (3 of 8 within 12.5 mm vertically) on the paper
 /// scene calibrated by the ground truth.
 fn fit_ground_truth(d: &Path, params: &str, grid: &str, throws: &str, out: &Path) -> Output {
@@ -144,18 +161,7 @@ fn the_fit_maximises_the_predictive_likelihood_of_the_counts_on_common_throws() 
     assert_eq!(passages[0], passages[1]);
     assert_eq!(passages[0], passages[2]);
     // The fitted scene is its base with the given and the fitted values.
-    let value = fit["params"][0]["value"].as_str().unwrap();
-    let fitted = catchbench(&["check", s(&out)]);
-    assert!(fitted.status.success(), "{}", text(&fitted));
-    let expected = catchbench(&[
-        "check",
-        s(&paper_scene()),
-        "--set",
-        GT,
-        "--set",
-        &format!("tracker.centre_noise_px={value}"),
-    ]);
-    assert_eq!(fitted.stdout, expected.stdout);
+    assert_fitted_scene_holds_the_fit(&out, &fit);
     // The check is reported, not fitted; the figures are written.
     let checks: Vec<&serde_json::Value> = fit["observations"]
         .as_array()
@@ -360,17 +366,7 @@ fn nelder_mead_fits_on_common_throws_and_resumes_to_the_same_fit() {
     );
     assert!(work.join("fit-profiles.png").exists());
     // The fitted scene holds the best evaluation's value.
-    let value = fit["params"][0]["value"].as_str().unwrap();
-    let fitted = catchbench(&["check", s(&out)]);
-    let expected = catchbench(&[
-        "check",
-        s(&paper_scene()),
-        "--set",
-        GT,
-        "--set",
-        &format!("tracker.centre_noise_px={value}"),
-    ]);
-    assert_eq!(fitted.stdout, expected.stdout);
+    assert_fitted_scene_holds_the_fit(&out, &fit);
     // Resumed, every evaluation is reused: the same fit.json.
     let o = args(true);
     assert!(o.status.success(), "{}", text(&o));
