@@ -9,6 +9,9 @@ use crate::error::io_err;
 use crate::row::{CSV_COLUMNS, split_csv};
 use crate::{StudyError, ThrowRow};
 
+/// The name of the per-row results file.
+pub const THROWS_FILE: &str = "throws.csv";
+
 /// One complete line of throws.csv.
 #[derive(Debug)]
 pub(crate) struct CsvLine {

@@ -39,9 +39,9 @@ use std::sync::mpsc;
 use std::sync::{Condvar, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
-use crate::csvio::ThrowsReader;
+use crate::csvio::{THROWS_FILE, ThrowsReader};
 use crate::error::io_err;
-use crate::manifest::{StudyManifest, StudySpec, sync_dir};
+use crate::manifest::{MANIFEST_FILE, StudyManifest, StudySpec, sync_dir};
 use crate::row::csv_header;
 use crate::sidecar;
 use crate::{
@@ -231,13 +231,6 @@ pub struct StudyOutcome {
     /// The summary written to summary.json.
     pub summary: Summary,
 }
-
-/// The name of the per-row results file.
-pub const THROWS_FILE: &str = "throws.csv";
-/// The name of the summary file.
-pub const SUMMARY_FILE: &str = "summary.json";
-/// The name of the manifest.
-pub const MANIFEST_FILE: &str = "study.json";
 
 pub(crate) fn validate(spec: &StudySpec) -> Result<Vec<SweepPoint>, StudyError> {
     let bad = |message: String| Err(StudyError::BadConfig { message });
@@ -675,14 +668,7 @@ fn write_in_order(
     cv: &Condvar,
 ) -> Result<(u64, usize), StudyError> {
     let end = layout.units();
-    let estimators = &layout.spec.estimators;
-    let path = files.csv_path;
-    let mut out = BufWriter::new(files.csv);
-    let mut sidecars: Vec<(BufWriter<File>, PathBuf)> = files
-        .sidecars
-        .into_iter()
-        .map(|(f, p)| (BufWriter::new(f), p))
-        .collect();
+    let mut files = Appender::new(files);
     let mut pending: BTreeMap<u64, UnitOutput> = BTreeMap::new();
     let mut next_write = start;
     let mut max_buf = 0usize;
@@ -694,74 +680,19 @@ fn write_in_order(
         end,
         layout.points.len() as u64,
     );
-    let fail = |u: u64, message: String| {
-        let (i, _, p) = layout.unit(u);
-        StudyError::Runner {
-            throw: i,
-            sweep_point: p.index,
-            message,
-        }
-    };
     while next_write < end {
         let Ok((u, result)) = rx.recv() else {
-            return Err(fail(next_write, "the workers stopped early".to_owned()));
+            return Err(runner_error(
+                layout,
+                next_write,
+                "the workers stopped early".to_owned(),
+            ));
         };
-        let UnitOutput {
-            mut rows,
-            sidecars: objects,
-        } = result.map_err(|m| fail(u, m))?;
-        if objects.len() != sidecars.len() {
-            return Err(fail(
-                u,
-                format!(
-                    "returned {} sidecar entries, expected {}",
-                    objects.len(),
-                    sidecars.len()
-                ),
-            ));
-        }
-        if rows.len() != estimators.len()
-            || rows.iter().zip(estimators).any(|(r, e)| r.estimator != *e)
-        {
-            let got: Vec<&str> = rows.iter().map(|r| r.estimator.as_str()).collect();
-            return Err(fail(
-                u,
-                format!(
-                    "returned rows for [{}], expected one per estimator [{}]",
-                    got.join(","),
-                    estimators.join(",")
-                ),
-            ));
-        }
-        let (i, seed, point) = layout.unit(u);
-        for r in &mut rows {
-            r.throw = i;
-            r.seed = seed;
-            r.sweep_point = point.index;
-            r.swept.clone_from(&point.overrides);
-        }
-        let objects = objects
-            .iter()
-            .map(|o| sidecar::line(i, seed, point.index, o))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|m| fail(u, m))?;
-        pending.insert(
-            u,
-            UnitOutput {
-                rows,
-                sidecars: objects,
-            },
-        );
+        pending.insert(u, checked_unit(layout, u, result, files.sidecars.len())?);
         max_buf = max_buf.max(pending.len());
         let before = next_write;
         while let Some(unit) = pending.remove(&next_write) {
-            for ((w, p), text) in sidecars.iter_mut().zip(&unit.sidecars) {
-                w.write_all(text.as_bytes()).map_err(io_err(p))?;
-            }
-            for r in &unit.rows {
-                out.write_all(r.to_csv_line().as_bytes())
-                    .map_err(io_err(path))?;
-            }
+            files.append(&unit)?;
             next_write += 1;
         }
         if next_write == before {
@@ -772,29 +703,116 @@ fn write_in_order(
             cv.notify_all();
         }
         if next_write == end || last_sync.elapsed() >= opts.min_sync_interval {
-            // The sidecars first: a unit in throws.csv always has its sidecar lines.
-            sync_sidecars(&mut sidecars)?;
-            out.flush().map_err(io_err(path))?;
-            out.get_ref().sync_data().map_err(io_err(path))?;
+            files.sync()?;
             last_sync = Instant::now();
             progress.update(next_write);
         }
     }
-    sync_sidecars(&mut sidecars)?;
-    out.flush().map_err(io_err(path))?;
-    out.get_ref().sync_data().map_err(io_err(path))?;
+    files.sync()?;
     progress.update(next_write);
     progress.finish();
     Ok((next_write - start, max_buf))
 }
 
-/// Flushes and syncs every sidecar.
-fn sync_sidecars(sidecars: &mut [(BufWriter<File>, PathBuf)]) -> Result<(), StudyError> {
-    for (w, p) in sidecars {
-        w.flush().map_err(io_err(p))?;
-        w.get_ref().sync_data().map_err(io_err(p))?;
+/// The error of unit `u`'s runner, naming its throw and sweep point.
+fn runner_error(layout: &Layout, u: u64, message: String) -> StudyError {
+    let (i, _, p) = layout.unit(u);
+    StudyError::Runner {
+        throw: i,
+        sweep_point: p.index,
+        message,
     }
-    Ok(())
+}
+
+/// Unit `u` as its worker returned it, checked (one sidecar entry per sidecar file, one
+/// row per estimator in the study's order) and completed: the rows get their throw,
+/// seed, sweep point and swept values, the sidecar entries become their lines.
+fn checked_unit(
+    layout: &Layout,
+    u: u64,
+    result: Result<UnitOutput, String>,
+    sidecar_files: usize,
+) -> Result<UnitOutput, StudyError> {
+    let fail = |message: String| runner_error(layout, u, message);
+    let estimators = &layout.spec.estimators;
+    let UnitOutput {
+        mut rows,
+        sidecars: objects,
+    } = result.map_err(fail)?;
+    if objects.len() != sidecar_files {
+        return Err(fail(format!(
+            "returned {} sidecar entries, expected {sidecar_files}",
+            objects.len()
+        )));
+    }
+    if rows.len() != estimators.len() || rows.iter().zip(estimators).any(|(r, e)| r.estimator != *e)
+    {
+        let got: Vec<&str> = rows.iter().map(|r| r.estimator.as_str()).collect();
+        return Err(fail(format!(
+            "returned rows for [{}], expected one per estimator [{}]",
+            got.join(","),
+            estimators.join(",")
+        )));
+    }
+    let (i, seed, point) = layout.unit(u);
+    for r in &mut rows {
+        r.throw = i;
+        r.seed = seed;
+        r.sweep_point = point.index;
+        r.swept.clone_from(&point.overrides);
+    }
+    let sidecars = objects
+        .iter()
+        .map(|o| sidecar::line(i, seed, point.index, o))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(fail)?;
+    Ok(UnitOutput { rows, sidecars })
+}
+
+/// throws.csv and the sidecars, buffered, as the writer appends units to them.
+struct Appender<'p> {
+    csv: BufWriter<File>,
+    csv_path: &'p Path,
+    sidecars: Vec<(BufWriter<File>, PathBuf)>,
+}
+
+impl<'p> Appender<'p> {
+    fn new(files: Outputs<'p>) -> Appender<'p> {
+        Appender {
+            csv: BufWriter::new(files.csv),
+            csv_path: files.csv_path,
+            sidecars: files
+                .sidecars
+                .into_iter()
+                .map(|(f, p)| (BufWriter::new(f), p))
+                .collect(),
+        }
+    }
+
+    /// Appends a checked unit: its sidecar lines, then its rows.
+    fn append(&mut self, unit: &UnitOutput) -> Result<(), StudyError> {
+        for ((w, p), text) in self.sidecars.iter_mut().zip(&unit.sidecars) {
+            w.write_all(text.as_bytes()).map_err(io_err(p))?;
+        }
+        for r in &unit.rows {
+            self.csv
+                .write_all(r.to_csv_line().as_bytes())
+                .map_err(io_err(self.csv_path))?;
+        }
+        Ok(())
+    }
+
+    /// Flushes and syncs every file, the sidecars first: a unit in throws.csv always
+    /// has its sidecar lines.
+    fn sync(&mut self) -> Result<(), StudyError> {
+        for (w, p) in &mut self.sidecars {
+            w.flush().map_err(io_err(p))?;
+            w.get_ref().sync_data().map_err(io_err(p))?;
+        }
+        let path = self.csv_path;
+        self.csv.flush().map_err(io_err(path))?;
+        self.csv.get_ref().sync_data().map_err(io_err(path))
+    }
 }
 
 /// How progress is shown.

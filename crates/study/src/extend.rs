@@ -6,10 +6,10 @@ use std::fs::File;
 use std::io::{BufWriter, Write as _};
 use std::path::Path;
 
-use crate::csvio::ThrowsReader;
-use crate::engine::{MANIFEST_FILE, THROWS_FILE, validate};
+use crate::csvio::{THROWS_FILE, ThrowsReader};
+use crate::engine::validate;
 use crate::error::io_err;
-use crate::manifest::{StudyManifest, finish_tmp};
+use crate::manifest::{MANIFEST_FILE, StudyManifest, finish_tmp};
 use crate::{Shard, StudyError, Summary, ThrowRow, throw_seed};
 
 /// Writes into `out` the whole study in `src` with, for each unit (throw × sweep point),

@@ -16,8 +16,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::csvio::ThrowsReader;
-use crate::engine::THROWS_FILE;
+use crate::csvio::{THROWS_FILE, ThrowsReader};
 use crate::require::Metric;
 use crate::stats::{GroupSummary, Grouper, Z_95, quantile_sorted, wilson_interval};
 use crate::{StudyError, Sweep};

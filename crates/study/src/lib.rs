@@ -37,13 +37,14 @@ mod sidecar;
 pub mod stats;
 mod sweep;
 
+pub use csvio::THROWS_FILE;
 pub use engine::{
-    FnRunner, MANIFEST_FILE, PROGRESS_LINE_EVERY, RunOptions, SUMMARY_FILE, StudyOutcome,
-    THROWS_FILE, ThrowFn, ThrowRunner, ThrowWorker, Unit, UnitOutput, run_study,
+    FnRunner, PROGRESS_LINE_EVERY, RunOptions, StudyOutcome, ThrowFn, ThrowRunner, ThrowWorker,
+    Unit, UnitOutput, run_study,
 };
 pub use error::StudyError;
 pub use extend::with_estimators;
-pub use manifest::{FORMAT_VERSION, StudyManifest, StudySpec};
+pub use manifest::{FORMAT_VERSION, MANIFEST_FILE, StudyManifest, StudySpec};
 pub use merge::{MergeOptions, merge, merge_with};
 /// The parquet crate, for readers of `throws.parquet` (tests, tools).
 #[cfg(feature = "parquet")]
@@ -52,7 +53,7 @@ pub use parquet;
 pub use parquet_out::{PARQUET_FILE, write_throws_parquet};
 pub use provenance::{Provenance, UNKNOWN};
 pub use report::{
-    MISSES_DIR, ThrowFigure, first_missed, miss_dir_name, report, summarize_dir,
+    MISSES_DIR, SUMMARY_FILE, ThrowFigure, first_missed, miss_dir_name, report, summarize_dir,
     write_passage_scatter, write_throw_figure,
 };
 pub use require::{Judgement, Requirement, judge};

@@ -9,6 +9,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::io_err;
 use crate::{Provenance, Shard, StudyError, Sweep};
 
+/// The name of the manifest.
+pub const MANIFEST_FILE: &str = "study.json";
+
 /// The version of the study folder layout (throws.csv columns, study.json and
 /// summary.json fields). 3: study.json and summary.json record their provenance.
 pub const FORMAT_VERSION: u32 = 3;
@@ -99,7 +102,7 @@ impl StudyManifest {
 
     /// Reads `dir/study.json`.
     pub fn read(dir: &Path) -> Result<StudyManifest, StudyError> {
-        let path = dir.join(crate::MANIFEST_FILE);
+        let path = dir.join(MANIFEST_FILE);
         let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
         serde_json::from_str(&text).map_err(|source| StudyError::Json { path, source })
     }
@@ -111,7 +114,7 @@ impl StudyManifest {
 
     /// Writes `dir/study.json` durably (temporary file, fsync, rename).
     pub(crate) fn write(&self, dir: &Path) -> Result<(), StudyError> {
-        let path = dir.join(crate::MANIFEST_FILE);
+        let path = dir.join(MANIFEST_FILE);
         let text = serde_json::to_string_pretty(self).map_err(|source| StudyError::Json {
             path: path.clone(),
             source,

@@ -24,10 +24,10 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::{SerializedColumnWriter, SerializedFileWriter};
 use parquet::schema::types::Type;
 
-use crate::csvio::ThrowsReader;
+use crate::csvio::{THROWS_FILE, ThrowsReader};
 use crate::error::io_err;
 use crate::row::{COLUMNS, ColumnKind, ColumnValue};
-use crate::{StudyError, THROWS_FILE, ThrowRow};
+use crate::{StudyError, ThrowRow};
 
 /// The file name, next to throws.csv.
 pub const PARQUET_FILE: &str = "throws.parquet";
