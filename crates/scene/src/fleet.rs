@@ -115,31 +115,6 @@ fn numbers_at(table: &toml::Value, key: &str, len: usize) -> Result<Vec<f64>, St
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The draws follow the stated rule: ChaCha8 seeded with the fleet's seed, stream k,
-    /// standard normals in the keys' sorted order.
-    #[test]
-    fn installation_draws_follow_the_seed_rule() {
-        let fleet = FleetSpec {
-            seed: 7,
-            spread_sd: Default::default(),
-            resolved_installation: None,
-        };
-        let mut a = installation_rng(&fleet, 3);
-        let mut b = ChaCha8Rng::seed_from_u64(7);
-        b.set_stream(3);
-        let x: f64 = StandardNormal.sample(&mut a);
-        let y: f64 = StandardNormal.sample(&mut b);
-        assert_eq!(x, y);
-        let mut c = installation_rng(&fleet, 4);
-        let z: f64 = StandardNormal.sample(&mut c);
-        assert_ne!(x, z, "another installation draws another error");
-    }
-}
-
 /// How far below a per-installation value its spread may reach and still be a valid
 /// draw: a spread with `value - SPREAD_REACH_SD * sd <= 0` on a quantity that must stay
 /// positive (a ball's mass, radius or drag) is refused (a normal draw passes 5 SD
@@ -377,4 +352,29 @@ pub fn observer_camera(s: &Scene) -> Option<Camera> {
             roll_rad: 0.0,
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The draws follow the stated rule: ChaCha8 seeded with the fleet's seed, stream k,
+    /// standard normals in the keys' sorted order.
+    #[test]
+    fn installation_draws_follow_the_seed_rule() {
+        let fleet = FleetSpec {
+            seed: 7,
+            spread_sd: Default::default(),
+            resolved_installation: None,
+        };
+        let mut a = installation_rng(&fleet, 3);
+        let mut b = ChaCha8Rng::seed_from_u64(7);
+        b.set_stream(3);
+        let x: f64 = StandardNormal.sample(&mut a);
+        let y: f64 = StandardNormal.sample(&mut b);
+        assert_eq!(x, y);
+        let mut c = installation_rng(&fleet, 4);
+        let z: f64 = StandardNormal.sample(&mut c);
+        assert_ne!(x, z, "another installation draws another error");
+    }
 }
