@@ -23,7 +23,7 @@ use rand_chacha::ChaCha8Rng;
 
 #[path = "fuzz/mutate.rs"]
 mod mutate;
-use mutate::{NASTY, Tally, cases, corpus, guarded, mutate, no_panic, pick, scaled};
+use mutate::{NASTY, Tally, cases, corpus, guarded, mutate, mutate_number, no_panic, pick, scaled};
 
 mod common;
 use common::{catchbench, made_dir, repo};
@@ -169,6 +169,246 @@ fn scene_text_mutations_are_rejected_with_a_position_or_fly() {
     t.print("scene text");
     assert_no_failures("scene text", &failures);
     assert!(t.rejected > 0 && t.accepted > 0, "{t:?}");
+}
+
+/// The sections whose numbers `scene_numbers_at_their_bounds_...` mutates, one after
+/// the other (`DEVICE` is the base scene's device table); a section reaches its
+/// sub-tables (`cameras.a` its intrinsics, pose and sensor).
+const SECTIONS: [&str; 13] = [
+    "world",
+    "object",
+    "air",
+    "launcher",
+    DEVICE,
+    "barriers",
+    "gate",
+    "gantry",
+    "stage",
+    "cameras.a",
+    "cameras.b",
+    "tracker",
+    "predictor",
+];
+const DEVICE: &str = "launcher.device";
+
+/// How the field mutations of one section went.
+#[derive(Debug, Default)]
+struct SectionTally {
+    refused: usize,
+    refused_by_dry_run: usize,
+    thrown: usize,
+}
+
+/// A rejected scene names, for every problem, its field and its line and column in the
+/// file (every mutation changes a value the file writes, so none is without a place).
+fn assert_located_strictly(err: &SceneError, path: &Path, text: &[u8]) {
+    assert_located(err, path, text, &[]);
+    let SceneError::Invalid { issues, .. } = err else {
+        panic!("not a scene file's problem: {err}");
+    };
+    for issue in issues {
+        assert!(
+            issue.field.is_some() && matches!(issue.location, Location::File { .. }),
+            "a problem without its field or place in the file: {err}"
+        );
+    }
+}
+
+/// Whether `check`'s dry run refused a value of the scene (a physics parameter) rather
+/// than what only the simulation shows: a device that stalls or misses the launch the
+/// cell is set up for, or a release spin too fast for the flight's step (which the
+/// device's swing or push gives, so no rule on the scene's values can see it).
+fn dry_run_refused_a_parameter(message: &str) -> bool {
+    message.contains("invalid physics parameter") && !message.contains("release spin")
+}
+
+/// One `--ideal` throw of an accepted scene, as a study runs it (the tracker's windows
+/// only), with the ground-truth calibration and, unless camera B is what changed,
+/// without camera B's strips; every estimator judges it. The renderer is shared while
+/// the static scene stays the same. Returns what went wrong, if anything.
+fn ideal_throw(
+    scene: &catchbench_scene::Scene,
+    seed: u64,
+    keep_b: bool,
+    gpu: &catchbench_render::GpuContext,
+    renderer: &mut Option<(
+        catchbench_render::SceneGeometry,
+        catchbench_render::Renderer,
+    )>,
+) -> Result<(), String> {
+    use catchbench_scene::EstimatorKind;
+    let mut s = scene.clone();
+    s.idealize();
+    s.cameras.a.calibration = "ground_truth".to_owned();
+    if let Some(b) = s.cameras.b.as_mut() {
+        b.observe_passage &= keep_b;
+    }
+    let geometry = catchbench_bench::render_geometry(&s);
+    if renderer.as_ref().is_none_or(|(g, _)| *g != geometry) {
+        let r = catchbench_render::Renderer::new(gpu, &geometry)
+            .map_err(|e| format!("the renderer refuses the scene: {e}"))?;
+        *renderer = Some((geometry, r));
+    }
+    let Some((_, r)) = renderer.as_mut() else {
+        unreachable!("a renderer was just made")
+    };
+    let estimators: Vec<_> = [EstimatorKind::Paper, EstimatorKind::Lsq, EstimatorKind::Ekf]
+        .into_iter()
+        .map(|k| catchbench_recorded::params::estimator_of(&s, k))
+        .collect();
+    let outcome = catchbench_bench::run_throw_estimators(
+        &s,
+        seed,
+        r,
+        catchbench_bench::ThrowOptions::STUDY,
+        &estimators,
+    )
+    .map_err(|e| format!("the throw fails: {e}"))?;
+    // An estimator that refuses its parameters gives no prediction, only a miss that
+    // says why (`invalid parameter: WHAT`; what refers to the data, not a parameter,
+    // is a sentence).
+    for r in &outcome.records {
+        if let Some(what) = r
+            .miss_detail
+            .as_deref()
+            .and_then(|d| d.strip_prefix("invalid parameter: "))
+            .filter(|what| !what.contains(' '))
+        {
+            return Err(format!("{} refuses its parameter {what}", r.estimator));
+        }
+    }
+    Ok(())
+}
+
+/// How one scene of the property below went.
+enum Verdict {
+    /// Refused with every problem's field, line and column.
+    Refused,
+    /// Refused by `check`'s dry run, for what only the simulation shows.
+    RefusedByDryRun,
+    /// Accepted, and its `--ideal` throw flew.
+    Thrown,
+}
+
+/// The renderer the accepted scenes share while their static scene stays the same.
+struct Throws {
+    gpu: catchbench_render::GpuContext,
+    renderer: Option<(
+        catchbench_render::SceneGeometry,
+        catchbench_render::Renderer,
+    )>,
+}
+
+/// One scene file of the property: refused at its fields' lines, refused by the dry
+/// run for what only the simulation shows, or flown ([`ideal_throw`]); anything else
+/// (a panic, a problem without its place, a stage refusing what the validator let
+/// through) is the error.
+fn number_case(
+    throws: &mut Throws,
+    path: &Path,
+    bytes: &[u8],
+    seed: u64,
+    keep_b: bool,
+) -> Result<Verdict, String> {
+    std::fs::write(path, bytes).unwrap();
+    let scene = match guarded("load_scene", bytes, || load_scene(path, &[]))? {
+        Err(e) => {
+            guarded("the rejection's checks", bytes, || {
+                assert_located_strictly(&e, path, bytes)
+            })?;
+            return Ok(Verdict::Refused);
+        }
+        Ok(scene) => scene,
+    };
+    if let Err(e) = guarded("dry_run", bytes, || catchbench_bench::dry_run(&scene))? {
+        let e = e.to_string();
+        if dry_run_refused_a_parameter(&e) {
+            return Err(format!(
+                "the validator let through what the dry run refuses: {e}"
+            ));
+        }
+        return Ok(Verdict::RefusedByDryRun);
+    }
+    guarded("the throw", bytes, || {
+        ideal_throw(&scene, seed, keep_b, &throws.gpu, &mut throws.renderer)
+    })?
+    .map_err(|e| format!("accepted, but {e}"))?;
+    Ok(Verdict::Thrown)
+}
+
+/// The property the validator keeps: a scene `check` accepts flies, and a scene a stage
+/// would refuse `check` refuses at the field's line. Every section's numbers (arrays
+/// and inline tables too) of both paper scenes, each set in turn at or around a bound
+/// (zero, signs, the extremes, nan and inf, one part in 10^9 off, powers of ten), a
+/// fifth of the cases with a second number changed anywhere, and the committed corpus
+/// (tests/fuzz-corpus/scene-numbers, the values a stage once refused behind the
+/// validator's back): each case is refused with its field, line and column, or refused
+/// by `check`'s dry run for what only the simulation shows, or flies one `--ideal`
+/// throw with every estimator, without a panic and without a stage refusing a parameter.
+#[test]
+fn scene_numbers_at_their_bounds_are_refused_at_their_line_or_fly() {
+    let t0 = std::time::Instant::now();
+    let dir = made_dir("fuzz_inputs", "numbers");
+    let texts: Vec<String> = SCENES
+        .iter()
+        .map(|s| std::fs::read_to_string(repo(s)).unwrap())
+        .collect();
+    let mut throws = Throws {
+        gpu: catchbench_render::GpuContext::new_blocking(
+            catchbench_render::BackendChoice::from_env().unwrap(),
+        )
+        .unwrap(),
+        renderer: None,
+    };
+    let mut failures = Vec::new();
+    for (name, bytes) in corpus("scene-numbers") {
+        let path = dir.join(&name);
+        match number_case(&mut throws, &path, &bytes, 1, true) {
+            Ok(Verdict::Refused) => {}
+            Ok(_) => failures.push(format!("corpus scene-numbers/{name}: not refused")),
+            Err(e) => failures.push(format!("corpus scene-numbers/{name}: {e}")),
+        }
+    }
+    let mut tally: Vec<SectionTally> = SECTIONS.iter().map(|_| SectionTally::default()).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(1717);
+    let n_cases = cases(1040);
+    for n in 0..n_cases {
+        let base = n % 2;
+        let k = (n / 2) % SECTIONS.len();
+        let device = ["launcher.device_a", "launcher.device_b"][base];
+        let section = SECTIONS[k].replace(DEVICE, device);
+        let (mut bytes, mut changed) = mutate_number(&mut rng, &texts[base], &[&section]).unwrap();
+        if rng.random_bool(0.2) {
+            let text = String::from_utf8(bytes).unwrap();
+            let other = pick(&mut rng, &SECTIONS).replace(DEVICE, device);
+            let (again, also) = mutate_number(&mut rng, &text, &[&other]).unwrap();
+            bytes = again;
+            changed = format!("{changed}, {also}");
+        }
+        let path = dir.join(format!("case{n}.toml"));
+        let keep_b = changed.contains("cameras.b");
+        match number_case(&mut throws, &path, &bytes, 1 + n as u64, keep_b) {
+            Ok(Verdict::Refused) => tally[k].refused += 1,
+            Ok(Verdict::RefusedByDryRun) => tally[k].refused_by_dry_run += 1,
+            Ok(Verdict::Thrown) => tally[k].thrown += 1,
+            Err(e) => failures.push(format!("case {n} ({}, {changed}): {e}", SCENES[base])),
+        }
+    }
+    for (section, t) in SECTIONS.iter().zip(&tally) {
+        eprintln!(
+            "fuzz scene numbers, {section}: {} refused at their line, {} by the dry run, {} thrown",
+            t.refused, t.refused_by_dry_run, t.thrown
+        );
+    }
+    eprintln!(
+        "fuzz scene numbers: {n_cases} cases in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    assert_no_failures("scene numbers", &failures);
+    // Every section is reached both ways: some of its values refused, some thrown.
+    for (section, t) in SECTIONS.iter().zip(&tally) {
+        assert!(t.refused > 0 && t.thrown > 0, "{section}: {t:?}");
+    }
 }
 
 /// Every dotted path of a scene's scalar and array values.

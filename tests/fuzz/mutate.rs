@@ -146,6 +146,143 @@ pub fn mutate(rng: &mut ChaCha8Rng, text: &str) -> Vec<u8> {
     (out.join("\n") + "\n").into_bytes()
 }
 
+/// A number's span in a line: where a TOML integer or float (or `inf`, `nan`) starts and
+/// ends, and whether it is an integer.
+fn numbers_in(value: &str) -> Vec<(usize, usize, bool)> {
+    let b = value.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        let starts = b[i].is_ascii_digit()
+            || (matches!(b[i], b'-' | b'+') && b.get(i + 1).is_some_and(u8::is_ascii_digit));
+        // Inside a word (a key of an inline table, `x_px`) a digit is no number.
+        let in_word = i > 0 && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_');
+        if !starts || in_word {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        i += 1;
+        while i < b.len() && (b[i].is_ascii_alphanumeric() || matches!(b[i], b'.' | b'_')) {
+            i += 1;
+        }
+        if i < b.len() && matches!(b[i], b'-' | b'+') && matches!(b[i - 1], b'e' | b'E') {
+            i += 1;
+            while i < b.len() && b[i].is_ascii_digit() {
+                i += 1;
+            }
+        }
+        let token = &value[start..i];
+        let integer = !token.contains(['.', 'e', 'E']);
+        out.push((start, i, integer));
+    }
+    out
+}
+
+/// A value at or around a bound of `v`: zero and its sign, the smallest and largest
+/// magnitudes, the non-numbers TOML allows, `v` negated, nudged by one part in 10^9 or
+/// one unit, and scaled by powers of 10. Integers stay integers (a count, a pixel).
+pub fn near_bound(rng: &mut ChaCha8Rng, v: f64, integer: bool) -> String {
+    if integer {
+        let i = v as i64;
+        let candidates = [
+            0,
+            1,
+            -1,
+            i - 1,
+            i + 1,
+            -i,
+            2 * i,
+            i / 2,
+            i.saturating_mul(1000),
+            i64::from(u32::MAX),
+            i64::from(u32::MAX) + 1,
+        ];
+        return pick(rng, &candidates).to_string();
+    }
+    let fixed = [
+        "0.0", "-0.0", "1e-300", "-1e-300", "5e-324", "1e300", "-1e300", "nan", "inf", "-inf",
+    ];
+    let factors = [
+        -1.0,
+        1.0 + 1e-9,
+        1.0 - 1e-9,
+        2.0,
+        0.5,
+        10.0,
+        0.1,
+        1e3,
+        1e-3,
+        1e6,
+        1e-6,
+    ];
+    match rng.random_range(0..3u32) {
+        0 => (*pick(rng, &fixed)).to_owned(),
+        1 => float_text(v * pick(rng, &factors)),
+        _ => float_text(v + pick(rng, &[1.0, -1.0, 1e-3, -1e-3])),
+    }
+}
+
+/// `x` as a TOML float that reads back as the very `x`.
+fn float_text(x: f64) -> String {
+    if x.is_nan() {
+        "nan".to_owned()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.to_owned()
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// One number of a scene's text replaced by a value at or around its bound
+/// ([`near_bound`]), in a table whose name starts with one of `sections` (`cameras.a`
+/// reaches `[cameras.a.sensor]`; the scene's top level is `""`): the numbers inside arrays
+/// and inline tables too. Returns the text and the dotted key of the line changed (its
+/// table and key), or none when those tables hold no number.
+pub fn mutate_number(
+    rng: &mut ChaCha8Rng,
+    text: &str,
+    sections: &[&str],
+) -> Option<(Vec<u8>, String)> {
+    let mut table = String::new();
+    let mut found = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let code = line.split('#').next().unwrap_or("");
+        let t = code.trim();
+        if let Some(name) = t.strip_prefix('[') {
+            table = name.trim_end_matches(']').trim().to_owned();
+            continue;
+        }
+        let Some((key, value)) = code.split_once('=') else {
+            continue;
+        };
+        let in_sections = sections
+            .iter()
+            .any(|s| table == *s || table.starts_with(&format!("{s}.")));
+        if !in_sections {
+            continue;
+        }
+        let at = key.len() + 1;
+        for (a, b, integer) in numbers_in(value) {
+            let dotted = if table.is_empty() {
+                key.trim().to_owned()
+            } else {
+                format!("{table}.{}", key.trim())
+            };
+            found.push((i, at + a, at + b, integer, dotted));
+        }
+    }
+    if found.is_empty() {
+        return None;
+    }
+    let (i, a, b, integer, dotted) = pick(rng, &found).clone();
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let old: f64 = lines[i][a..b].replace('_', "").parse().unwrap_or(1.0);
+    let new = near_bound(rng, old, integer);
+    lines[i].replace_range(a..b, &new);
+    Some(((lines.join("\n") + "\n").into_bytes(), dotted))
+}
+
 /// Tallies of one target.
 #[derive(Debug, Default)]
 pub struct Tally {

@@ -28,20 +28,43 @@ pub struct AxisLimits {
 }
 
 impl AxisLimits {
-    /// Checks that the limits are finite, positive and ordered.
+    /// Checks that the limits are finite, positive and ordered: none of
+    /// [`AxisLimits::problems`].
     pub fn validate(&self, axis: &'static str) -> Result<(), ControlError> {
-        let ok = self.accel_max_m_s2.is_finite()
-            && self.accel_max_m_s2 > 0.0
-            && self.vel_max_m_s.is_finite()
-            && self.vel_max_m_s > 0.0
-            && self.min_m.is_finite()
-            && self.max_m.is_finite()
-            && self.min_m <= self.max_m;
-        if ok {
+        if self.problems().is_empty() {
             Ok(())
         } else {
             Err(ControlError::InvalidLimits { axis })
         }
+    }
+
+    /// What the planner refuses of the limits: each problem's field and why; none when
+    /// moves can be planned.
+    pub fn problems(&self) -> Vec<(&'static str, String)> {
+        let mut out = Vec::new();
+        for (name, v) in [
+            ("accel_max_m_s2", self.accel_max_m_s2),
+            ("vel_max_m_s", self.vel_max_m_s),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                out.push((name, format!("must be a positive number, got {v}")));
+            }
+        }
+        for (name, v) in [("min_m", self.min_m), ("max_m", self.max_m)] {
+            if !v.is_finite() {
+                out.push((name, format!("must be finite, got {v}")));
+            }
+        }
+        if self.min_m > self.max_m {
+            out.push((
+                "min_m",
+                format!(
+                    "the workspace is inverted: min_m = {} > max_m = {}",
+                    self.min_m, self.max_m
+                ),
+            ));
+        }
+        out
     }
 
     /// Clamps a target into `[min_m, max_m]`; returns the clamped value and whether it moved.

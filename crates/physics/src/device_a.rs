@@ -26,6 +26,7 @@
 //! `release_timing_sd_s`, `lateral_wobble_sd_rad`.
 
 use crate::PhysicsError;
+use crate::rules::{Problem, gravity_problems, refuse_first, sign_problems};
 use crate::throwing::Throwing;
 
 /// Half the side of the arm's square cross-section, m (a 20 x 20 mm aluminium bar).
@@ -145,52 +146,42 @@ impl DeviceAParams {
         (2.0 * ke / self.inertia_about_pivot_kg_m2()).sqrt() * self.device.arm_length_m
     }
 
-    /// Checks the object and the device (the launch does so first).
+    /// Checks the object, the device and the gravity (the launch does so first).
     pub fn validate(&self) -> Result<(), PhysicsError> {
         self.object.validate()?;
+        refuse_first(self.device.problems())?;
+        refuse_first(gravity_problems(self.gravity_m_s2))
+    }
+}
+
+impl DeviceA {
+    /// What the swing (`launch_device_a`) refuses of the device's own parameters: each
+    /// problem's field (`stop_overtravel_rad`, ...) and why; none when it can swing.
+    pub fn problems(&self) -> Vec<Problem> {
         let positive = [
-            ("arm_length_m", self.device.arm_length_m),
-            ("arm_bar_length_m", self.device.arm_bar_length_m),
-            ("arm_mass_kg", self.device.arm_mass_kg),
-            ("sweep_rad", self.device.sweep_rad),
-            (
-                "spring_stiffness_n_m_rad",
-                self.device.spring_stiffness_n_m_rad,
-            ),
-            ("stop_overtravel_rad", self.device.stop_overtravel_rad),
-            ("dt_s", self.device.dt_s),
+            ("arm_length_m", self.arm_length_m),
+            ("arm_bar_length_m", self.arm_bar_length_m),
+            ("arm_mass_kg", self.arm_mass_kg),
+            ("sweep_rad", self.sweep_rad),
+            ("spring_stiffness_n_m_rad", self.spring_stiffness_n_m_rad),
+            ("stop_overtravel_rad", self.stop_overtravel_rad),
+            ("dt_s", self.dt_s),
         ];
         let non_negative = [
-            ("spring_preload_rad", self.device.spring_preload_rad),
-            ("bearing_friction_n_m", self.device.bearing_friction_n_m),
-            ("spring_energy_sd_rel", self.device.spring_energy_sd_rel),
-            ("release_timing_sd_s", self.device.release_timing_sd_s),
-            ("lateral_wobble_sd_rad", self.device.lateral_wobble_sd_rad),
-            ("gravity_m_s2", self.gravity_m_s2),
+            ("spring_preload_rad", self.spring_preload_rad),
+            ("bearing_friction_n_m", self.bearing_friction_n_m),
+            ("spring_energy_sd_rel", self.spring_energy_sd_rel),
+            ("release_timing_sd_s", self.release_timing_sd_s),
+            ("lateral_wobble_sd_rad", self.lateral_wobble_sd_rad),
         ];
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(PhysicsError::InvalidParameter {
-                    name,
-                    reason: format!("must be a positive number, got {v}"),
-                });
-            }
+        let mut out = sign_problems(&positive, &non_negative);
+        if self.arm_length_m > self.arm_bar_length_m {
+            out.push((
+                "arm_length_m",
+                "the cup must sit on the bar (arm_length_m <= arm_bar_length_m)".into(),
+            ));
         }
-        for (name, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(PhysicsError::InvalidParameter {
-                    name,
-                    reason: format!("must be a non-negative number, got {v}"),
-                });
-            }
-        }
-        if self.device.arm_length_m > self.device.arm_bar_length_m {
-            return Err(PhysicsError::InvalidParameter {
-                name: "arm_length_m",
-                reason: "the cup must sit on the bar (arm_length_m <= arm_bar_length_m)".into(),
-            });
-        }
-        Ok(())
+        out
     }
 }
 

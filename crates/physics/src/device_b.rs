@@ -25,6 +25,7 @@
 //! `latch_jitter_sd_s`, `ram_face_offset_sd_m`, `rail_play_sd_rad`.
 
 use crate::PhysicsError;
+use crate::rules::{Problem, gravity_problems, refuse_first, sign_problems};
 use crate::throwing::Throwing;
 
 /// Device B: a spring ram on a guide rail, as a scene writes it under `[launcher.device_b]`: the device's own
@@ -136,51 +137,44 @@ impl DeviceBParams {
             .sqrt()
     }
 
-    /// Checks the object and the device (the launch does so first).
+    /// Checks the object, the device and the gravity (the launch does so first).
     pub fn validate(&self) -> Result<(), PhysicsError> {
         self.object.validate()?;
+        refuse_first(self.device.problems())?;
+        refuse_first(gravity_problems(self.gravity_m_s2))
+    }
+}
+
+impl DeviceB {
+    /// What the push (`launch_device_b`) refuses of the device's own parameters: each
+    /// problem's field (`stroke_m`, ...) and why; none when it can push.
+    pub fn problems(&self) -> Vec<Problem> {
         let positive = [
-            ("ram_mass_kg", self.device.ram_mass_kg),
-            ("spring_stiffness_n_m", self.device.spring_stiffness_n_m),
-            ("spring_compression_m", self.device.spring_compression_m),
-            ("stroke_m", self.device.stroke_m),
-            ("ram_face_radius_m", self.device.ram_face_radius_m),
-            ("dt_s", self.device.dt_s),
+            ("ram_mass_kg", self.ram_mass_kg),
+            ("spring_stiffness_n_m", self.spring_stiffness_n_m),
+            ("spring_compression_m", self.spring_compression_m),
+            ("stroke_m", self.stroke_m),
+            ("ram_face_radius_m", self.ram_face_radius_m),
+            ("dt_s", self.dt_s),
         ];
         let non_negative = [
-            ("rail_run_out_m", self.device.rail_run_out_m),
-            ("ram_face_friction", self.device.ram_face_friction),
-            ("rail_friction", self.device.rail_friction),
-            ("latch_delay_s", self.device.latch_delay_s),
-            ("latch_jitter_sd_s", self.device.latch_jitter_sd_s),
-            ("spring_energy_sd_rel", self.device.spring_energy_sd_rel),
-            ("ram_face_offset_sd_m", self.device.ram_face_offset_sd_m),
-            ("rail_play_sd_rad", self.device.rail_play_sd_rad),
-            ("gravity_m_s2", self.gravity_m_s2),
+            ("rail_run_out_m", self.rail_run_out_m),
+            ("ram_face_friction", self.ram_face_friction),
+            ("rail_friction", self.rail_friction),
+            ("latch_delay_s", self.latch_delay_s),
+            ("latch_jitter_sd_s", self.latch_jitter_sd_s),
+            ("spring_energy_sd_rel", self.spring_energy_sd_rel),
+            ("ram_face_offset_sd_m", self.ram_face_offset_sd_m),
+            ("rail_play_sd_rad", self.rail_play_sd_rad),
         ];
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(PhysicsError::InvalidParameter {
-                    name,
-                    reason: format!("must be a positive number, got {v}"),
-                });
-            }
+        let mut out = sign_problems(&positive, &non_negative);
+        if self.stroke_m > self.spring_compression_m {
+            out.push((
+                "stroke_m",
+                "the spring must still push at the end stop (stroke <= compression)".into(),
+            ));
         }
-        for (name, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(PhysicsError::InvalidParameter {
-                    name,
-                    reason: format!("must be a non-negative number, got {v}"),
-                });
-            }
-        }
-        if self.device.stroke_m > self.device.spring_compression_m {
-            return Err(PhysicsError::InvalidParameter {
-                name: "stroke_m",
-                reason: "the spring must still push at the end stop (stroke <= compression)".into(),
-            });
-        }
-        Ok(())
+        out
     }
 }
 

@@ -25,6 +25,7 @@ mod flight;
 mod object;
 #[cfg(feature = "world")]
 mod object_flight;
+mod rules;
 mod throwing;
 
 pub use air::{AIR_VISCOSITY_PA_S, Turbulence, TurbulenceModel, lift_coefficient, magnus_force};
@@ -43,6 +44,7 @@ pub use object::{ObjectKind, ObjectParams, TENNIS_WALL_M};
 pub use object_flight::{
     AirEffects, DEFAULT_SPIN_DECAY, ObjectFlightParams, Release, aero_force, simulate_object_flight,
 };
+pub use rules::{Problem, flight_problems, gravity_problems};
 pub use throwing::Throwing;
 
 /// Errors of the physics stage.

@@ -11,6 +11,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::PhysicsError;
+use crate::rules::{Problem, refuse_first, sign_problems};
 
 #[cfg(feature = "world")]
 mod collider;
@@ -130,34 +131,36 @@ impl ObjectParams {
         self.kind.is_sphere()
     }
 
-    /// Checks sizes and mass.
+    /// Checks sizes and mass: the first of [`ObjectParams::problems`].
     pub fn validate(&self) -> Result<(), PhysicsError> {
-        let bad = |name, reason: &str| {
-            Err(PhysicsError::InvalidParameter {
-                name,
-                reason: reason.to_owned(),
-            })
-        };
-        if !(self.mass_kg.is_finite() && self.mass_kg > 0.0) {
-            return bad("object.mass_kg", "must be a positive number");
-        }
+        refuse_first(self.problems())
+    }
+
+    /// What the launches and the flight refuse of the object: each problem's field
+    /// (`object.mass_kg`, ...) and why; none when it can fly.
+    pub fn problems(&self) -> Vec<Problem> {
         let needs_r = !matches!(self.kind, ObjectKind::Cube);
         let needs_l = matches!(self.kind, ObjectKind::Cube | ObjectKind::Cylinder);
-        if needs_r && !(self.radius_m.is_finite() && self.radius_m > 0.0) {
-            return bad("object.radius_m", "must be a positive number");
+        let mut positive = vec![("object.mass_kg", self.mass_kg)];
+        if needs_r {
+            positive.push(("object.radius_m", self.radius_m));
         }
-        if needs_l && !(self.length_m.is_finite() && self.length_m > 0.0) {
-            return bad("object.length_m", "must be a positive number");
+        if needs_l {
+            positive.push(("object.length_m", self.length_m));
         }
+        let mut out = sign_problems(
+            &positive,
+            &[("object.drag_coefficient", self.drag_coefficient)],
+        );
         if let Some(w) = self.shell_wall_m
             && !(w.is_finite() && w > 0.0 && w <= self.radius_m)
         {
-            return bad("object.shell_wall_m", "must be in (0, radius_m]");
+            out.push((
+                "object.shell_wall_m",
+                format!("must be in (0, radius_m], got {w}"),
+            ));
         }
-        if !(self.drag_coefficient.is_finite() && self.drag_coefficient >= 0.0) {
-            return bad("object.drag_coefficient", "must be a non-negative number");
-        }
-        Ok(())
+        out
     }
 
     /// Principal moments of inertia about the centre, in the body frame, kg m^2.

@@ -13,6 +13,7 @@ use crate::PhysicsError;
 use crate::air::{Turbulence, TurbulenceModel, magnus_force, side_force};
 use crate::flight::{Flight, GatePass, State, Termination, from_glam, gate_crossing, to_glam};
 use crate::object::ObjectParams;
+use crate::rules::{flight_problems, refuse_first};
 
 /// The state an object leaves a device with, at the acceleration endpoint.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -137,18 +138,11 @@ const MAX_ROTATION_PER_STEP_RAD: f64 = 0.9 * std::f64::consts::FRAC_PI_4;
 
 fn check(p: &ObjectFlightParams) -> Result<(), PhysicsError> {
     p.object.validate()?;
-    let bad = |name, reason: &str| {
-        Err(PhysicsError::InvalidParameter {
-            name,
-            reason: reason.to_owned(),
-        })
-    };
-    if !(p.dt_s.is_finite() && p.dt_s > 0.0) {
-        return bad("dt_s", "must be a positive number");
-    }
-    if !(p.max_flight_s.is_finite() && p.max_flight_s > 0.0) {
-        return bad("max_flight_s", "must be a positive number");
-    }
+    refuse_first(flight_problems(
+        p.dt_s,
+        p.max_flight_s,
+        p.effects.turbulence.as_ref(),
+    ))?;
     let r = &p.release;
     if r.position_m
         .iter()
@@ -157,7 +151,10 @@ fn check(p: &ObjectFlightParams) -> Result<(), PhysicsError> {
         .chain(&r.rotation_xyzw)
         .any(|x| !x.is_finite())
     {
-        return bad("release", "must be finite");
+        return Err(PhysicsError::InvalidParameter {
+            name: "release",
+            reason: "must be finite".to_owned(),
+        });
     }
     // rapier caps a body's rotation per step at pi/4 (it clamps |omega| to
     // pi / (4 h)): refuse a step that would silently slow the spin (spin only decays
@@ -176,12 +173,34 @@ fn check(p: &ObjectFlightParams) -> Result<(), PhysicsError> {
             ),
         });
     }
-    if let Some(t) = p.effects.turbulence
-        && !(t.correlation_s.is_finite() && t.correlation_s > 0.0)
-    {
-        return bad("turbulence.correlation_s", "must be a positive number");
-    }
     Ok(())
+}
+
+/// The turbulent side-force coefficients at velocity `v`: the unit process scaled by the
+/// RMS at this Reynolds number (none without turbulence).
+fn turbulence_coefficients(
+    p: &ObjectFlightParams,
+    turb: Option<&(TurbulenceModel, Turbulence)>,
+    v: &Vector3<f64>,
+) -> Option<[f64; 2]> {
+    let length = p.object.characteristic_length_m();
+    turb.map(|(model, unit)| {
+        let re = model.reynolds(p.density_kg_m3, v.norm(), length);
+        let s = model.coefficient_rms(re);
+        let [a, b] = unit.coefficients();
+        [a * s, b * s]
+    })
+}
+
+/// The spin-decay torque at velocity `v` and spin `w` (zero without spin decay).
+fn spin_decay_torque(p: &ObjectFlightParams, v: &Vector3<f64>, w: &Vector3<f64>) -> Vector3<f64> {
+    match p.effects.spin_decay {
+        Some(cm) => {
+            let r = p.object.spin_radius_m();
+            -w * (0.5 * p.density_kg_m3 * p.object.reference_area_m2() * r * r * cm * v.norm())
+        }
+        None => Vector3::zeros(),
+    }
 }
 
 /// Simulates one object's flight in a rapier world, from release to the gate.
@@ -213,24 +232,10 @@ pub fn simulate_object_flight<R: Rng + ?Sized>(
         .effects
         .turbulence
         .map(|t| (t, Turbulence::new(1.0, t.correlation_s, rng)));
-    let length = p.object.characteristic_length_m();
     let coeffs = |turb: &Option<(TurbulenceModel, Turbulence)>, v: &Vector3<f64>| {
-        turb.as_ref().map(|(model, unit)| {
-            let re = model.reynolds(p.density_kg_m3, v.norm(), length);
-            let s = model.coefficient_rms(re);
-            let [a, b] = unit.coefficients();
-            [a * s, b * s]
-        })
+        turbulence_coefficients(p, turb.as_ref(), v)
     };
-    let torque_at = |v: &Vector3<f64>, w: &Vector3<f64>| -> Vector3<f64> {
-        match p.effects.spin_decay {
-            Some(cm) => {
-                let r = p.object.spin_radius_m();
-                -w * (0.5 * p.density_kg_m3 * p.object.reference_area_m2() * r * r * cm * v.norm())
-            }
-            None => Vector3::zeros(),
-        }
-    };
+    let torque_at = |v: &Vector3<f64>, w: &Vector3<f64>| spin_decay_torque(p, v, w);
 
     let mut a_n = gravity + aero_force(p, &v0, &w0, &q0, coeffs(&turbulence, &v0)) / m;
     let v_half = v0 - a_n * (0.5 * h);

@@ -4,7 +4,7 @@
 //! once from the scene.
 
 use crate::model::{DEFAULT_RK4_STEP_S, FlightModel, PaperFlight, TENNIS_BALL_RADIUS_M};
-use crate::{Measurements, PredictError, check_finite};
+use crate::{Measurements, PredictError, check_finite, first_problem};
 
 /// The paper's throw distance (Section I: 3 m), the default gripper plane, m.
 pub const DEFAULT_GRIPPER_PLANE_X_M: f64 = 3.0;
@@ -66,30 +66,53 @@ impl Default for Geometry {
 
 impl Geometry {
     /// Checks the flight model, the launch point and the gripper plane (what `paper`
-    /// uses).
+    /// uses): the first of [`Geometry::flight_problems`].
     pub fn validate_flight(&self) -> Result<(), PredictError> {
-        self.flight().validate()?;
-        check_finite(&self.launch_point_m, "launch_point_m")?;
-        check_finite(&[self.gripper_plane_x_m], "gripper_plane_x_m")
+        first_problem(self.flight_problems())
     }
 
-    /// Checks everything, the barriers included (what `lsq` and `ekf` use).
+    /// Checks everything, the barriers included (what `lsq` and `ekf` use): the first of
+    /// [`Geometry::problems`].
     pub fn validate(&self) -> Result<(), PredictError> {
-        self.validate_flight()?;
+        first_problem(self.problems())
+    }
+
+    /// What `paper` refuses of the set-up: the flight model's and the step's problems,
+    /// a launch point or gripper plane that is not finite; each names its field.
+    pub fn flight_problems(&self) -> Vec<PredictError> {
+        let mut out = self.flight().problems();
+        out.extend(check_finite(&self.launch_point_m, "launch_point_m").err());
+        out.extend(check_finite(&[self.gripper_plane_x_m], "gripper_plane_x_m").err());
+        out
+    }
+
+    /// What `lsq` and `ekf` refuse of the set-up: [`Geometry::flight_problems`], then
+    /// the barrier speed's SD and the barriers (the first must lie more than the
+    /// object's radius beyond the launch point, where the centre is at its break).
+    pub fn problems(&self) -> Vec<PredictError> {
+        let mut out = self.flight_problems();
         let positive = [
             ("v0_sigma_m_s", self.v0_sigma_m_s),
             ("barrier_spacing_m", self.barrier_spacing_m),
         ];
-        if let Some((what, _)) = positive.iter().find(|(_, x)| !(x.is_finite() && *x > 0.0)) {
-            return Err(PredictError::InvalidParameter { what });
+        out.extend(
+            positive
+                .into_iter()
+                .filter(|(_, x)| !(x.is_finite() && *x > 0.0))
+                .map(|(what, _)| PredictError::InvalidParameter { what }),
+        );
+        if !(self.object_radius_m.is_finite() && self.object_radius_m >= 0.0) {
+            out.push(PredictError::InvalidParameter {
+                what: "object_radius_m",
+            });
         }
         let (s1, _) = self.barrier_offsets();
-        if !(s1.is_finite() && s1 > 0.0 && self.object_radius_m >= 0.0) {
-            return Err(PredictError::InvalidParameter {
+        if !(s1.is_finite() && s1 > 0.0) {
+            out.push(PredictError::InvalidParameter {
                 what: "barrier_first_m",
             });
         }
-        Ok(())
+        out
     }
 
     /// The 1-D integrators of the model (eq. 3, 4, 13).

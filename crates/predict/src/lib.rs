@@ -195,6 +195,11 @@ pub(crate) fn check_detections(m: &Measurements) -> Result<(), PredictError> {
 }
 
 /// Checks a launch point / plane parameter for finiteness.
+/// The first of a parameter check's `problems` as its error.
+pub(crate) fn first_problem(problems: Vec<PredictError>) -> Result<(), PredictError> {
+    problems.into_iter().next().map_or(Ok(()), Err)
+}
+
 pub(crate) fn check_finite(values: &[f64], what: &'static str) -> Result<(), PredictError> {
     if values.iter().all(|x| x.is_finite()) {
         Ok(())

@@ -1,6 +1,6 @@
 //! The paper's flight model: eq. 3 along X, eq. 13 along Z, integrated by fixed-step RK4.
 
-use crate::PredictError;
+use crate::{PredictError, first_problem};
 
 /// The paper's air density, as printed (Section IV-C: "1.294 kg/m^3 at 20 C"); real air
 /// at 20 C is about 1.204 kg/m^3. The mismatch is deliberate (docs/paper-readings.md).
@@ -67,8 +67,15 @@ impl FlightModel {
         self.k() / self.mass_kg
     }
 
-    /// Checks the parameters are finite, the mass positive and the rest non-negative.
+    /// Checks the parameters are finite, the mass positive and the rest non-negative:
+    /// the first of [`FlightModel::problems`].
     pub fn validate(&self) -> Result<(), PredictError> {
+        first_problem(self.problems())
+    }
+
+    /// What the estimators refuse of the model, each a [`PredictError::InvalidParameter`]
+    /// naming its field; none when it can be integrated.
+    pub fn problems(&self) -> Vec<PredictError> {
         let checks = [
             ("mass_kg", self.mass_kg.is_finite() && self.mass_kg > 0.0),
             (
@@ -85,10 +92,11 @@ impl FlightModel {
             ),
             ("gravity_m_s2", self.gravity_m_s2.is_finite()),
         ];
-        match checks.iter().find(|(_, ok)| !ok) {
-            Some((what, _)) => Err(PredictError::InvalidParameter { what }),
-            None => Ok(()),
-        }
+        checks
+            .into_iter()
+            .filter(|&(_, ok)| !ok)
+            .map(|(what, _)| PredictError::InvalidParameter { what })
+            .collect()
     }
 }
 
@@ -147,13 +155,18 @@ impl PaperFlight {
         Self { model, rk4_step_s }
     }
 
-    /// Checks the model and the step.
+    /// Checks the model and the step: the first of [`PaperFlight::problems`].
     pub fn validate(&self) -> Result<(), PredictError> {
-        self.model.validate()?;
+        first_problem(self.problems())
+    }
+
+    /// What the integrators refuse: the model's problems, then the step's.
+    pub fn problems(&self) -> Vec<PredictError> {
+        let mut out = self.model.problems();
         if !(self.rk4_step_s.is_finite() && self.rk4_step_s > 0.0) {
-            return Err(PredictError::InvalidParameter { what: "rk4_step_s" });
+            out.push(PredictError::InvalidParameter { what: "rk4_step_s" });
         }
-        Ok(())
+        out
     }
 
     fn x_accel(&self) -> impl Fn(f64) -> f64 + Copy {

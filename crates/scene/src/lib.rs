@@ -6,6 +6,7 @@
 
 mod inherit;
 mod load;
+mod stages;
 mod types;
 mod validate;
 

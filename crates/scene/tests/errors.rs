@@ -22,7 +22,7 @@ fn edit(text: &str, section: &str, prefix: &str, new: &str) -> (String, usize) {
     let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
     let start = lines
         .iter()
-        .position(|l| l.trim() == section)
+        .position(|l| l.split('#').next().unwrap_or("").trim() == section)
         .unwrap_or_else(|| panic!("no {section}"));
     let i = (start..lines.len())
         .find(|&i| lines[i].starts_with(prefix))
@@ -378,4 +378,75 @@ fn window_readout_without_a_tracker_window() {
     assert!(err.contains("cameras.a.readout"), "{err}");
     let window = parse_override("cameras.a.readout=\"window\"").unwrap();
     assert!(load_scene_str(&paper, &path, &[window]).is_ok());
+}
+
+/// What a stage refuses, the validator refuses at the line that set it (the stage's own
+/// check, asked by the validator): values each in the scene's range, which the physics'
+/// swing, the physics' push or the estimators refuse.
+#[test]
+fn a_hard_stop_without_overtravel_is_refused_at_its_line() {
+    // The swing's joint needs room beyond the release angle (a positive overtravel).
+    assert_error(
+        "overtravel",
+        "[launcher.device_a]",
+        "stop_overtravel_rad",
+        "stop_overtravel_rad = 0.0",
+        "launcher.device_a.stop_overtravel_rad",
+    );
+}
+
+#[test]
+fn a_stroke_longer_than_the_spring_compression_is_refused_at_its_line() {
+    // Compression 0.5 mm, stroke 1 mm: the spring would pull the ram back at its stop.
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-device-b.toml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let (text, _) = edit(
+        &text,
+        "[launcher.device_b]",
+        "spring_compression_m",
+        "spring_compression_m = 0.0005",
+    );
+    let (text, line) = edit(&text, "[launcher.device_b]", "stroke_m", "stroke_m = 0.001");
+    let err = load_scene_str(&text, &p, &[])
+        .expect_err("a stroke beyond the compression")
+        .to_string();
+    let loc = format!("{}:{line}:", p.display());
+    assert!(err.contains(&loc), "expected `{loc}` in:\n{err}");
+    assert!(err.contains("launcher.device_b.stroke_m"), "{err}");
+    assert!(err.contains("stroke <= compression"), "{err}");
+}
+
+#[test]
+fn a_first_barrier_within_the_balls_radius_is_refused_at_its_line() {
+    // 30 mm: the 32.5 mm ball's centre is still behind the launch point when its front
+    // breaks the first beam, and the lsq and ekf estimators refuse that set-up.
+    assert_error(
+        "first_barrier",
+        "[barriers]",
+        "first_after_release_m",
+        "first_after_release_m = 0.03",
+        "barriers.first_after_release_m",
+    );
+}
+
+/// One message per field: a value outside the scene's range that a stage refuses too is
+/// named once, with the scene's range.
+#[test]
+fn a_value_both_the_scene_and_a_stage_refuse_is_named_once() {
+    let (text, path) = paper_scene();
+    let (text, _) = edit(
+        &text,
+        "[launcher.device_a]",
+        "arm_mass_kg",
+        "arm_mass_kg = 0.0",
+    );
+    let err = load_scene_str(&text, &path, &[])
+        .expect_err("a massless arm")
+        .to_string();
+    assert_eq!(
+        err.matches("launcher.device_a.arm_mass_kg").count(),
+        1,
+        "{err}"
+    );
+    assert!(err.contains("must lie in [0.001, 100] kg"), "{err}");
 }

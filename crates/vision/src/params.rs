@@ -1,5 +1,8 @@
 //! Tracker parameters, the predictor's hint and the detection.
 
+use crate::error::VisionError;
+use crate::steps::LogKernel;
+
 /// Where each edge point votes (notes: "one-sided vs two-sided vote").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum VoteMode {
@@ -92,6 +95,65 @@ impl TrackerParams {
             compensate_background_offset: false,
             ..Self::default()
         }
+    }
+
+    /// What the tracker ([`crate::Tracker::detect`]) refuses of these parameters, each a
+    /// [`VisionError::InvalidParam`] naming its field; none when it can track.
+    pub fn problems(&self) -> Vec<VisionError> {
+        let sigma = LogKernel::new(self.log_sigma_px).err();
+        self.range_problems().chain(sigma).collect()
+    }
+
+    /// The problems of every field but the LoG's sigma (the tracker builds its kernel
+    /// once, and that refuses the sigma).
+    pub(crate) fn range_problems(&self) -> impl Iterator<Item = VisionError> {
+        let p = self;
+        let checks: [(&'static str, f64, bool, &'static str); 6] = [
+            (
+                "motion_threshold_dn",
+                p.motion_threshold_dn,
+                (1.0..=255.0).contains(&p.motion_threshold_dn),
+                "1 ..= 255 DN",
+            ),
+            (
+                "edge_threshold_dn",
+                p.edge_threshold_dn,
+                p.edge_threshold_dn.is_finite() && p.edge_threshold_dn >= 0.0,
+                ">= 0",
+            ),
+            (
+                "sample_fraction",
+                p.sample_fraction,
+                p.sample_fraction > 0.0 && p.sample_fraction <= 1.0,
+                "(0, 1]",
+            ),
+            (
+                "min_confidence",
+                p.min_confidence,
+                (0.0..=1.0).contains(&p.min_confidence),
+                "[0, 1]",
+            ),
+            (
+                "box_radius_px",
+                f64::from(p.box_radius_px),
+                p.box_radius_px <= 16,
+                "0 ..= 16 px",
+            ),
+            (
+                "circle_fit_band_px",
+                p.circle_fit_band_px,
+                p.circle_fit_band_px > 0.0 && p.circle_fit_band_px <= 50.0,
+                "(0, 50] px",
+            ),
+        ];
+        checks
+            .into_iter()
+            .filter(|&(_, _, ok, _)| !ok)
+            .map(|(name, value, _, expected)| VisionError::InvalidParam {
+                name,
+                value,
+                expected,
+            })
     }
 }
 

@@ -894,6 +894,15 @@ fn bbox_over_rows(
     ))
 }
 
+/// The LoG's sigma `sigma_px` out of the kernel's range (0.5-5 px).
+pub(crate) fn log_sigma_problem(sigma_px: f64) -> VisionError {
+    VisionError::InvalidParam {
+        name: "log_sigma_px",
+        value: sigma_px,
+        expected: "0.5 ..= 5.0 px",
+    }
+}
+
 /// Separable Laplacian-of-Gaussian kernels: `LoG = G''(x) G(y) + G(x) G''(y)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LogKernel {
@@ -907,11 +916,7 @@ impl LogKernel {
     /// `G''` to 0 with second moment 2, so a quadratic `a x²` gives exactly `2a`.
     pub fn new(sigma_px: f64) -> Result<Self, VisionError> {
         if !(0.5..=5.0).contains(&sigma_px) {
-            return Err(VisionError::InvalidParam {
-                name: "log_sigma_px",
-                value: sigma_px,
-                expected: "0.5 ..= 5.0 px",
-            });
+            return Err(log_sigma_problem(sigma_px));
         }
         let radius =
             ((KERNEL_HALF_WIDTH_SIGMA * sigma_px).ceil() as usize).clamp(1, MAX_KERNEL_RADIUS_PX);

@@ -7,7 +7,9 @@ use catchbench_camera::Frame;
 use crate::error::VisionError;
 use crate::params::{Detection, Hint, Refine, TrackerParams};
 use crate::refine::{Circle, parabolic_peak, robust_circle_fit};
-use crate::steps::{self, AccGeometry, Crossing, EDGE_MASK_BOUNDARY_RADIUS_PX, LogKernel, Rect};
+use crate::steps::{
+    self, AccGeometry, Crossing, EDGE_MASK_BOUNDARY_RADIUS_PX, LogKernel, Rect, log_sigma_problem,
+};
 
 /// Edge pixels a clean circle of radius r gives, per px of radius. Zero crossings between
 /// 4-neighbours mark about `8 r` pixel pairs (each row and each column crosses the
@@ -120,61 +122,12 @@ impl Tracker {
     }
 
     fn check_params(&self) -> Result<&LogKernel, VisionError> {
-        let p = &self.params;
-        let checks: [(&'static str, f64, bool, &'static str); 6] = [
-            (
-                "motion_threshold_dn",
-                p.motion_threshold_dn,
-                (1.0..=255.0).contains(&p.motion_threshold_dn),
-                "1 ..= 255 DN",
-            ),
-            (
-                "edge_threshold_dn",
-                p.edge_threshold_dn,
-                p.edge_threshold_dn.is_finite() && p.edge_threshold_dn >= 0.0,
-                ">= 0",
-            ),
-            (
-                "sample_fraction",
-                p.sample_fraction,
-                p.sample_fraction > 0.0 && p.sample_fraction <= 1.0,
-                "(0, 1]",
-            ),
-            (
-                "min_confidence",
-                p.min_confidence,
-                (0.0..=1.0).contains(&p.min_confidence),
-                "[0, 1]",
-            ),
-            (
-                "box_radius_px",
-                f64::from(p.box_radius_px),
-                p.box_radius_px <= 16,
-                "0 ..= 16 px",
-            ),
-            (
-                "circle_fit_band_px",
-                p.circle_fit_band_px,
-                p.circle_fit_band_px > 0.0 && p.circle_fit_band_px <= 50.0,
-                "(0, 50] px",
-            ),
-        ];
-        for (name, value, ok, expected) in checks {
-            if !ok {
-                return Err(VisionError::InvalidParam {
-                    name,
-                    value,
-                    expected,
-                });
-            }
+        if let Some(e) = self.params.range_problems().next() {
+            return Err(e);
         }
         self.kernel
             .as_ref()
-            .map_err(|&value| VisionError::InvalidParam {
-                name: "log_sigma_px",
-                value,
-                expected: "0.5 ..= 5.0 px",
-            })
+            .map_err(|&value| log_sigma_problem(value))
     }
 
     /// Finds the ball in `frame`, given the `background` (a full-sensor frame, or at
