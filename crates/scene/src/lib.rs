@@ -10,6 +10,7 @@ mod inherit;
 mod load;
 mod overrides;
 mod positions;
+mod stages;
 mod types;
 mod validate;
 

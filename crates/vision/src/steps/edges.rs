@@ -17,6 +17,15 @@ const KERNEL_HALF_WIDTH_SIGMA: f64 = 3.0;
 /// anti-aliased, slightly blurred edge whose 10 %–50 % points are up to ~1.5 px apart.
 pub const EDGE_MASK_BOUNDARY_RADIUS_PX: usize = 2;
 
+/// The LoG's sigma `sigma_px` out of the kernel's range (0.5-5 px).
+pub(crate) fn log_sigma_problem(sigma_px: f64) -> VisionError {
+    VisionError::InvalidParam {
+        name: "log_sigma_px",
+        value: sigma_px,
+        expected: "0.5 ..= 5.0 px",
+    }
+}
+
 /// Separable Laplacian-of-Gaussian kernels: `LoG = G''(x) G(y) + G(x) G''(y)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LogKernel {
@@ -30,11 +39,7 @@ impl LogKernel {
     /// `G''` to 0 with second moment 2, so a quadratic `a x²` gives exactly `2a`.
     pub fn new(sigma_px: f64) -> Result<Self, VisionError> {
         if !(0.5..=5.0).contains(&sigma_px) {
-            return Err(VisionError::InvalidParam {
-                name: "log_sigma_px",
-                value: sigma_px,
-                expected: "0.5 ..= 5.0 px",
-            });
+            return Err(log_sigma_problem(sigma_px));
         }
         let radius =
             ((KERNEL_HALF_WIDTH_SIGMA * sigma_px).ceil() as usize).clamp(1, MAX_KERNEL_RADIUS_PX);
