@@ -409,7 +409,8 @@ fn search_spec(a: &FitArgs) -> Result<SearchSpec, Failure> {
         return Err(bad_flag(
             "--budget",
             format!(
-                "{budget}: nelder-mead over {k} parameter{} needs at least {} evaluations                  (the simplex's {} and the response surface's {})",
+                "{budget}: nelder-mead over {k} parameter{} needs at least {} evaluations \
+                 (the simplex's {} and the response surface's {})",
                 if k == 1 { "" } else { "s" },
                 min_budget(k),
                 k + 1,

@@ -13,11 +13,11 @@ use catchbench_scene::Scene;
 use catchbench_vision::Tracker;
 
 use super::launch::{PhysicsThrow, physics_throw};
-use super::outcome::ThrowLog;
 use super::passage::MeasuredPassage;
-use super::plan::{GripperPath, Motion};
+use super::plan::Motion;
+use super::rig::{AsksFrames, GripperPath, Rig, ThrowRun, render_a, render_alone, render_b};
 use super::schedule::Schedule;
-use super::shots::{CameraAShots, Upfront, gripper_home};
+use super::shots::{CameraAShots, gripper_home};
 use super::track::{Hinter, TrackedA};
 use super::{ThrowOptions, ThrowOutcome, ThrowStages, check_throwable, timed};
 use crate::BenchError;
@@ -25,120 +25,6 @@ use crate::calibration::camera_a_for_loop;
 use crate::camera_b::UntilTrigger;
 use crate::record::StageTimes;
 use catchbench_recorded::params::tracker_params;
-
-/// Which stage of a throw's stopwatch a render counts in.
-pub(super) type Stage = fn(&mut StageTimes) -> &mut f64;
-
-/// Camera A's renders.
-pub(super) fn render_a(c: &mut StageTimes) -> &mut f64 {
-    &mut c.render_a_s
-}
-
-/// Camera B's renders and its detector.
-pub(super) fn render_b(c: &mut StageTimes) -> &mut f64 {
-    &mut c.render_b_s
-}
-
-/// What one throw of a batch gathers as its stages run: the stopwatch of its stages,
-/// its log, and camera A's frames rendered for it up front.
-#[derive(Default)]
-pub(super) struct ThrowRun {
-    pub(super) clock: StageTimes,
-    pub(super) log: ThrowLog,
-    pub(super) upfront: Upfront,
-}
-
-/// What the throws of a batch share: the renderer (both cameras) and camera A's tracker
-/// (its buffers only: a detection depends on its frame, background, hint and seed).
-pub(super) struct Rig<'r> {
-    pub(super) scene: &'r Scene,
-    pub(super) renderer: &'r mut Renderer,
-    pub(super) tracker: Tracker,
-}
-
-impl Rig<'_> {
-    /// Renders each throw's `requests` (one list per throw of `runs`, empty for a throw
-    /// with nothing to render) in one submission, and gives each throw its frames back in
-    /// its order. The submission's time and readback go to `stage` of each throw's
-    /// clock, shared by the pixels rendered for it.
-    pub(super) fn render_shared(
-        &mut self,
-        runs: &mut [ThrowRun],
-        requests: Vec<Vec<FrameRequest>>,
-        stage: Stage,
-    ) -> Result<Vec<Vec<Frame>>, BenchError> {
-        let counts: Vec<usize> = requests.iter().map(Vec::len).collect();
-        let pixels: Vec<f64> = requests
-            .iter()
-            .map(|r| r.iter().map(|q| q.roi.len() as f64).sum())
-            .collect();
-        let all: Vec<FrameRequest> = requests.into_iter().flatten().collect();
-        if all.is_empty() {
-            return Ok(counts.iter().map(|_| Vec::new()).collect());
-        }
-        let readback_before = self.renderer.total_timings().readback_s;
-        let t0 = std::time::Instant::now();
-        let frames = self.renderer.render(&all)?;
-        let secs = t0.elapsed().as_secs_f64();
-        let readback_s = self.renderer.total_timings().readback_s - readback_before;
-        if frames.len() != all.len() {
-            return Err(BenchError::Scene {
-                scene: self.scene.name.clone(),
-                reason: format!(
-                    "the renderer returned {} frames for {} requests",
-                    frames.len(),
-                    all.len()
-                ),
-            });
-        }
-        let total_px: f64 = pixels.iter().sum::<f64>().max(1.0);
-        let mut frames = frames.into_iter();
-        let mut out = Vec::with_capacity(counts.len());
-        for ((run, n), px) in runs.iter_mut().zip(counts).zip(pixels) {
-            let share = px / total_px;
-            *stage(&mut run.clock) += share * secs;
-            run.clock.readback_s += share * readback_s;
-            out.push(frames.by_ref().take(n).collect());
-        }
-        Ok(out)
-    }
-}
-
-/// What a throw of a batch asks camera A's renderer for at a stage (a frame of each
-/// lane, a triggered shot), its requests taken out when they are rendered.
-pub(super) trait AsksFrames {
-    /// The requests, taken out.
-    fn take_requests(&mut self) -> Vec<FrameRequest>;
-}
-
-impl Rig<'_> {
-    /// Camera A's renders that each throw of `runs` asks for (none where `asked` has
-    /// none), in one submission.
-    fn render_asked<A: AsksFrames>(
-        &mut self,
-        runs: &mut [ThrowRun],
-        asked: &mut [Option<A>],
-    ) -> Result<Vec<Vec<Frame>>, BenchError> {
-        let requests = asked
-            .iter_mut()
-            .map(|a| a.as_mut().map_or_else(Vec::new, AsksFrames::take_requests))
-            .collect();
-        self.render_shared(runs, requests, render_a)
-    }
-}
-
-/// `f`'s renders for one throw alone, timed on `stage` of its clock (their readback too).
-pub(super) fn render_alone<T>(
-    renderer: &mut Renderer,
-    clock: &mut StageTimes,
-    stage: Stage,
-    f: impl FnOnce(&mut Renderer) -> T,
-) -> T {
-    let readback_before = renderer.total_timings().readback_s;
-    let out = timed(stage(clock), || f(renderer));
-    clock.readback_s += renderer.total_timings().readback_s - readback_before;
-    out
-}
 
 /// Closed-loop throws of `scene`, one per seed, in lockstep; each record carries the
 /// events that happened in its throw. The outcomes come in the order of `seeds`.

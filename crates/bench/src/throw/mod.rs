@@ -12,6 +12,7 @@ mod lockstep;
 mod outcome;
 mod passage;
 mod plan;
+mod rig;
 mod schedule;
 mod shots;
 mod track;

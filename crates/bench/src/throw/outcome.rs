@@ -6,21 +6,13 @@ use catchbench_camera::{Camera, Frame};
 use catchbench_control::{Gantry, GantryState};
 use catchbench_predict::Estimator;
 
-use super::lockstep::ThrowRun;
+use super::rig::ThrowRun;
 use super::passage::MeasuredPassage;
 use super::plan::Motion;
 use super::track::TrackedA;
 use super::{ThrowStages, point};
 use crate::faults::FaultEvents;
 use crate::record::{EstimatorInputs, GantryRow, ObservationRow, ThrowOutcome, ThrowRecord};
-
-/// The throw's record of what the cameras saw (ground truth beside it), and its frames
-/// when they are kept.
-#[derive(Default)]
-pub(super) struct ThrowLog {
-    pub(super) observations: Vec<ObservationRow>,
-    pub(super) frames: Vec<Frame>,
-}
 
 impl ThrowStages<'_> {
     /// An observation row of `camera` at `t_s` with only the truth filled in.

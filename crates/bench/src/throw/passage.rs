@@ -7,7 +7,7 @@ use catchbench_render::{FrameRequest, Renderer};
 use catchbench_vision::strip::find_trigger;
 use catchbench_vision::{Hint, Tracker};
 
-use super::lockstep::{self, ThrowRun, render_alone};
+use super::rig::{self, ThrowRun, render_alone};
 use super::track::TrackedA;
 use super::{ThrowStages, timed};
 use crate::BenchError;
@@ -22,7 +22,7 @@ pub(super) struct PendingShot {
     requests: Vec<FrameRequest>,
 }
 
-impl lockstep::AsksFrames for PendingShot {
+impl rig::AsksFrames for PendingShot {
     fn take_requests(&mut self) -> Vec<FrameRequest> {
         std::mem::take(&mut self.requests)
     }
@@ -42,7 +42,7 @@ impl ThrowStages<'_> {
         let s = self.schedule;
         let b_frames = match (s.b, s.t_expected_s) {
             (Some(b), Some(t)) if !b_frames.is_empty() => {
-                render_alone(renderer, &mut run.clock, lockstep::render_b, |r| {
+                render_alone(renderer, &mut run.clock, rig::render_b, |r| {
                     let flight = &self.physics.flight;
                     widen_until_trigger(r, self.scene, b, flight, &s.b_seeds, t, b_frames)
                 })?

@@ -6,6 +6,7 @@ use catchbench_control::{AxisLimits, Gantry, GantryLimits, GantryState, plan_mov
 use catchbench_predict::{Estimator, Measurements, PixelObservation, PredictError, Prediction};
 use catchbench_scene::{GantryPolicy, Scene};
 
+use super::rig::GripperPath;
 use super::shots::gripper_in_world;
 use super::track::{TrackedA, arrived_by};
 use super::{ThrowStages, timed};
@@ -347,11 +348,6 @@ pub(super) struct Motion {
     pub(super) used: usize,
     pub(super) command_time_s: f64,
 }
-
-/// Where the gripper is in camera A's frame at a time, given the detections tracked so
-/// far (the gantry's plans follow them) and the stage clock.
-pub(super) type GripperPath<'p> =
-    dyn FnMut(f64, &[PixelObservation], &mut StageTimes) -> Option<[f64; 3]> + 'p;
 
 /// One estimator's gantry under the re-planning policy, advanced detection by
 /// detection as camera A's frames are tracked.

@@ -8,6 +8,7 @@ use catchbench_scene::{GantryPolicy, Scene};
 use catchbench_vision::Hint;
 
 use super::ThrowStages;
+use super::rig::Upfront;
 use super::track::FrameK;
 use crate::BenchError;
 use crate::faults::Lighting;
@@ -152,16 +153,6 @@ impl<'a> CameraAShots<'a> {
             ..*self
         }
     }
-}
-
-/// Camera A's frames rendered before tracking starts (full-frame mode only: window mode
-/// crops a background per frame and renders each frame as it is tracked).
-#[derive(Default)]
-pub(super) struct Upfront {
-    /// Camera A's background.
-    pub(super) background: Option<Frame>,
-    /// Camera A's frames in time order (taken as they are tracked).
-    a_frames: Vec<Option<Frame>>,
 }
 
 impl ThrowStages<'_> {

@@ -8,8 +8,7 @@ use catchbench_render::FrameRequest;
 use catchbench_scene::Scene;
 use catchbench_vision::{Detection, Hint, Tracker};
 
-use super::lockstep::{self, ThrowRun};
-use super::plan::GripperPath;
+use super::rig::{self, GripperPath, ThrowRun};
 use super::{ThrowStages, nominal_direction, point, timed};
 use crate::BenchError;
 use crate::record::ObservationRow;
@@ -110,7 +109,7 @@ pub(super) struct FrameK {
     requests: Vec<FrameRequest>,
 }
 
-impl lockstep::AsksFrames for FrameK {
+impl rig::AsksFrames for FrameK {
     fn take_requests(&mut self) -> Vec<FrameRequest> {
         std::mem::take(&mut self.requests)
     }
