@@ -450,3 +450,45 @@ fn the_centre_noise_moves_the_detections_by_its_sd() {
         diffs.len()
     );
 }
+
+/// The committed Section V fit (docs/fit-section-v/fit.json, docs/section-v.md): the
+/// fitted scene is the Section V scene with the fit's best point and nothing else, and
+/// every observation, fitted and held out, is consistent with the bench at it.
+#[test]
+fn the_committed_section_v_fit_is_the_fitted_scene_and_passes_its_checks() {
+    let fit: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(common::repo("docs/fit-section-v/fit.json")).unwrap(),
+    )
+    .unwrap();
+    let best: Vec<_> = fit["best"]["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|kv| format!("{}={}", kv[0].as_str().unwrap(), kv[1].as_str().unwrap()))
+        .collect();
+    assert_eq!(best.len(), 3, "{best:?}");
+    let overrides: Vec<_> = best
+        .iter()
+        .map(|s| catchbench_scene::parse_override(s).unwrap())
+        .collect();
+    let at_best = catchbench_scene::load_scene(
+        &common::repo("scenes/paper-device-a-section-v.toml"),
+        &overrides,
+    )
+    .unwrap();
+    let fitted =
+        catchbench_scene::load_scene(&common::repo("scenes/paper-device-a-fitted.toml"), &[])
+            .unwrap();
+    assert_eq!(fitted, at_best);
+    let observations = fit["observations"].as_array().unwrap();
+    assert_eq!(observations.len(), 5);
+    for o in observations {
+        let p = o["p_value"].as_f64().unwrap();
+        assert!(p >= 0.05 && o["consistent"] == true, "{o}");
+    }
+    let held_out = observations
+        .iter()
+        .filter(|o| o["observation"]["use"] == "check")
+        .count();
+    assert_eq!(held_out, 3, "the tail and the two spans are held out");
+}

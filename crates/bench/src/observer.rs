@@ -5,7 +5,8 @@
 //! paper reports is the disc minus the ball so measured: the estimator's error plus the
 //! gantry's registration, the picture's timing (the ball up to half a frame interval
 //! from the plane, seen where its ray meets the plane: the perspective error) and the
-//! clicks.
+//! clicks. With `ball_stops_at_disc`, a ball that hits the disc stays at the plane and
+//! the first picture after the crossing shows it where it crossed.
 
 use catchbench_camera::{Camera, Point3};
 use catchbench_physics::Flight;
@@ -15,22 +16,37 @@ use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 
 /// What the observer makes of one throw, the same for every estimator of it (one
-/// picture, one click on the ball); each estimator's disc is clicked with the same error.
+/// picture sequence, one click on the ball); each estimator's disc is clicked with the
+/// same error. Which picture an estimator's error is measured on depends on its disc
+/// only where the ball can stop at it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct ObserverPicture {
-    /// The picture's time, s.
-    pub t_s: f64,
-    /// The ball's centre as clicked, mapped to the gate plane, [y, z] m.
-    pub ball_m: [f64; 2],
+    /// The picture nearest the crossing, of a ball flying on.
+    flying: Shot,
+    /// The first picture after the crossing, of a ball stopped at the plane where it
+    /// crossed, and how near the disc's centre (in the plane, m) the ball's centre must
+    /// cross to hit it; `None` where no ball stops (`ball_stops_at_disc` off).
+    stopped: Option<(Shot, f64)>,
+    /// The ball's centre where it crosses the plane, [y, z] m, and when, s.
+    crossing_m: [f64; 2],
+    crossing_t_s: f64,
     /// The click error on the disc, px.
     disc_click_px: [f64; 2],
     /// The gate plane's X, m.
     gate_x_m: f64,
 }
 
+/// One picture of the ball: its time, and the ball's centre as clicked, mapped to the
+/// gate plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Shot {
+    t_s: f64,
+    ball_m: [f64; 2],
+}
+
 impl ObserverPicture {
-    /// The observer's picture of throw `seed`, or `None` without an observer or without
-    /// a crossing. Every value is drawn whether used or not (its own stream).
+    /// The observer's pictures of throw `seed`, or `None` without an observer or
+    /// without a crossing. Every value is drawn whether used or not (its own stream).
     pub fn take(scene: &Scene, flight: &Flight, seed: u64) -> Option<(Self, Camera)> {
         let cam = catchbench_scene::observer_camera(scene)?;
         let o = scene.observer?;
@@ -44,26 +60,57 @@ impl ObserverPicture {
         let ball_click = click(&mut rng);
         let disc_click_px = click(&mut rng);
         let crossing = flight.gate()?;
-        let k = ((crossing.t_s - phase) / o.frame_interval_s).round();
-        let t_s = phase + k * o.frame_interval_s;
-        let ball = flight.state_at(t_s).position_m;
-        let ball_m = clicked_on_plane(&cam, scene.gate.x_m, ball, ball_click)?;
+        let gate_x = scene.gate.x_m;
+        let frames = (crossing.t_s - phase) / o.frame_interval_s;
+        let t_nearest = phase + frames.round() * o.frame_interval_s;
+        let ball = flight.state_at(t_nearest).position_m;
+        let flying = Shot {
+            t_s: t_nearest,
+            ball_m: clicked_on_plane(&cam, gate_x, ball, ball_click)?,
+        };
+        let stopped = if o.ball_stops_at_disc {
+            let reach = scene.gantry.gripper_radius_m + flight.object_radius_m();
+            let shot = Shot {
+                t_s: phase + frames.ceil() * o.frame_interval_s,
+                ball_m: clicked_on_plane(&cam, gate_x, crossing.position_m, ball_click)?,
+            };
+            Some((shot, reach))
+        } else {
+            None
+        };
+        let p = crossing.position_m;
         Some((
             Self {
-                t_s,
-                ball_m,
+                flying,
+                stopped,
+                crossing_m: [p[1], p[2]],
+                crossing_t_s: crossing.t_s,
                 disc_click_px,
-                gate_x_m: scene.gate.x_m,
+                gate_x_m: gate_x,
             },
             cam,
         ))
     }
 
-    /// The measured error of a disc (the gripper) at world `disc_m` at the picture's
-    /// time: the disc as clicked minus the ball as clicked, [y, z] m.
-    pub fn error_of(&self, cam: &Camera, disc_m: [f64; 3]) -> Option<[f64; 2]> {
-        let disc = clicked_on_plane(cam, self.gate_x_m, disc_m, self.disc_click_px)?;
-        Some([disc[0] - self.ball_m[0], disc[1] - self.ball_m[1]])
+    /// The measured error of a disc (the gripper) at world `disc_at(t)` at time `t`: the
+    /// disc as clicked minus the ball as clicked, [y, z] m, on the picture that shows
+    /// the ball (stopped at the plane if it hit the disc, else the one nearest the
+    /// crossing).
+    pub fn error_of(&self, cam: &Camera, disc_at: impl Fn(f64) -> [f64; 3]) -> Option<[f64; 2]> {
+        let shot = match self.stopped {
+            Some((shot, reach)) if self.hits(disc_at(self.crossing_t_s), reach) => shot,
+            _ => self.flying,
+        };
+        let disc = clicked_on_plane(cam, self.gate_x_m, disc_at(shot.t_s), self.disc_click_px)?;
+        Some([disc[0] - shot.ball_m[0], disc[1] - shot.ball_m[1]])
+    }
+
+    /// Whether the ball's centre crosses the plane within `reach` of the disc's centre
+    /// at world `disc_m`.
+    fn hits(&self, disc_m: [f64; 3], reach: f64) -> bool {
+        let dy = self.crossing_m[0] - disc_m[1];
+        let dz = self.crossing_m[1] - disc_m[2];
+        dy.hypot(dz) < reach
     }
 }
 

@@ -77,6 +77,35 @@ fn the_observer_measures_the_true_gripper_error_at_the_crossing() {
 }
 
 #[test]
+fn a_ball_stopped_by_the_disc_is_pictured_where_it_crossed() {
+    let ctx = ctx();
+    let unclicked = OBSERVER.replace("click_sd_px = 1.0", "click_sd_px = 0.0");
+    let stops = unclicked.replace(" }", ", ball_stops_at_disc = true }");
+    let mut hits = 0;
+    for seed in [1, 2, 3] {
+        let flies = throw(&ctx, &scene(&[("observer", &unclicked)]), seed);
+        let stopped = throw(&ctx, &scene(&[("observer", &stops)]), seed);
+        for (f, s) in flies.records.iter().zip(&stopped.records) {
+            let (g, o) = (s.gripper_err_m.unwrap(), s.obs_err_m.unwrap());
+            // A caught ball hit the disc, and the gantry that caught it rests where it
+            // was at the crossing: the picture after the crossing measures the true
+            // gripper error (the clicks are off).
+            if s.caught {
+                hits += 1;
+                assert!(
+                    (g[0] - o[0]).abs() < 1e-9 && (g[1] - o[1]).abs() < 1e-9,
+                    "{g:?} {o:?}"
+                );
+                assert_ne!(f.obs_err_m, s.obs_err_m, "a ball in flight is elsewhere");
+            }
+            assert_eq!(f.err_y_m, s.err_y_m, "the observer decides nothing");
+            assert_eq!(f.caught, s.caught);
+        }
+    }
+    assert!(hits > 0, "some throws were caught");
+}
+
+#[test]
 fn the_registration_moves_the_gripper_by_its_offset() {
     let ctx = ctx();
     let plain = throw(&ctx, &scene(&[]), 3);

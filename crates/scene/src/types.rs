@@ -191,6 +191,14 @@ pub struct ObserverSpec {
     /// SD of a point clicked by hand, px, each axis (the ball's centre and the disc's
     /// each get one).
     pub click_sd_px: f64,
+    /// Whether a ball that hits the disc (its centre within the disc's radius,
+    /// `gantry.gripper_radius_m`, plus its own of the disc's centre as it crosses the
+    /// plane) stays at the plane until the next picture, which shows it where it crossed
+    /// (Section V: "in most cases the tennis ball remains at the plane long enough to get
+    /// a picture from this position"). Off (the default): every ball flies on, and the
+    /// picture nearest the crossing shows it up to half an interval off the plane.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub ball_stops_at_disc: bool,
 }
 
 /// Simulation clock and gravity.

@@ -37,7 +37,7 @@ impl ThrowStages<'_> {
         let t_trace_end = gate.map_or(s.deadline_s + 0.2, |g| g.t_s.max(s.deadline_s) + 0.05);
         let mut records = Vec::with_capacity(estimators.len());
         let mut first_gantry: Option<Option<Gantry>> = None;
-        // The observer's one picture of the throw, if the scene has an observer.
+        // The observer's pictures of the throw, if the scene has an observer.
         let picture = ObserverPicture::take(scene, &self.physics.flight, self.seed);
         for (est, (tracked, motion)) in estimators.iter().zip(chains) {
             let mut record = self.record(
@@ -62,11 +62,14 @@ impl ThrowStages<'_> {
                 scene,
             );
             if let Some((pic, cam)) = &picture {
-                let at = motion
-                    .gantry
-                    .as_ref()
-                    .map_or_else(|| self.home(), |g| g.state_at(pic.t_s));
-                record.obs_err_m = pic.error_of(cam, gripper_in_world(scene, at));
+                let disc_at = |t: f64| {
+                    let at = motion
+                        .gantry
+                        .as_ref()
+                        .map_or_else(|| self.home(), |g| g.state_at(t));
+                    gripper_in_world(scene, at)
+                };
+                record.obs_err_m = pic.error_of(cam, disc_at);
             }
             if record.miss_reason == Some(MissReason::NotDetected) && tracked.dropped > 0 {
                 let lost = format!("{} frames lost on the way to the PC", tracked.dropped);
