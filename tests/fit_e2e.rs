@@ -248,7 +248,11 @@ fn bad_observations_and_ranges_are_refused_before_any_throw() {
     refused(
         &method(&["--method", "nelder-mead", "--budget", "8"]),
         &work,
-        &["--budget", "8", "at least 9 evaluations (the simplex's 3 and"],
+        &[
+            "--budget",
+            "8",
+            "at least 9 evaluations (the simplex's 3 and",
+        ],
     );
     refused(
         &method(&["--budget", "20"]),

@@ -15,7 +15,7 @@ use catchbench_vision::Tracker;
 use super::launch::{PhysicsThrow, physics_throw};
 use super::passage::MeasuredPassage;
 use super::plan::Motion;
-use super::rig::{AsksFrames, GripperPath, Rig, ThrowRun, render_a, render_alone, render_b};
+use super::rig::{GripperPath, Rig, ThrowRun, render_a, render_b};
 use super::schedule::Schedule;
 use super::shots::{CameraAShots, gripper_home};
 use super::track::{Hinter, TrackedA};
@@ -23,7 +23,6 @@ use super::{ThrowOptions, ThrowOutcome, ThrowStages, check_throwable, timed};
 use crate::BenchError;
 use crate::calibration::camera_a_for_loop;
 use crate::camera_b::UntilTrigger;
-use crate::record::StageTimes;
 use catchbench_recorded::params::tracker_params;
 
 /// Closed-loop throws of `scene`, one per seed, in lockstep; each record carries the

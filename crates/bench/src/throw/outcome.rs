@@ -2,13 +2,13 @@
 //! what the cameras saw (the truth beside it), the gantry's trace and the estimators'
 //! inputs.
 
-use catchbench_camera::{Camera, Frame};
+use catchbench_camera::Camera;
 use catchbench_control::{Gantry, GantryState};
 use catchbench_predict::Estimator;
 
-use super::rig::ThrowRun;
 use super::passage::MeasuredPassage;
 use super::plan::Motion;
+use super::rig::ThrowRun;
 use super::track::TrackedA;
 use super::{ThrowStages, point};
 use crate::faults::FaultEvents;

@@ -23,11 +23,11 @@ mod offset;
 mod votes;
 
 pub use bbox::{motion_bbox, motion_bbox_in_rows};
+pub(crate) use edges::log_sigma_problem;
 pub use edges::{
     Crossing, EDGE_MASK_BOUNDARY_RADIUS_PX, LogKernel, MAX_KERNEL_RADIUS_PX, laplacian_of_gaussian,
     log_tmp_width, zero_crossings,
 };
-pub(crate) use edges::log_sigma_problem;
 pub use mask::{abs_diff, motion, motion_mask, motion_mask_counting, motion_mask_rows};
 pub use offset::{background_offset_candidate, background_offset_dn};
 pub use votes::{AccGeometry, argmax, box_filter, sample_points, sobel_at, vote};
