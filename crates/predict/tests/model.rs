@@ -1,6 +1,7 @@
 //! The paper's flight model integrators against closed forms: eq. 3 (x-drag only) has
 //! v(t) = v0 / (1 + k v0 t / m) and s(t) = (m / k) ln(1 + k v0 t / m); eq. 13 with k = 0
-//! is the drag-free parabola; the default 0.5 ms step agrees with a 100x finer one.
+//! is the drag-free parabola; the default 5 ms step agrees with a 100x finer one, in eq. 3
+//! and eq. 13 and in the 3-D flight of the least-squares fit and the EKF.
 
 mod common;
 
@@ -88,5 +89,31 @@ fn default_step_matches_fine_step() {
         let (za, _) = coarse.vertical_at(1.0, 1.6, 0.0, dt);
         let (zb, _) = fine.vertical_at(1.0, 1.6, 0.0, dt);
         assert!((za - zb).abs() < 1e-9, "{za} vs {zb}");
+    }
+}
+
+/// The 3-D flight the least-squares fit and the EKF integrate (drag, gravity and a
+/// constant side and lift acceleration): at the default step, its crossings of the
+/// barriers' and the gripper's planes agree with a 100x finer step's to 1e-9 m and 1e-9 s.
+#[test]
+fn flight3d_default_step_matches_fine_step() {
+    use catchbench_predict::Flight3d;
+    let model = FlightModel::paper_tennis_ball();
+    let at = |h: f64| Flight3d {
+        k_over_m: model.k_over_m(),
+        gravity_m_s2: model.gravity_m_s2,
+        extra_accel_m_s2: [0.0, 0.4, 0.6],
+        rk4_step_s: h,
+    };
+    let (coarse, fine) = (at(DEFAULT_RK4_STEP_S), at(DEFAULT_RK4_STEP_S / 100.0));
+    for v0 in [[9.0, 0.2, 1.5], [12.0, -0.3, 0.8], [6.0, 0.0, 2.5]] {
+        for x_plane in [0.02, 0.1, 1.5, 3.0] {
+            let a = coarse.crossing([0.0, 0.0, 1.0], v0, x_plane).unwrap();
+            let b = fine.crossing([0.0, 0.0, 1.0], v0, x_plane).unwrap();
+            assert!(
+                (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9 && (a.2 - b.2).abs() < 1e-9,
+                "{v0:?} at x = {x_plane}: {a:?} vs {b:?}"
+            );
+        }
     }
 }
