@@ -30,8 +30,8 @@ use crate::lsq::DEFAULT_LIFT_SIGMA_M_S2;
 use crate::model::MAX_FLIGHT_S;
 use crate::paper::DEFAULT_PIXEL_SIGMA_PX;
 use crate::{
-    Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_finite,
-    checked_inputs,
+    Estimator, Measurements, Memo, PixelObservation, PositionEstimate, PredictError, Prediction,
+    check_finite, checked_inputs,
 };
 
 /// Detections the filter needs (as the other estimators: the prior alone says little).
@@ -346,33 +346,103 @@ impl Estimator for EkfEstimator {
     }
 
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
+        self.predict_again(camera, m, &mut Memo::default())
+    }
+
+    fn predict_again(
+        &self,
+        camera: &Camera,
+        m: &Measurements,
+        memo: &mut Memo,
+    ) -> Result<Prediction, PredictError> {
         self.params.validate()?;
         let v0 = checked_inputs(m, EKF_MIN_DETECTIONS)?;
         let m = &self.params.geometry.anchored(m, v0);
-        let (mut x, mut p) = self.prior(v0);
-        let mut t = m.t_launch_s;
-        let mut positions = Vec::with_capacity(m.detections.len());
-        for d in m.detections {
-            (x, p) = self.predict_step(&x, &p, d.t_s - t);
-            t = d.t_s;
-            (x, p) = self.update(camera, &x, &p, [d.u_px, d.v_px])?;
-            if !(x.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())) {
-                return Err(PredictError::NonFinite {
-                    what: "filter state",
-                });
-            }
-            positions.push(PositionEstimate {
-                t_s: d.t_s,
-                p_m: [x[0], x[1], x[2]],
+        let carried = memo
+            .get::<Filtered>()
+            .filter(|f| f.continues(camera, m, v0));
+        let mut f = match carried {
+            Some(f) => f.clone(),
+            None => Filtered::prior(self, camera, m, v0),
+        };
+        for d in &m.detections[f.seen.len()..] {
+            f.update(self, d)?;
+        }
+        let prediction = self.crossing(&f);
+        memo.keep(f);
+        prediction
+    }
+}
+
+/// The filter after the detections it has seen, from the prior at the launch: what the
+/// EKF carries from one prediction of a throw to the next.
+#[derive(Clone)]
+struct Filtered {
+    camera: Camera,
+    v0_m_s: f64,
+    t_launch_s: f64,
+    x: X,
+    p: P,
+    /// The time of the state, s.
+    t_s: f64,
+    seen: Vec<PixelObservation>,
+    positions: Vec<PositionEstimate>,
+}
+
+impl Filtered {
+    fn prior(ekf: &EkfEstimator, camera: &Camera, m: &Measurements, v0: f64) -> Self {
+        let (x, p) = ekf.prior(v0);
+        Self {
+            camera: *camera,
+            v0_m_s: v0,
+            t_launch_s: m.t_launch_s,
+            x,
+            p,
+            t_s: m.t_launch_s,
+            seen: Vec::with_capacity(m.detections.len()),
+            positions: Vec::with_capacity(m.detections.len()),
+        }
+    }
+
+    /// Whether `m` (anchored, with barrier speed `v0`) is what this filter saw and more.
+    fn continues(&self, camera: &Camera, m: &Measurements, v0: f64) -> bool {
+        self.camera == *camera
+            && self.v0_m_s.to_bits() == v0.to_bits()
+            && self.t_launch_s.to_bits() == m.t_launch_s.to_bits()
+            && m.detections.starts_with(&self.seen)
+    }
+
+    /// The filter after one more detection.
+    fn update(&mut self, ekf: &EkfEstimator, d: &PixelObservation) -> Result<(), PredictError> {
+        let (x, p) = ekf.predict_step(&self.x, &self.p, d.t_s - self.t_s);
+        self.t_s = d.t_s;
+        let (x, p) = ekf.update(&self.camera, &x, &p, [d.u_px, d.v_px])?;
+        if !(x.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())) {
+            return Err(PredictError::NonFinite {
+                what: "filter state",
             });
         }
+        (self.x, self.p) = (x, p);
+        self.seen.push(*d);
+        self.positions.push(PositionEstimate {
+            t_s: d.t_s,
+            p_m: [x[0], x[1], x[2]],
+        });
+        Ok(())
+    }
+}
+
+impl EkfEstimator {
+    /// The crossing of the gripper plane that the filter `f` predicts.
+    fn crossing(&self, f: &Filtered) -> Result<Prediction, PredictError> {
+        let (x, p, t) = (&f.x, &f.p, f.t_s);
         let x_g = self.params.geometry.gripper_plane_x_m;
         let never = PredictError::NeverReachesGripper {
             distance_m: x_g - self.params.geometry.launch_point_m[0],
             max_flight_s: MAX_FLIGHT_S,
         };
-        let dt_c = self.time_to_plane(&x, x_g).ok_or(never)?;
-        let (xc, pc) = self.predict_step(&x, &p, dt_c);
+        let dt_c = self.time_to_plane(x, x_g).ok_or(never)?;
+        let (xc, pc) = self.predict_step(x, p, dt_c);
         if !(xc[3].is_finite() && xc[3] > 0.0) {
             return Err(PredictError::NonFinite {
                 what: "crossing velocity",
@@ -395,7 +465,7 @@ impl Estimator for EkfEstimator {
             t_g_s: t_g,
             sigma_y_m: sigma_y,
             sigma_z_m: sigma_z,
-            positions,
+            positions: f.positions.clone(),
         })
     }
 }

@@ -125,12 +125,55 @@ pub struct Prediction {
     pub positions: Vec<PositionEstimate>,
 }
 
+/// What an estimator kept of its last prediction of a throw, for the next one with more
+/// detections ([`Estimator::predict_again`]); empty before a throw's first. Each estimator
+/// keeps its own kind, and checks it against the measurements before it uses it.
+#[derive(Default)]
+pub struct Memo(Option<Box<dyn std::any::Any + Send>>);
+
+impl std::fmt::Debug for Memo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Memo(kept)"
+        } else {
+            "Memo(empty)"
+        })
+    }
+}
+
+impl Memo {
+    /// What was kept, if it is an `M`.
+    pub(crate) fn get<M: 'static>(&self) -> Option<&M> {
+        self.0.as_ref().and_then(|m| m.downcast_ref())
+    }
+
+    /// Keeps `m` in place of what was kept.
+    pub(crate) fn keep<M: Send + 'static>(&mut self, m: M) {
+        self.0 = Some(Box::new(m));
+    }
+}
+
 /// A predictor of the gripper-plane crossing.
 pub trait Estimator: Send + Sync {
     /// Short name used in records (`"paper"`, `"lsq"`, `"ekf"`).
     fn name(&self) -> &'static str;
     /// Predicts the crossing from the measurements so far, with the calibrated camera.
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError>;
+
+    /// [`Self::predict`] again for a throw whose earlier detections this estimator has
+    /// predicted from, with `memo` what it kept then: the re-planning policy predicts at
+    /// every detection, each time with one more. The default predicts afresh. The EKF
+    /// carries its filter on from the last call (the same prediction as afresh, to the
+    /// bit); the least-squares fit starts from its last solution.
+    fn predict_again(
+        &self,
+        camera: &Camera,
+        m: &Measurements,
+        memo: &mut Memo,
+    ) -> Result<Prediction, PredictError> {
+        let _ = memo;
+        self.predict(camera, m)
+    }
 
     /// Whether a gantry that starts early may move before this estimator's first
     /// estimate, to the passage the barrier speed and the nominal direction give (true

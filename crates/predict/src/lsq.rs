@@ -25,8 +25,8 @@ use crate::model::{FlightModel, MAX_FLIGHT_S, PaperFlight};
 use crate::paper::DEFAULT_PIXEL_SIGMA_PX;
 use crate::spatial::spatial_position;
 use crate::{
-    Estimator, Measurements, PositionEstimate, PredictError, Prediction, check_finite,
-    checked_inputs,
+    Estimator, Measurements, Memo, PixelObservation, PositionEstimate, PredictError, Prediction,
+    check_finite, checked_inputs,
 };
 
 /// Default Levenberg-Marquardt iteration limit.
@@ -359,17 +359,27 @@ impl LsqEstimator {
 
     /// Fits the parameters to the measurements.
     pub fn fit(&self, camera: &Camera, m: &Measurements) -> Result<LsqFit, PredictError> {
-        let (fit, _) = self.solve(camera, m)?;
+        let (fit, _) = self.solve(camera, m, None)?;
         Ok(fit)
     }
 
-    fn solve(&self, camera: &Camera, m: &Measurements) -> Result<(LsqFit, Theta), PredictError> {
+    /// The fit, started from `start` where it is given (a solution with the same
+    /// parameters), else from [`Self::initial_guess`].
+    fn solve(
+        &self,
+        camera: &Camera,
+        m: &Measurements,
+        start: Option<&Theta>,
+    ) -> Result<(LsqFit, Theta), PredictError> {
         self.params.validate()?;
         let v0 = checked_inputs(m, LSQ_MIN_DETECTIONS)?;
         let lay = self.params.layout();
         let resid = |th: &Theta| self.residuals(camera, m, &lay, v0, th);
         let cost = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
-        let mut theta = self.initial_guess(camera, m, &lay, v0);
+        let mut theta = match start.filter(|t| t.len() == lay.n) {
+            Some(t) => t.clone(),
+            None => self.initial_guess(camera, m, &lay, v0),
+        };
         let mut r = resid(&theta)?;
         let mut c = cost(&r);
         let mut lambda = LM_LAMBDA_START;
@@ -450,8 +460,28 @@ impl Estimator for LsqEstimator {
     }
 
     fn predict(&self, camera: &Camera, m: &Measurements) -> Result<Prediction, PredictError> {
+        self.predict_again(camera, m, &mut Memo::default())
+    }
+
+    fn predict_again(
+        &self,
+        camera: &Camera,
+        m: &Measurements,
+        memo: &mut Memo,
+    ) -> Result<Prediction, PredictError> {
         let m = &self.anchored(m);
-        let (fit, theta) = self.solve(camera, m)?;
+        let start = memo
+            .get::<LastFit>()
+            .filter(|f| f.continues(camera, m))
+            .map(|f| &f.theta);
+        let (fit, theta) = self.solve(camera, m, start)?;
+        memo.keep(LastFit {
+            camera: *camera,
+            v0_m_s: m.v0_m_s,
+            t_launch_s: m.t_launch_s,
+            seen: m.detections.to_vec(),
+            theta: theta.clone(),
+        });
         let lay = self.params.layout();
         let w = self.params.geometry.launch_point_m;
         let x_g = self.params.geometry.gripper_plane_x_m;
@@ -488,5 +518,25 @@ impl Estimator for LsqEstimator {
             sigma_z_m: sigma_z,
             positions,
         })
+    }
+}
+
+/// The least-squares fit's last solution for a throw, where its next fit starts.
+struct LastFit {
+    camera: Camera,
+    v0_m_s: Option<f64>,
+    t_launch_s: f64,
+    seen: Vec<PixelObservation>,
+    theta: Theta,
+}
+
+impl LastFit {
+    /// Whether `m` (anchored) is the same throw's measurements with as many detections
+    /// or more.
+    fn continues(&self, camera: &Camera, m: &Measurements) -> bool {
+        self.camera == *camera
+            && self.v0_m_s.map(f64::to_bits) == m.v0_m_s.map(f64::to_bits)
+            && self.t_launch_s.to_bits() == m.t_launch_s.to_bits()
+            && m.detections.starts_with(&self.seen)
     }
 }

@@ -416,3 +416,43 @@ fn ekf_edge_cases_are_typed_errors() {
         Err(PredictError::TooFewDetections { .. })
     ));
 }
+
+/// Re-planning predicts again at every detection (`predict_again`, with what the last call
+/// kept): the EKF's carried filter gives what a fresh filter gives, to the bit; the
+/// least-squares fit, started from its last solution, the same crossing to 1 um; and what
+/// was kept of one throw is not carried into another.
+#[test]
+fn predicting_again_as_detections_arrive_is_predicting_afresh() {
+    let cam = camera();
+    let mut noise = Noise::new(7);
+    let world = World::ideal(SPIN_RAD_S, direction());
+    let throws: Vec<Throw> = (0..2).map(|_| throw(&world, &cam, &mut noise)).collect();
+    let noisy: Vec<Vec<PixelObservation>> =
+        throws.iter().map(|t| noise.perturb(&t.obs, 0.2)).collect();
+    let model = predictor_model(false);
+    let ests: [(Box<dyn Estimator>, f64); 2] =
+        [(Box::new(ekf(model)), 0.0), (Box::new(lsq(model)), 1e-6)];
+    for (est, tol) in &ests {
+        let mut memo = catchbench_predict::Memo::default();
+        let mut again = 0;
+        // Throw 0 detection by detection, then throw 1 with throw 0's memo.
+        for (t, obs) in throws.iter().zip(&noisy) {
+            for k in 3..=obs.len() {
+                let m = measurements(&obs[..k], t.v0);
+                let fresh = est.predict(&cam, &m).unwrap();
+                let carried = est.predict_again(&cam, &m, &mut memo).unwrap();
+                let (dy, dz) = (carried.y_m - fresh.y_m, carried.z_m - fresh.z_m);
+                assert!(
+                    dy.abs() <= *tol && dz.abs() <= *tol,
+                    "{} at {k} detections: {dy:e}, {dz:e}",
+                    est.name()
+                );
+                if *tol == 0.0 {
+                    assert_eq!(carried, fresh, "{} at {k}", est.name());
+                }
+                again += 1;
+            }
+        }
+        assert!(again > 20);
+    }
+}

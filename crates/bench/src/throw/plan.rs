@@ -3,7 +3,9 @@
 //! detection by detection (`replan`).
 
 use catchbench_control::{AxisLimits, Gantry, GantryLimits, GantryState, plan_move};
-use catchbench_predict::{Estimator, Measurements, PixelObservation, PredictError, Prediction};
+use catchbench_predict::{
+    Estimator, Measurements, Memo, PixelObservation, PredictError, Prediction,
+};
 use catchbench_scene::{GantryPolicy, Scene};
 
 use super::rig::GripperPath;
@@ -176,11 +178,14 @@ impl ThrowStages<'_> {
     }
 
     /// `est`'s prediction from `detections` (too few: the scene's minimum refused).
+    /// `est`'s prediction from `detections`, with what it kept of the throw's last one
+    /// (`memo`, under re-planning).
     fn predict_with(
         &self,
         clock: &mut StageTimes,
         est: &dyn Estimator,
         detections: &[PixelObservation],
+        memo: Option<&mut Memo>,
     ) -> Result<Prediction, PredictError> {
         let required = self.scene.predictor.min_detections;
         if detections.len() < required {
@@ -190,7 +195,10 @@ impl ThrowStages<'_> {
             });
         }
         let m = self.measurements(detections);
-        timed(&mut clock.estimators_s, || est.predict(self.cal_cam, &m))
+        timed(&mut clock.estimators_s, || match memo {
+            Some(memo) => est.predict_again(self.cal_cam, &m, memo),
+            None => est.predict(self.cal_cam, &m),
+        })
     }
 
     /// The paper's policy: one prediction from the detections that arrived by the
@@ -205,7 +213,7 @@ impl ThrowStages<'_> {
     ) -> Motion {
         let s = self.schedule;
         let usable = arrived_by(detections, s.deadline_s, s.latency_s);
-        let prediction = self.predict_with(clock, est, &usable);
+        let prediction = self.predict_with(clock, est, &usable, None);
         let command = if to_truth {
             self.physics
                 .flight
@@ -243,6 +251,7 @@ impl ThrowStages<'_> {
             closed: false,
             replan_until_s: s.replan_until_s,
             t_launch_s: s.t_launch_s,
+            memo: Memo::default(),
         };
         let last_allowed = s.replan_until_s.unwrap_or(f64::INFINITY);
         if est.moves_on_nominal_first()
@@ -276,7 +285,7 @@ impl ThrowStages<'_> {
                 chain.closed = true;
                 break;
             }
-            match self.predict_with(clock, est, &detections[..=k]) {
+            match self.predict_with(clock, est, &detections[..=k], Some(&mut chain.memo)) {
                 Ok(p) => {
                     self.offer(chain, p.y_m, p.z_m, t_arrival, p.t_g_s);
                     chain.expected_pass_s = p.t_g_s;
@@ -366,6 +375,8 @@ pub(super) struct ReplanChain {
     closed: bool,
     replan_until_s: Option<f64>,
     t_launch_s: f64,
+    /// What the estimator kept of its last prediction of the throw.
+    memo: Memo,
 }
 
 impl ReplanChain {
