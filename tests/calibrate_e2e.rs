@@ -136,7 +136,7 @@ fn images_path_equals_the_rendered_path_and_skips_a_non_board() {
 /// not camera A's size), with a corrupt JPEG and an image of another size among them:
 /// both are named with the reason, the rest calibrates, and the camera is written in
 /// pixels as OpenCV YAML (read back by our reader, which the golden OpenCV-written file
-/// also passes in `crates/bench/tests/calibration_photos.rs`), as ROS camera_info, and
+/// also passes in `crates/recorded/tests/calibration_photos.rs`), as ROS camera_info, and
 /// as CAMERA.toml in pixels. A board no image shows names every image; an 8 x 6-corner
 /// board (symmetric under a 180 degree turn) is refused for world views only.
 #[test]
@@ -235,7 +235,7 @@ fn opencv_yaml_names_the_bad_files_and_calibrates_the_rest(
             .unwrap();
     assert_eq!((k.width_px, k.height_px), (640, 480));
     // OpenCV gives 537.7 px for these photographs (the precise comparison is in
-    // crates/bench/tests/calibration_photos.rs).
+    // crates/recorded/tests/calibration_photos.rs).
     assert!((k.focal_length_px - 537.7).abs() < 5.4, "{k:?}");
     k
 }

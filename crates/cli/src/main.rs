@@ -67,7 +67,7 @@ enum Command {
     /// from your photographs of a board (--images), and write CAMERA.toml, OpenCV's YAML
     /// or ROS's camera_info.
     Calibrate(calibrate::CalibrateArgs),
-    /// Track the ball in recorded frames (PNG or PGM, 8-bit grey) against a background
+    /// Track the ball in recorded frames (PNG or PGM, 8- or 16-bit grey) against a background
     /// frame, and write DIR/detections.csv (frame,t_s,detected,u_px,v_px,confidence).
     ///
     /// A frame that is unreadable, truncated or not the background's size is reported on
