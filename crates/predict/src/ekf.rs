@@ -31,7 +31,7 @@ use crate::model::MAX_FLIGHT_S;
 use crate::paper::DEFAULT_PIXEL_SIGMA_PX;
 use crate::{
     Estimator, Measurements, Memo, PixelObservation, PositionEstimate, PredictError, Prediction,
-    check_finite, checked_inputs,
+    Seen, check_finite, checked_inputs,
 };
 
 /// Detections the filter needs (as the other estimators: the prior alone says little).
@@ -360,13 +360,13 @@ impl Estimator for EkfEstimator {
         let m = &self.params.geometry.anchored(m, v0);
         let carried = memo
             .get::<Filtered>()
-            .filter(|f| f.continues(camera, m, v0));
+            .filter(|f| f.seen.continued_by(camera, m));
         let mut f = match carried {
             Some(f) => f.clone(),
             None => Filtered::prior(self, camera, m, v0),
         };
         for d in &m.detections[f.seen.len()..] {
-            f.update(self, d)?;
+            f.update(self, camera, d)?;
         }
         let prediction = self.crossing(&f);
         memo.keep(f);
@@ -378,14 +378,11 @@ impl Estimator for EkfEstimator {
 /// EKF carries from one prediction of a throw to the next.
 #[derive(Clone)]
 struct Filtered {
-    camera: Camera,
-    v0_m_s: f64,
-    t_launch_s: f64,
+    seen: Seen,
     x: X,
     p: P,
     /// The time of the state, s.
     t_s: f64,
-    seen: Vec<PixelObservation>,
     positions: Vec<PositionEstimate>,
 }
 
@@ -393,30 +390,24 @@ impl Filtered {
     fn prior(ekf: &EkfEstimator, camera: &Camera, m: &Measurements, v0: f64) -> Self {
         let (x, p) = ekf.prior(v0);
         Self {
-            camera: *camera,
-            v0_m_s: v0,
-            t_launch_s: m.t_launch_s,
+            seen: Seen::throw_of(camera, m),
             x,
             p,
             t_s: m.t_launch_s,
-            seen: Vec::with_capacity(m.detections.len()),
             positions: Vec::with_capacity(m.detections.len()),
         }
     }
 
-    /// Whether `m` (anchored, with barrier speed `v0`) is what this filter saw and more.
-    fn continues(&self, camera: &Camera, m: &Measurements, v0: f64) -> bool {
-        self.camera == *camera
-            && self.v0_m_s.to_bits() == v0.to_bits()
-            && self.t_launch_s.to_bits() == m.t_launch_s.to_bits()
-            && m.detections.starts_with(&self.seen)
-    }
-
     /// The filter after one more detection.
-    fn update(&mut self, ekf: &EkfEstimator, d: &PixelObservation) -> Result<(), PredictError> {
+    fn update(
+        &mut self,
+        ekf: &EkfEstimator,
+        camera: &Camera,
+        d: &PixelObservation,
+    ) -> Result<(), PredictError> {
         let (x, p) = ekf.predict_step(&self.x, &self.p, d.t_s - self.t_s);
         self.t_s = d.t_s;
-        let (x, p) = ekf.update(&self.camera, &x, &p, [d.u_px, d.v_px])?;
+        let (x, p) = ekf.update(camera, &x, &p, [d.u_px, d.v_px])?;
         if !(x.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())) {
             return Err(PredictError::NonFinite {
                 what: "filter state",

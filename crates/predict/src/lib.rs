@@ -153,6 +153,55 @@ impl Memo {
     }
 }
 
+/// The measurements of a throw that an estimator kept something of (in a [`Memo`]):
+/// later measurements continue them when they are the same throw's (camera, barrier
+/// speed, launch time) with the same detections first.
+#[derive(Clone, Debug)]
+pub(crate) struct Seen {
+    camera: Camera,
+    v0_m_s: Option<f64>,
+    t_launch_s: f64,
+    detections: Vec<PixelObservation>,
+}
+
+impl Seen {
+    /// `m`'s throw, with none of its detections yet.
+    pub(crate) fn throw_of(camera: &Camera, m: &Measurements) -> Self {
+        Self {
+            camera: *camera,
+            v0_m_s: m.v0_m_s,
+            t_launch_s: m.t_launch_s,
+            detections: Vec::with_capacity(m.detections.len()),
+        }
+    }
+
+    /// `m` as seen: its throw and all its detections.
+    pub(crate) fn all_of(camera: &Camera, m: &Measurements) -> Self {
+        Self {
+            detections: m.detections.to_vec(),
+            ..Self::throw_of(camera, m)
+        }
+    }
+
+    /// Whether `m` is this throw's, with these detections first.
+    pub(crate) fn continued_by(&self, camera: &Camera, m: &Measurements) -> bool {
+        self.camera == *camera
+            && self.v0_m_s.map(f64::to_bits) == m.v0_m_s.map(f64::to_bits)
+            && self.t_launch_s.to_bits() == m.t_launch_s.to_bits()
+            && m.detections.starts_with(&self.detections)
+    }
+
+    /// How many detections were seen.
+    pub(crate) fn len(&self) -> usize {
+        self.detections.len()
+    }
+
+    /// One more detection seen.
+    pub(crate) fn push(&mut self, d: PixelObservation) {
+        self.detections.push(d);
+    }
+}
+
 /// A predictor of the gripper-plane crossing.
 pub trait Estimator: Send + Sync {
     /// Short name used in records (`"paper"`, `"lsq"`, `"ekf"`).

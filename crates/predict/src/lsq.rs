@@ -25,8 +25,8 @@ use crate::model::{FlightModel, MAX_FLIGHT_S, PaperFlight};
 use crate::paper::DEFAULT_PIXEL_SIGMA_PX;
 use crate::spatial::spatial_position;
 use crate::{
-    Estimator, Measurements, Memo, PixelObservation, PositionEstimate, PredictError, Prediction,
-    check_finite, checked_inputs,
+    Estimator, Measurements, Memo, PositionEstimate, PredictError, Prediction, Seen, check_finite,
+    checked_inputs,
 };
 
 /// Default Levenberg-Marquardt iteration limit.
@@ -472,14 +472,11 @@ impl Estimator for LsqEstimator {
         let m = &self.anchored(m);
         let start = memo
             .get::<LastFit>()
-            .filter(|f| f.continues(camera, m))
+            .filter(|f| f.seen.continued_by(camera, m))
             .map(|f| &f.theta);
         let (fit, theta) = self.solve(camera, m, start)?;
         memo.keep(LastFit {
-            camera: *camera,
-            v0_m_s: m.v0_m_s,
-            t_launch_s: m.t_launch_s,
-            seen: m.detections.to_vec(),
+            seen: Seen::all_of(camera, m),
             theta: theta.clone(),
         });
         let lay = self.params.layout();
@@ -523,20 +520,6 @@ impl Estimator for LsqEstimator {
 
 /// The least-squares fit's last solution for a throw, where its next fit starts.
 struct LastFit {
-    camera: Camera,
-    v0_m_s: Option<f64>,
-    t_launch_s: f64,
-    seen: Vec<PixelObservation>,
+    seen: Seen,
     theta: Theta,
-}
-
-impl LastFit {
-    /// Whether `m` (anchored) is the same throw's measurements with as many detections
-    /// or more.
-    fn continues(&self, camera: &Camera, m: &Measurements) -> bool {
-        self.camera == *camera
-            && self.v0_m_s.map(f64::to_bits) == m.v0_m_s.map(f64::to_bits)
-            && self.t_launch_s.to_bits() == m.t_launch_s.to_bits()
-            && m.detections.starts_with(&self.seen)
-    }
 }
