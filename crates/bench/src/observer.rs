@@ -23,13 +23,8 @@ use rand_distr::{Distribution, StandardNormal};
 pub(crate) struct ObserverPicture {
     /// The picture nearest the crossing, of a ball flying on.
     flying: Shot,
-    /// The first picture after the crossing, of a ball stopped at the plane where it
-    /// crossed, and how near the disc's centre (in the plane, m) the ball's centre must
-    /// cross to hit it; `None` where no ball stops (`ball_stops_at_disc` off).
-    stopped: Option<(Shot, f64)>,
-    /// The ball's centre where it crosses the plane, [y, z] m, and when, s.
-    crossing_m: [f64; 2],
-    crossing_t_s: f64,
+    /// A ball the disc stops; `None` where no ball stops (`ball_stops_at_disc` off).
+    stopped: Option<Stopped>,
     /// The click error on the disc, px.
     disc_click_px: [f64; 2],
     /// The gate plane's X, m.
@@ -42,6 +37,28 @@ pub(crate) struct ObserverPicture {
 struct Shot {
     t_s: f64,
     ball_m: [f64; 2],
+}
+
+/// A ball the disc stops at the plane where it crossed, if it hits it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Stopped {
+    /// The first picture after the crossing.
+    shot: Shot,
+    /// The ball's centre where it crosses the plane, [y, z] m, and when, s.
+    crossing_m: [f64; 2],
+    crossing_t_s: f64,
+    /// How near the disc's centre (in the plane) the ball's centre must cross to hit
+    /// it: the disc's radius and the ball's, m.
+    reach_m: f64,
+}
+
+impl Stopped {
+    /// Whether the ball hits a disc at world `disc_m` as it crosses.
+    fn hits(&self, disc_m: [f64; 3]) -> bool {
+        let dy = self.crossing_m[0] - disc_m[1];
+        let dz = self.crossing_m[1] - disc_m[2];
+        dy.hypot(dz) < self.reach_m
+    }
 }
 
 impl ObserverPicture {
@@ -68,23 +85,25 @@ impl ObserverPicture {
             t_s: t_nearest,
             ball_m: clicked_on_plane(&cam, gate_x, ball, ball_click)?,
         };
+        let p = crossing.position_m;
         let stopped = if o.ball_stops_at_disc {
-            let reach = scene.gantry.gripper_radius_m + flight.object_radius_m();
             let shot = Shot {
                 t_s: phase + frames.ceil() * o.frame_interval_s,
-                ball_m: clicked_on_plane(&cam, gate_x, crossing.position_m, ball_click)?,
+                ball_m: clicked_on_plane(&cam, gate_x, p, ball_click)?,
             };
-            Some((shot, reach))
+            Some(Stopped {
+                shot,
+                crossing_m: [p[1], p[2]],
+                crossing_t_s: crossing.t_s,
+                reach_m: scene.gantry.gripper_radius_m + flight.object_radius_m(),
+            })
         } else {
             None
         };
-        let p = crossing.position_m;
         Some((
             Self {
                 flying,
                 stopped,
-                crossing_m: [p[1], p[2]],
-                crossing_t_s: crossing.t_s,
                 disc_click_px,
                 gate_x_m: gate_x,
             },
@@ -98,19 +117,11 @@ impl ObserverPicture {
     /// crossing).
     pub fn error_of(&self, cam: &Camera, disc_at: impl Fn(f64) -> [f64; 3]) -> Option<[f64; 2]> {
         let shot = match self.stopped {
-            Some((shot, reach)) if self.hits(disc_at(self.crossing_t_s), reach) => shot,
+            Some(s) if s.hits(disc_at(s.crossing_t_s)) => s.shot,
             _ => self.flying,
         };
         let disc = clicked_on_plane(cam, self.gate_x_m, disc_at(shot.t_s), self.disc_click_px)?;
         Some([disc[0] - shot.ball_m[0], disc[1] - shot.ball_m[1]])
-    }
-
-    /// Whether the ball's centre crosses the plane within `reach` of the disc's centre
-    /// at world `disc_m`.
-    fn hits(&self, disc_m: [f64; 3], reach: f64) -> bool {
-        let dy = self.crossing_m[0] - disc_m[1];
-        let dz = self.crossing_m[1] - disc_m[2];
-        dy.hypot(dz) < reach
     }
 }
 

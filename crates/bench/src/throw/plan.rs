@@ -177,9 +177,8 @@ impl ThrowStages<'_> {
         }
     }
 
-    /// `est`'s prediction from `detections` (too few: the scene's minimum refused).
-    /// `est`'s prediction from `detections`, with what it kept of the throw's last one
-    /// (`memo`, under re-planning).
+    /// `est`'s prediction from `detections` (too few: the scene's minimum refused), with
+    /// what it kept of the throw's last one (`memo`, under re-planning).
     fn predict_with(
         &self,
         clock: &mut StageTimes,
