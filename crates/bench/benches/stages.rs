@@ -10,12 +10,13 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use catchbench_bench::{
-    ThrowOptions, physics_throw, render_geometry, run_throw, run_throw_batch, sensor_model,
+    ThrowOptions, ball_exposure, physics_throw, render_geometry, run_throw, run_throw_batch,
+    sensor_model,
 };
 use catchbench_camera::{Point3, Roi};
 use catchbench_recorded::params::{estimator_of, tracker_params};
 use catchbench_render::{
-    BackendChoice, BallSample, FrameRequest, GpuContext, Renderer, SceneGeometry,
+    BackendChoice, BallExposure, FrameRequest, GpuContext, Renderer, SceneGeometry,
 };
 use catchbench_scene::{EstimatorKind, Scene, load_scene};
 use catchbench_vision::{Hint, Tracker};
@@ -66,14 +67,7 @@ fn frame_request(roi: Option<Roi>) -> FrameRequest {
         camera: cam,
         roi: roi.unwrap_or(full),
         t_mid_s: 0.144,
-        ball_samples: vec![
-            BallSample {
-                center_m: st.position_m,
-                rotation_xyzw: st.rotation_xyzw,
-                radius_m: flight.object_radius_m(),
-            };
-            8
-        ],
+        ball: ball_exposure(&flight, 0.144, &s.cameras.a.sensor),
         gripper_center_m: Some([s.gate.x_m, 0.0, 1.0]),
         sensor: sensor_model(&s.cameras.a.sensor),
         noise_seed: 3,
@@ -124,7 +118,7 @@ fn tracker_full_frame(b: divan::Bencher, with_hint: bool) {
     let s = scene();
     let mut r = Renderer::new(ctx(), &render_geometry(s)).unwrap();
     let mut bg = frame_request(None);
-    bg.ball_samples.clear();
+    bg.ball = BallExposure::Absent;
     let frames = r.render(&[bg, frame_request(None)]).unwrap();
     let cam = s.cameras.a.camera();
     let st = physics_throw(s, 1).unwrap().flight.state_at(0.144);

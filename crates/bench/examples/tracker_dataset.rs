@@ -43,7 +43,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use catchbench_bench::{ball_samples, frame_times, physics_throw, render_geometry, sensor_model};
+use catchbench_bench::{ball_exposure, frame_times, physics_throw, render_geometry, sensor_model};
 use catchbench_camera::{Camera, Frame, Point3, Roi};
 use catchbench_recorded::params::tracker_params;
 use catchbench_render::{
@@ -433,15 +433,10 @@ impl Dataset {
             camera: cam,
             roi: Roi::full(cam.intrinsics.width_px, cam.intrinsics.height_px),
             t_mid_s: t,
-            ball_samples: if with_ball {
-                ball_samples(
-                    flight,
-                    t,
-                    self.sensor.exposure_s,
-                    self.scene.cameras.a.sensor.blur_samples,
-                )
+            ball: if with_ball {
+                ball_exposure(flight, t, &self.scene.cameras.a.sensor)
             } else {
-                Vec::new()
+                catchbench_render::BallExposure::Absent
             },
             gripper_center_m: Some(self.gripper_home),
             sensor: self.sensor,

@@ -21,7 +21,7 @@ use catchbench_recorded::calibration::{
     BoardSpec, CameraDifference, WORLD_VIEWS_COLUMNS, WORLD_VIEWS_FILE, detect_view, solve,
 };
 use catchbench_recorded::camera_file::read_camera_file;
-use catchbench_render::{Checkerboard, FrameRequest, GpuContext, Renderer};
+use catchbench_render::{BallExposure, Checkerboard, FrameRequest, GpuContext, Renderer};
 use catchbench_scene::Scene;
 use catchbench_vision::calib::{
     Board, BoardPose, Calibration, Extrinsics, SensorGeometry, WorldBoard,
@@ -216,7 +216,7 @@ pub fn calibrate_camera_a_with(
                 camera: cam,
                 roi: Roi::full(k.width_px, k.height_px),
                 t_mid_s: 0.0,
-                ball_samples: Vec::new(),
+                ball: BallExposure::Absent,
                 gripper_center_m: None,
                 sensor,
                 noise_seed: 1000 + i as u64,

@@ -12,11 +12,11 @@
 
 use catchbench_camera::{Camera, Frame, Point3};
 use catchbench_physics::Flight;
-use catchbench_render::{FrameRequest, Renderer};
+use catchbench_render::{BallExposure, FrameRequest, Renderer};
 use catchbench_scene::{CameraBSpec, Scene};
 use catchbench_vision::strip::{BFrame, PlaneLine, detect_in_strip, find_trigger};
 
-use crate::setup::ball_samples;
+use crate::setup::ball_exposure;
 use crate::setup::sensor_model;
 use catchbench_study::{Stream, stream, throw_seed};
 
@@ -235,7 +235,7 @@ pub fn b_requests(
         camera,
         roi,
         t_mid_s: t_background_s,
-        ball_samples: Vec::new(),
+        ball: BallExposure::Absent,
         gripper_center_m: gripper,
         sensor,
         noise_seed: seeds.background(),
@@ -245,7 +245,7 @@ pub fn b_requests(
         camera,
         roi,
         t_mid_s: t,
-        ball_samples: ball_samples(flight, t, sensor.exposure_s, b.sensor.blur_samples),
+        ball: ball_exposure(flight, t, &b.sensor),
         gripper_center_m: gripper,
         sensor,
         noise_seed: seeds.frame(k),

@@ -58,7 +58,7 @@ pub use range::{
 #[cfg(feature = "rerun")]
 pub use rerun_log::{RERUN_TIMELINE, write_rerun};
 pub use score::score;
-pub use setup::{ball_samples, render_geometry, sensor_model};
+pub use setup::{ball_exposure, render_geometry, sensor_model};
 pub use snapshot::{CameraId, FrameTruth, render_snapshot};
 pub use study::{
     BenchRunner, STUDY_BATCH, report_index, row, scene_digest, write_measurement_setup,

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use catchbench_camera::{Camera, Roi};
 use catchbench_render::{
-    BallSample, FrameRequest, GpuContext, Renderer, SceneGeometry, SensorModel,
+    BallExposure, FrameRequest, GpuContext, Renderer, SceneGeometry, SensorModel,
 };
 use catchbench_scene::{EstimatorKind, Scene};
 use catchbench_vision::{Hint, Tracker};
@@ -226,7 +226,7 @@ struct PerfShot {
     cam: Camera,
     sensor: SensorModel,
     t: f64,
-    samples: Vec<BallSample>,
+    ball: BallExposure,
     full: Roi,
     roi: Roi,
     /// The ball's centre, px (a stand-in where it does not project).
@@ -243,13 +243,7 @@ impl PerfShot {
         let flight = physics_throw(scene, 1)?.flight;
         let t = scene.gantry.deadline_s * 0.9;
         let s = flight.state_at(t);
-        let samples: Vec<BallSample> = (0..scene.cameras.a.sensor.blur_samples)
-            .map(|_| BallSample {
-                center_m: s.position_m,
-                rotation_xyzw: s.rotation_xyzw,
-                radius_m: scene.object.radius_m,
-            })
-            .collect();
+        let ball = crate::setup::ball_exposure(&flight, t, &scene.cameras.a.sensor);
         let full = Roi::full(cam.intrinsics.width_px, cam.intrinsics.height_px);
         let uv = cam
             .project(&catchbench_camera::Point3::from(s.position_m))
@@ -264,7 +258,7 @@ impl PerfShot {
             cam,
             sensor,
             t,
-            samples,
+            ball,
             full,
             roi,
             uv,
@@ -284,7 +278,7 @@ impl PerfShot {
             camera: self.cam,
             roi,
             t_mid_s: self.t,
-            ball_samples: self.samples.clone(),
+            ball: self.ball.clone(),
             gripper_center_m: Some(self.gripper_m),
             sensor: self.sensor,
             noise_seed: k,
@@ -353,7 +347,7 @@ fn tracker_figures(
     let mut figures = Vec::new();
     let mut r = Renderer::new(ctx, &render_geometry(scene))?;
     let mut bg_req = shot.request(shot.full, 99);
-    bg_req.ball_samples.clear();
+    bg_req.ball = BallExposure::Absent;
     let frames = r.render(&[bg_req, shot.request(shot.full, 7)])?;
     if let [bg, frame] = frames.as_slice() {
         let radius = shot

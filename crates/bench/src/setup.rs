@@ -3,9 +3,10 @@
 
 use catchbench_physics::Flight;
 use catchbench_render::{
-    BallSample, BoxPrim, Disc, Lighting, PlaneMaterial, SceneGeometry, SensorModel,
+    BallExposure, BallMotion, BallSample, BoxPrim, Disc, Lighting, PlaneMaterial, SceneGeometry,
+    SensorModel,
 };
-use catchbench_scene::{Scene, SensorSpec};
+use catchbench_scene::{BlurSpec, Scene, SensorSpec};
 
 /// The static geometry the cameras see: floor, wall, device housing, portal frame.
 pub fn render_geometry(scene: &Scene) -> SceneGeometry {
@@ -110,8 +111,31 @@ pub fn sensor_model(s: &SensorSpec) -> SensorModel {
     }
 }
 
+/// The ball over the exposure of a frame at `t_mid_s` by the sensor `s`: swept from its
+/// state at `t_mid_s`, or its poses at the midpoints of `blur_samples` equal
+/// sub-intervals of the exposure, as `s.blur` says.
+pub fn ball_exposure(flight: &Flight, t_mid_s: f64, s: &SensorSpec) -> BallExposure {
+    match s.blur {
+        BlurSpec::Swept => {
+            let state = flight.state_at(t_mid_s);
+            BallExposure::Swept(BallMotion {
+                pose: BallSample {
+                    center_m: state.position_m,
+                    rotation_xyzw: state.rotation_xyzw,
+                    radius_m: flight.object_radius_m(),
+                },
+                velocity_m_s: state.velocity_m_s,
+                angular_velocity_rad_s: state.angvel_rad_s,
+            })
+        }
+        BlurSpec::Sampled => {
+            BallExposure::Sampled(ball_samples(flight, t_mid_s, s.exposure_s, s.blur_samples))
+        }
+    }
+}
+
 /// The ball's poses at the midpoints of `n` equal sub-intervals of the exposure.
-pub fn ball_samples(flight: &Flight, t_mid_s: f64, exposure_s: f64, n: u32) -> Vec<BallSample> {
+fn ball_samples(flight: &Flight, t_mid_s: f64, exposure_s: f64, n: u32) -> Vec<BallSample> {
     let n = n.max(1);
     (0..n)
         .map(|j| {

@@ -11,7 +11,7 @@ use catchbench_scene::{RoiSpec, Scene};
 use serde::Serialize;
 
 use crate::BenchError;
-use crate::setup::ball_samples;
+use crate::setup::ball_exposure;
 use crate::setup::sensor_model;
 use crate::throw::{gripper_home, physics_throw};
 use catchbench_recorded::RecordedError;
@@ -100,7 +100,7 @@ pub fn render_snapshot(
     };
     let flight = physics_throw(scene, seed)?.flight;
     let sensor = sensor_model(spec_sensor);
-    let ball_samples = ball_samples(&flight, t_s, sensor.exposure_s, spec_sensor.blur_samples);
+    let ball = ball_exposure(&flight, t_s, spec_sensor);
     // A noise seed of its own, from the throw's sensor stream keyed by the time (and
     // the camera), so that a render of one throw at one time is reproducible.
     let key = match camera {
@@ -114,7 +114,7 @@ pub fn render_snapshot(
             camera: cam,
             roi,
             t_mid_s: t_s,
-            ball_samples,
+            ball,
             // Camera A's frames show the gripper at home; camera B's the gate without
             // it, as in the loop and the range experiment.
             gripper_center_m: (camera == CameraId::A).then(|| gripper_home(scene)),

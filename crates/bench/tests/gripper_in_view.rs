@@ -9,7 +9,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use catchbench_bench::{
-    ThrowOptions, ball_samples, physics_throw, render_geometry, run_throw, run_throw_estimators,
+    ThrowOptions, ball_exposure, physics_throw, render_geometry, run_throw, run_throw_estimators,
     sensor_model,
 };
 use catchbench_camera::Point3;
@@ -60,12 +60,7 @@ fn the_gripper_is_drawn_where_the_gantry_is() {
                 camera: cam,
                 roi: frame.roi,
                 t_mid_s: t,
-                ball_samples: ball_samples(
-                    &physics.flight,
-                    t,
-                    sensor.exposure_s,
-                    scene.cameras.a.sensor.blur_samples,
-                ),
+                ball: ball_exposure(&physics.flight, t, &scene.cameras.a.sensor),
                 gripper_center_m: None,
                 sensor,
                 noise_seed: 0,

@@ -243,7 +243,7 @@ fn no_ball_frames(bench: &mut Bench, seed: u64, tally: &mut Tally) {
                 camera: cam,
                 roi,
                 t_mid_s: t,
-                ball_samples: Vec::new(),
+                ball: catchbench_render::BallExposure::Absent,
                 gripper_center_m: Some(gripper),
                 sensor: bench.sensor,
                 noise_seed: seed,

@@ -12,7 +12,8 @@
 
 use catchbench_camera::{Camera, Distortion, Intrinsics, Point3, Pose, Roi};
 use catchbench_render::{
-    BallSample, FrameRequest, GpuContext, RenderTimings, Renderer, SceneGeometry, SensorModel,
+    BallExposure, BallMotion, BallSample, FrameRequest, GpuContext, RenderTimings, Renderer,
+    SceneGeometry, SensorModel,
 };
 use std::sync::OnceLock;
 
@@ -94,7 +95,7 @@ fn requests(roi: Roi, n: u64) -> Vec<FrameRequest> {
             camera: camera(),
             roi,
             t_mid_s: 0.25,
-            ball_samples: samples(),
+            ball: BallExposure::Sampled(samples()),
             gripper_center_m: Some([3.0, 0.0, 1.0]),
             sensor: sensor(),
             noise_seed: 1000 + k,
@@ -123,6 +124,83 @@ fn roi_for(what: &str) -> Roi {
     } else {
         roi_128()
     }
+}
+
+/// Camera B's place: beside the gate, 0.25 m from the path, a 3.5 mm lens with barrel
+/// distortion, looking across the flight.
+fn camera_b() -> Camera {
+    let mut intrinsics = Intrinsics::ueye(3.5e-3);
+    intrinsics.distortion = Distortion {
+        k1: -0.12,
+        ..Distortion::default()
+    };
+    Camera {
+        intrinsics,
+        pose: Pose {
+            position_m: [3.0, -0.25, 1.2],
+            yaw_rad: std::f64::consts::FRAC_PI_2,
+            pitch_rad: 0.0,
+            roll_rad: 0.0,
+        },
+    }
+}
+
+/// The ball crossing camera B's strip at 9.4 m/s, spinning at 390 rad/s (the paper
+/// scene's fastest spin), as the bench renders it: swept, or sampled at 8 poses.
+fn strip_ball(blur: &str) -> BallExposure {
+    let v = [9.4, 0.0, 0.5];
+    let omega = [0.0, 390.0, 0.0];
+    let pose = |dt: f64| {
+        let angle = omega[1] * dt;
+        BallSample {
+            center_m: [3.0 + v[0] * dt, 0.0, 1.2 + v[2] * dt],
+            rotation_xyzw: [0.0, (angle / 2.0).sin(), 0.0, (angle / 2.0).cos()],
+            radius_m: catchbench_render::TENNIS_BALL_RADIUS_M,
+        }
+    };
+    if blur == "absent" {
+        BallExposure::Absent
+    } else if blur == "swept" {
+        BallExposure::Swept(BallMotion {
+            pose: pose(0.0),
+            velocity_m_s: v,
+            angular_velocity_rad_s: omega,
+        })
+    } else {
+        let exposure_s = sensor().exposure_s;
+        BallExposure::Sampled(
+            (0..8)
+                .map(|k| pose(((f64::from(k) + 0.5) / 8.0 - 0.5) * exposure_s))
+                .collect(),
+        )
+    }
+}
+
+/// Camera B's strip (752x128) with the ball in it, batches of 8, the ball's exposure
+/// swept or sampled at 8 poses (or absent: the strip's cost without the ball pass): the
+/// ball pass at its largest (the ball ~130 px across).
+#[divan::bench(args = ["absent", "sampled", "swept"])]
+fn camera_b_strip(b: divan::Bencher, blur: &str) {
+    let mut r = Renderer::new(ctx(), &geometry(false)).unwrap();
+    let reqs: Vec<FrameRequest> = (0..8)
+        .map(|k| FrameRequest {
+            camera_name: "b".to_owned(),
+            camera: camera_b(),
+            roi: Roi {
+                x0: 0,
+                y0: 176,
+                width: 752,
+                height: 128,
+            },
+            t_mid_s: 0.0,
+            ball: strip_ball(blur),
+            gripper_center_m: None,
+            sensor: sensor(),
+            noise_seed: 2000 + k,
+        })
+        .collect();
+    r.render(&reqs).unwrap();
+    b.bench_local(|| r.render(&reqs).unwrap());
 }
 
 /// Full frames, batches of 1 and 8, both scenes. Divan's time is per batch.
@@ -291,7 +369,7 @@ fn profile() {
             for q in &mut reqs {
                 q.sensor.noise = noise;
                 if !ball {
-                    q.ball_samples.clear();
+                    q.ball = BallExposure::Absent;
                 }
             }
             let reps = if what == "full" { 4 } else { 20 };

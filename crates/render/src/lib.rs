@@ -23,6 +23,12 @@
 //!   nearer); each sample is shaded once per pixel, at the centroid of the sub-rays that
 //!   hit it (MSAA-style centroid sampling). So the ball's edge is anti-aliased and
 //!   blurred along its path while static pixels stay bit-identical to a ball-free frame.
+//!   That is [`BallExposure::Sampled`]. [`BallExposure::Swept`] computes the same
+//!   integral in closed form from the ball's mid-exposure state: each sub-ray's time
+//!   under the moving ball solved exactly (a quadratic in time), the shading integrated
+//!   by 2-point Gauss–Legendre panels along each pixel's path over the texture, with
+//!   the sampled method's centroid rule at each node; against 256 samples it is within
+//!   1 DN everywhere where 8 samples are not (`tests/gpu/swept.rs`).
 //! - **Passes** (see `renderer/`): the static scene's noise-free radiance (all but the
 //!   ball and the gripper) is traced once per camera pose into a cache on the device
 //!   (tiles of 8x8 pixels, as requests first need them); per frame, a gripper pass
@@ -56,7 +62,7 @@ mod sensor;
 pub use context::{BACKEND_ENV_VAR, BackendChoice, GpuContext, NO_ADAPTER_HINT};
 pub use error::RenderError;
 pub use renderer::{MAX_BALL_SAMPLES, MAX_BOXES, RenderTimings, Renderer};
-pub use request::{BallSample, FrameRequest};
+pub use request::{BallExposure, BallMotion, BallSample, FrameRequest};
 pub use scene::{
     BoxPrim, CHECKER_BLACK_ALBEDO, CHECKER_WHITE_ALBEDO, Checkerboard, Disc, Lighting,
     PlaneMaterial, SceneGeometry, TENNIS_BALL_RADIUS_M,

@@ -10,9 +10,10 @@
 //   the same sub-rays traced with the gripper where this frame has it, stored (as f32
 //   bits) in out_words after the ball pass's words, in the cache's layout (the mean, then
 //   each sub-ray's distance and radiance);
-// - `ball`: one invocation per pixel of the ball's bounding box within the ROI: the
-//   radiance with the ball over the exposure, stored (as f32 bits) in out_words after the
-//   frames' pixels;
+// - `ball_swept` and `ball_sampled`: one invocation per pixel of the ball's bounding box
+//   within the ROI: the radiance with the ball over the exposure, stored (as f32 bits) in
+//   out_words after the frames' pixels; each frame's `blur.x` says which of the two
+//   computes it (the ball swept in closed form, or averaged over sampled poses);
 // - `main`: one invocation per four pixels (one packed u32) of the frame's ROI: the cached,
 //   the gripper pass's or the ball pass's radiance, then the sensor model.
 // The passes are separate because llvmpipe/lavapipe execute both sides of every branch
@@ -80,13 +81,19 @@ struct FrameParams {
     grip: vec4<u32>,      // gripper pass's offset in out_words, its job's pixels
     starts: vec4<u32>,    // where this frame's jobs start among all frames' jobs laid end to
                           // end: background, gripper, ball pixels; w: frames in the batch
+    blur: vec4<u32>,      // x: the ball's exposure, BLUR_SAMPLED or BLUR_SWEPT
 }
+
+const BLUR_SAMPLED: u32 = 0u;
+const BLUR_SWEPT: u32 = 1u;
 
 struct BallGpu {
     center: vec4<f32>,    // relative to the camera; w: the ball's radius
     m0: vec4<f32>,        // rows of R_body_from_world
     m1: vec4<f32>,
     m2: vec4<f32>,
+    vel: vec4<f32>,       // swept: velocity, world axes; w: half the exposure, s
+    omega: vec4<f32>,     // swept: angular velocity, world axes
 }
 
 @group(0) @binding(0) var<uniform> scene: SceneParams;
@@ -580,49 +587,62 @@ fn background(
 // Sub-rays per pixel for the ball's coverage.
 const SUBS: u32 = 16u; // (COARSE * FINE)^2
 
-// Mean radiance over the pixel with the ball (its samples over the exposure) in front of
-// the static scene. Coverage: each coarse cell of the background is split FINE x FINE,
-// and every sub-ray is tested against every sample (hidden where the cell's static
-// surface is nearer). Shading: once per sample, at the centroid of the sub-rays that
-// hit it (MSAA-style centroid sampling), so the texture costs one lookup per sample.
-// A pixel no sub-ray of which hits the ball keeps the cached radiance.
-fn ball_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
-    let at = cache_at(fr, sx, sy);
-    let cells = cells_at(fr, sx, sy);
-    // Inside the gripper's job, the static scene with the gripper is the gripper pass's.
-    let in_grip = in_grip_job(fr, sx, sy);
-    let g = select(0u, grip_at(fr, sx, sy), in_grip);
+// A pixel's rays where the ball may cover it: its SUBS sub-ray directions (each coarse
+// cell of the background split FINE x FINE, `sub_dir`) and the static scene behind them
+// (`behind`).
+struct PixelRays {
+    dirs: array<vec3<f32>, SUBS>,
+    bh: Behind,
+}
+
+fn pixel_rays(fr: FrameParams, sx: u32, sy: u32) -> PixelRays {
+    var px: PixelRays;
+    px.bh = behind(fr, sx, sy);
     let lens = undistort(fr, sx, sy);
-    let f = fr.intr.x;
-    var dirs: array<vec3<f32>, SUBS>;
-    var cell_t: array<f32, 4>;
-    var cell_l: array<f32, 4>;
-    var bg_sum = 0.0;
-    for (var cj = 0u; cj < COARSE; cj = cj + 1u) {
-        for (var ci = 0u; ci < COARSE; ci = ci + 1u) {
-            let cell = cj * COARSE + ci;
-            cell_t[cell] = select(
-                data[cells + 2u * cell],
-                bitcast<f32>(out_words[g + 1u + 2u * cell]),
-                in_grip,
-            );
-            cell_l[cell] = select(
-                data[cells + 2u * cell + 1u],
-                bitcast<f32>(out_words[g + 2u + 2u * cell]),
-                in_grip,
-            );
-            bg_sum = bg_sum + cell_l[cell];
-            let off = coarse_offset(ci, cj);
-            for (var fj = 0u; fj < FINE; fj = fj + 1u) {
-                for (var fi2 = 0u; fi2 < FINE; fi2 = fi2 + 1u) {
-                    let sub = ((vec2<f32>(f32(fi2), f32(fj)) + 0.5) / f32(FINE) - 0.5)
-                        / f32(COARSE);
-                    dirs[cell * FINE * FINE + fj * FINE + fi2] =
-                        world_dir(fr, lens.n0 + mul2(lens.jinv, (off + sub) / f));
-                }
-            }
-        }
+    for (var i = 0u; i < SUBS; i = i + 1u) {
+        px.dirs[i] = sub_dir(fr, lens, i);
     }
+    return px;
+}
+
+// Shade of the ball seen along unit ray `dm` with the ball's centre at `c` (radius
+// `radius`) and body-from-world rotation `m0`, `m1`, `m2` (rows), its world normal
+// `nrm` first rotated by `spin` (the ball's rotation since the pose, as a world
+// rotation applied backwards: see `unspin`). A ray that misses is taken at its point
+// nearest the ball's centre (on the silhouette's rim).
+fn ball_shade(dm: vec3<f32>, c: vec3<f32>, radius: f32, ball: BallGpu, spin_t: f32) -> f32 {
+    let nrm = surface_normal(dm, c, radius);
+    let n_body_world = unspin(nrm, ball.omega.xyz, spin_t);
+    let body = vec3<f32>(
+        dot3(ball.m0.xyz, n_body_world),
+        dot3(ball.m1.xyz, n_body_world),
+        dot3(ball.m2.xyz, n_body_world),
+    );
+    return lambert(ball_albedo(body), nrm);
+}
+
+// `n` rotated by -omega t (Rodrigues): with R_world_from_body(t) = Rot(omega t) R(0),
+// the body coordinates of a world vector n at time t are R(0)^T Rot(-omega t) n.
+// The angle |omega t| is at most MAX_SWEPT_TURN_RAD, 0.8 (layout.rs refuses a swept ball that
+// turns more in half its exposure), where these series are exact in f32: with
+// a = -omega t, n cos|a| + a x n sin|a|/|a| + a (a.n)(1 - cos|a|)/|a|^2.
+fn unspin(n: vec3<f32>, omega: vec3<f32>, t: f32) -> vec3<f32> {
+    let a = -omega * t;
+    let x = dot3(a, a);
+    // sin(y)/y, cos(y) and (1 - cos(y))/y^2 for y^2 = x <= 0.64, to 1e-8.
+    let sinc = 1.0 - x / 6.0 * (1.0 - x / 20.0 * (1.0 - x / 42.0 * (1.0 - x / 72.0)));
+    let vers = 0.5 * (1.0 - x / 12.0 * (1.0 - x / 30.0 * (1.0 - x / 56.0 * (1.0 - x / 90.0))));
+    let cosy = 1.0 - x * vers;
+    return n * cosy + cross(a, n) * sinc + a * (dot3(a, n) * vers);
+}
+
+// Mean radiance over the pixel with the ball (its samples over the exposure) in front of
+// the static scene. Coverage: every sub-ray is tested against every sample (hidden
+// where the cell's static surface is nearer). Shading: once per sample, at the centroid
+// of the sub-rays that hit it (MSAA-style centroid sampling), so the texture costs one
+// lookup per sample. A pixel no sub-ray of which hits the ball keeps the static radiance.
+fn sampled_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
+    let px = pixel_rays(fr, sx, sy);
     let n = fr.misc.z;
     // Sum over samples of the hidden background (radiance of the covering cells) and
     // of the ball's radiance times its coverage, in sub-ray units.
@@ -636,38 +656,270 @@ fn ball_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
         var hits = 0u;
         var dsum = vec3<f32>(0.0);
         for (var i = 0u; i < SUBS; i = i + 1u) {
-            let df = dirs[i];
+            let df = px.dirs[i];
             let b = dot3(df, c);
             // Perpendicular offset first (robust in f32 for small balls far away).
             let q = c - b * df;
             let h2 = radius * radius - dot3(q, q);
             let t = b - sqrt(max(h2, 0.0));
             let cell = i / (FINE * FINE);
-            let hit = b > 0.0 && h2 >= 0.0 && t > 0.0 && t < cell_t[cell];
+            let hit = b > 0.0 && h2 >= 0.0 && t > 0.0 && t < px.bh.cell_t[cell];
             hits = hits + select(0u, 1u, hit);
-            hidden = hidden + select(0.0, cell_l[cell], hit);
+            hidden = hidden + select(0.0, px.bh.cell_l[cell], hit);
             dsum = dsum + select(vec3<f32>(0.0), df, hit);
         }
         // The centroid ray of the covering sub-rays lies inside the ball's cone.
         let dm = unit3(select(c, dsum, hits > 0u));
-        let b = dot3(dm, c);
-        let q = c - b * dm;
-        let t = b - sqrt(max(radius * radius - dot3(q, q), 0.0));
-        let nrm = (dm * t - c) / radius;
-        let body = vec3<f32>(dot3(ball.m0.xyz, nrm), dot3(ball.m1.xyz, nrm), dot3(ball.m2.xyz, nrm));
-        let shade = lambert(ball_albedo(body), nrm);
+        let shade = ball_shade(dm, c, radius, ball, 0.0);
         ball_sum = ball_sum + select(0.0, f32(hits) * shade, hits > 0u);
         hits_total = hits_total + hits;
     }
     let per_cell = f32(FINE * FINE);
     let rays = f32(SUBS) * f32(n);
-    let mixed = (bg_sum * per_cell * f32(n) - hidden + ball_sum) / rays;
-    let still = select(data[at], bitcast<f32>(out_words[g]), in_grip);
-    return select(still, mixed, hits_total > 0u);
+    let mixed = (px.bh.bg_sum * per_cell * f32(n) - hidden + ball_sum) / rays;
+    return select(px.bh.still, mixed, hits_total > 0u);
 }
 
+// The time interval (x, y) within the exposure [-half, half] (s from mid-exposure) in
+// which the unit ray `d` meets a ball of radius `r` moving as c + v t, in front of the
+// camera and nearer than the static surface at `limit` along the ray; y <= x: never.
+// The ray meets the ball while the squared distance from the centre to the ray,
+// |cp + vp t|^2 (cp, vp: the parts of c and v across the ray), is at most r^2: a
+// quadratic in t. The near surface's distance along the ray is taken as linear in t
+// between the interval's ends for the occlusion (the ball moves ~5 mm in an exposure).
+fn swept_interval(d: vec3<f32>, c: vec3<f32>, v: vec3<f32>, r: f32, half: f32, limit: f32) -> vec2<f32> {
+    let none = vec2<f32>(0.0, -1.0);
+    let bc = dot3(d, c);
+    let bv = dot3(d, v);
+    let cp = c - bc * d;
+    let vp = v - bv * d;
+    let qa = dot3(vp, vp);
+    let qb = dot3(cp, vp);
+    let qc = dot3(cp, cp) - r * r;
+    var lo = -half;
+    var hi = half;
+    if (qa > 0.0) {
+        let disc = qb * qb - qa * qc;
+        if (disc < 0.0) {
+            return none;
+        }
+        let s = sqrt(disc);
+        lo = max(lo, (-qb - s) / qa);
+        hi = min(hi, (-qb + s) / qa);
+    } else if (qc > 0.0) {
+        return none;
+    }
+    if (hi <= lo) {
+        return none;
+    }
+    // The near surface's distance along the ray at the ends.
+    let da = bc + bv * lo - sqrt(max(-(qc + lo * (2.0 * qb + qa * lo)), 0.0));
+    let db = bc + bv * hi - sqrt(max(-(qc + hi * (2.0 * qb + qa * hi)), 0.0));
+    if (da <= 0.0 || db <= 0.0 || (da >= limit && db >= limit)) {
+        return none;
+    }
+    if (da >= limit) {
+        lo = lo + (hi - lo) * (da - limit) / (da - db);
+    } else if (db >= limit) {
+        hi = lo + (hi - lo) * (limit - da) / (db - da);
+    }
+    return vec2<f32>(lo, hi);
+}
+
+// 2-point Gauss–Legendre node on [-1, 1] (weights 1): exact for cubics, so for the
+// bilinear texture along a path inside one texel.
+const GL2_NODE: f32 = 0.57735026918962576;
+// Most Gauss–Legendre panels of a pixel's shading over the exposure, and how many of the
+// texture's texels one panel may span along the pixel's path over the ball.
+const MAX_PANELS: u32 = 4u;
+const TEXELS_PER_PANEL: f32 = 2.0;
+
+// Where the swept ball lies against a pixel (`pixel_class`): it never reaches the
+// pixel, it covers the pixel for the whole exposure, or it covers part of it.
+const MISSES: u32 = 0u;
+const COVERS: u32 = 1u;
+const EDGE: u32 = 2u;
+
+// The static scene behind a pixel: each coarse cell's distance and radiance (the
+// gripper pass's inside the gripper's job, else the cache's), their sum, and the pixel's
+// radiance without the ball.
+struct Behind {
+    cell_t: array<f32, 4>,
+    cell_l: array<f32, 4>,
+    bg_sum: f32,
+    still: f32,
+}
+
+fn behind(fr: FrameParams, sx: u32, sy: u32) -> Behind {
+    let at = cache_at(fr, sx, sy);
+    let cells = cells_at(fr, sx, sy);
+    let in_grip = in_grip_job(fr, sx, sy);
+    let g = select(0u, grip_at(fr, sx, sy), in_grip);
+    var out: Behind;
+    var sum = 0.0;
+    for (var cell = 0u; cell < COARSE * COARSE; cell = cell + 1u) {
+        out.cell_t[cell] = select(
+            data[cells + 2u * cell],
+            bitcast<f32>(out_words[g + 1u + 2u * cell]),
+            in_grip,
+        );
+        out.cell_l[cell] = select(
+            data[cells + 2u * cell + 1u],
+            bitcast<f32>(out_words[g + 2u + 2u * cell]),
+            in_grip,
+        );
+        sum = sum + out.cell_l[cell];
+    }
+    out.bg_sum = sum;
+    out.still = select(data[at], bitcast<f32>(out_words[g]), in_grip);
+    return out;
+}
+
+// Sub-ray i's direction: each coarse cell of the pixel split FINE x FINE.
+fn sub_dir(fr: FrameParams, lens: Lens, i: u32) -> vec3<f32> {
+    let cell = i / (FINE * FINE);
+    let k = i % (FINE * FINE);
+    let off = coarse_offset(cell % COARSE, cell / COARSE);
+    let sub = ((vec2<f32>(f32(k % FINE), f32(k / FINE)) + 0.5) / f32(FINE) - 0.5) / f32(COARSE);
+    return world_dir(fr, lens.n0 + mul2(lens.jinv, (off + sub) / fr.intr.x));
+}
+
+// Whether the swept ball misses the pixel, covers all of it for the whole exposure, or
+// covers part of it, decided conservatively from the centre ray alone: its least and
+// greatest distances to the moving centre over the exposure (the squared distance is a
+// convex quadratic in time: its greatest is at an end), against the radius less or
+// plus the pixel's footprint there, and every cell's static surface behind the ball.
+fn pixel_class(fr: FrameParams, lens: Lens, bh: Behind, ball: BallGpu) -> u32 {
+    let c = ball.center.xyz;
+    let r = ball.center.w;
+    let v = ball.vel.xyz;
+    let half = ball.vel.w;
+    let d = world_dir(fr, lens.n0);
+    let cp = c - dot3(d, c) * d;
+    let vp = v - dot3(d, v) * d;
+    let qa = dot3(vp, vp);
+    let tmin = clamp(select(0.0, -dot3(cp, vp) / qa, qa > 0.0), -half, half);
+    let nearest = length(cp + vp * tmin);
+    let farthest = max(length(cp - vp * half), length(cp + vp * half));
+    let far = dot3(d, c) + r + length(v) * half;
+    // The sub-rays lie within 0.53 px of the centre ray; 1 px, magnified by the lens.
+    let j = lens.jinv;
+    let foot = far * sqrt(j.x * j.x + j.y * j.y + j.z * j.z + j.w * j.w) / fr.intr.x;
+    let clear = min(min(bh.cell_t[0], bh.cell_t[1]), min(bh.cell_t[2], bh.cell_t[3])) > far;
+    let inside = farthest + foot < r && clear && dot3(d, c) - length(v) * half > r;
+    return select(select(EDGE, COVERS, inside), MISSES, nearest > r + foot);
+}
+
+// Mean radiance over the pixel with the ball swept over the exposure in closed form.
+// Coverage: each sub-ray's time under the ball, exactly (`swept_interval`); none where
+// the ball misses the pixel, all of it where it covers the pixel throughout
+// (`pixel_class`). Shading: integrated over the times any sub-ray sees the ball by
+// 2-point Gauss–Legendre panels, as many as the path spans texels (TEXELS_PER_PANEL
+// each, at most MAX_PANELS); at each node, along the centroid of the sub-rays that see
+// the ball then and weighted by how many do (the sampled method's centroid shading, at
+// the nodes' times). A pixel the ball misses keeps the static radiance. The work runs in
+// loops whose lengths are 0 where it is not needed, as a CPU rasteriser skips those
+// when no lane of a SIMD group needs them (it does not skip either side of a branch).
+fn swept_radiance(fr: FrameParams, sx: u32, sy: u32) -> f32 {
+    let bh = behind(fr, sx, sy);
+    let lens = undistort(fr, sx, sy);
+    let ball = balls[fr.misc.y];
+    let c = ball.center.xyz;
+    let radius = ball.center.w;
+    let v = ball.vel.xyz;
+    let half = ball.vel.w;
+    let kind = pixel_class(fr, lens, bh, ball);
+    let edge_subs = select(0u, SUBS, kind == EDGE);
+    // Each sub-ray's interval under the ball; sums over sub-rays of the time each sees
+    // the ball, of that time times the hidden static radiance and times its direction.
+    var dirs: array<vec3<f32>, SUBS>;
+    var iv: array<vec2<f32>, SUBS>;
+    var cover = 0.0;
+    var hidden = 0.0;
+    var dsum = vec3<f32>(0.0);
+    var t_lo = half;
+    var t_hi = -half;
+    for (var i = 0u; i < edge_subs; i = i + 1u) {
+        let cell = i / (FINE * FINE);
+        dirs[i] = sub_dir(fr, lens, i);
+        iv[i] = swept_interval(dirs[i], c, v, radius, half, bh.cell_t[cell]);
+        let tau = max(iv[i].y - iv[i].x, 0.0);
+        cover = cover + tau;
+        hidden = hidden + tau * bh.cell_l[cell];
+        dsum = dsum + tau * dirs[i];
+        t_lo = select(t_lo, min(t_lo, iv[i].x), tau > 0.0);
+        t_hi = select(t_hi, max(t_hi, iv[i].y), tau > 0.0);
+    }
+    let per_cell = f32(FINE * FINE);
+    let exposure = 2.0 * half;
+    if (kind == COVERS) {
+        cover = f32(SUBS) * exposure;
+        hidden = bh.bg_sum * per_cell * exposure;
+        dsum = world_dir(fr, lens.n0);
+        t_lo = -half;
+        t_hi = half;
+    }
+    let seen_any = cover > 0.0;
+    let dm = unit3(select(world_dir(fr, lens.n0), dsum, seen_any));
+    let panels = select(0u, shading_panels(dm, ball, t_lo, t_hi), seen_any);
+
+    let width = (t_hi - t_lo) / f32(max(panels, 1u));
+    var shade = 0.0;
+    var weight = 0.0;
+    for (var p = 0u; p < panels; p = p + 1u) {
+        let mid = t_lo + width * (f32(p) + 0.5);
+        for (var side = 0u; side < 2u; side = side + 1u) {
+            let t = mid + select(-0.5, 0.5, side == 1u) * width * GL2_NODE;
+            // Where the ball covers the pixel throughout, every sub-ray sees it, along dm.
+            var seen = select(0.0, f32(SUBS), kind == COVERS);
+            var dn = select(vec3<f32>(0.0), dm, kind == COVERS);
+            for (var i = 0u; i < edge_subs; i = i + 1u) {
+                let on = iv[i].x <= t && t <= iv[i].y;
+                seen = seen + select(0.0, 1.0, on);
+                dn = dn + select(vec3<f32>(0.0), dirs[i], on);
+            }
+            let l = ball_shade(unit3(select(dm, dn, seen > 0.0)), c + v * t, radius, ball, t);
+            shade = shade + seen * l;
+            weight = weight + seen;
+        }
+    }
+    // A coverage too brief for any node: shaded at its middle along the centroid ray
+    // (in a loop of length 0 or 1, which costs nothing where no lane needs it).
+    shade = shade / max(weight, 1.0);
+    let brief = select(0u, 1u, seen_any && weight == 0.0);
+    for (var k = 0u; k < brief; k = k + 1u) {
+        let t_mid = 0.5 * (t_lo + t_hi);
+        shade = ball_shade(dm, c + v * t_mid, radius, ball, t_mid);
+    }
+    let mixed = (bh.bg_sum * per_cell * exposure - hidden + cover * shade) / (f32(SUBS) * exposure);
+    return select(bh.still, mixed, seen_any);
+}
+
+// Panels for the shading along ray `dm` from t0 to t1: the texels of the path of the
+// surface point seen over the ball's texture (its rows span pi, its texels are square in
+// angle), over TEXELS_PER_PANEL, in [1, MAX_PANELS]. The path's angle is at most the
+// turn of the world normal there between the ends plus the spin's turn (no trigonometry).
+fn shading_panels(dm: vec3<f32>, ball: BallGpu, t0: f32, t1: f32) -> u32 {
+    let a = surface_normal(dm, ball.center.xyz + ball.vel.xyz * t0, ball.center.w);
+    let b = surface_normal(dm, ball.center.xyz + ball.vel.xyz * t1, ball.center.w);
+    let angle = length(a - b) * 1.0472 + length(ball.omega.xyz) * (t1 - t0);
+    let texels = angle * f32(scene.counts.z) / PI;
+    return clamp(u32(ceil(texels / TEXELS_PER_PANEL)), 1u, MAX_PANELS);
+}
+
+// The world unit normal of the surface of the ball (centre c, radius r) seen along unit
+// ray dm (on the rim where dm misses).
+fn surface_normal(dm: vec3<f32>, c: vec3<f32>, r: f32) -> vec3<f32> {
+    let b = dot3(dm, c);
+    let q = c - b * dm;
+    let t = b - sqrt(max(r * r - dot3(q, q), 0.0));
+    return (dm * t - c) / r;
+}
+
+// The ball pass's two methods are two entry points, not one with a branch: llvmpipe
+// would run both.
 @compute @workgroup_size(64)
-fn ball(
+fn ball_sampled(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
@@ -676,7 +928,25 @@ fn ball(
     for (var q = gid.x; q < total; q = q + stride) {
         let pix = job_pixel(q, 2u);
         let fr = frames[pix.frame];
-        out_words[fr.cache.z + pix.p] = bitcast<u32>(ball_radiance(fr, pix.sx, pix.sy));
+        if (fr.blur.x == BLUR_SAMPLED) {
+            out_words[fr.cache.z + pix.p] = bitcast<u32>(sampled_radiance(fr, pix.sx, pix.sy));
+        }
+    }
+}
+
+@compute @workgroup_size(64)
+fn ball_swept(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let total = pass_pixels(2u);
+    let stride = groups.x * 64u;
+    for (var q = gid.x; q < total; q = q + stride) {
+        let pix = job_pixel(q, 2u);
+        let fr = frames[pix.frame];
+        if (fr.blur.x == BLUR_SWEPT) {
+            out_words[fr.cache.z + pix.p] = bitcast<u32>(swept_radiance(fr, pix.sx, pix.sy));
+        }
     }
 }
 

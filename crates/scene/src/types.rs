@@ -731,8 +731,23 @@ pub struct SensorSpec {
     pub vignetting: f64,
     /// Shot and read noise on or off (8-bit quantisation always stays).
     pub noise: bool,
-    /// Motion-blur samples across the exposure.
+    /// How the ball's motion blur over the exposure is computed (default: sampled).
+    #[serde(default)]
+    pub blur: BlurSpec,
+    /// Motion-blur samples across the exposure (`blur = "sampled"` only).
     pub blur_samples: u32,
+}
+
+/// How the renderer integrates the moving ball over a frame's exposure.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BlurSpec {
+    /// In closed form: the ball swept at its mid-exposure velocity and spin, each
+    /// sub-ray's time under it solved exactly, the shading integrated along the path.
+    Swept,
+    /// The mean over `blur_samples` poses at evenly spaced times.
+    #[default]
+    Sampled,
 }
 
 /// Vote direction of the Hough transform (Section IV-B, Fig. 5).

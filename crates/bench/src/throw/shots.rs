@@ -3,8 +3,8 @@
 
 use catchbench_camera::{Camera, Frame, Roi};
 use catchbench_physics::Flight;
-use catchbench_render::{FrameRequest, SensorModel};
-use catchbench_scene::{GantryPolicy, Scene};
+use catchbench_render::{BallExposure, FrameRequest, SensorModel};
+use catchbench_scene::{GantryPolicy, Scene, SensorSpec};
 use catchbench_vision::Hint;
 
 use super::ThrowStages;
@@ -12,7 +12,7 @@ use super::rig::Upfront;
 use super::track::FrameK;
 use crate::BenchError;
 use crate::faults::Lighting;
-use crate::setup::{ball_samples, sensor_model};
+use crate::setup::{ball_exposure, sensor_model};
 
 /// The tracker's search window around a hint, clipped to the sensor: exactly the
 /// pixels `Tracker::detect` reads when given this hint.
@@ -59,7 +59,7 @@ pub(crate) fn gripper_in_world(scene: &Scene, s: catchbench_control::GantryState
 pub(crate) struct CameraAShots<'a> {
     pub(super) camera: Camera,
     sensor: SensorModel,
-    blur_samples: u32,
+    sensor_spec: SensorSpec,
     flight: &'a Flight,
     gripper_center_m: Option<[f64; 3]>,
     lighting: Lighting,
@@ -76,7 +76,7 @@ impl<'a> CameraAShots<'a> {
         Self {
             camera: a.camera(),
             sensor: sensor_model(&a.sensor),
-            blur_samples: a.sensor.blur_samples,
+            sensor_spec: a.sensor,
             flight,
             gripper_center_m,
             lighting: Lighting::default(),
@@ -135,10 +135,10 @@ impl<'a> CameraAShots<'a> {
             camera: self.camera,
             roi,
             t_mid_s: t_s,
-            ball_samples: if with_ball {
-                ball_samples(self.flight, t_s, self.sensor.exposure_s, self.blur_samples)
+            ball: if with_ball {
+                ball_exposure(self.flight, t_s, &self.sensor_spec)
             } else {
-                Vec::new()
+                BallExposure::Absent
             },
             gripper_center_m,
             sensor: self.lighting.expose(self.sensor, t_s),

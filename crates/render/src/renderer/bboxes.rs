@@ -12,9 +12,28 @@ const BBOX_RELATIVE_MARGIN: f64 = 0.25;
 const BBOX_ABSOLUTE_MARGIN_PX: f64 = 3.0;
 
 /// Pixel bounding box `[u0, v0, u1, v1]` (inclusive) that surely contains the ball over
-/// all samples; the whole sensor when a sample is too close to (or behind) the camera.
-pub(super) fn ball_bbox(camera: &Camera, samples: &[crate::BallSample]) -> [i32; 4] {
-    spheres_bbox(camera, samples.iter().map(|s| (s.center_m, s.radius_m)))
+/// the exposure (`exposure_s` long): all its samples, or a swept ball at both ends of its
+/// path (the path is straight, so the two ends' boxes hold it); the whole sensor when the
+/// ball is too close to (or behind) the camera.
+pub(super) fn ball_bbox(camera: &Camera, ball: &crate::BallExposure, exposure_s: f64) -> [i32; 4] {
+    match ball {
+        crate::BallExposure::Absent => spheres_bbox(camera, std::iter::empty()),
+        crate::BallExposure::Sampled(samples) => {
+            spheres_bbox(camera, samples.iter().map(|s| (s.center_m, s.radius_m)))
+        }
+        crate::BallExposure::Swept(m) => {
+            let end = |sign: f64| {
+                let c = m.pose.center_m;
+                let v = m.velocity_m_s;
+                let dt = sign * 0.5 * exposure_s;
+                (
+                    [c[0] + v[0] * dt, c[1] + v[1] * dt, c[2] + v[2] * dt],
+                    m.pose.radius_m,
+                )
+            };
+            spheres_bbox(camera, [end(-1.0), end(1.0)].into_iter())
+        }
+    }
 }
 
 /// The part `[x0, y0, width, height]` of the inclusive pixel box `b` inside `roi`, if any.

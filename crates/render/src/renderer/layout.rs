@@ -7,10 +7,14 @@ use catchbench_camera::Camera;
 use nalgebra::{Quaternion, UnitQuaternion};
 
 use super::bboxes::{ball_bbox, gripper_bbox, within_roi};
-use crate::{FrameRequest, RenderError, SceneGeometry};
+use crate::{BallExposure, BallSample, FrameRequest, RenderError, SceneGeometry};
 
 /// Most boxes a scene may hold (they live in a fixed-size uniform array).
 pub const MAX_BOXES: usize = 32;
+/// Most the ball may turn in half the exposure when swept, rad (`MAX_SPIN_RAD` in
+/// `shader.wgsl`: its rotation series are exact in f32 up to there). The bench's fastest
+/// spin, 390 rad/s over half a 0.5 ms exposure, turns 0.1 rad.
+const MAX_SWEPT_TURN_RAD: f64 = 0.8;
 /// Most ball samples (sub-frame instants) one request may carry.
 pub const MAX_BALL_SAMPLES: usize = 256;
 /// Words per pixel of the gripper pass (`GRIP_WORDS` in `shader.wgsl`): the mean
@@ -66,7 +70,14 @@ pub(super) struct FrameGpu {
     pub(super) grip_job: [u32; 4],
     pub(super) grip: [u32; 4],
     pub(super) starts: [u32; 4],
+    /// x: how the ball's exposure is computed (`SAMPLED` or `SWEPT`).
+    pub(super) blur: [u32; 4],
 }
+
+/// `FrameGpu::blur`'s method: the ball's poses averaged (`ball_sampled` in the shader).
+pub(super) const SAMPLED: u32 = 0;
+/// `FrameGpu::blur`'s method: the ball swept in closed form (`ball_swept`).
+pub(super) const SWEPT: u32 = 1;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
@@ -75,6 +86,10 @@ pub(super) struct BallGpu {
     m0: [f32; 4],
     m1: [f32; 4],
     m2: [f32; 4],
+    /// Velocity, world axes, m/s; w: half the exposure, s (swept only).
+    vel: [f32; 4],
+    /// Angular velocity, world axes, rad/s (swept only).
+    omega: [f32; 4],
 }
 
 /// `v` as a shader vec4 with `w` last.
@@ -212,6 +227,9 @@ pub(super) struct Batch {
     pub(super) out_words: u64,
     /// Pixels of the background, gripper and ball passes' jobs in all.
     pub(super) pass_px: [u64; 3],
+    /// Whether some frame's ball is sampled, and whether some frame's is swept (which
+    /// of the ball pass's two entry points run).
+    pub(super) ball_methods: [bool; 2],
 }
 
 /// `word` as the shader's u32 word index; beyond it the batch is too large.
@@ -240,15 +258,15 @@ pub(super) fn batch_of(
         let ball_offset = balls.len() as u32;
         let offset = word_index(word_offset, requests.len())?;
         frames.push(frame_gpu(index, req, ball_offset, offset, words as u32)?);
-        for s in &req.ball_samples {
-            balls.push(ball_gpu(&req.camera, s)?);
-        }
+        balls.extend(exposure_balls(req)?);
         word_ranges.push((word_offset, words));
         word_offset += words;
         max_words = max_words.max(words);
     }
     let ball_end = place_ball_jobs(&mut frames, requests, word_offset)?;
     let out_words = place_gripper_jobs(&mut frames, requests, ball_end, gripper)?;
+    let ball_methods =
+        [SAMPLED, SWEPT].map(|m| frames.iter().any(|f| f.blur[0] == m && f.cache[3] > 0));
     Ok(Batch {
         frames,
         balls,
@@ -257,6 +275,7 @@ pub(super) fn batch_of(
         max_words,
         out_words,
         pass_px: [0; 3],
+        ball_methods,
     })
 }
 
@@ -268,7 +287,7 @@ fn place_ball_jobs(
     mut ball_word: u64,
 ) -> Result<u64, RenderError> {
     for (fr, req) in frames.iter_mut().zip(requests) {
-        if req.ball_samples.is_empty() {
+        if req.ball.is_absent() {
             continue;
         }
         let Some([x0, y0, w, h]) = within_roi(fr.bbox, req.roi) else {
@@ -358,13 +377,8 @@ pub(super) fn frame_gpu(
         ],
         gripper: v4(gripper, has_gripper),
         roi: [roi.x0, roi.y0, roi.width, roi.height],
-        bbox: ball_bbox(cam, &req.ball_samples),
-        misc: [
-            word_offset,
-            ball_offset,
-            req.ball_samples.len() as u32,
-            words,
-        ],
+        bbox: ball_bbox(cam, &req.ball, s.exposure_s),
+        misc: [word_offset, ball_offset, ball_count(&req.ball), words],
         seed: [
             req.noise_seed as u32,
             (req.noise_seed >> 32) as u32,
@@ -377,7 +391,25 @@ pub(super) fn frame_gpu(
         grip_job: [0; 4],
         grip: [0; 4],
         starts: [0; 4],
+        blur: [
+            match req.ball {
+                BallExposure::Swept(_) => SWEPT,
+                _ => SAMPLED,
+            },
+            0,
+            0,
+            0,
+        ],
     })
+}
+
+/// The balls the shader reads for `ball`: the samples, or the one swept state.
+fn ball_count(ball: &BallExposure) -> u32 {
+    match ball {
+        BallExposure::Absent => 0,
+        BallExposure::Swept(_) => 1,
+        BallExposure::Sampled(s) => s.len() as u32,
+    }
 }
 
 /// Request `index`'s ROI lies on the sensor, it carries no more ball samples than the
@@ -405,10 +437,12 @@ fn check_request(index: usize, req: &FrameRequest) -> Result<(), RenderError> {
             sensor_height: intr.height_px,
         });
     }
-    if req.ball_samples.len() > MAX_BALL_SAMPLES {
+    if let BallExposure::Sampled(samples) = &req.ball
+        && samples.len() > MAX_BALL_SAMPLES
+    {
         return Err(RenderError::TooManySamples {
             index,
-            actual: req.ball_samples.len(),
+            actual: samples.len(),
             max: MAX_BALL_SAMPLES,
         });
     }
@@ -469,22 +503,63 @@ pub(super) fn lay_jobs_end_to_end(frames: &mut [FrameGpu]) -> [u64; 3] {
     at.map(u64::from)
 }
 
-/// One ball sample as the shader reads it: its centre relative to the focal point, its
-/// radius and its body-from-world rotation.
-fn ball_gpu(camera: &Camera, s: &crate::BallSample) -> Result<BallGpu, RenderError> {
-    finite("ball_samples.center_m", &s.center_m)?;
+/// The balls of `req` as the shader reads them: each sample's pose, or the swept
+/// state's pose with its velocities and half the exposure.
+fn exposure_balls(req: &FrameRequest) -> Result<Vec<BallGpu>, RenderError> {
+    match &req.ball {
+        BallExposure::Absent => Ok(Vec::new()),
+        BallExposure::Sampled(samples) => {
+            samples.iter().map(|s| ball_gpu(&req.camera, s)).collect()
+        }
+        BallExposure::Swept(m) => {
+            finite("ball.velocity_m_s", &m.velocity_m_s)?;
+            finite("ball.angular_velocity_rad_s", &m.angular_velocity_rad_s)?;
+            let half_exposure_s = 0.5 * req.sensor.exposure_s;
+            if half_exposure_s.is_nan() || half_exposure_s <= 0.0 {
+                return Err(RenderError::InvalidParameter {
+                    name: "sensor.exposure_s",
+                    reason: format!(
+                        "{} s: a swept ball needs a positive exposure",
+                        req.sensor.exposure_s
+                    ),
+                });
+            }
+            let w = m.angular_velocity_rad_s;
+            let turn = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt() * half_exposure_s;
+            if turn > MAX_SWEPT_TURN_RAD {
+                return Err(RenderError::InvalidParameter {
+                    name: "ball.angular_velocity_rad_s",
+                    reason: format!(
+                        "the ball turns {turn:.2} rad in half the exposure, more than the \
+                         swept exposure's {MAX_SWEPT_TURN_RAD} rad: sample it instead"
+                    ),
+                });
+            }
+            Ok(vec![BallGpu {
+                vel: v4(m.velocity_m_s, half_exposure_s as f32),
+                omega: v4(m.angular_velocity_rad_s, 0.0),
+                ..ball_gpu(&req.camera, &m.pose)?
+            }])
+        }
+    }
+}
+
+/// One ball pose as the shader reads it: its centre relative to the focal point, its
+/// radius and its body-from-world rotation (still: no velocities).
+fn ball_gpu(camera: &Camera, s: &BallSample) -> Result<BallGpu, RenderError> {
+    finite("ball.center_m", &s.center_m)?;
     if !(s.radius_m.is_finite() && s.radius_m > 0.0) {
         return Err(RenderError::InvalidParameter {
-            name: "ball_samples.radius_m",
+            name: "ball.radius_m",
             reason: format!("{} is not a positive length", s.radius_m),
         });
     }
-    finite("ball_samples.rotation_xyzw", &s.rotation_xyzw)?;
+    finite("ball.rotation_xyzw", &s.rotation_xyzw)?;
     let [x, y, z, w] = s.rotation_xyzw;
     let q = Quaternion::new(w, x, y, z);
     if q.norm() < 1e-12 {
         return Err(RenderError::InvalidParameter {
-            name: "ball_samples.rotation_xyzw",
+            name: "ball.rotation_xyzw",
             reason: "zero quaternion".to_owned(),
         });
     }
@@ -504,5 +579,7 @@ fn ball_gpu(camera: &Camera, s: &crate::BallSample) -> Result<BallGpu, RenderErr
         m0: row(0),
         m1: row(1),
         m2: row(2),
+        vel: [0.0; 4],
+        omega: [0.0; 4],
     })
 }

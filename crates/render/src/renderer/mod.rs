@@ -72,7 +72,8 @@ pub struct Renderer {
     ctx: GpuContext,
     pipeline: wgpu::ComputePipeline,
     bg_pipeline: wgpu::ComputePipeline,
-    ball_pipeline: wgpu::ComputePipeline,
+    /// The ball pass: sampled, and swept (`FrameGpu::blur`).
+    ball_pipelines: [wgpu::ComputePipeline; 2],
     grip_pipeline: wgpu::ComputePipeline,
     /// The gripper disc (its bounding box per frame).
     gripper: crate::Disc,
@@ -108,11 +109,17 @@ impl Renderer {
             source: wgpu::ShaderSource::Wgsl(include_str!("../shader.wgsl").into()),
         });
         let layout = bind_group_layout(device);
-        let [pipeline, bg_pipeline, ball_pipeline, grip_pipeline] = buffers::pipelines(
+        let [pipeline, bg_pipeline, sampled, swept, grip_pipeline] = buffers::pipelines(
             device,
             &layout,
             &module,
-            ["main", "background", "ball", "gripper"],
+            [
+                "main",
+                "background",
+                "ball_sampled",
+                "ball_swept",
+                "gripper",
+            ],
         );
         let scene_buf = make_buffer(
             device,
@@ -157,7 +164,7 @@ impl Renderer {
             ctx: ctx.clone(),
             pipeline,
             bg_pipeline,
-            ball_pipeline,
+            ball_pipelines: [sampled, swept],
             grip_pipeline,
             gripper: scene.gripper,
             layout,
@@ -304,12 +311,22 @@ impl Renderer {
             });
         // The background, gripper and ball passes run over all frames' jobs end to end
         // (striding where they are larger than the dispatch); each runs only when some
-        // frame has pixels for it.
+        // frame has pixels for it (and each ball method only when some frame uses it).
         let [bg_px, grip_px, ball_px] = batch.pass_px;
+        let [sampled, swept] = batch.ball_methods;
         for (label, pipeline, px) in [
             ("background", &self.bg_pipeline, bg_px),
             ("gripper", &self.grip_pipeline, grip_px),
-            ("ball", &self.ball_pipeline, ball_px),
+            (
+                "ball sampled",
+                &self.ball_pipelines[0],
+                if sampled { ball_px } else { 0 },
+            ),
+            (
+                "ball swept",
+                &self.ball_pipelines[1],
+                if swept { ball_px } else { 0 },
+            ),
         ] {
             if px == 0 {
                 continue;

@@ -86,6 +86,28 @@ fn bad_requests_are_errors() {
         .render(&[request(cam, Roi::full(752, 480), many, quiet_sensor())])
         .unwrap_err();
     assert!(matches!(err, RenderError::TooManySamples { .. }), "{err}");
+    // A swept ball that turns 1 rad in half a 0.5 ms exposure (the rotation series hold
+    // to 0.8), and one with a non-finite velocity, are refused by the field's name.
+    for (velocity_m_s, angular_velocity_rad_s, field) in [
+        (
+            [6.0, 0.0, 0.0],
+            [0.0, 4000.0, 0.0],
+            "ball.angular_velocity_rad_s",
+        ),
+        ([f64::NAN, 0.0, 0.0], [0.0; 3], "ball.velocity_m_s"),
+    ] {
+        let mut swept = request(cam, Roi::full(752, 480), Vec::new(), quiet_sensor());
+        swept.ball = catchbench_render::BallExposure::Swept(catchbench_render::BallMotion {
+            pose: ball_at([1.5, 0.0, 1.0])[0],
+            velocity_m_s,
+            angular_velocity_rad_s,
+        });
+        let err = renderer.render(&[swept]).unwrap_err();
+        assert!(
+            matches!(err, RenderError::InvalidParameter { name, .. } if name == field),
+            "{err}"
+        );
+    }
     // The renderer still works after refusing a batch.
     let ok = renderer.render(&[request(
         cam,

@@ -1,7 +1,7 @@
 //! Shared fixtures: the device, cameras, requests.
 
 use catchbench_camera::{Camera, Intrinsics, Pose, Roi};
-use catchbench_render::{BallSample, FrameRequest, GpuContext, SensorModel};
+use catchbench_render::{BallExposure, BallSample, FrameRequest, GpuContext, SensorModel};
 use std::sync::OnceLock;
 
 /// The device for all tests; a missing adapter panics with `RenderError::NoAdapter`'s
@@ -30,7 +30,8 @@ pub fn camera_a(pitch_rad: f64) -> Camera {
 /// The identity rotation.
 pub const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
 
-/// A request with noise off unless the sensor says otherwise.
+/// A request with noise off unless the sensor says otherwise, the ball averaged over
+/// `samples` (none: no ball).
 pub fn request(
     camera: Camera,
     roi: Roi,
@@ -42,7 +43,7 @@ pub fn request(
         camera,
         roi,
         t_mid_s: 0.0,
-        ball_samples: samples,
+        ball: BallExposure::Sampled(samples),
         gripper_center_m: None,
         sensor,
         noise_seed: 1,

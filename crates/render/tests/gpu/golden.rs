@@ -14,7 +14,8 @@
 use crate::common::{camera_a, ctx};
 use catchbench_camera::{Frame, Roi};
 use catchbench_render::{
-    BallSample, FrameRequest, Renderer, SceneGeometry, SensorModel, read_png_grey, write_png_grey,
+    BallExposure, BallSample, FrameRequest, Renderer, SceneGeometry, SensorModel, read_png_grey,
+    write_png_grey,
 };
 use std::path::PathBuf;
 
@@ -51,7 +52,7 @@ pub fn paper_request() -> FrameRequest {
         camera: cam,
         roi: Roi::full(cam.intrinsics.width_px, cam.intrinsics.height_px),
         t_mid_s: 0.25,
-        ball_samples: samples,
+        ball: BallExposure::Sampled(samples),
         gripper_center_m: Some([3.0, 0.0, 1.0]),
         sensor: SensorModel {
             exposure_s,

@@ -14,3 +14,4 @@ mod golden;
 mod gripper;
 mod noise;
 mod projection;
+mod swept;
