@@ -82,11 +82,7 @@ pub fn render_geometry(scene: &Scene) -> SceneGeometry {
             ..defaults.wall
         },
         boxes,
-        gripper: Disc {
-            radius_m: scene.gantry.gripper_radius_m,
-            thickness_m: 0.01,
-            albedo: 0.15,
-        },
+        gripper: gripper_disc(scene),
         lighting: Lighting {
             key_direction: st.key_light_direction,
             key_radiance: st.key_radiance as f32,
@@ -94,6 +90,15 @@ pub fn render_geometry(scene: &Scene) -> SceneGeometry {
             ..defaults.lighting
         },
         ..defaults
+    }
+}
+
+/// The gripper disc as the cameras see it: the scene's radius, 1 cm thick.
+pub fn gripper_disc(scene: &Scene) -> Disc {
+    Disc {
+        radius_m: scene.gantry.gripper_radius_m,
+        thickness_m: 0.01,
+        albedo: 0.15,
     }
 }
 

@@ -61,7 +61,7 @@ mod sensor;
 
 pub use context::{BACKEND_ENV_VAR, BackendChoice, GpuContext, NO_ADAPTER_HINT};
 pub use error::RenderError;
-pub use renderer::{MAX_BALL_SAMPLES, MAX_BOXES, RenderTimings, Renderer};
+pub use renderer::{MAX_BALL_SAMPLES, MAX_BOXES, RenderTimings, Renderer, gripper_window};
 pub use request::{BallExposure, BallMotion, BallSample, FrameRequest};
 pub use scene::{
     BoxPrim, CHECKER_BLACK_ALBEDO, CHECKER_WHITE_ALBEDO, Checkerboard, Disc, Lighting,

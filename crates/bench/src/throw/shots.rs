@@ -3,7 +3,7 @@
 
 use catchbench_camera::{Camera, Frame, Roi};
 use catchbench_physics::Flight;
-use catchbench_render::{BallExposure, FrameRequest, SensorModel};
+use catchbench_render::{BallExposure, Disc, FrameRequest, SensorModel, gripper_window};
 use catchbench_scene::{GantryPolicy, Scene, SensorSpec};
 use catchbench_vision::Hint;
 
@@ -12,7 +12,7 @@ use super::rig::Upfront;
 use super::track::FrameK;
 use crate::BenchError;
 use crate::faults::Lighting;
-use crate::setup::{ball_exposure, sensor_model};
+use crate::setup::{ball_exposure, gripper_disc, sensor_model};
 
 /// The tracker's search window around a hint, clipped to the sensor: exactly the
 /// pixels `Tracker::detect` reads when given this hint.
@@ -36,6 +36,33 @@ fn tracker_window(center: [f64; 2], half_px: u32, width: u32, height: u32) -> Op
         width: (x1 - x0) as u32,
         height: (y1 - y0) as u32,
     })
+}
+
+/// How one lane's frame k is had in window mode: rendered with its own background crop,
+/// or from an earlier lane's with the same window (the lanes share the ball, the time
+/// and the noise seed; only their grippers differ). Exact: outside where a gripper can
+/// change a frame's pixels (`gripper_window`), the frame is the same without it, and a
+/// part of a frame rendered alone is that part of the frame, byte for byte.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum LaneShot {
+    /// Its background crop and frame, rendered.
+    Own,
+    /// Lane p's frame and crop: their grippers change nothing in the window.
+    Copy(usize),
+    /// Lane p's frame and crop, with the part where the two grippers can differ
+    /// rendered again with this lane's gripper.
+    Patch(usize, Roi),
+}
+
+/// `patch`'s pixels written over `frame`'s, where `patch`'s ROI lies inside `frame`'s.
+fn paste(frame: &mut Frame, patch: &Frame) {
+    let (f, p) = (frame.roi, patch.roi);
+    let (dx, dy) = ((p.x0 - f.x0) as usize, (p.y0 - f.y0) as usize);
+    let (fw, pw) = (f.width as usize, p.width as usize);
+    for (row, src) in patch.pixels.chunks_exact(pw).enumerate() {
+        let at = (dy + row) * fw + dx;
+        frame.pixels[at..at + pw].copy_from_slice(src);
+    }
 }
 
 /// Where the gripper waits until the command: its home at the gantry's centre. Frames
@@ -63,6 +90,8 @@ pub(crate) struct CameraAShots<'a> {
     flight: &'a Flight,
     gripper_center_m: Option<[f64; 3]>,
     lighting: Lighting,
+    /// The gripper as the camera sees it (where it can change a frame's pixels).
+    disc: Disc,
 }
 
 impl<'a> CameraAShots<'a> {
@@ -80,6 +109,7 @@ impl<'a> CameraAShots<'a> {
             flight,
             gripper_center_m,
             lighting: Lighting::default(),
+            disc: gripper_disc(scene),
         }
     }
 
@@ -122,6 +152,35 @@ impl<'a> CameraAShots<'a> {
 
     /// [`Self::request`] with the gripper at `gripper_center_m` in this frame (where the
     /// gantry has moved it).
+    /// Where in `roi` frames with the gripper at `a` and at `b` can differ: the bounding
+    /// box of the parts each gripper can change (`gripper_window`); `None`: nowhere.
+    pub(super) fn grippers_differ(
+        &self,
+        roi: Roi,
+        a: Option<[f64; 3]>,
+        b: Option<[f64; 3]>,
+    ) -> Option<Roi> {
+        if a == b {
+            return None;
+        }
+        let part =
+            |g: Option<[f64; 3]>| g.and_then(|g| gripper_window(&self.camera, g, &self.disc, roi));
+        match (part(a), part(b)) {
+            (Some(x), Some(y)) => {
+                let (x0, y0) = (x.x0.min(y.x0), x.y0.min(y.y0));
+                let x1 = (x.x0 + x.width).max(y.x0 + y.width);
+                let y1 = (x.y0 + x.height).max(y.y0 + y.height);
+                Some(Roi {
+                    x0,
+                    y0,
+                    width: x1 - x0,
+                    height: y1 - y0,
+                })
+            }
+            (x, y) => x.or(y),
+        }
+    }
+
     pub(crate) fn request_with_gripper(
         &self,
         t_s: f64,
@@ -208,7 +267,7 @@ impl ThrowStages<'_> {
         frame_seed: u64,
         hints: &[Option<Hint>],
         grippers: &[Option<[f64; 3]>],
-    ) -> (Vec<Option<Frame>>, Vec<FrameRequest>) {
+    ) -> (Vec<Option<Frame>>, Vec<FrameRequest>, Vec<LaneShot>) {
         let shots = self.shots;
         let Some(half) = self.schedule.window_half_px else {
             let upfront_frame = upfront.a_frames.get_mut(k).and_then(Option::take);
@@ -232,14 +291,25 @@ impl ThrowStages<'_> {
                     ready
                 })
                 .collect();
-            return (ready, requests);
+            return (ready, requests, Vec::new());
         };
-        let requests = hints
-            .iter()
-            .zip(grippers)
-            .flat_map(|(hint, &g)| {
-                let roi = self.window(half, hint.as_ref());
-                [
+        let mut requests = Vec::new();
+        let mut plans = Vec::with_capacity(hints.len());
+        let mut own: Vec<(usize, Roi)> = Vec::new();
+        for (i, (hint, &g)) in hints.iter().zip(grippers).enumerate() {
+            let roi = self.window(half, hint.as_ref());
+            let plan = match own.iter().find(|(_, r)| *r == roi) {
+                Some(&(p, _)) => match shots.grippers_differ(roi, grippers[p], g) {
+                    Some(part) => LaneShot::Patch(p, part),
+                    None => LaneShot::Copy(p),
+                },
+                None => {
+                    own.push((i, roi));
+                    LaneShot::Own
+                }
+            };
+            match plan {
+                LaneShot::Own => requests.extend([
                     shots.request(
                         self.schedule.t_launch_s,
                         false,
@@ -247,10 +317,15 @@ impl ThrowStages<'_> {
                         roi,
                     ),
                     shots.request_with_gripper(t_s, true, frame_seed, roi, g),
-                ]
-            })
-            .collect();
-        (Vec::new(), requests)
+                ]),
+                LaneShot::Patch(_, part) => {
+                    requests.push(shots.request_with_gripper(t_s, true, frame_seed, part, g));
+                }
+                LaneShot::Copy(_) => {}
+            }
+            plans.push(plan);
+        }
+        (Vec::new(), requests, plans)
     }
 
     /// Each lane's frame of `frame` and, in window mode, its background crop, from
@@ -273,9 +348,21 @@ impl ThrowStages<'_> {
                 })
                 .collect();
         }
-        let mut out = Vec::with_capacity(frame.grippers.len());
-        while let (Some(bg), Some(f)) = (rendered.next(), rendered.next()) {
-            out.push((f, Some(bg)));
+        let mut out: Vec<(Frame, Option<Frame>)> = Vec::with_capacity(frame.grippers.len());
+        for plan in std::mem::take(&mut frame.lane_shots) {
+            let shot = match plan {
+                LaneShot::Own => {
+                    let bg = rendered.next().ok_or_else(no_frame)?;
+                    (rendered.next().ok_or_else(no_frame)?, Some(bg))
+                }
+                LaneShot::Copy(p) => out.get(p).cloned().ok_or_else(no_frame)?,
+                LaneShot::Patch(p, _) => {
+                    let (mut f, bg) = out.get(p).cloned().ok_or_else(no_frame)?;
+                    paste(&mut f, &rendered.next().ok_or_else(no_frame)?);
+                    (f, bg)
+                }
+            };
+            out.push(shot);
         }
         if out.len() != frame.grippers.len() {
             return Err(no_frame());

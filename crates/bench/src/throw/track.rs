@@ -9,6 +9,7 @@ use catchbench_scene::Scene;
 use catchbench_vision::{Detection, Hint, Tracker};
 
 use super::rig::{self, GripperPath, ThrowRun};
+use super::shots::LaneShot;
 use super::{ThrowStages, nominal_direction, point, timed};
 use crate::BenchError;
 use crate::record::ObservationRow;
@@ -106,6 +107,8 @@ pub(super) struct FrameK {
     /// By lane, in full-frame mode: the frame rendered up front, where its gripper is
     /// the one drawn there (else rendered now).
     pub(super) ready: Vec<Option<Frame>>,
+    /// By lane, in window mode: how its frame is had (`LaneShot`).
+    pub(super) lane_shots: Vec<LaneShot>,
     requests: Vec<FrameRequest>,
 }
 
@@ -165,7 +168,7 @@ impl ThrowStages<'_> {
             }));
             grippers.push(lane(t_s, &seen.detections, &mut run.clock));
         }
-        let (ready, requests) =
+        let (ready, requests, lane_shots) =
             self.camera_a_requests(&mut run.upfront, k, t_s, frame_seed, &hints, &grippers);
         Some(FrameK {
             k,
@@ -174,6 +177,7 @@ impl ThrowStages<'_> {
             hints,
             grippers,
             ready,
+            lane_shots,
             requests,
         })
     }

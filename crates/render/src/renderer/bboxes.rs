@@ -46,6 +46,25 @@ pub(super) fn within_roi(b: [i32; 4], roi: catchbench_camera::Roi) -> Option<[u3
     (x1 > x0 && y1 > y0).then(|| [x0 as u32, y0 as u32, (x1 - x0) as u32, (y1 - y0) as u32])
 }
 
+/// The part of `roi` where the gripper disc centred at `center_m` can change a frame's
+/// pixels (the gripper pass's job there); `None` where it cannot reach `roi`. Outside it
+/// a frame's pixels are those of the same frame without the gripper, byte for byte.
+pub fn gripper_window(
+    camera: &Camera,
+    center_m: [f64; 3],
+    disc: &crate::Disc,
+    roi: catchbench_camera::Roi,
+) -> Option<catchbench_camera::Roi> {
+    within_roi(gripper_bbox(camera, center_m, disc), roi).map(|[x0, y0, width, height]| {
+        catchbench_camera::Roi {
+            x0,
+            y0,
+            width,
+            height,
+        }
+    })
+}
+
 /// Pixel bounding box that surely contains the gripper disc centred at `center_m`: that
 /// of its bounding sphere.
 pub(super) fn gripper_bbox(camera: &Camera, center_m: [f64; 3], disc: &crate::Disc) -> [i32; 4] {

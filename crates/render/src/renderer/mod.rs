@@ -30,6 +30,8 @@ use layout::{
 };
 
 mod bboxes;
+
+pub use bboxes::gripper_window;
 mod buffers;
 mod caches;
 mod layout;

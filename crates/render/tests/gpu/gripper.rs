@@ -104,3 +104,64 @@ fn the_gripper_is_drawn_where_the_request_puts_it() {
         );
     }
 }
+
+/// What the bench relies on to render each re-planning lane's gripper and not its whole
+/// frame: two frames that differ only in the gripper's place are byte for byte the same
+/// outside the parts of the frame `gripper_window` gives for the two places, and that
+/// part rendered alone is byte for byte the same part of the whole frame (the second
+/// place hides part of the ball, so that its part holds the ball pass's pixels too).
+#[test]
+fn a_gripper_changes_a_frame_only_inside_its_window() {
+    let ctx = ctx();
+    let scene = SceneGeometry::paper_like(3.0);
+    let mut r = Renderer::new(&ctx, &scene).unwrap();
+    let cam = camera_a(0.06);
+    let (a, b) = ([3.0, 0.0, 1.1], [3.0, 0.01, 1.22]);
+    let frames = r
+        .render(&[with_gripper(Some(a)), with_gripper(Some(b))])
+        .unwrap();
+    let parts: Vec<Roi> = [a, b]
+        .iter()
+        .filter_map(|&g| catchbench_render::gripper_window(&cam, g, &scene.gripper, FULL))
+        .collect();
+    assert_eq!(parts.len(), 2, "both grippers are in view");
+    let inside = |x: u32, y: u32| {
+        parts
+            .iter()
+            .any(|p| x >= p.x0 && x < p.x0 + p.width && y >= p.y0 && y < p.y0 + p.height)
+    };
+    let mut differing = 0;
+    for (i, (pa, pb)) in frames[0].pixels.iter().zip(&frames[1].pixels).enumerate() {
+        let (x, y) = (i as u32 % FULL.width, i as u32 / FULL.width);
+        if pa != pb {
+            differing += 1;
+            assert!(
+                inside(x, y),
+                "pixel ({x}, {y}) changed outside the grippers' windows"
+            );
+        }
+    }
+    assert!(
+        differing > 100,
+        "moving the gripper changed only {differing} pixels"
+    );
+    let part = parts[1];
+    let ball = cam.project(&Point3::new(1.5, 0.0, 1.15)).unwrap();
+    assert!(
+        ball[0] >= f64::from(part.x0)
+            && ball[0] < f64::from(part.x0 + part.width)
+            && ball[1] >= f64::from(part.y0)
+            && ball[1] < f64::from(part.y0 + part.height),
+        "the ball at {ball:?} is not in the part {part:?}"
+    );
+    let mut alone = with_gripper(Some(b));
+    alone.roi = part;
+    let patch = r.render(&[alone]).unwrap().pop().unwrap();
+    for (row, line) in patch.pixels.chunks_exact(part.width as usize).enumerate() {
+        let at = (part.y0 as usize + row) * FULL.width as usize + part.x0 as usize;
+        assert!(
+            line == &frames[1].pixels[at..at + part.width as usize],
+            "row {row} of the part rendered alone differs from the whole frame's"
+        );
+    }
+}
