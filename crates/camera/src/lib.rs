@@ -1,5 +1,7 @@
 //! The camera model shared by the renderer (ground truth), the tracker and the
-//! predictor (calibrated copies), and the grey frame type that flows between them.
+//! predictor (calibrated copies), the lens models of OpenCV ([`lens`]: its default, the
+//! rational model and the fisheye, in pixels with fx and fy apart), and the grey frame
+//! type that flows between them.
 //!
 //! # Conventions
 //! - World: X is the flight direction, Y horizontal in the gantry plane, Z up (SI units).
@@ -14,8 +16,10 @@
 //! - The translation `l` of the paper is the camera's focal point in world coordinates.
 
 mod frame;
+pub mod lens;
 
 pub use frame::{Frame, FrameError, Roi};
+pub use lens::{Fisheye, Lens, LensError, LensIntrinsics, LensModel, Rational};
 
 use nalgebra::{Matrix3, Rotation3, Unit};
 pub use nalgebra::{Point3, Vector3};
@@ -64,29 +68,24 @@ impl Distortion {
         (xd, yd)
     }
 
-    /// Inverts [`Distortion::distort`] by Newton iterations on the 2x2 Jacobian.
+    /// Inverts [`Distortion::distort`] by Newton iterations on the 2x2 Jacobian, from
+    /// the distorted point.
     ///
     /// Converges to 1e-12 in a handful of iterations for the mild distortion of an
-    /// industrial 8 mm lens; falls back to the last iterate if it does not.
+    /// industrial 8 mm lens; falls back to the last iterate if it does not (the
+    /// predictor's use; [`Lens::unproject`] is the checked inverse, which refuses).
     pub fn undistort(&self, xd: f64, yd: f64) -> (f64, f64) {
         if self.is_zero() {
             return (xd, yd);
         }
-        let (mut x, mut y) = (xd, yd);
-        for _ in 0..UNDISTORT_MAX_ITERATIONS {
-            let (fx, fy) = self.distort(x, y);
-            let (ex, ey) = (fx - xd, fy - yd);
-            if ex.abs() < UNDISTORT_TOLERANCE && ey.abs() < UNDISTORT_TOLERANCE {
-                break;
-            }
-            let [[a, b], [c, d]] = self.jacobian(x, y);
-            let det = a * d - b * c;
-            if det.abs() < 1e-12 {
-                break;
-            }
-            x -= (d * ex - b * ey) / det;
-            y -= (-c * ex + a * ey) / det;
-        }
+        let (x, y, _) = lens::newton_2d(
+            |x, y| self.distort(x, y),
+            |x, y| self.jacobian(x, y),
+            (xd, yd),
+            (xd, yd),
+            UNDISTORT_MAX_ITERATIONS,
+            UNDISTORT_TOLERANCE,
+        );
         (x, y)
     }
 
