@@ -24,17 +24,6 @@ pub enum LensError {
         /// Depth along the optical axis (the direction's z).
         depth: f64,
     },
-    /// The ray lies past the angle up to which the model's radial map rises.
-    #[error(
-        "ray {angle_deg:.3} deg off the axis is outside the lens model's valid field \
-         ({max_deg:.3} deg: past it the radial map no longer rises)"
-    )]
-    OutsideValidAngle {
-        /// The ray's angle off the optical axis, degrees.
-        angle_deg: f64,
-        /// The largest valid angle, degrees.
-        max_deg: f64,
-    },
     /// The distorted point lies beyond the radius the model's rising branch reaches.
     #[error(
         "distorted radius {radius:.6} (normalised) is outside the lens model's valid \
@@ -63,7 +52,8 @@ pub enum LensError {
 /// and back, in OpenCV's conventions.
 pub trait Lens {
     /// Distorted normalised image coordinates of the camera-frame direction `p` (any
-    /// length; a pinhole model needs `p.z > 0`, the fisheye any ray of its valid field).
+    /// length), by the model's formula wherever it is defined (as OpenCV projects): a
+    /// pinhole model needs `p.z > 0`, the fisheye takes any ray.
     fn project(&self, p: &Vector3<f64>) -> Result<[f64; 2], LensError>;
     /// The unit camera-frame direction that projects to `(xd, yd)`.
     fn unproject(&self, xd: f64, yd: f64) -> Result<Vector3<f64>, LensError>;
@@ -205,8 +195,9 @@ impl Fisheye {
     fn theta_d(&self, t: f64) -> (f64, f64) {
         let t2 = t * t;
         let poly = 1.0 + t2 * (self.k1 + t2 * (self.k2 + t2 * (self.k3 + t2 * self.k4)));
-        let dpoly =
-            1.0 + t2 * (3.0 * self.k1 + t2 * (5.0 * self.k2 + t2 * (7.0 * self.k3 + t2 * 9.0 * self.k4)));
+        let dpoly = 1.0
+            + t2 * (3.0 * self.k1
+                + t2 * (5.0 * self.k2 + t2 * (7.0 * self.k3 + t2 * 9.0 * self.k4)));
         (t * poly, dpoly)
     }
 
@@ -428,13 +419,6 @@ impl Lens for Fisheye {
             return Ok([p.x / p.z, p.y / p.z]);
         }
         let theta = rho.atan2(p.z);
-        let max = self.valid_angle();
-        if theta > max {
-            return Err(LensError::OutsideValidAngle {
-                angle_deg: theta.to_degrees(),
-                max_deg: max.to_degrees(),
-            });
-        }
         let s = self.theta_d(theta).0 / rho;
         Ok([p.x * s, p.y * s])
     }
@@ -462,9 +446,17 @@ impl Lens for Fisheye {
                 let s = t.sin() / rd;
                 return Ok(Vector3::new(xd * s, yd * s, t.cos()));
             }
-            if residual < 0.0 { lo = t } else { hi = t }
+            if residual < 0.0 {
+                lo = t
+            } else {
+                hi = t
+            }
             let next = t - residual / dv;
-            t = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
+            t = if next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
         }
         Err(LensError::NoConvergence {
             iterations: CHECKED_MAX_ITERATIONS,
@@ -637,10 +629,15 @@ impl LensIntrinsics {
     pub fn image_radius(&self) -> f64 {
         let [cx, cy] = self.principal_point_px;
         let (w, h) = (f64::from(self.width_px), f64::from(self.height_px));
-        [(-0.5, -0.5), (w - 0.5, -0.5), (-0.5, h - 0.5), (w - 0.5, h - 0.5)]
-            .iter()
-            .map(|&(u, v)| ((u - cx) / self.fx_px).hypot((v - cy) / self.fy_px))
-            .fold(0.0, f64::max)
+        [
+            (-0.5, -0.5),
+            (w - 0.5, -0.5),
+            (-0.5, h - 0.5),
+            (w - 0.5, h - 0.5),
+        ]
+        .iter()
+        .map(|&(u, v)| ((u - cx) / self.fx_px).hypot((v - cy) / self.fy_px))
+        .fold(0.0, f64::max)
     }
 
     /// Whether the radial map rises over the whole image (every pixel has one ray on the
@@ -683,7 +680,10 @@ mod tests {
                 let p = Vector3::new(x, y, 1.0);
                 let [xd, yd] = m.project(&p).unwrap();
                 let back = m.unproject(xd, yd).unwrap();
-                assert!((back - p.normalize()).norm() < 1e-10, "{m:?} {x},{y}: {back:?}");
+                assert!(
+                    (back - p.normalize()).norm() < 1e-10,
+                    "{m:?} {x},{y}: {back:?}"
+                );
             }
         }
         // Rays up to 100 degrees off the axis (past 90: z < 0).
@@ -706,7 +706,10 @@ mod tests {
         };
         let reach = d.valid_distorted_radius();
         let peak = 1.0 / 1.5f64.sqrt();
-        assert!((reach - peak * (1.0 - 0.5 * peak * peak)).abs() < 1e-9, "{reach}");
+        assert!(
+            (reach - peak * (1.0 - 0.5 * peak * peak)).abs() < 1e-9,
+            "{reach}"
+        );
         assert!(d.unproject(0.5, 0.0).is_ok());
         assert!(matches!(
             d.unproject(0.56, 0.0),
@@ -724,11 +727,6 @@ mod tests {
         };
         let t = 1.0 / 0.3f64.sqrt();
         assert!((f.valid_angle() - t).abs() < 1e-9);
-        let beyond = 110f64.to_radians();
-        assert!(matches!(
-            f.project(&Vector3::new(beyond.sin(), 0.0, beyond.cos())),
-            Err(LensError::OutsideValidAngle { .. })
-        ));
         assert!(matches!(
             f.unproject(t * (1.0 - 0.1 * t * t) + 1e-3, 0.0),
             Err(LensError::OutsideValidRadius { .. })
@@ -740,10 +738,13 @@ mod tests {
     fn only_the_renderers_model_converts() {
         let k = Intrinsics::ueye(8e-3);
         let l = LensIntrinsics::of(&k);
-        assert_eq!(l.to_intrinsics(k.pixel_pitch_m).unwrap(), Intrinsics {
-            principal_point_px: Some(k.principal_point()),
-            ..k
-        });
+        assert_eq!(
+            l.to_intrinsics(k.pixel_pitch_m).unwrap(),
+            Intrinsics {
+                principal_point_px: Some(k.principal_point()),
+                ..k
+            }
+        );
         let fish = LensIntrinsics {
             model: LensModel::Fisheye(Fisheye::default()),
             ..l
@@ -754,7 +755,12 @@ mod tests {
             fy_px: l.fx_px * 1.05,
             ..l
         };
-        assert!(wide.to_intrinsics(6e-6).unwrap_err().to_string().contains("--fix-aspect"));
+        assert!(
+            wide.to_intrinsics(6e-6)
+                .unwrap_err()
+                .to_string()
+                .contains("--fix-aspect")
+        );
     }
 
     /// A fit whose radial map turns back inside the image is flagged.
