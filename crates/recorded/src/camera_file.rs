@@ -15,7 +15,8 @@ use std::borrow::Cow;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use catchbench_camera::{Camera, Distortion, Intrinsics, Pose};
+use catchbench_camera::lens::{EQUIDISTANT, PLUMB_BOB, RATIONAL_POLYNOMIAL};
+use catchbench_camera::{Camera, Distortion, Fisheye, Intrinsics, LensIntrinsics, LensModel, Pose, Rational};
 use catchbench_scene::CameraSpec;
 use catchbench_vision::calib::Calibration;
 use saphyr_parser::{Event, Parser, Span, StrInput, Tag};
@@ -109,18 +110,16 @@ fn reals(v: &[f64]) -> String {
     v.iter().map(|&x| real(x)).collect::<Vec<_>>().join(", ")
 }
 
-fn camera_matrix(k: &PixelIntrinsics) -> [f64; 9] {
-    let f = k.focal_length_px;
+fn camera_matrix(k: &LensIntrinsics) -> [f64; 9] {
     let [cx, cy] = k.principal_point_px;
-    [f, 0.0, cx, 0.0, f, cy, 0.0, 0.0, 1.0]
-}
-
-fn distortion_vector(d: &Distortion) -> [f64; 5] {
-    [d.k1, d.k2, d.p1, d.p2, d.k3]
+    [k.fx_px, 0.0, cx, 0.0, k.fy_px, cy, 0.0, 0.0, 1.0]
 }
 
 /// OpenCV's FileStorage YAML of `k`, with `comment` as `#` lines after the directive.
-pub fn opencv_yaml(k: &PixelIntrinsics, comment: &str) -> String {
+/// The pinhole models' coefficient count names them, as OpenCV's own files do (5: its
+/// default, 8: rational, 12: with the thin prism); the fisheye's 4 would read as k1, k2,
+/// p1, p2, so it is marked `distortion_model: equidistant`.
+pub fn opencv_yaml(k: &LensIntrinsics, comment: &str) -> String {
     let mut s = String::from("%YAML:1.0\n");
     for l in comment.lines() {
         let _ = writeln!(s, "# {l}");
@@ -133,17 +132,28 @@ pub fn opencv_yaml(k: &PixelIntrinsics, comment: &str) -> String {
         "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ {} ]",
         reals(&camera_matrix(k))
     );
+    if let LensModel::Fisheye(_) = k.model {
+        let _ = writeln!(s, "{DISTORTION_MODEL}: {EQUIDISTANT}");
+    }
+    let d = k.model.coefficients();
     let _ = writeln!(
         s,
-        "distortion_coefficients: !!opencv-matrix\n   rows: 5\n   cols: 1\n   dt: d\n   data: [ {} ]",
-        reals(&distortion_vector(&k.distortion))
+        "distortion_coefficients: !!opencv-matrix\n   rows: {}\n   cols: 1\n   dt: d\n   data: [ {} ]",
+        d.len(),
+        reals(&d)
     );
     s
 }
 
-/// ROS's `camera_info` YAML of `k` (`plumb_bob`, identity rectification, projection
-/// `[K | 0]`), with `comment` as leading `#` lines.
-pub fn ros_yaml(k: &PixelIntrinsics, camera_name: &str, comment: &str) -> String {
+/// ROS's `camera_info` YAML of `k` (`plumb_bob`, `rational_polynomial` or
+/// `equidistant`, identity rectification, projection `[K | 0]`), with `comment` as
+/// leading `#` lines. The thin prism has no ROS name: refused.
+pub fn ros_yaml(k: &LensIntrinsics, camera_name: &str, comment: &str) -> Result<String, String> {
+    let model = k.model.ros_name().ok_or_else(|| {
+        "ROS's camera_info has no distortion_model for the thin prism (s1..s4): write \
+         OpenCV YAML (--format opencv)"
+            .to_owned()
+    })?;
     let mut s = String::new();
     for l in comment.lines() {
         let _ = writeln!(s, "# {l}");
@@ -152,6 +162,7 @@ pub fn ros_yaml(k: &PixelIntrinsics, camera_name: &str, comment: &str) -> String
     let p = [
         m[0], m[1], m[2], 0.0, m[3], m[4], m[5], 0.0, m[6], m[7], m[8], 0.0,
     ];
+    let d = k.model.coefficients();
     let _ = writeln!(s, "image_width: {}", k.width_px);
     let _ = writeln!(s, "image_height: {}", k.height_px);
     let _ = writeln!(s, "camera_name: {camera_name}");
@@ -160,11 +171,12 @@ pub fn ros_yaml(k: &PixelIntrinsics, camera_name: &str, comment: &str) -> String
         "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [{}]",
         reals(&m)
     );
-    let _ = writeln!(s, "distortion_model: plumb_bob");
+    let _ = writeln!(s, "{DISTORTION_MODEL}: {model}");
     let _ = writeln!(
         s,
-        "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [{}]",
-        reals(&distortion_vector(&k.distortion))
+        "distortion_coefficients:\n  rows: 1\n  cols: {}\n  data: [{}]",
+        d.len(),
+        reals(&d)
     );
     let _ = writeln!(
         s,
@@ -176,8 +188,11 @@ pub fn ros_yaml(k: &PixelIntrinsics, camera_name: &str, comment: &str) -> String
         "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [{}]",
         reals(&p)
     );
-    s
+    Ok(s)
 }
+
+/// The field that names the lens model (ROS's; optional in OpenCV's files).
+const DISTORTION_MODEL: &str = "distortion_model";
 
 /// A YAML node as saphyr-parser's events give it: the line it starts on, its tag
 /// (`!!opencv-matrix`: suffix `opencv-matrix`) and its value.
@@ -425,8 +440,12 @@ struct CameraYaml {
     image_size_px: Option<(u32, u32)>,
     /// `camera_matrix`, row by row: [fx s cx; 0 fy cy; 0 0 1].
     camera_matrix: [f64; 9],
-    /// `distortion_coefficients`: k1, k2, p1, p2[, k3, ...].
+    /// `distortion_model` and its line, when given (ROS's files always give it).
+    distortion_model: Option<(String, usize)>,
+    /// `distortion_coefficients` in OpenCV's order, and the line of the field.
     distortion: Vec<f64>,
+    /// The line of `distortion_coefficients`.
+    distortion_line: usize,
 }
 
 /// Reads the fields of an OpenCV FileStorage or ROS `camera_info` YAML; what the camera
@@ -447,33 +466,92 @@ fn read_camera_yaml(text: &str) -> Result<CameraYaml, String> {
             Some((px("image_width")?, px("image_height")?))
         }
     };
-    if let Some(n) = get(m, "distortion_model")
-        && let Value::Scalar(model) = &n.value
-        && model != "plumb_bob"
-        && model != "rational_polynomial"
-    {
-        return Err(format!(
-            "line {}: `distortion_model` is `{model}`: only plumb_bob (k1, k2, p1, p2, k3) \
-             is read",
-            n.line
-        ));
-    }
+    let distortion_model = match get(m, DISTORTION_MODEL) {
+        None => None,
+        Some(Node {
+            value: Value::Scalar(name),
+            line,
+            ..
+        }) => Some((name.to_string(), *line)),
+        Some(n) => {
+            return Err(format!(
+                "line {}: `{DISTORTION_MODEL}` is not a name",
+                n.line
+            ));
+        }
+    };
     let k = matrix(m, "camera_matrix")?;
     let camera_matrix = <[f64; 9]>::try_from(k.as_slice())
         .map_err(|_| format!("`camera_matrix` holds {} values, not 3 x 3", k.len()))?;
     Ok(CameraYaml {
         image_size_px,
         camera_matrix,
+        distortion_model,
         distortion: matrix(m, "distortion_coefficients")?,
+        distortion_line: field(m, "distortion_coefficients")?.line,
     })
 }
 
-/// Relative difference of fx and fy accepted (and averaged): our model has square pixels.
-const MAX_ASPECT_DIFFERENCE: f64 = 0.01;
+/// The lens model of `distortion_model` (or, without it, of the coefficient count, as
+/// OpenCV's `calibrateCamera` writes them: 4 or 5, 8, 12, 14 with a zero tilt).
+fn lens_model(file: &CameraYaml) -> Result<LensModel, String> {
+    let d = &file.distortion;
+    let n = d.len();
+    let at = |i: usize| d.get(i).copied().unwrap_or(0.0);
+    let opencv = || {
+        LensModel::OpenCv(Distortion {
+            k1: at(0),
+            k2: at(1),
+            p1: at(2),
+            p2: at(3),
+            k3: at(4),
+        })
+    };
+    let mismatch = |name: &str, line: usize, wants: &str| {
+        format!(
+            "line {}: `distortion_coefficients` holds {n} values, but `{DISTORTION_MODEL}` \
+             (line {line}) is `{name}`, which has {wants}",
+            file.distortion_line
+        )
+    };
+    match &file.distortion_model {
+        Some((name, line)) => match name.as_str() {
+            PLUMB_BOB if n == 5 => Ok(opencv()),
+            PLUMB_BOB => Err(mismatch(name, *line, "5 (k1, k2, p1, p2, k3)")),
+            RATIONAL_POLYNOMIAL if n == 8 => Ok(LensModel::Rational(Rational::from_coefficients(d))),
+            RATIONAL_POLYNOMIAL => Err(mismatch(name, *line, "8 (k1, k2, p1, p2, k3, k4, k5, k6)")),
+            EQUIDISTANT if n == 4 => Ok(LensModel::Fisheye(Fisheye {
+                k1: at(0),
+                k2: at(1),
+                k3: at(2),
+                k4: at(3),
+            })),
+            EQUIDISTANT => Err(mismatch(name, *line, "4 (k1, k2, k3, k4)")),
+            other => Err(format!(
+                "line {line}: `{DISTORTION_MODEL}` is `{other}`: the models read are \
+                 {PLUMB_BOB}, {RATIONAL_POLYNOMIAL} and {EQUIDISTANT}"
+            )),
+        },
+        None => match n {
+            4 | 5 => Ok(opencv()),
+            8 | 12 => Ok(LensModel::Rational(Rational::from_coefficients(d))),
+            14 if at(12) == 0.0 && at(13) == 0.0 => {
+                Ok(LensModel::Rational(Rational::from_coefficients(&d[..12])))
+            }
+            _ => Err(format!(
+                "line {}: `distortion_coefficients` holds {n} values: OpenCV's models have \
+                 4 or 5 (k1, k2, p1, p2[, k3]), 8 (rational), 12 (with the thin prism) or 14 \
+                 (with a tilt, which must be zero); a fisheye file gives \
+                 `{DISTORTION_MODEL}: {EQUIDISTANT}` and 4",
+                file.distortion_line
+            )),
+        },
+    }
+}
 
-/// The intrinsics in an OpenCV FileStorage or ROS `camera_info` YAML. Errors name the
-/// field, and the line where the YAML has one.
-pub fn parse_camera_yaml(text: &str) -> Result<PixelIntrinsics, String> {
+/// The intrinsics in an OpenCV FileStorage or ROS `camera_info` YAML, with any lens
+/// model. Errors name the field, and the line where the YAML has one.
+pub fn parse_camera_yaml(text: &str) -> Result<LensIntrinsics, String> {
     let file = read_camera_yaml(text)?;
     let Some((w, h)) = file.image_size_px else {
         return Err(
@@ -494,34 +572,13 @@ pub fn parse_camera_yaml(text: &str) -> Result<PixelIntrinsics, String> {
             "`camera_matrix` has skew {skew}: the camera model has none"
         ));
     }
-    if (fx - fy).abs() > MAX_ASPECT_DIFFERENCE * fx.min(fy) {
-        return Err(format!(
-            "`camera_matrix`: fx = {fx} and fy = {fy} differ by more than {} %: the camera \
-             model has square pixels",
-            100.0 * MAX_ASPECT_DIFFERENCE
-        ));
-    }
-    let d = &file.distortion;
-    if !(d.len() == 4 || d.len() >= 5) || d.iter().skip(5).any(|&v| v != 0.0) {
-        return Err(format!(
-            "`distortion_coefficients` holds {} values: the camera model has k1, k2, p1, p2 \
-             and k3 (4 or 5 values; more only if the rest are zero)",
-            d.len()
-        ));
-    }
-    let at = |i: usize| d.get(i).copied().unwrap_or(0.0);
-    Ok(PixelIntrinsics {
+    Ok(LensIntrinsics {
         width_px: w,
         height_px: h,
-        focal_length_px: 0.5 * (fx + fy),
+        fx_px: fx,
+        fy_px: fy,
         principal_point_px: [cx, cy],
-        distortion: Distortion {
-            k1: at(0),
-            k2: at(1),
-            p1: at(2),
-            p2: at(3),
-            k3: at(4),
-        },
+        model: lens_model(&file)?,
     })
 }
 
@@ -551,8 +608,15 @@ pub fn read_camera_file(path: &Path, spec: &CameraSpec) -> Result<Camera, Record
     let pitch = spec.intrinsics.pixel_pitch_m;
     let cam = if is_yaml(path) {
         let k = parse_camera_yaml(&text).map_err(|e| bad(path, e))?;
+        let intrinsics = k.to_intrinsics(pitch).map_err(|e| {
+            let field = match k.model {
+                LensModel::OpenCv(_) => "camera_matrix",
+                _ => DISTORTION_MODEL,
+            };
+            bad(path, format!("`{field}`: {e}"))
+        })?;
         Camera {
-            intrinsics: k.with_pitch(pitch),
+            intrinsics,
             pose: spec.pose,
         }
     } else if let Ok(pc) = toml::from_str::<PixelCamera>(&text) {
@@ -587,9 +651,13 @@ pub fn camera_file_text(
     header: &str,
 ) -> Result<String, RecordedError> {
     let px = PixelIntrinsics::of(&cal.intrinsics);
+    let lens = LensIntrinsics::of(&cal.intrinsics);
     match format {
-        CameraFormat::OpenCv => Ok(opencv_yaml(&px, header)),
-        CameraFormat::Ros => Ok(ros_yaml(&px, "camera_a", header)),
+        CameraFormat::OpenCv => Ok(opencv_yaml(&lens, header)),
+        CameraFormat::Ros => ros_yaml(&lens, "camera_a", header).map_err(|e| RecordedError::Input {
+            what: "--format".to_owned(),
+            reason: e,
+        }),
         CameraFormat::Toml if pixel_pitch_known => camera_toml(cal, header),
         CameraFormat::Toml => {
             let mut text: String = header.lines().map(|l| format!("# {l}\n")).collect();
@@ -668,29 +736,71 @@ mod tests {
 
     use super::*;
 
-    fn k() -> PixelIntrinsics {
-        PixelIntrinsics {
+    fn k() -> LensIntrinsics {
+        LensIntrinsics {
             width_px: 640,
             height_px: 480,
-            focal_length_px: 537.669_090_563_140_1,
+            fx_px: 537.669_090_563_140_1,
+            fy_px: 537.669_090_563_140_1,
             principal_point_px: [340.262_536_769_794_9, 236.672_475_474_411_07],
-            distortion: Distortion {
+            model: LensModel::OpenCv(Distortion {
                 k1: -0.276_407_007_077_047,
                 k2: 0.049_450_720_894_318_92,
                 p1: 0.002_218_390_228_738_652,
                 p2: -0.000_566_643_686_859_208_5,
                 k3: 1e-20,
-            },
+            }),
         }
     }
 
+    /// One camera per lens model, fx and fy apart.
+    fn every_model() -> Vec<LensIntrinsics> {
+        let base = LensIntrinsics {
+            fy_px: 540.125_5,
+            ..k()
+        };
+        let c = [
+            0.35, -0.12, 8e-4, -3e-4, 0.02, 0.62, -0.08, 0.03, 2e-3, -1e-3, 1.5e-3, 5e-4,
+        ];
+        vec![
+            k(),
+            base,
+            LensIntrinsics {
+                model: LensModel::Rational(Rational::from_coefficients(&c[..8])),
+                ..base
+            },
+            LensIntrinsics {
+                model: LensModel::Rational(Rational::from_coefficients(&c)),
+                ..base
+            },
+            LensIntrinsics {
+                model: LensModel::Fisheye(Fisheye {
+                    k1: -0.013,
+                    k2: 0.0021,
+                    k3: -0.0004,
+                    k4: 3e-5,
+                }),
+                ..base
+            },
+        ]
+    }
+
+    /// Every model, in both layouts, reads back to the bit (ROS has no thin prism: the
+    /// writer refuses it).
     #[test]
-    fn both_layouts_round_trip_exactly() {
-        assert_eq!(parse_camera_yaml(&opencv_yaml(&k(), "a\nb")).unwrap(), k());
-        assert_eq!(
-            parse_camera_yaml(&ros_yaml(&k(), "cam_a", "c")).unwrap(),
-            k()
-        );
+    fn both_layouts_round_trip_every_model_exactly() {
+        for k in every_model() {
+            assert_eq!(parse_camera_yaml(&opencv_yaml(&k, "a\nb")).unwrap(), k);
+            match ros_yaml(&k, "cam_a", "c") {
+                Ok(text) => assert_eq!(parse_camera_yaml(&text).unwrap(), k, "{text}"),
+                Err(e) => {
+                    assert_eq!(k.model_name(), "thin_prism");
+                    assert!(e.contains("thin prism") && e.contains("--format opencv"), "{e}");
+                }
+            }
+        }
+        let fish = opencv_yaml(&every_model()[4], "");
+        assert!(fish.contains("distortion_model: equidistant\n"), "{fish}");
     }
 
     #[test]
@@ -701,11 +811,15 @@ mod tests {
                     distortion_coefficients:\n  data:\n    - 0.1\n    - 0\n    - 0\n    - 0\n";
         let k = parse_camera_yaml(text).unwrap();
         assert_eq!((k.width_px, k.height_px), (4, 3));
-        // fx and fy within 1 % are averaged.
-        assert!((k.focal_length_px - 2.005).abs() < 1e-12, "{k:?}");
+        assert_eq!((k.fx_px, k.fy_px), (2.0, 2.01));
         assert_eq!(k.principal_point_px, [1.5, 1.0]);
-        assert_eq!(k.distortion.k1, 0.1);
-        assert_eq!(k.distortion.k3, 0.0);
+        assert_eq!(
+            k.model,
+            LensModel::OpenCv(Distortion {
+                k1: 0.1,
+                ..Distortion::default()
+            })
+        );
     }
 
     #[test]
@@ -713,20 +827,46 @@ mod tests {
         let base = opencv_yaml(&k(), "");
         let e = parse_camera_yaml(&base.replace("0.0, 340", "3.0, 340")).unwrap_err();
         assert!(e.contains("skew"), "{e}");
-        let fy = format!("{:?}, 236", k().focal_length_px);
-        let e = parse_camera_yaml(&base.replace(&fy, "600.0, 236")).unwrap_err();
-        assert!(e.contains("square pixels"), "{e}");
         let e = parse_camera_yaml(&base.replace("rows: 5", "rows: 4")).unwrap_err();
         assert!(e.contains("4 x 1"), "{e}");
-        let e = parse_camera_yaml(&ros_yaml(&k(), "x", "").replace("plumb_bob", "equidistant"))
-            .unwrap_err();
-        assert!(e.contains("equidistant"), "{e}");
         let e = parse_camera_yaml("image_width: 640\nimage_height: 480\n").unwrap_err();
         assert!(e.contains("camera_matrix"), "{e}");
         let e = parse_camera_yaml("image_width: 640\n  x: 1\n").unwrap_err();
         assert!(e.contains("line 2"), "{e}");
         let e = parse_camera_yaml("a: [1, 2\n").unwrap_err();
         assert!(e.contains("line 1"), "{e}");
+    }
+
+    /// Coefficients that do not match `distortion_model` (a fisheye with five, a
+    /// plumb_bob with four in ROS's layout, an unknown model, a count no OpenCV model
+    /// has) are refused, naming the field and its line.
+    #[test]
+    fn coefficients_that_do_not_match_the_model_are_refused() {
+        let ros = ros_yaml(&k(), "x", "").unwrap();
+        let e = parse_camera_yaml(&ros.replace("plumb_bob", "equidistant")).unwrap_err();
+        assert!(
+            e.contains("line 10: `distortion_coefficients` holds 5 values")
+                && e.contains("(line 8) is `equidistant`, which has 4 (k1, k2, k3, k4)"),
+            "{e}"
+        );
+        let four = ros.replace("cols: 5", "cols: 4").replace(", 1e-20]", "]");
+        let e = parse_camera_yaml(&four).unwrap_err();
+        assert!(e.contains("holds 4 values") && e.contains("`plumb_bob`"), "{e}");
+        let e = parse_camera_yaml(&ros.replace("plumb_bob", "rational_polynomial")).unwrap_err();
+        assert!(e.contains("which has 8"), "{e}");
+        let e = parse_camera_yaml(&ros.replace("plumb_bob", "fov")).unwrap_err();
+        assert!(e.contains("line 8") && e.contains("`fov`"), "{e}");
+        let six = opencv_yaml(&k(), "")
+            .replace("rows: 5", "rows: 6")
+            .replace(", 1e-20 ]", ", 1e-20, 0.0 ]");
+        let e = parse_camera_yaml(&six).unwrap_err();
+        assert!(e.contains("line 10") && e.contains("holds 6 values"), "{e}");
+        let fish = opencv_yaml(&every_model()[4], "");
+        let five = fish
+            .replace("rows: 4", "rows: 5")
+            .replace(", 3e-5 ]", ", 3e-5, 0.0 ]");
+        let e = parse_camera_yaml(&five).unwrap_err();
+        assert!(e.contains("holds 5 values") && e.contains("`equidistant`"), "{e}");
     }
 
     /// A scene's `cameras.a.calibration` naming OpenCV or ROS YAML: the file's
@@ -740,32 +880,59 @@ mod tests {
         )
         .unwrap();
         let a = &scene.cameras.a;
-        let mut px = PixelIntrinsics::of(&a.intrinsics);
-        px.focal_length_px += 3.25;
-        px.distortion.k1 = -0.2;
+        let mut px = LensIntrinsics::of(&a.intrinsics);
+        px.fx_px += 3.25;
+        px.fy_px = px.fx_px;
+        px.model = LensModel::OpenCv(Distortion {
+            k1: -0.2,
+            ..a.intrinsics.distortion
+        });
         let dir =
             std::env::temp_dir().join(format!("catchbench-camera-file-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         for (name, text) in [
             ("cam.yml", opencv_yaml(&px, "test")),
-            ("cam.yaml", ros_yaml(&px, "camera_a", "test")),
+            ("cam.yaml", ros_yaml(&px, "camera_a", "test").unwrap()),
         ] {
             let p = dir.join(name);
             std::fs::write(&p, text).unwrap();
             let cam = read_camera_file(&p, a).unwrap();
             assert_eq!(cam.pose, a.pose, "{name}");
             assert_eq!(cam.intrinsics.pixel_pitch_m, a.intrinsics.pixel_pitch_m);
-            let got = PixelIntrinsics::of(&cam.intrinsics);
+            let got = LensIntrinsics::of(&cam.intrinsics);
             // f px -> f m = f px * pitch -> f px again: equal to rounding.
-            assert!(
-                (got.focal_length_px - px.focal_length_px).abs() < 1e-9,
-                "{name}"
-            );
-            let exact = PixelIntrinsics {
-                focal_length_px: px.focal_length_px,
+            assert!((got.fx_px - px.fx_px).abs() < 1e-9, "{name}");
+            let exact = LensIntrinsics {
+                fx_px: px.fx_px,
+                fy_px: px.fy_px,
                 ..got
             };
             assert_eq!(exact, px, "{name}");
+        }
+        // What the renderer and the predictor cannot use yet is refused, naming the file
+        // and the field: another model, fx and fy apart.
+        for (name, lens, field) in [
+            (
+                "fish.yml",
+                LensIntrinsics {
+                    model: LensModel::Fisheye(Fisheye::default()),
+                    ..px
+                },
+                "`distortion_model`",
+            ),
+            (
+                "aspect.yml",
+                LensIntrinsics {
+                    fy_px: px.fx_px * 1.02,
+                    ..px
+                },
+                "`camera_matrix`",
+            ),
+        ] {
+            let p = dir.join(name);
+            std::fs::write(&p, opencv_yaml(&lens, "")).unwrap();
+            let e = read_camera_file(&p, a).unwrap_err().to_string();
+            assert!(e.contains(name) && e.contains(field), "{e}");
         }
         px.width_px = 640;
         let p = dir.join("small.yml");
@@ -807,14 +974,16 @@ mod tests {
             CameraYaml {
                 image_size_px: Some((640, 480)),
                 camera_matrix: [fx, 0.0, cx, 0.0, fx, cy, 0.0, 0.0, 1.0],
+                distortion_model: None,
                 distortion: d.to_vec(),
+                distortion_line: 17,
             }
         );
         let k = parse_camera_yaml(&text).unwrap();
         assert_eq!((k.width_px, k.height_px), (640, 480));
-        assert_eq!(k.focal_length_px, fx);
+        assert_eq!((k.fx_px, k.fy_px), (fx, fx));
         assert_eq!(k.principal_point_px, [cx, cy]);
-        assert_eq!(distortion_vector(&k.distortion), d);
+        assert_eq!(k.model.coefficients(), d);
     }
 
     /// OpenCV's aruco `tutorial_camera_params.yml`: `%YAML:1.0` with no `---` after it, a
@@ -828,7 +997,9 @@ mod tests {
             CameraYaml {
                 image_size_px: None,
                 camera_matrix: [628.158, 0.0, 324.099, 0.0, 628.156, 260.908, 0.0, 0.0, 1.0],
+                distortion_model: None,
                 distortion: vec![0.0995485, -0.206384, 0.00754589, 0.00336531, 0.0],
+                distortion_line: 9,
             }
         );
         let e = parse_camera_yaml(&text).unwrap_err();
@@ -872,14 +1043,16 @@ mod tests {
             CameraYaml {
                 image_size_px: Some((1280, 720)),
                 camera_matrix: [1000.0, 0.0, 639.5, 0.0, 1000.0, 359.5, 0.0, 0.0, 1.0],
+                distortion_model: None,
                 distortion: d.to_vec(),
+                distortion_line: 11,
             }
         );
         let k = parse_camera_yaml(&text).unwrap();
         assert_eq!((k.width_px, k.height_px), (1280, 720));
-        assert_eq!(k.focal_length_px, 1000.0);
+        assert_eq!((k.fx_px, k.fy_px), (1000.0, 1000.0));
         assert_eq!(k.principal_point_px, [639.5, 359.5]);
-        assert_eq!(distortion_vector(&k.distortion), d);
+        assert_eq!(k.model.coefficients(), d);
         // The shape OpenCV gives is checked against the data.
         let e = parse_camera_yaml(&text.replace("sizes: [ 5 ]", "sizes: [ 4 ]")).unwrap_err();
         assert!(

@@ -21,7 +21,8 @@
 use std::path::{Path, PathBuf};
 
 use catchbench_recorded::calibration::{BoardSpec, calibrate_from_images};
-use catchbench_recorded::camera_file::{PixelIntrinsics, parse_camera_yaml};
+use catchbench_camera::{LensIntrinsics, LensModel};
+use catchbench_recorded::camera_file::parse_camera_yaml;
 use serde_json::Value;
 
 fn assets() -> PathBuf {
@@ -149,39 +150,34 @@ fn photographs_calibrate_as_opencv_does() {
     );
 }
 
-fn opencv_camera() -> PixelIntrinsics {
+fn opencv_camera() -> LensIntrinsics {
     let cv = &golden()["calibration_fixed_aspect"];
-    PixelIntrinsics {
+    LensIntrinsics {
         width_px: 640,
         height_px: 480,
-        focal_length_px: num(cv, "fx_px"),
+        fx_px: num(cv, "fx_px"),
+        fy_px: num(cv, "fy_px"),
         principal_point_px: [num(cv, "cx_px"), num(cv, "cy_px")],
-        distortion: catchbench_camera::Distortion {
+        model: LensModel::OpenCv(catchbench_camera::Distortion {
             k1: num(cv, "k1"),
             k2: num(cv, "k2"),
             p1: num(cv, "p1"),
             p2: num(cv, "p2"),
             k3: num(cv, "k3"),
-        },
+        }),
     }
 }
 
-fn close(a: &PixelIntrinsics, b: &PixelIntrinsics, rel: f64) -> bool {
+fn close(a: &LensIntrinsics, b: &LensIntrinsics, rel: f64) -> bool {
     let c = |x: f64, y: f64| (x - y).abs() <= rel * x.abs().max(y.abs()).max(1e-12);
-    let (da, db) = (a.distortion, b.distortion);
+    let (da, db) = (a.model.coefficients(), b.model.coefficients());
     (a.width_px, a.height_px) == (b.width_px, b.height_px)
-        && c(a.focal_length_px, b.focal_length_px)
+        && c(a.fx_px, b.fx_px)
+        && c(a.fy_px, b.fy_px)
         && c(a.principal_point_px[0], b.principal_point_px[0])
         && c(a.principal_point_px[1], b.principal_point_px[1])
-        && [
-            (da.k1, db.k1),
-            (da.k2, db.k2),
-            (da.k3, db.k3),
-            (da.p1, db.p1),
-            (da.p2, db.p2),
-        ]
-        .iter()
-        .all(|&(x, y)| c(x, y))
+        && da.len() == db.len()
+        && da.iter().zip(&db).all(|(&x, &y)| c(x, y))
 }
 
 #[test]
@@ -196,7 +192,7 @@ fn camera_files_written_by_opencv_and_in_ros_layout_read_back() {
     // Ours, in both layouts, read back to the bit.
     for text in [
         catchbench_recorded::camera_file::opencv_yaml(&want, "note"),
-        catchbench_recorded::camera_file::ros_yaml(&want, "camera_a", "note"),
+        catchbench_recorded::camera_file::ros_yaml(&want, "camera_a", "note").unwrap(),
     ] {
         assert_eq!(parse_camera_yaml(&text).unwrap(), want, "{text}");
     }
@@ -219,11 +215,9 @@ fn opencv_reads_our_yaml_as_we_do() {
             .map(|v| v.as_f64().unwrap())
             .collect()
     };
-    let f = ours.focal_length_px;
     let [cx, cy] = ours.principal_point_px;
-    let d = ours.distortion;
-    let want_k = [f, 0.0, cx, 0.0, f, cy, 0.0, 0.0, 1.0];
-    let want_d = [d.k1, d.k2, d.p1, d.p2, d.k3];
+    let want_k = [ours.fx_px, 0.0, cx, 0.0, ours.fy_px, cy, 0.0, 0.0, 1.0];
+    let want_d = ours.model.coefficients();
     let same = |a: &[f64], b: &[f64]| {
         a.len() == b.len()
             && a.iter()

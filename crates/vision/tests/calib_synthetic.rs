@@ -163,12 +163,12 @@ fn synthetic_with_tangential_distortion() {
         ..RefineOptions::default()
     };
     let cal = run_synthetic(&cam, &opts, "synthetic+tangential");
-    let d = cal.intrinsics.distortion;
+    let d = cal.intrinsics().unwrap().distortion;
     assert!(
         (d.p1 - 3e-4).abs() < 5e-4 && (d.p2 + 2e-4).abs() < 5e-4,
         "{d:?}"
     );
-    let pp = cal.intrinsics.principal_point();
+    let pp = cal.intrinsics().unwrap().principal_point();
     let t = cam.intrinsics.principal_point();
     assert!(
         (pp[0] - t[0]).abs() < 2.0 && (pp[1] - t[1]).abs() < 2.0,
@@ -208,7 +208,7 @@ fn run_synthetic(cam: &Camera, opts: &RefineOptions, tag: &str) -> calib::Calibr
         opts,
     )
     .unwrap();
-    let k = &cal.intrinsics;
+    let k = &cal.intrinsics().unwrap();
     let t = &cam.intrinsics;
     let pp = k.principal_point();
     let pp_t = t.principal_point();
@@ -262,9 +262,9 @@ fn run_synthetic(cam: &Camera, opts: &RefineOptions, tag: &str) -> calib::Calibr
     assert!(dyaw < 0.05 && dpitch < 0.05 && droll < 0.05);
     assert_eq!(cal.per_view_rms_px.len(), views.len());
     // The camera type is what CAMERA.toml holds.
-    let text = toml::to_string(&cal.camera().unwrap()).unwrap();
+    let text = toml::to_string(&cal.camera().unwrap().unwrap()).unwrap();
     let back: Camera = toml::from_str(&text).unwrap();
-    assert_eq!(back, cal.camera().unwrap());
+    assert_eq!(back, cal.camera().unwrap().unwrap());
     cal
 }
 
@@ -298,8 +298,8 @@ fn noise_free_corners_are_exact() {
     )
     .unwrap();
     assert!(cal.rms_px < 1e-6, "rms {}", cal.rms_px);
-    assert!((cal.intrinsics.focal_px() - cam.intrinsics.focal_px()).abs() < 1e-4);
-    assert!(cal.pose.is_none() && cal.camera().is_none());
+    assert!((cal.intrinsics().unwrap().focal_px() - cam.intrinsics.focal_px()).abs() < 1e-4);
+    assert!(cal.pose.is_none() && cal.camera().unwrap().is_none());
 }
 
 /// Yaw, pitch and roll survive the trip through the rotation matrix.

@@ -137,7 +137,7 @@ fn finds_and_calibrates(d: Distortion, tag: &str) {
         pixel_pitch_m: 1.0,
     };
     let cal = calib::calibrate(&views, &b, &sensor, &[], &RefineOptions::default()).unwrap();
-    let k = &cal.intrinsics;
+    let k = &cal.intrinsics().unwrap();
     let [cx, cy] = k.principal_point();
     eprintln!(
         "{tag}: f {:.3} px (true {F_PX}), c ({cx:.3}, {cy:.3}) (true ({CX}, {CY})), k1 {:.4} \

@@ -110,6 +110,9 @@ pub enum CalibError {
         /// Pixel pitch, metres.
         pixel_pitch_m: f64,
     },
+    /// The lens model refused (e.g. a model the renderer cannot carry).
+    #[error(transparent)]
+    Lens(#[from] catchbench_camera::LensError),
     /// A linear estimate is degenerate (e.g. all views parallel to the sensor).
     #[error("degenerate configuration: {what}")]
     Degenerate {

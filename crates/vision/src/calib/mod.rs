@@ -7,10 +7,11 @@
 //! - [`pose`]: the camera's pose in the world from a board at a known world pose, as the
 //!   paper's yaw, pitch, roll and focal point; planar PnP.
 //!
-//! [`calibrate`] ties them together and returns the intrinsics in
-//! `catchbench_camera`'s model (square pixels, one focal length, OpenCV's distortion
-//! order), the camera's pose if a view shows a board at a known world pose, and the
-//! reprojection errors.
+//! [`calibrate`] ties them together and returns the intrinsics in one of
+//! `catchbench_camera`'s lens models ([`LensKind`]: OpenCV's default, the rational
+//! model, the fisheye; fx and fy apart or tied, OpenCV's coefficient order), with the
+//! standard deviation of each, the camera's pose if a view shows a board at a known
+//! world pose, and the reprojection errors.
 
 mod board;
 pub mod corners;
@@ -23,10 +24,10 @@ pub mod zhang;
 pub use board::{Board, BoardPose};
 pub use corners::{CornerParams, find_corners};
 pub use error::CalibError;
-pub use model::Extrinsics;
+pub use model::{Extrinsics, LensKind};
 pub use zhang::RefineOptions;
 
-use catchbench_camera::{Camera, Distortion, Intrinsics, Pose};
+use catchbench_camera::{Camera, Intrinsics, Lens as _, LensIntrinsics, Pose};
 use serde::{Deserialize, Serialize};
 
 /// One view of the board: its inner corners in pixels, ordered like
@@ -87,11 +88,30 @@ pub struct WorldBoard {
     pub pose: BoardPose,
 }
 
+/// The standard deviations of the intrinsics (from the Jacobian at the solution, as
+/// OpenCV's `calibrateCameraExtended`); 0 for a parameter held fixed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntrinsicsSd {
+    /// fx, px.
+    pub fx_px: f64,
+    /// fy, px (fx's, scaled, while the aspect is fixed).
+    pub fy_px: f64,
+    /// The principal point, px.
+    pub principal_point_px: [f64; 2],
+    /// The lens model's coefficients, in its order ([`catchbench_camera::LensModel::coefficients`]).
+    pub coefficients: Vec<f64>,
+}
+
 /// The result of [`calibrate`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Calibration {
-    /// Estimated intrinsics (`focal_length_m = f_px * pixel_pitch_m`).
-    pub intrinsics: Intrinsics,
+    /// The estimated intrinsics in pixels, with the fitted lens model.
+    pub lens: LensIntrinsics,
+    /// The sensor's pixel pitch, metres (what the images cannot tell: given).
+    pub pixel_pitch_m: f64,
+    /// The standard deviation of each intrinsic.
+    pub sd: IntrinsicsSd,
     /// The camera's pose in the world, if [`WorldBoard`]s were given.
     pub pose: Option<Pose>,
     /// RMS reprojection error over all corners of all views, px (Euclidean, as OpenCV's
@@ -106,12 +126,22 @@ pub struct Calibration {
 }
 
 impl Calibration {
-    /// The calibrated camera, if its world pose is known.
-    pub fn camera(&self) -> Option<Camera> {
-        self.pose.map(|pose| Camera {
-            intrinsics: self.intrinsics,
+    /// The intrinsics in the renderer's and the predictor's model (OpenCV's default
+    /// model, one focal length, metric); another model is refused, named.
+    pub fn intrinsics(&self) -> Result<Intrinsics, CalibError> {
+        Ok(self.lens.to_intrinsics(self.pixel_pitch_m)?)
+    }
+
+    /// The calibrated camera, if its world pose is known (in the renderer's model,
+    /// [`Calibration::intrinsics`]).
+    pub fn camera(&self) -> Result<Option<Camera>, CalibError> {
+        let Some(pose) = self.pose else {
+            return Ok(None);
+        };
+        Ok(Some(Camera {
+            intrinsics: self.intrinsics()?,
             pose,
-        })
+        }))
     }
 }
 
@@ -129,7 +159,10 @@ pub fn calibrate(
     options: &RefineOptions,
 ) -> Result<Calibration, CalibError> {
     let object = checked_object_points(views, board, sensor, world)?;
-    let (intrinsics0, extr0) = closed_form(views, &object, sensor)?;
+    let (intrinsics0, extr0) = match options.model {
+        LensKind::Fisheye => fisheye_start(views, &object, sensor)?,
+        LensKind::OpenCv | LensKind::Rational => closed_form(views, &object, sensor)?,
+    };
     let observed: Vec<Vec<[f64; 2]>> = views.iter().map(|v| v.image_points_px.clone()).collect();
     let mut known = Vec::with_capacity(world.len());
     for w in world {
@@ -150,21 +183,67 @@ pub fn calibrate(
         options,
     );
     let k = refined.intrinsics;
-    if !(k.iter().all(|v| v.is_finite()) && k[model::I_F] > 0.0) {
+    if !(k.iter().all(|v| v.is_finite()) && k[model::I_FX] > 0.0 && k[model::I_FY] > 0.0) {
         return Err(CalibError::Degenerate {
             what: "refinement diverged",
         });
     }
     let (per_view_rms_px, rms_px) =
-        zhang::reprojection_rms(&object, &observed, &k, &refined.extrinsics);
+        zhang::reprojection_rms(options.model, &object, &observed, &k, &refined.extrinsics);
+    let lens = lens_of(options.model, &k, sensor);
+    let sd = &refined.intrinsics_sd;
+    let n_coeff = lens.model.coefficients().len();
     Ok(Calibration {
-        intrinsics: intrinsics_of(&k, sensor),
+        lens,
+        pixel_pitch_m: sensor.pixel_pitch_m,
+        sd: IntrinsicsSd {
+            fx_px: sd[model::I_FX],
+            fy_px: sd[model::I_FY],
+            principal_point_px: [sd[model::I_CX], sd[model::I_CY]],
+            coefficients: sd[model::I_D..model::I_D + n_coeff].to_vec(),
+        },
         pose: refined.camera.map(|c| world_pose(&c)),
         rms_px,
         per_view_rms_px,
         extrinsics: refined.extrinsics,
         iterations: refined.iterations,
     })
+}
+
+/// The fisheye's start (as `cv::fisheye::calibrate`'s): the equidistant lens with f =
+/// max(width, height) / π at the sensor's centre, and each view's board pose from the
+/// homography of its corners' rays that lie well in front of the camera (Zhang's
+/// closed form assumes a pinhole, which a fisheye's wide views are not).
+fn fisheye_start(
+    views: &[View],
+    object: &[[f64; 2]],
+    sensor: &SensorGeometry,
+) -> Result<(model::IntrVec, Vec<Extrinsics>), CalibError> {
+    /// Rays farther off the axis than this (cos of ~80°) are left out of the start.
+    const MIN_COS: f64 = 0.17;
+    let (w, h) = (f64::from(sensor.width_px), f64::from(sensor.height_px));
+    let f0 = w.max(h) / std::f64::consts::PI;
+    let k0 = zhang::pinhole(f0, (w - 1.0) / 2.0, (h - 1.0) / 2.0);
+    let lens = model::lens_of(LensKind::Fisheye, &k0);
+    let extr0 = views
+        .iter()
+        .map(|v| {
+            let (mut src, mut dst) = (Vec::new(), Vec::new());
+            for (o, p) in object.iter().zip(&v.image_points_px) {
+                let xd = (p[0] - k0[model::I_CX]) / f0;
+                let yd = (p[1] - k0[model::I_CY]) / f0;
+                if let Ok(d) = lens.unproject(xd, yd)
+                    && d.z > MIN_COS
+                {
+                    src.push(*o);
+                    dst.push([d.x / d.z, d.y / d.z]);
+                }
+            }
+            let hm = zhang::homography(&src, &dst)?;
+            zhang::extrinsics_from_homography(&hm, 1.0, 0.0, 0.0)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((k0, extr0))
 }
 
 /// Checks what [`calibrate`] is given (the board, the sensor, enough views, world boards
@@ -275,21 +354,15 @@ fn initial_camera(
     }))
 }
 
-/// The refined intrinsic array `k` in `catchbench_camera`'s model, on `sensor`.
-fn intrinsics_of(k: &model::IntrVec, sensor: &SensorGeometry) -> Intrinsics {
-    Intrinsics {
+/// The refined intrinsic array `k` as `catchbench_camera`'s lens intrinsics, on `sensor`.
+fn lens_of(kind: LensKind, k: &model::IntrVec, sensor: &SensorGeometry) -> LensIntrinsics {
+    LensIntrinsics {
         width_px: sensor.width_px,
         height_px: sensor.height_px,
-        pixel_pitch_m: sensor.pixel_pitch_m,
-        focal_length_m: k[model::I_F] * sensor.pixel_pitch_m,
-        principal_point_px: Some([k[model::I_CX], k[model::I_CY]]),
-        distortion: Distortion {
-            k1: k[model::I_K1],
-            k2: k[model::I_K2],
-            k3: k[model::I_K3],
-            p1: k[model::I_P1],
-            p2: k[model::I_P2],
-        },
+        fx_px: k[model::I_FX],
+        fy_px: k[model::I_FY],
+        principal_point_px: [k[model::I_CX], k[model::I_CY]],
+        model: model::lens_of(kind, k),
     }
 }
 

@@ -1,7 +1,8 @@
-//! The projection the calibration fits: `catchbench_camera`'s pinhole + Brown–Conrady
-//! model with square pixels, a board pose per view.
+//! The projection the calibration fits: a board pose per view, then one of
+//! `catchbench_camera`'s lens models ([`LensKind`]) with OpenCV's camera matrix (fx and
+//! fy apart, or tied: `fix_aspect`).
 
-use catchbench_camera::Distortion;
+use catchbench_camera::{Distortion, Fisheye, Lens, LensModel, Rational};
 use nalgebra::{Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -35,57 +36,104 @@ impl Extrinsics {
     }
 }
 
-/// Intrinsic parameters in the order the refinement uses them.
-pub(crate) const I_F: usize = 0;
-/// Principal point u.
-pub(crate) const I_CX: usize = 1;
-/// Principal point v.
-pub(crate) const I_CY: usize = 2;
-/// k1.
-pub(crate) const I_K1: usize = 3;
-/// k2.
-pub(crate) const I_K2: usize = 4;
-/// p1.
-pub(crate) const I_P1: usize = 5;
-/// p2.
-pub(crate) const I_P2: usize = 6;
-/// k3.
-pub(crate) const I_K3: usize = 7;
-/// Number of intrinsic parameters.
-pub(crate) const N_INTR: usize = 8;
+/// The lens model a calibration fits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LensKind {
+    /// OpenCV's default: k1, k2, p1, p2, k3.
+    #[default]
+    OpenCv,
+    /// The rational model: k1..k6 with p1, p2 (the thin prism's s1..s4 stay zero).
+    Rational,
+    /// Kannala–Brandt: k1..k4.
+    Fisheye,
+}
 
-/// Focal length (px), principal point (px) and distortion as one array.
+/// Intrinsic parameters in the order the refinement uses them: fx.
+pub(crate) const I_FX: usize = 0;
+/// fy.
+pub(crate) const I_FY: usize = 1;
+/// Principal point u.
+pub(crate) const I_CX: usize = 2;
+/// Principal point v.
+pub(crate) const I_CY: usize = 3;
+/// The first distortion coefficient; the model's coefficients follow in OpenCV's order
+/// (k1 k2 p1 p2 k3 [k4 k5 k6 s1 s2 s3 s4], or the fisheye's k1 k2 k3 k4).
+pub(crate) const I_D: usize = 4;
+/// Number of intrinsic parameters (the rational model with the thin prism's 12
+/// coefficients).
+pub(crate) const N_INTR: usize = I_D + 12;
+
+/// Focal lengths (px), principal point (px) and distortion as one array.
 pub(crate) type IntrVec = [f64; N_INTR];
 
-/// The distortion of an intrinsic array.
-pub(crate) fn distortion_of(k: &IntrVec) -> Distortion {
-    Distortion {
-        k1: k[I_K1],
-        k2: k[I_K2],
-        k3: k[I_K3],
-        p1: k[I_P1],
-        p2: k[I_P2],
+/// The lens model of an intrinsic array.
+pub(crate) fn lens_of(kind: LensKind, k: &IntrVec) -> LensModel {
+    let d = &k[I_D..];
+    match kind {
+        LensKind::OpenCv => LensModel::OpenCv(Distortion {
+            k1: d[0],
+            k2: d[1],
+            p1: d[2],
+            p2: d[3],
+            k3: d[4],
+        }),
+        LensKind::Rational => LensModel::Rational(Rational::from_coefficients(d)),
+        LensKind::Fisheye => LensModel::Fisheye(Fisheye {
+            k1: d[0],
+            k2: d[1],
+            k3: d[2],
+            k4: d[3],
+        }),
     }
+}
+
+/// The indices of a model's coefficients that OpenCV's flags govern.
+pub(crate) mod coeff {
+    use super::I_D;
+    /// k1 (every model).
+    pub const K1: usize = I_D;
+    /// k2 (every model).
+    pub const K2: usize = I_D + 1;
+    /// p1, p2 (the pinhole models).
+    pub const P: [usize; 2] = [I_D + 2, I_D + 3];
+    /// k3 of the pinhole models.
+    pub const K3: usize = I_D + 4;
+    /// k4, k5, k6 of the rational model.
+    pub const K456: [usize; 3] = [I_D + 5, I_D + 6, I_D + 7];
+    /// The fisheye's k3 and k4.
+    pub const FISHEYE_K3: usize = I_D + 2;
+    /// The fisheye's k4.
+    pub const FISHEYE_K4: usize = I_D + 3;
 }
 
 /// Projects a board-frame point (z = 0) through a board pose and the intrinsics.
 ///
-/// Points on or behind the focal plane project far away (a large residual, never NaN),
-/// so a bad trial step of the refinement is simply rejected.
+/// Points a model cannot image (on or behind a pinhole's focal plane) project far away
+/// (a large residual, never NaN), so a bad trial step of the refinement is simply
+/// rejected.
 pub(crate) fn project(
+    kind: LensKind,
     k: &IntrVec,
     rot: &Rotation3<f64>,
     t: &Vector3<f64>,
     p_board: [f64; 2],
 ) -> [f64; 2] {
-    /// Depth below which a point counts as behind the camera, metres.
+    /// Depth below which a point counts as behind a pinhole camera, metres.
     const MIN_DEPTH_M: f64 = 1e-9;
     /// Pixel value reported for such a point.
     const FAR_PX: f64 = 1e9;
     let pc = rot * Vector3::new(p_board[0], p_board[1], 0.0) + t;
-    if pc.z < MIN_DEPTH_M {
-        return [FAR_PX, FAR_PX];
+    let distorted = match lens_of(kind, k) {
+        LensModel::OpenCv(d) if pc.z >= MIN_DEPTH_M => Some(d.distort(pc.x / pc.z, pc.y / pc.z)),
+        LensModel::Rational(r) if pc.z >= MIN_DEPTH_M => {
+            Some(r.distort(pc.x / pc.z, pc.y / pc.z))
+        }
+        LensModel::Fisheye(f) => f.project(&pc).ok().map(|[x, y]| (x, y)),
+        _ => None,
+    };
+    match distorted {
+        Some((xd, yd)) => [k[I_FX] * xd + k[I_CX], k[I_FY] * yd + k[I_CY]],
+        None => [FAR_PX, FAR_PX],
     }
-    let (xd, yd) = distortion_of(k).distort(pc.x / pc.z, pc.y / pc.z);
-    [k[I_F] * xd + k[I_CX], k[I_F] * yd + k[I_CY]]
 }

@@ -55,11 +55,7 @@ pub(crate) fn intr_vec(k: &Intrinsics) -> IntrVec {
     let [cx, cy] = k.principal_point();
     let d = k.distortion;
     let mut v = zhang::pinhole(k.focal_px(), cx, cy);
-    v[model::I_K1] = d.k1;
-    v[model::I_K2] = d.k2;
-    v[model::I_P1] = d.p1;
-    v[model::I_P2] = d.p2;
-    v[model::I_K3] = d.k3;
+    v[model::I_D..model::I_D + 5].copy_from_slice(&[d.k1, d.k2, d.p1, d.p2, d.k3]);
     v
 }
 
@@ -83,7 +79,7 @@ impl Problem for Pnp<'_> {
             .zip(self.image)
             .zip(out.as_mut_slice().chunks_exact_mut(2))
         {
-            let q = model::project(&self.k, &rot, &t, *o);
+            let q = model::project(model::LensKind::OpenCv, &self.k, &rot, &t, *o);
             r[0] = q[0] - m[0];
             r[1] = q[1] - m[1];
         }

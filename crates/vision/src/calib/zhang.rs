@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
 
 use super::CalibError;
 use super::lm::{self, LmSettings, Problem};
-use super::model::{self, Extrinsics, I_CX, I_CY, I_F, IntrVec, N_INTR};
+use super::model::{self, Extrinsics, I_CX, I_CY, I_FX, I_FY, IntrVec, LensKind, N_INTR, coeff};
 
 /// Minimum correspondences of a homography.
 const MIN_POINTS: usize = 4;
@@ -239,20 +239,29 @@ pub(crate) fn nearest_rotation(m: &Matrix3<f64>) -> Result<Rotation3<f64>, Calib
     Ok(Rotation3::from_matrix_unchecked(r))
 }
 
-/// Which intrinsic parameters the refinement fits.
+/// The lens model and which of its parameters the refinement fits (OpenCV's flags).
+/// The default is the rendered procedure's: OpenCV's default model restricted to k1 and
+/// k2 with fx = fy.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RefineOptions {
+    /// The lens model.
+    pub model: LensKind,
     /// Fit the principal point (else keep the initial one).
     pub fit_principal_point: bool,
-    /// Fit the radial k1, k2.
+    /// Fit the distortion (k1, k2 and what the flags below add).
     pub fit_distortion: bool,
-    /// Also fit the tangential p1, p2 (off by default: with a narrow lens they trade off
-    /// against the principal point (0.75 px of it at 0.05 px corner noise on camera A),
-    /// and a modern lens's decentring is negligible; OpenCV's `CALIB_ZERO_TANGENT_DIST`).
+    /// Also fit the tangential p1, p2 of the pinhole models (off by default: with a
+    /// narrow lens they trade off against the principal point (0.75 px of it at 0.05 px
+    /// corner noise on camera A), and a modern lens's decentring is negligible; OpenCV's
+    /// `CALIB_ZERO_TANGENT_DIST` when off).
     pub fit_tangential: bool,
     /// Also fit k3 (off by default: rarely needed for mild lenses, and it trades off
-    /// against k1, k2 when corners do not reach the sensor's corners).
+    /// against k1, k2 when corners do not reach the sensor's corners; OpenCV's
+    /// `CALIB_FIX_K3` when off). The rational model's k4..k6 and the fisheye's k4 are
+    /// fitted with the distortion.
     pub fit_k3: bool,
+    /// Keep fx / fy at its initial ratio, 1 (OpenCV's `CALIB_FIX_ASPECT_RATIO`).
+    pub fix_aspect: bool,
     /// Iterations allowed.
     pub max_iterations: usize,
 }
@@ -260,29 +269,49 @@ pub struct RefineOptions {
 impl Default for RefineOptions {
     fn default() -> Self {
         Self {
+            model: LensKind::OpenCv,
             fit_principal_point: true,
             fit_distortion: true,
             fit_tangential: false,
             fit_k3: false,
+            fix_aspect: true,
             max_iterations: 100,
         }
     }
 }
 
 impl RefineOptions {
+    /// The intrinsic parameters fitted, in the parameter vector's order.
     fn free_intrinsics(&self) -> Vec<usize> {
-        let mut v = vec![I_F];
+        let mut v = vec![I_FX];
+        if !self.fix_aspect {
+            v.push(I_FY);
+        }
         if self.fit_principal_point {
             v.extend([I_CX, I_CY]);
         }
-        if self.fit_distortion {
-            v.extend([model::I_K1, model::I_K2]);
+        if !self.fit_distortion {
+            return v;
         }
-        if self.fit_tangential {
-            v.extend([model::I_P1, model::I_P2]);
-        }
-        if self.fit_k3 {
-            v.push(model::I_K3);
+        v.extend([coeff::K1, coeff::K2]);
+        match self.model {
+            LensKind::OpenCv | LensKind::Rational => {
+                if self.fit_tangential {
+                    v.extend(coeff::P);
+                }
+                if self.fit_k3 {
+                    v.push(coeff::K3);
+                }
+                if self.model == LensKind::Rational {
+                    v.extend(coeff::K456);
+                }
+            }
+            LensKind::Fisheye => {
+                if self.fit_k3 {
+                    v.push(coeff::FISHEYE_K3);
+                }
+                v.push(coeff::FISHEYE_K4);
+            }
         }
         v
     }
@@ -329,6 +358,9 @@ enum PoseSrc {
 /// The joint reprojection problem: free intrinsics, then (rvec, t) per free view, then
 /// the camera's world pose (rvec of camera-from-world, focal point) if boards are known.
 struct Joint<'a> {
+    kind: LensKind,
+    /// fy / fx while the aspect is fixed, else `None`.
+    aspect: Option<f64>,
     object: &'a [[f64; 2]],
     views: &'a [Vec<[f64; 2]>],
     base: IntrVec,
@@ -350,6 +382,9 @@ impl Joint<'_> {
         let mut k = self.base;
         for (slot, &idx) in self.free.iter().enumerate() {
             k[idx] = p[slot];
+        }
+        if let Some(a) = self.aspect {
+            k[I_FY] = k[I_FX] * a;
         }
         k
     }
@@ -377,7 +412,7 @@ impl Joint<'_> {
         let (rot, t) = self.pose(p, view);
         if let Some(obs) = self.views.get(view) {
             for ((o, m), r) in self.object.iter().zip(obs).zip(out.chunks_exact_mut(2)) {
-                let q = model::project(k, &rot, &t, *o);
+                let q = model::project(self.kind, k, &rot, &t, *o);
                 r[0] = q[0] - m[0];
                 r[1] = q[1] - m[1];
             }
@@ -444,8 +479,13 @@ impl Problem for Joint<'_> {
 /// Result of [`refine`].
 #[derive(Clone, Debug)]
 pub struct Refined {
-    /// `[f_px, cx, cy, k1, k2, p1, p2, k3]`.
-    pub intrinsics: [f64; 8],
+    /// `[fx, fy, cx, cy, coefficients...]` (px; the model's coefficients in OpenCV's
+    /// order from index 4).
+    pub intrinsics: IntrVec,
+    /// The standard deviation of each intrinsic parameter, from the Jacobian at the
+    /// solution (as OpenCV's `calibrateCameraExtended`); 0 for a fixed one, fy's that
+    /// of fx while the aspect is fixed.
+    pub intrinsics_sd: IntrVec,
     /// Board pose per view.
     pub extrinsics: Vec<Extrinsics>,
     /// The camera's world pose, if boards at known world poses were given.
@@ -462,7 +502,7 @@ pub struct Refined {
 pub fn refine(
     object: &[[f64; 2]],
     views: &[Vec<[f64; 2]>],
-    intrinsics: [f64; 8],
+    intrinsics: IntrVec,
     extrinsics: &[Extrinsics],
     known: &[KnownBoard],
     camera: Option<CameraInWorld>,
@@ -501,6 +541,10 @@ pub fn refine(
         }
     }
     let problem = Joint {
+        kind: opts.model,
+        aspect: opts
+            .fix_aspect
+            .then(|| intrinsics[I_FY] / intrinsics[I_FX]),
         object,
         views,
         base: intrinsics,
@@ -520,19 +564,46 @@ pub fn refine(
             Extrinsics::new(&r, &t)
         })
         .collect();
+    let sd = parameter_sd(&problem, &p);
+    let mut intrinsics_sd = [0.0; N_INTR];
+    for (slot, &idx) in problem.free.iter().enumerate() {
+        intrinsics_sd[idx] = sd[slot];
+    }
+    if let Some(a) = problem.aspect {
+        intrinsics_sd[I_FY] = intrinsics_sd[I_FX] * a;
+    }
     Refined {
         intrinsics: k,
+        intrinsics_sd,
         extrinsics,
         camera: problem.camera(&p),
         iterations: report.iterations,
     }
 }
 
+/// The standard deviation of every parameter at `p`: `sqrt(diag((JᵀJ)⁻¹) σ²)` with
+/// `σ² = Σr² / (residuals − parameters)`, as OpenCV's `calibrateCameraExtended` takes
+/// them (NaN where the normal equations are singular or no degree of freedom is left).
+fn parameter_sd<P: Problem>(problem: &P, p: &DVector<f64>) -> Vec<f64> {
+    let (m, n) = (problem.residual_count(), p.len());
+    let mut r = DVector::zeros(m);
+    problem.residuals(p, &mut r);
+    let mut jac = DMatrix::zeros(m, n);
+    problem.jacobian(p, &mut jac);
+    let jtj = jac.transpose() * &jac;
+    let (Some(inv), true) = (jtj.try_inverse(), m > n) else {
+        return vec![f64::NAN; n];
+    };
+    let sigma2 = r.norm_squared() / (m - n) as f64;
+    (0..n).map(|i| (inv[(i, i)] * sigma2).sqrt()).collect()
+}
+
 /// RMS reprojection error (px) of each view, and of all views together.
 pub fn reprojection_rms(
+    kind: LensKind,
     object: &[[f64; 2]],
     views: &[Vec<[f64; 2]>],
-    intrinsics: &[f64; 8],
+    intrinsics: &IntrVec,
     extrinsics: &[Extrinsics],
 ) -> (Vec<f64>, f64) {
     let mut total = 0.0;
@@ -546,7 +617,7 @@ pub fn reprojection_rms(
                 .iter()
                 .zip(obs)
                 .map(|(o, m)| {
-                    let q = model::project(intrinsics, &rot, &t, *o);
+                    let q = model::project(kind, intrinsics, &rot, &t, *o);
                     (q[0] - m[0]).powi(2) + (q[1] - m[1]).powi(2)
                 })
                 .sum();
@@ -558,10 +629,11 @@ pub fn reprojection_rms(
     (per_view, (total / count.max(1) as f64).sqrt())
 }
 
-/// The initial intrinsics array of a pinhole without distortion.
-pub(crate) fn pinhole(f_px: f64, cx: f64, cy: f64) -> [f64; N_INTR] {
+/// The initial intrinsics array of a pinhole without distortion (fx = fy).
+pub(crate) fn pinhole(f_px: f64, cx: f64, cy: f64) -> IntrVec {
     let mut k = [0.0; N_INTR];
-    k[I_F] = f_px;
+    k[I_FX] = f_px;
+    k[I_FY] = f_px;
     k[I_CX] = cx;
     k[I_CY] = cy;
     k
