@@ -63,6 +63,10 @@ fn images_path_equals_the_rendered_path_and_skips_a_non_board() {
         world.as_os_str(),
         "--pixel-pitch-um".as_ref(),
         "6".as_ref(),
+        // The rendered procedure's model: OpenCV's restricted to k1, k2 with fx = fy.
+        "--model".as_ref(),
+        "k1k2".as_ref(),
+        "--fix-aspect".as_ref(),
         "--out".as_ref(),
         from_images.as_os_str(),
     ]);
@@ -209,7 +213,7 @@ impl Photos {
 fn opencv_yaml_names_the_bad_files_and_calibrates_the_rest(
     photos: &Photos,
     yml: &Path,
-) -> catchbench_recorded::camera_file::PixelIntrinsics {
+) -> catchbench_camera::LensIntrinsics {
     let o = photos.calibrate(&[
         "--board".as_ref(),
         "9x6".as_ref(),
@@ -236,7 +240,10 @@ fn opencv_yaml_names_the_bad_files_and_calibrates_the_rest(
     assert_eq!((k.width_px, k.height_px), (640, 480));
     // OpenCV gives 537.7 px for these photographs (the precise comparison is in
     // crates/recorded/tests/calibration_photos.rs).
-    assert!((k.focal_length_px - 537.7).abs() < 5.4, "{k:?}");
+    assert!((k.fx_px - 537.9).abs() < 2.7, "{k:?}");
+    // OpenCV's default model, fx and fy apart, and each image's RMS printed.
+    assert!(stdout.contains("lens model plumb_bob") && stdout.contains(" ± "), "{stdout}");
+    assert!(stdout.contains("left09.jpg: RMS "), "{stdout}");
     k
 }
 
@@ -245,11 +252,11 @@ fn opencv_yaml_names_the_bad_files_and_calibrates_the_rest(
 fn ros_and_pixel_files_hold_the_same_camera(
     photos: &Photos,
     dir: &Path,
-    k: &catchbench_recorded::camera_file::PixelIntrinsics,
+    k: &catchbench_camera::LensIntrinsics,
 ) {
     let ros = dir.join("cam.yaml");
     let toml_px = dir.join("cam.toml");
-    for (out, format) in [(&ros, Some("ros")), (&toml_px, None)] {
+    let run = |out: &Path, extra: &[&str]| {
         let mut a: Vec<&std::ffi::OsStr> = vec![
             "--board".as_ref(),
             "9x6".as_ref(),
@@ -258,12 +265,11 @@ fn ros_and_pixel_files_hold_the_same_camera(
             "--out".as_ref(),
             out.as_os_str(),
         ];
-        if let Some(f) = format {
-            a.extend_from_slice(&["--format".as_ref(), f.as_ref()]);
-        }
-        let o = photos.calibrate(&a);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    }
+        a.extend(extra.iter().map(|x| x.as_ref()));
+        photos.calibrate(&a)
+    };
+    let o = run(&ros, &["--format", "ros"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let ros_text = std::fs::read_to_string(&ros).unwrap();
     assert!(
         ros_text.contains("distortion_model: plumb_bob") && ros_text.contains("projection_matrix:"),
@@ -273,12 +279,22 @@ fn ros_and_pixel_files_hold_the_same_camera(
         &catchbench_recorded::camera_file::parse_camera_yaml(&ros_text).unwrap(),
         k
     );
+    // CAMERA.toml holds one focal length: refused with fx and fy apart, naming --out.
+    let o = run(&toml_px, &[]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("--out") && stderr.contains("--fix-aspect"), "{stderr}");
+    let o = run(&toml_px, &["--fix-aspect"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let t = camera(&toml_px);
-    assert_eq!(
-        num(&t, &["intrinsics", "focal_length_px"]),
-        k.focal_length_px
-    );
+    let f = num(&t, &["intrinsics", "focal_length_px"]);
+    assert!((f - k.fx_px).abs() < 0.005 * k.fx_px, "{f} vs {k:?}");
     assert!(!t.contains_key("pose"));
+    // An unknown model is clap's error, naming the flag and the models.
+    let o = run(&ros, &["--model", "pinhole"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("--model") && stderr.contains("fisheye"), "{stderr}");
 }
 
 /// An 8 x 6-corner board (symmetric under a 180 degree turn) cannot anchor the world

@@ -24,7 +24,7 @@ use catchbench_recorded::camera_file::read_camera_file;
 use catchbench_render::{Checkerboard, FrameRequest, GpuContext, Renderer};
 use catchbench_scene::Scene;
 use catchbench_vision::calib::{
-    Board, BoardPose, Calibration, Extrinsics, SensorGeometry, WorldBoard,
+    Board, BoardPose, Calibration, Extrinsics, RefineOptions, SensorGeometry, WorldBoard,
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -162,6 +162,13 @@ fn save_views(
     std::fs::write(&p, csv).map_err(io_err(&p))
 }
 
+/// The camera of a rendered calibration (OpenCV's default model with fx = fy, which the
+/// renderer and the predictor carry), if its pose is known.
+fn calibrated_camera(cal: &Calibration) -> Result<Option<Camera>, BenchError> {
+    cal.camera()
+        .map_err(|e| BenchError::from(RecordedError::Calibration(e.to_string())))
+}
+
 /// Calibrates camera A of `scene` from rendered checkerboard views.
 pub fn calibrate_camera_a(
     scene: &Scene,
@@ -251,13 +258,19 @@ pub fn calibrate_camera_a_with(
         .skip(n_waved)
         .map(|(i, p)| WorldBoard { view: i, pose: *p })
         .collect();
-    let cal = solve(&views, &b, &SensorGeometry::of(&k), &world)?;
-    let est = cal.camera().ok_or_else(|| {
+    let cal = solve(
+        &views,
+        &b,
+        &SensorGeometry::of(&k),
+        &world,
+        &RefineOptions::default(),
+    )?;
+    let est = calibrated_camera(&cal)?.ok_or_else(|| {
         BenchError::from(RecordedError::Calibration(
             "no world pose from the calibration".to_owned(),
         ))
     })?;
-    let d = CameraDifference::between(&est.intrinsics, Some(&est.pose), &cam);
+    let d = CameraDifference::between(&cal.lens, Some(&est.pose), &cam);
     let report = CalibrationReport {
         views: views.len(),
         rms_px: cal.rms_px,
@@ -300,7 +313,7 @@ pub fn camera_a_for_loop(scene: &Scene, ctx: &GpuContext) -> Result<Camera, Benc
                 Some(cam) => cam,
                 None => {
                     let (cal, _) = calibrate_camera_a(scene, ctx)?;
-                    let cam = cal.camera().ok_or_else(|| {
+                    let cam = calibrated_camera(&cal)?.ok_or_else(|| {
                         BenchError::from(RecordedError::Calibration(
                             "no world pose from the calibration".to_owned(),
                         ))

@@ -506,6 +506,17 @@ impl LensModel {
         }
     }
 
+    /// The names of [`LensModel::coefficients`], in their order.
+    pub fn coefficient_names(&self) -> &'static [&'static str] {
+        const PINHOLE: [&str; 12] = [
+            "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6", "s1", "s2", "s3", "s4",
+        ];
+        match self {
+            Self::Fisheye(_) => &["k1", "k2", "k3", "k4"],
+            _ => &PINHOLE[..self.coefficients().len()],
+        }
+    }
+
     /// The name ROS's `distortion_model` gives it (the thin prism has none there).
     pub fn ros_name(&self) -> Option<&'static str> {
         match self {
@@ -640,11 +651,17 @@ impl LensIntrinsics {
         .fold(0.0, f64::max)
     }
 
+    /// The largest distorted normalised radius of the model's rising branch
+    /// ([`Lens::valid_distorted_radius`]).
+    pub fn valid_radius(&self) -> f64 {
+        self.model.valid_distorted_radius()
+    }
+
     /// Whether the radial map rises over the whole image (every pixel has one ray on the
     /// rising branch): a fit whose distortion turns back inside the image (a known
     /// failure of k3 and rational fits at the corners) is not.
     pub fn monotonic_in_image(&self) -> bool {
-        self.model.valid_distorted_radius() >= self.image_radius()
+        self.valid_radius() >= self.image_radius()
     }
 }
 

@@ -7,9 +7,23 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 use catchbench_render::GpuContext;
 use catchbench_scene::Scene;
-use clap::Args;
+use catchbench_recorded::calibration::{FitFlags, FitModel};
+use clap::{Args, ValueEnum};
 
 use crate::common::{Failure, SceneArgs, backend, bad_flag, load};
+
+/// The lens models `--model` names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum ModelArg {
+    /// OpenCV's default: k1, k2, p1, p2, k3, fx and fy apart (ROS plumb_bob).
+    Opencv,
+    /// The rational model: k1..k6, p1, p2 (ROS rational_polynomial).
+    Rational,
+    /// Kannala-Brandt: k1..k4 (cv::fisheye, ROS equidistant).
+    Fisheye,
+    /// OpenCV's default model restricted to k1 and k2 (p1 = p2 = k3 = 0).
+    K1k2,
+}
 
 /// `catchbench calibrate`'s flags.
 #[derive(Args, Debug)]
@@ -47,6 +61,25 @@ pub(crate) struct CalibrateArgs {
     /// anchor the camera's world pose. Without it only the intrinsics are written.
     #[arg(long, value_name = "CSV", requires = "images")]
     world_views: Option<PathBuf>,
+    /// With --images: the lens model to fit.
+    #[arg(long, value_enum, default_value_t = ModelArg::Opencv, requires = "images")]
+    model: ModelArg,
+    /// With --images: hold k3 at zero (OpenCV's CALIB_FIX_K3; the fisheye's k3 too).
+    #[arg(long, requires = "images")]
+    fix_k3: bool,
+    /// With --images: fx = fy (OpenCV's CALIB_FIX_ASPECT_RATIO from a ratio of 1).
+    #[arg(long, requires = "images")]
+    fix_aspect: bool,
+    /// With --images: hold p1 and p2 at zero (OpenCV's CALIB_ZERO_TANGENT_DIST; not with
+    /// the fisheye, which has none).
+    #[arg(long, requires = "images")]
+    zero_tangent: bool,
+    /// With --images: write the camera even when the fitted distortion is not monotonic
+    /// inside the image (its radial map turns back before the image's corners, so
+    /// pixels there have two rays); without it such a calibration is reported, not
+    /// written.
+    #[arg(long, requires = "images")]
+    accept_non_monotonic: bool,
     /// Also write the rendered views to DIR (view_NN.png, and world_views.csv for the
     /// views at known world poses), for `--images DIR --world-views DIR/world_views.csv`.
     #[arg(long, value_name = "DIR", conflicts_with = "images")]
@@ -69,6 +102,11 @@ pub(crate) fn run(args: CalibrateArgs) -> Result<(), Failure> {
         world_views,
         save_views,
         backend: backend_flag,
+        model,
+        fix_k3,
+        fix_aspect,
+        zero_tangent,
+        accept_non_monotonic,
     } = args;
     let s = load(&scene)?;
     let format = catchbench_recorded::camera_file::CameraFormat::choose(format.as_deref(), &out)
@@ -94,16 +132,33 @@ pub(crate) fn run(args: CalibrateArgs) -> Result<(), Failure> {
             }
             spec.square_m = mm * 1e-3;
         }
+        let fit = FitModel::from(model).options(FitFlags {
+            fix_k3,
+            fix_aspect,
+            zero_tangent,
+        })?;
         let r = catchbench_recorded::calibration::calibrate_from_images(
             &s,
             &images,
             &spec,
             world_views.as_deref(),
             pixel_pitch_um.map(|um| um * 1e-6),
+            &fit,
         )?;
-        calibrate_images(&s, &r, format, &out)?;
+        calibrate_images(&s, &r, format, &out, accept_non_monotonic)?;
     }
     Ok(())
+}
+
+impl From<ModelArg> for FitModel {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Opencv => Self::OpenCv,
+            ModelArg::Rational => Self::Rational,
+            ModelArg::Fisheye => Self::Fisheye,
+            ModelArg::K1k2 => Self::K1k2,
+        }
+    }
 }
 
 /// `calibrate` from rendered views: writes CAMERA.toml and prints the errors against the
@@ -117,7 +172,7 @@ fn calibrate_rendered(
 ) -> Result<(), Failure> {
     let ctx = GpuContext::new_blocking(backend(backend_flag)?)?;
     let (cal, r) = catchbench_bench::calibrate_camera_a_with(s, &ctx, save_views)?;
-    if cal.camera().is_none() {
+    if cal.camera()?.is_none() {
         return Err(anyhow::anyhow!("the calibration gave no world pose").into());
     }
     let text = catchbench_recorded::camera_file::camera_file_text(
@@ -161,25 +216,70 @@ fn calibrate_images(
     r: &catchbench_recorded::calibration::ImageCalibration,
     format: catchbench_recorded::camera_file::CameraFormat,
     out: &std::path::Path,
+    accept_non_monotonic: bool,
 ) -> Result<(), Failure> {
     for (_, why) in &r.skipped {
         eprintln!("warning: skipped: {why}");
     }
     let cal = &r.calibration;
     let (w, h) = r.image_size_px;
+    print_fit(r);
+    let monotonic = cal.lens.monotonic_in_image();
+    if !monotonic {
+        eprintln!(
+            "warning: the fitted distortion is not monotonic inside the image: its radial \
+             map turns back at normalised radius {:.4}, short of the image's corners at \
+             {:.4} (pixels there have two rays; a known failure of k3 and rational fits \
+             whose corners do not reach the image's corners)",
+            cal.lens.valid_radius(),
+            cal.lens.image_radius()
+        );
+        if !accept_non_monotonic {
+            return Err(bad_flag(
+                "--accept-non-monotonic",
+                format!(
+                    "not given: {} not written (fit another --model, add --fix-k3, or \
+                     take more views reaching the image's corners)",
+                    out.display()
+                ),
+            ));
+        }
+    }
     let text = catchbench_recorded::camera_file::camera_file_text(
         cal,
         r.pixel_pitch_m.is_some(),
         format,
         &format!(
             "Calibrated by `catchbench calibrate --images` from {} images of {w}x{h} px \
-             ({} at known world poses).\nRMS reprojection {:.4} px.",
+             ({} at known world poses), lens model {}.\nRMS reprojection {:.4} px.{}",
             r.used.len(),
             r.world_views.len(),
-            cal.rms_px
+            cal.lens.model_name(),
+            cal.rms_px,
+            if monotonic {
+                ""
+            } else {
+                "\nThe distortion is not monotonic inside the image (--accept-non-monotonic)."
+            }
         ),
     )?;
     std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
+    if s.cameras.a.intrinsics.width_px != w || s.cameras.a.intrinsics.height_px != h {
+        eprintln!(
+            "note: the images are {w}x{h} px, the scene's camera A is {}x{} px",
+            s.cameras.a.intrinsics.width_px, s.cameras.a.intrinsics.height_px
+        );
+    }
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+/// Prints a calibration from images: the fit, each intrinsic with its standard
+/// deviation, the RMS of each image, and the differences from the scene's camera A when
+/// the images are its size.
+fn print_fit(r: &catchbench_recorded::calibration::ImageCalibration) {
+    let cal = &r.calibration;
+    let (w, h) = r.image_size_px;
     let vs = |d: &catchbench_recorded::calibration::CameraDifference| {
         format!(
             " ({:+.3} px against the scene's camera A; principal point ({:+.3}, {:+.3}) px off)",
@@ -214,31 +314,36 @@ fn calibrate_images(
         }
         None => "world pose unknown (no --world-views view): intrinsics only".to_owned(),
     };
-    let [cx, cy] = cal.intrinsics.principal_point();
-    let d = &cal.intrinsics.distortion;
+    let k = &cal.lens;
+    let sd = &cal.sd;
+    let [cx, cy] = k.principal_point_px;
     println!(
-        "{} of {} images ({} skipped, {} at known world poses), {w}x{h} px: RMS reprojection \
-         {:.3} px; focal length {:.3} px{}; principal point ({cx:.3}, {cy:.3}) px; k1 {:.4}, \
-         k2 {:.4}, k3 {:.4}, p1 {:.5}, p2 {:.5}; {pose}",
+        "{} of {} images ({} skipped, {} at known world poses), {w}x{h} px, lens model {}: \
+         RMS reprojection {:.3} px; fx {:.3} ± {:.3} px, fy {:.3} ± {:.3} px{}; principal \
+         point ({cx:.3} ± {:.3}, {cy:.3} ± {:.3}) px; {pose}",
         r.used.len(),
         r.used.len() + r.skipped.len(),
         r.skipped.len(),
         r.world_views.len(),
+        k.model_name(),
         cal.rms_px,
-        cal.intrinsics.focal_px(),
+        k.fx_px,
+        sd.fx_px,
+        k.fy_px,
+        sd.fy_px,
         r.vs_scene.as_ref().map(vs).unwrap_or_default(),
-        d.k1,
-        d.k2,
-        d.k3,
-        d.p1,
-        d.p2,
+        sd.principal_point_px[0],
+        sd.principal_point_px[1],
     );
-    if s.cameras.a.intrinsics.width_px != w || s.cameras.a.intrinsics.height_px != h {
-        eprintln!(
-            "note: the images are {w}x{h} px, the scene's camera A is {}x{} px",
-            s.cameras.a.intrinsics.width_px, s.cameras.a.intrinsics.height_px
-        );
+    let names = k.model.coefficient_names();
+    let coeffs: Vec<String> = names
+        .iter()
+        .zip(k.model.coefficients())
+        .zip(&sd.coefficients)
+        .map(|((n, v), s)| format!("{n} {v:.6} ± {s:.6}"))
+        .collect();
+    println!("distortion: {}", coeffs.join(", "));
+    for (f, rms) in r.used.iter().zip(&cal.per_view_rms_px) {
+        println!("  {}: RMS {rms:.3} px", f.display());
     }
-    eprintln!("wrote {}", out.display());
-    Ok(())
 }

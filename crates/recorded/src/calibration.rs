@@ -10,10 +10,11 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use catchbench_camera::{Camera, Intrinsics, Pose};
+use catchbench_camera::{Camera, LensIntrinsics, Pose};
 use catchbench_scene::Scene;
 use catchbench_vision::calib::{
-    self, Board, BoardPose, CalibError, Calibration, CornerParams, RefineOptions, SensorGeometry,
+    self, Board, BoardPose, CalibError, Calibration, CornerParams, LensKind, RefineOptions,
+    SensorGeometry,
     View, WorldBoard,
 };
 use nalgebra::Vector3;
@@ -38,7 +39,7 @@ fn angle_diff_deg(a: f64, b: f64) -> f64 {
 /// views, the scene's nominal camera A otherwise).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct CameraDifference {
-    /// Focal length, calibrated − reference, px.
+    /// Focal length, calibrated − reference, px (the mean of fx and fy).
     pub focal_error_px: f64,
     /// Principal point, calibrated − reference, px.
     pub principal_point_error_px: [f64; 2],
@@ -50,12 +51,12 @@ pub struct CameraDifference {
 
 impl CameraDifference {
     /// `est` (with its pose, if known) against `reference`.
-    pub fn between(est: &Intrinsics, pose: Option<&Pose>, reference: &Camera) -> Self {
+    pub fn between(est: &LensIntrinsics, pose: Option<&Pose>, reference: &Camera) -> Self {
         let k = &reference.intrinsics;
-        let (pp, pp_t) = (est.principal_point(), k.principal_point());
+        let (pp, pp_t) = (est.principal_point_px, k.principal_point());
         let r = &reference.pose;
         Self {
-            focal_error_px: est.focal_px() - k.focal_px(),
+            focal_error_px: 0.5 * (est.fx_px + est.fy_px) - k.focal_px(),
             principal_point_error_px: [pp[0] - pp_t[0], pp[1] - pp_t[1]],
             position_error_m: pose
                 .map(|p| (Vector3::from(p.position_m) - Vector3::from(r.position_m)).norm()),
@@ -88,15 +89,68 @@ pub fn detect_view(
 }
 
 /// Zhang's method and the joint Levenberg–Marquardt refinement over `views` (the world
-/// pose too, from the `world` boards): the one solver call of both paths.
+/// pose too, from the `world` boards) of the lens model and parameters `fit` names: the
+/// one solver call of both paths (the rendered one fits `RefineOptions::default()`).
 pub fn solve(
     views: &[View],
     board: &Board,
     sensor: &SensorGeometry,
     world: &[WorldBoard],
+    fit: &RefineOptions,
 ) -> Result<Calibration, RecordedError> {
-    calib::calibrate(views, board, sensor, world, &RefineOptions::default())
+    calib::calibrate(views, board, sensor, world, fit)
         .map_err(|e| RecordedError::Calibration(e.to_string()))
+}
+
+/// The lens models `calibrate --model` fits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FitModel {
+    /// OpenCV's default: k1, k2, p1, p2, k3, fx and fy apart.
+    #[default]
+    OpenCv,
+    /// The rational model: k1..k6, p1, p2.
+    Rational,
+    /// Kannala–Brandt: k1..k4.
+    Fisheye,
+    /// OpenCV's default model restricted to k1 and k2 (p1 = p2 = k3 = 0).
+    K1k2,
+}
+
+/// OpenCV's fixing flags, as `calibrate` takes them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FitFlags {
+    /// `--fix-k3`: k3 held at zero (`CALIB_FIX_K3`).
+    pub fix_k3: bool,
+    /// `--fix-aspect`: fx = fy (`CALIB_FIX_ASPECT_RATIO` from a ratio of 1).
+    pub fix_aspect: bool,
+    /// `--zero-tangent`: p1 = p2 = 0 (`CALIB_ZERO_TANGENT_DIST`).
+    pub zero_tangent: bool,
+}
+
+impl FitModel {
+    /// What the solver fits for this model under `flags` (OpenCV's meaning of each);
+    /// a flag the model has nothing for is refused, naming it.
+    pub fn options(self, flags: FitFlags) -> Result<RefineOptions, RecordedError> {
+        let model = match self {
+            Self::OpenCv | Self::K1k2 => LensKind::OpenCv,
+            Self::Rational => LensKind::Rational,
+            Self::Fisheye => LensKind::Fisheye,
+        };
+        if model == LensKind::Fisheye && flags.zero_tangent {
+            return Err(RecordedError::Input {
+                what: "--zero-tangent".to_owned(),
+                reason: "the fisheye model has no tangential terms".to_owned(),
+            });
+        }
+        let full = self != Self::K1k2;
+        Ok(RefineOptions {
+            model,
+            fit_tangential: full && !flags.zero_tangent,
+            fit_k3: full && !flags.fix_k3,
+            fix_aspect: flags.fix_aspect,
+            ..RefineOptions::default()
+        })
+    }
 }
 
 /// Columns of a world-views CSV (by header name, any order; others ignored): a view's
@@ -371,6 +425,7 @@ pub fn calibrate_from_images(
     board: &BoardSpec,
     world_views: Option<&Path>,
     pixel_pitch_m: Option<f64>,
+    fit: &RefineOptions,
 ) -> Result<ImageCalibration, RecordedError> {
     let b = board.board()?;
     if let Some(p) = pixel_pitch_m
@@ -428,10 +483,10 @@ pub fn calibrate_from_images(
         height_px: h,
         pixel_pitch_m: pixel_pitch_m.unwrap_or(PIXEL_UNIT_PITCH_M),
     };
-    let cal = solve(&found.views, &b, &sensor, &world)?;
+    let cal = solve(&found.views, &b, &sensor, &world, fit)?;
     let a = scene.cameras.a.camera();
     let vs_scene = ((w, h) == (a.intrinsics.width_px, a.intrinsics.height_px))
-        .then(|| CameraDifference::between(&cal.intrinsics, cal.pose.as_ref(), &a));
+        .then(|| CameraDifference::between(&cal.lens, cal.pose.as_ref(), &a));
     Ok(ImageCalibration {
         calibration: cal,
         pixel_pitch_m,

@@ -650,16 +650,16 @@ pub fn camera_file_text(
     format: CameraFormat,
     header: &str,
 ) -> Result<String, RecordedError> {
-    let px = PixelIntrinsics::of(&cal.intrinsics);
-    let lens = LensIntrinsics::of(&cal.intrinsics);
+    let lens = &cal.lens;
     match format {
-        CameraFormat::OpenCv => Ok(opencv_yaml(&lens, header)),
-        CameraFormat::Ros => ros_yaml(&lens, "camera_a", header).map_err(|e| RecordedError::Input {
+        CameraFormat::OpenCv => Ok(opencv_yaml(lens, header)),
+        CameraFormat::Ros => ros_yaml(lens, "camera_a", header).map_err(|e| RecordedError::Input {
             what: "--format".to_owned(),
             reason: e,
         }),
         CameraFormat::Toml if pixel_pitch_known => camera_toml(cal, header),
         CameraFormat::Toml => {
+            let px = PixelIntrinsics::of(&toml_intrinsics(cal)?);
             let mut text: String = header.lines().map(|l| format!("# {l}\n")).collect();
             text += "# pixel pitch unknown (no --pixel-pitch-um): the intrinsics are in pixels; \
                      the scene's camera A gives the pitch\n";
@@ -690,8 +690,9 @@ const NO_POSE_NOTE: &str = "# pose: unknown (no view of the board at a known wor
 pub fn camera_toml(cal: &Calibration, header: &str) -> Result<String, RecordedError> {
     let mut text: String = header.lines().map(|l| format!("# {l}\n")).collect();
     let ser = |e: toml::ser::Error| RecordedError::Calibration(format!("cannot write TOML: {e}"));
-    match cal.camera() {
-        Some(cam) => text += &toml::to_string_pretty(&cam).map_err(ser)?,
+    let intrinsics = toml_intrinsics(cal)?;
+    match cal.pose {
+        Some(pose) => text += &toml::to_string_pretty(&Camera { intrinsics, pose }).map_err(ser)?,
         None => {
             #[derive(Serialize)]
             struct IntrinsicsOnly<'a> {
@@ -700,12 +701,31 @@ pub fn camera_toml(cal: &Calibration, header: &str) -> Result<String, RecordedEr
             text += NO_POSE_NOTE;
             text += "\n";
             text += &toml::to_string_pretty(&IntrinsicsOnly {
-                intrinsics: &cal.intrinsics,
+                intrinsics: &intrinsics,
             })
             .map_err(ser)?;
         }
     }
     Ok(text)
+}
+
+/// The intrinsics a `CAMERA.toml` holds (the renderer's model: OpenCV's default with
+/// one focal length): a calibration of another model, or with fx and fy apart, is
+/// refused (written as is, it would be another camera), naming `--out`.
+fn toml_intrinsics(cal: &Calibration) -> Result<Intrinsics, RecordedError> {
+    let refuse = |why: String| RecordedError::Input {
+        what: "--out".to_owned(),
+        reason: format!(
+            "{why}: a CAMERA.toml holds OpenCV's default model with fx = fy; write OpenCV \
+             or ROS YAML (--format opencv, ros), or calibrate with --model opencv or k1k2 \
+             and --fix-aspect"
+        ),
+    };
+    let k = &cal.lens;
+    if k.fx_px != k.fy_px {
+        return Err(refuse(format!("fx = {} px and fy = {} px", k.fx_px, k.fy_px)));
+    }
+    cal.intrinsics().map_err(|e| refuse(e.to_string()))
 }
 
 /// Reads a `CAMERA.toml` (intrinsics and world pose). One written without a world pose
@@ -1105,8 +1125,16 @@ mod tests {
     }
 
     fn calibration(pose: Option<Pose>) -> Calibration {
+        let k = Intrinsics::ueye(0.008);
         Calibration {
-            intrinsics: Intrinsics::ueye(0.008),
+            lens: LensIntrinsics::of(&k),
+            pixel_pitch_m: k.pixel_pitch_m,
+            sd: catchbench_vision::calib::IntrinsicsSd {
+                fx_px: 0.1,
+                fy_px: 0.1,
+                principal_point_px: [0.1, 0.1],
+                coefficients: vec![0.0; 5],
+            },
             pose,
             rms_px: 0.1,
             per_view_rms_px: vec![0.1],
@@ -1133,7 +1161,23 @@ mod tests {
         .unwrap();
         let cam = read_camera_toml(&with).unwrap();
         assert_eq!(cam.pose, pose);
-        assert_eq!(cam.intrinsics, Intrinsics::ueye(0.008));
+        let k = Intrinsics::ueye(0.008);
+        assert_eq!(
+            cam.intrinsics,
+            Intrinsics {
+                principal_point_px: Some(k.principal_point()),
+                ..k
+            }
+        );
+        // A model CAMERA.toml cannot hold is refused, naming --out.
+        let mut fish = calibration(Some(pose));
+        fish.lens.model = LensModel::Fisheye(Fisheye::default());
+        let e = camera_toml(&fish, "").unwrap_err().to_string();
+        assert!(e.contains("--out") && e.contains("equidistant"), "{e}");
+        fish.lens.model = LensModel::default();
+        fish.lens.fy_px += 0.5;
+        let e = camera_toml(&fish, "").unwrap_err().to_string();
+        assert!(e.contains("--out") && e.contains("fy = "), "{e}");
 
         let without = dir.join("without.toml");
         let text = camera_toml(&calibration(None), "c").unwrap();

@@ -20,7 +20,7 @@
 
 use std::path::{Path, PathBuf};
 
-use catchbench_recorded::calibration::{BoardSpec, calibrate_from_images};
+use catchbench_recorded::calibration::{BoardSpec, FitFlags, FitModel, calibrate_from_images};
 use catchbench_camera::{LensIntrinsics, LensModel};
 use catchbench_recorded::camera_file::parse_camera_yaml;
 use serde_json::Value;
@@ -53,14 +53,21 @@ fn photographs_calibrate_as_opencv_does() {
         inner_rows: 6,
         square_m: 0.025,
     };
-    let r = calibrate_from_images(&scene, &[assets()], &board, None, None).unwrap();
+    // OpenCV's default model with fx = fy, the flags of OpenCV's figures here.
+    let fit = FitModel::OpenCv
+        .options(FitFlags {
+            fix_aspect: true,
+            ..FitFlags::default()
+        })
+        .unwrap();
+    let r = calibrate_from_images(&scene, &[assets()], &board, None, None, &fit).unwrap();
     for (f, why) in &r.skipped {
         eprintln!("skipped {}: {why}", f.display());
     }
     let images = g["images"].as_array().unwrap();
     let cv_found = images.iter().filter(|i| i["found"] == true).count();
     let cal = &r.calibration;
-    let k = &cal.intrinsics;
+    let k = &cal.intrinsics().unwrap();
     let (f, [cx, cy]) = (k.focal_px(), k.principal_point());
     let (f_cv, cx_cv, cy_cv) = (num(cv, "fx_px"), num(cv, "cx_px"), num(cv, "cy_px"));
     let (rms_cv, k1_cv) = (num(cv, "rms_px"), num(cv, "k1"));

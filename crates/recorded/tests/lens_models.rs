@@ -1,0 +1,186 @@
+//! Every lens model `calibrate --model` fits, against OpenCV on the very same corners
+//! (no Python needed: `tools/lens-compare` wrote the peer's figures).
+//!
+//! - OpenCV's sample photographs (`assets/opencv-left/`): OpenCV's own corners (in
+//!   `opencv.json`) calibrated by our solver under each setting, against
+//!   `cv2.calibrateCameraExtended` with the same flags (`lens-models.json`): RMS at most
+//!   1.1x OpenCV's, fx and fy within 0.5 %, the principal point within 5 px, and each
+//!   intrinsic's standard deviation within 10 % of OpenCV's.
+//! - A Kannala–Brandt lens of 193 degrees across the image (`fisheye-synthetic.json`:
+//!   exact projection plus 0.1 px noise, corners up to 87 degrees off the axis): the fit
+//!   gives back fx, fy, the principal point and k1..k4 within 3 of their standard
+//!   deviations of the truth, and RMS at most 1.1x `cv2.fisheye.calibrate`'s.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::Path;
+
+use catchbench_recorded::calibration::{FitFlags, FitModel};
+use catchbench_vision::calib::{self, Board, Calibration, SensorGeometry, View};
+use serde_json::Value;
+
+fn json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or_else(|| panic!("no {key} in {v}"))
+}
+
+fn nums(v: &Value, key: &str) -> Vec<f64> {
+    v[key]
+        .as_array()
+        .unwrap_or_else(|| panic!("no {key}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn views(list: &[Value]) -> Vec<View> {
+    list.iter()
+        .map(|v| View {
+            image_points_px: v
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+                .collect(),
+        })
+        .collect()
+}
+
+/// `opencv --fix-k3` and the like: the model and its flags.
+fn setting(name: &str) -> (FitModel, FitFlags) {
+    let mut words = name.split_whitespace();
+    let model = match words.next() {
+        Some("opencv") => FitModel::OpenCv,
+        Some("rational") => FitModel::Rational,
+        Some("k1k2") => FitModel::K1k2,
+        Some("fisheye") => FitModel::Fisheye,
+        other => panic!("unknown model {other:?}"),
+    };
+    let mut flags = FitFlags::default();
+    for w in words {
+        match w {
+            "--fix-k3" => flags.fix_k3 = true,
+            "--fix-aspect" => flags.fix_aspect = true,
+            "--zero-tangent" => flags.zero_tangent = true,
+            other => panic!("unknown flag {other}"),
+        }
+    }
+    (model, flags)
+}
+
+fn calibrate(views: &[View], board: &Board, size: (u32, u32), name: &str) -> Calibration {
+    let (model, flags) = setting(name);
+    let sensor = SensorGeometry {
+        width_px: size.0,
+        height_px: size.1,
+        pixel_pitch_m: 1.0,
+    };
+    calib::calibrate(views, board, &sensor, &[], &model.options(flags).unwrap())
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn every_model_calibrates_opencvs_corners_as_opencv_does() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/opencv-left");
+    let corners = json(&dir.join("opencv.json"));
+    let peer = json(&dir.join("lens-models.json"));
+    let found: Vec<Value> = corners["images"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|i| i["found"] == true)
+        .map(|i| i["corners_px"].clone())
+        .collect();
+    let views = views(&found);
+    let board = Board::new(10, 7, 0.025).unwrap();
+    let settings = peer["settings"].as_object().unwrap();
+    assert_eq!(settings.len(), 7);
+    for (name, cv) in settings {
+        let cal = calibrate(&views, &board, (640, 480), name);
+        let k = &cal.lens;
+        let [cx, cy] = k.principal_point_px;
+        let rms_ratio = cal.rms_px / num(cv, "rms_px");
+        let (dfx, dfy) = (rel(k.fx_px, num(cv, "fx_px")), rel(k.fy_px, num(cv, "fy_px")));
+        let dc = (cx - num(cv, "cx_px")).hypot(cy - num(cv, "cy_px"));
+        let mut ours_sd = vec![cal.sd.fx_px, cal.sd.fy_px];
+        ours_sd.extend(cal.sd.principal_point_px);
+        ours_sd.extend(&cal.sd.coefficients);
+        let mut cv_sd = vec![
+            num(cv, "sd_fx_px"),
+            num(cv, "sd_fy_px"),
+            num(cv, "sd_cx_px"),
+            num(cv, "sd_cy_px"),
+        ];
+        cv_sd.extend(nums(cv, "sd_coefficients"));
+        assert_eq!(ours_sd.len(), cv_sd.len(), "{name}");
+        // A parameter held fixed has 0 in both (fy's follows fx's under --fix-aspect in
+        // ours; OpenCV gives it 0).
+        let worst_sd = ours_sd
+            .iter()
+            .zip(&cv_sd)
+            .filter(|(_, c)| **c > 0.0)
+            .map(|(o, c)| rel(*o, *c))
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{name:22} RMS {:.4} px = {rms_ratio:.4} x OpenCV's; fx {:+.4} %, fy {:+.4} %, c {dc:.3} px \
+             off; worst SD {:.2} % off OpenCV's; coefficients {:?} (OpenCV {:?})",
+            cal.rms_px,
+            100.0 * (k.fx_px / num(cv, "fx_px") - 1.0),
+            100.0 * (k.fy_px / num(cv, "fy_px") - 1.0),
+            100.0 * worst_sd,
+            k.model.coefficients(),
+            nums(cv, "coefficients"),
+        );
+        assert!(rms_ratio <= 1.1, "{name}: RMS {rms_ratio} x OpenCV's");
+        assert!(dfx <= 0.005 && dfy <= 0.005, "{name}: f {dfx} {dfy}");
+        assert!(dc <= 5.0, "{name}: principal point {dc} px off");
+        assert!(worst_sd <= 0.1, "{name}: SD {worst_sd} off: {ours_sd:?} vs {cv_sd:?}");
+    }
+}
+
+#[test]
+fn a_wide_fisheye_comes_back_within_its_standard_deviations() {
+    let g = json(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fisheye-synthetic.json"));
+    let [cols, rows] = [0, 1].map(|i| g["board_inner_corners"][i].as_u64().unwrap() as u32);
+    let board = Board::new(cols + 1, rows + 1, num(&g, "square_m")).unwrap();
+    let size = [0, 1].map(|i| g["image_size_px"][i].as_u64().unwrap() as u32);
+    let views = views(g["views"].as_array().unwrap());
+    let cal = calibrate(&views, &board, (size[0], size[1]), "fisheye");
+    let (t, cv) = (&g["truth"], &g["opencv"]);
+    let k = &cal.lens;
+    let mut est = vec![k.fx_px, k.fy_px, k.principal_point_px[0], k.principal_point_px[1]];
+    est.extend(k.model.coefficients());
+    let mut truth = vec![
+        num(t, "fx_px"),
+        num(t, "fy_px"),
+        num(t, "cx_px"),
+        num(t, "cy_px"),
+    ];
+    truth.extend(nums(t, "coefficients"));
+    let mut sd = vec![cal.sd.fx_px, cal.sd.fy_px];
+    sd.extend(cal.sd.principal_point_px);
+    sd.extend(&cal.sd.coefficients);
+    let names = ["fx", "fy", "cx", "cy", "k1", "k2", "k3", "k4"];
+    let rms_ratio = cal.rms_px / num(cv, "rms_px");
+    eprintln!(
+        "fisheye, corners up to {:.1} deg: RMS {:.4} px = {rms_ratio:.4} x cv2.fisheye's {:.4}",
+        num(&g, "max_angle_deg"),
+        cal.rms_px,
+        num(cv, "rms_px")
+    );
+    for (((n, e), tr), s) in names.iter().zip(&est).zip(&truth).zip(&sd) {
+        eprintln!(
+            "  {n}: {e:.6} ± {s:.6}, truth {tr:.6}: {:.2} SD off",
+            (e - tr).abs() / s
+        );
+        assert!((e - tr).abs() <= 3.0 * s, "{n}: {e} ± {s}, truth {tr}");
+    }
+    assert!(rms_ratio <= 1.1, "RMS {rms_ratio} x OpenCV's");
+    assert!(cal.lens.monotonic_in_image());
+}
