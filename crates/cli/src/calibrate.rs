@@ -5,9 +5,9 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
+use catchbench_recorded::calibration::{FitFlags, FitModel};
 use catchbench_render::GpuContext;
 use catchbench_scene::Scene;
-use catchbench_recorded::calibration::{FitFlags, FitModel};
 use clap::{Args, ValueEnum};
 
 use crate::common::{Failure, SceneArgs, backend, bad_flag, load};

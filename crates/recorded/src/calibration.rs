@@ -14,8 +14,7 @@ use catchbench_camera::{Camera, LensIntrinsics, Pose};
 use catchbench_scene::Scene;
 use catchbench_vision::calib::{
     self, Board, BoardPose, CalibError, Calibration, CornerParams, LensKind, RefineOptions,
-    SensorGeometry,
-    View, WorldBoard,
+    SensorGeometry, View, WorldBoard,
 };
 use nalgebra::Vector3;
 use serde::Serialize;

@@ -16,7 +16,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use catchbench_camera::lens::{EQUIDISTANT, PLUMB_BOB, RATIONAL_POLYNOMIAL};
-use catchbench_camera::{Camera, Distortion, Fisheye, Intrinsics, LensIntrinsics, LensModel, Pose, Rational};
+use catchbench_camera::{
+    Camera, Distortion, Fisheye, Intrinsics, LensIntrinsics, LensModel, Pose, Rational,
+};
 use catchbench_scene::CameraSpec;
 use catchbench_vision::calib::Calibration;
 use saphyr_parser::{Event, Parser, Span, StrInput, Tag};
@@ -518,7 +520,9 @@ fn lens_model(file: &CameraYaml) -> Result<LensModel, String> {
         Some((name, line)) => match name.as_str() {
             PLUMB_BOB if n == 5 => Ok(opencv()),
             PLUMB_BOB => Err(mismatch(name, *line, "5 (k1, k2, p1, p2, k3)")),
-            RATIONAL_POLYNOMIAL if n == 8 => Ok(LensModel::Rational(Rational::from_coefficients(d))),
+            RATIONAL_POLYNOMIAL if n == 8 => {
+                Ok(LensModel::Rational(Rational::from_coefficients(d)))
+            }
             RATIONAL_POLYNOMIAL => Err(mismatch(name, *line, "8 (k1, k2, p1, p2, k3, k4, k5, k6)")),
             EQUIDISTANT if n == 4 => Ok(LensModel::Fisheye(Fisheye {
                 k1: at(0),
@@ -723,7 +727,10 @@ fn toml_intrinsics(cal: &Calibration) -> Result<Intrinsics, RecordedError> {
     };
     let k = &cal.lens;
     if k.fx_px != k.fy_px {
-        return Err(refuse(format!("fx = {} px and fy = {} px", k.fx_px, k.fy_px)));
+        return Err(refuse(format!(
+            "fx = {} px and fy = {} px",
+            k.fx_px, k.fy_px
+        )));
     }
     cal.intrinsics().map_err(|e| refuse(e.to_string()))
 }
@@ -815,7 +822,10 @@ mod tests {
                 Ok(text) => assert_eq!(parse_camera_yaml(&text).unwrap(), k, "{text}"),
                 Err(e) => {
                     assert_eq!(k.model_name(), "thin_prism");
-                    assert!(e.contains("thin prism") && e.contains("--format opencv"), "{e}");
+                    assert!(
+                        e.contains("thin prism") && e.contains("--format opencv"),
+                        "{e}"
+                    );
                 }
             }
         }
@@ -871,7 +881,10 @@ mod tests {
         );
         let four = ros.replace("cols: 5", "cols: 4").replace(", 1e-20]", "]");
         let e = parse_camera_yaml(&four).unwrap_err();
-        assert!(e.contains("holds 4 values") && e.contains("`plumb_bob`"), "{e}");
+        assert!(
+            e.contains("holds 4 values") && e.contains("`plumb_bob`"),
+            "{e}"
+        );
         let e = parse_camera_yaml(&ros.replace("plumb_bob", "rational_polynomial")).unwrap_err();
         assert!(e.contains("which has 8"), "{e}");
         let e = parse_camera_yaml(&ros.replace("plumb_bob", "fov")).unwrap_err();
@@ -886,7 +899,10 @@ mod tests {
             .replace("rows: 4", "rows: 5")
             .replace(", 3e-5 ]", ", 3e-5, 0.0 ]");
         let e = parse_camera_yaml(&five).unwrap_err();
-        assert!(e.contains("holds 5 values") && e.contains("`equidistant`"), "{e}");
+        assert!(
+            e.contains("holds 5 values") && e.contains("`equidistant`"),
+            "{e}"
+        );
     }
 
     /// A scene's `cameras.a.calibration` naming OpenCV or ROS YAML: the file's

@@ -20,8 +20,8 @@
 
 use std::path::{Path, PathBuf};
 
-use catchbench_recorded::calibration::{BoardSpec, FitFlags, FitModel, calibrate_from_images};
 use catchbench_camera::{LensIntrinsics, LensModel};
+use catchbench_recorded::calibration::{BoardSpec, FitFlags, FitModel, calibrate_from_images};
 use catchbench_recorded::camera_file::parse_camera_yaml;
 use serde_json::Value;
 

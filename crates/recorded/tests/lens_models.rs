@@ -4,8 +4,9 @@
 //! - OpenCV's sample photographs (`assets/opencv-left/`): OpenCV's own corners (in
 //!   `opencv.json`) calibrated by our solver under each setting, against
 //!   `cv2.calibrateCameraExtended` with the same flags (`lens-models.json`): RMS at most
-//!   1.1x OpenCV's, fx and fy within 0.5 %, the principal point within 5 px, and each
-//!   intrinsic's standard deviation within 10 % of OpenCV's.
+//!   1.1x OpenCV's, fx and fy within 0.5 %, the principal point within 5 px, and, where
+//!   both reach the same minimum, each intrinsic's standard deviation within 10 % of
+//!   OpenCV's.
 //! - A Kannala–Brandt lens of 193 degrees across the image (`fisheye-synthetic.json`:
 //!   exact projection plus 0.1 px noise, corners up to 87 degrees off the axis): the fit
 //!   gives back fx, fy, the principal point and k1..k4 within 3 of their standard
@@ -101,12 +102,16 @@ fn every_model_calibrates_opencvs_corners_as_opencv_does() {
     let board = Board::new(10, 7, 0.025).unwrap();
     let settings = peer["settings"].as_object().unwrap();
     assert_eq!(settings.len(), 7);
+    let mut same_minimum = 0;
     for (name, cv) in settings {
         let cal = calibrate(&views, &board, (640, 480), name);
         let k = &cal.lens;
         let [cx, cy] = k.principal_point_px;
         let rms_ratio = cal.rms_px / num(cv, "rms_px");
-        let (dfx, dfy) = (rel(k.fx_px, num(cv, "fx_px")), rel(k.fy_px, num(cv, "fy_px")));
+        let (dfx, dfy) = (
+            rel(k.fx_px, num(cv, "fx_px")),
+            rel(k.fy_px, num(cv, "fy_px")),
+        );
         let dc = (cx - num(cv, "cx_px")).hypot(cy - num(cv, "cy_px"));
         let mut ours_sd = vec![cal.sd.fx_px, cal.sd.fy_px];
         ours_sd.extend(cal.sd.principal_point_px);
@@ -140,8 +145,23 @@ fn every_model_calibrates_opencvs_corners_as_opencv_does() {
         assert!(rms_ratio <= 1.1, "{name}: RMS {rms_ratio} x OpenCV's");
         assert!(dfx <= 0.005 && dfy <= 0.005, "{name}: f {dfx} {dfy}");
         assert!(dc <= 5.0, "{name}: principal point {dc} px off");
-        assert!(worst_sd <= 0.1, "{name}: SD {worst_sd} off: {ours_sd:?} vs {cv_sd:?}");
+        // The standard deviations are compared where both solvers reach the same minimum
+        // (RMS within 0.1 %): the rational model's coefficients are ill-conditioned on
+        // these nine views (k2 ≈ 157), and ours reaches a lower minimum than OpenCV's.
+        if (rms_ratio - 1.0).abs() < 1e-3 {
+            assert!(
+                worst_sd <= 0.1,
+                "{name}: SD {worst_sd} off: {ours_sd:?} vs {cv_sd:?}"
+            );
+            same_minimum += 1;
+        } else {
+            assert!(rms_ratio < 1.0, "{name}: another minimum, and a worse one");
+        }
     }
+    assert_eq!(
+        same_minimum, 6,
+        "every setting but the rational one meets OpenCV's minimum"
+    );
 }
 
 #[test]
@@ -154,7 +174,12 @@ fn a_wide_fisheye_comes_back_within_its_standard_deviations() {
     let cal = calibrate(&views, &board, (size[0], size[1]), "fisheye");
     let (t, cv) = (&g["truth"], &g["opencv"]);
     let k = &cal.lens;
-    let mut est = vec![k.fx_px, k.fy_px, k.principal_point_px[0], k.principal_point_px[1]];
+    let mut est = vec![
+        k.fx_px,
+        k.fy_px,
+        k.principal_point_px[0],
+        k.principal_point_px[1],
+    ];
     est.extend(k.model.coefficients());
     let mut truth = vec![
         num(t, "fx_px"),

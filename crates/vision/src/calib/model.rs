@@ -126,9 +126,7 @@ pub(crate) fn project(
     let pc = rot * Vector3::new(p_board[0], p_board[1], 0.0) + t;
     let distorted = match lens_of(kind, k) {
         LensModel::OpenCv(d) if pc.z >= MIN_DEPTH_M => Some(d.distort(pc.x / pc.z, pc.y / pc.z)),
-        LensModel::Rational(r) if pc.z >= MIN_DEPTH_M => {
-            Some(r.distort(pc.x / pc.z, pc.y / pc.z))
-        }
+        LensModel::Rational(r) if pc.z >= MIN_DEPTH_M => Some(r.distort(pc.x / pc.z, pc.y / pc.z)),
         LensModel::Fisheye(f) => f.project(&pc).ok().map(|[x, y]| (x, y)),
         _ => None,
     };

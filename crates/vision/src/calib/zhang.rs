@@ -542,9 +542,7 @@ pub fn refine(
     }
     let problem = Joint {
         kind: opts.model,
-        aspect: opts
-            .fix_aspect
-            .then(|| intrinsics[I_FY] / intrinsics[I_FX]),
+        aspect: opts.fix_aspect.then(|| intrinsics[I_FY] / intrinsics[I_FX]),
         object,
         views,
         base: intrinsics,
