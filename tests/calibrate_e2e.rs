@@ -114,6 +114,9 @@ fn images_path_equals_the_rendered_path_and_skips_a_non_board() {
         views.as_os_str(),
         "--pixel-pitch-um".as_ref(),
         "6".as_ref(),
+        "--model".as_ref(),
+        "k1k2".as_ref(),
+        "--fix-aspect".as_ref(),
         "--out".as_ref(),
         intr.as_os_str(),
     ]);

@@ -10,7 +10,7 @@ that the Rust test gives our solver too (run through tools/lens-compare).
    = CALIB_RATIONAL_MODEL): RMS, camera matrix, coefficients, the standard deviations of
    the intrinsics and the per-view RMS.
 2. crates/recorded/tests/fisheye-synthetic.json: a Kannala-Brandt lens of more than 150
-   degrees field of view (1280 x 960 px, f = 380 px: the image's width spans 193
+   degrees field of view (1280 x 960 px, f = 380 px: the image's width spans 187
    degrees), 20 views of a 12 x 9-corner board of 40 mm squares with corners up to about
    85 degrees off the axis, projected exactly (cv2.fisheye.projectPoints) plus Gaussian
    noise of 0.1 px (seed 28); the true lens, the noisy corners and

@@ -7,7 +7,7 @@
 //!   1.1x OpenCV's, fx and fy within 0.5 %, the principal point within 5 px, and, where
 //!   both reach the same minimum, each intrinsic's standard deviation within 10 % of
 //!   OpenCV's.
-//! - A Kannala–Brandt lens of 193 degrees across the image (`fisheye-synthetic.json`:
+//! - A Kannala–Brandt lens of 187 degrees across the image (`fisheye-synthetic.json`:
 //!   exact projection plus 0.1 px noise, corners up to 87 degrees off the axis): the fit
 //!   gives back fx, fy, the principal point and k1..k4 within 3 of their standard
 //!   deviations of the truth, and RMS at most 1.1x `cv2.fisheye.calibrate`'s.
