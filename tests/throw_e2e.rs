@@ -366,7 +366,7 @@ fn track_runs_on_the_frames(out: &Path) {
         .collect();
     files.sort();
     let yml = out.join("camera_a.yml");
-    let k = catchbench_recorded::camera_file::PixelIntrinsics::of(&scene.cameras.a.intrinsics);
+    let k = catchbench_camera::LensIntrinsics::of(&scene.cameras.a.intrinsics);
     std::fs::write(
         &yml,
         catchbench_recorded::camera_file::opencv_yaml(&k, "camera A"),

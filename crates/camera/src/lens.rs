@@ -128,16 +128,6 @@ impl Rational {
         self.s1 == 0.0 && self.s2 == 0.0 && self.s3 == 0.0 && self.s4 == 0.0
     }
 
-    /// The radial factor `(1 + k1 r² + k2 r⁴ + k3 r⁶) / (1 + k4 r² + k5 r⁴ + k6 r⁶)` and
-    /// its derivative in r²; `None` where the denominator is not positive (a pole).
-    fn radial(&self, r2: f64) -> Option<(f64, f64)> {
-        let n = 1.0 + r2 * (self.k1 + r2 * (self.k2 + r2 * self.k3));
-        let dn = self.k1 + r2 * (2.0 * self.k2 + 3.0 * self.k3 * r2);
-        let d = 1.0 + r2 * (self.k4 + r2 * (self.k5 + r2 * self.k6));
-        let dd = self.k4 + r2 * (2.0 * self.k5 + 3.0 * self.k6 * r2);
-        (d > 0.0).then(|| (n / d, (dn * d - n * dd) / (d * d)))
-    }
-
     /// Maps undistorted normalised coordinates to distorted ones (OpenCV's
     /// `projectPoints` without the tilt).
     pub fn distort(&self, x: f64, y: f64) -> (f64, f64) {
@@ -358,9 +348,24 @@ fn pinhole_normalised(p: &Vector3<f64>) -> Result<(f64, f64), LensError> {
     Ok((p.x / p.z, p.y / p.z))
 }
 
-impl Distortion {
+/// A pinhole model: its distortion of normalised coordinates, that map's Jacobian and
+/// its radial factor (with the derivative in r²; `None` at a pole), from which
+/// [`Lens`] follows.
+trait Pinhole {
+    fn distort_xy(&self, x: f64, y: f64) -> (f64, f64);
+    fn jacobian_xy(&self, x: f64, y: f64) -> [[f64; 2]; 2];
+    fn radial_factor(&self, r2: f64) -> Option<(f64, f64)>;
+}
+
+impl Pinhole for Distortion {
+    fn distort_xy(&self, x: f64, y: f64) -> (f64, f64) {
+        self.distort(x, y)
+    }
+    fn jacobian_xy(&self, x: f64, y: f64) -> [[f64; 2]; 2] {
+        self.jacobian(x, y)
+    }
     /// The radial factor `1 + k1 r² + k2 r⁴ + k3 r⁶` and its derivative in r².
-    fn radial(&self, r2: f64) -> Option<(f64, f64)> {
+    fn radial_factor(&self, r2: f64) -> Option<(f64, f64)> {
         Some((
             1.0 + r2 * (self.k1 + r2 * (self.k2 + r2 * self.k3)),
             self.k1 + r2 * (2.0 * self.k2 + 3.0 * self.k3 * r2),
@@ -368,43 +373,41 @@ impl Distortion {
     }
 }
 
-impl Lens for Distortion {
-    fn project(&self, p: &Vector3<f64>) -> Result<[f64; 2], LensError> {
-        let (x, y) = pinhole_normalised(p)?;
-        let (xd, yd) = self.distort(x, y);
-        Ok([xd, yd])
+impl Pinhole for Rational {
+    fn distort_xy(&self, x: f64, y: f64) -> (f64, f64) {
+        self.distort(x, y)
     }
-    fn unproject(&self, xd: f64, yd: f64) -> Result<Vector3<f64>, LensError> {
-        pinhole_unproject(
-            |x, y| self.distort(x, y),
-            |x, y| self.jacobian(x, y),
-            |r2| self.radial(r2),
-            xd,
-            yd,
-        )
+    fn jacobian_xy(&self, x: f64, y: f64) -> [[f64; 2]; 2] {
+        self.jacobian(x, y)
     }
-    fn valid_distorted_radius(&self) -> f64 {
-        pinhole_reach(|r2| self.radial(r2))
+    /// The radial factor `(1 + k1 r² + k2 r⁴ + k3 r⁶) / (1 + k4 r² + k5 r⁴ + k6 r⁶)` and
+    /// its derivative in r²; `None` where the denominator is not positive (a pole).
+    fn radial_factor(&self, r2: f64) -> Option<(f64, f64)> {
+        let n = 1.0 + r2 * (self.k1 + r2 * (self.k2 + r2 * self.k3));
+        let dn = self.k1 + r2 * (2.0 * self.k2 + 3.0 * self.k3 * r2);
+        let d = 1.0 + r2 * (self.k4 + r2 * (self.k5 + r2 * self.k6));
+        let dd = self.k4 + r2 * (2.0 * self.k5 + 3.0 * self.k6 * r2);
+        (d > 0.0).then(|| (n / d, (dn * d - n * dd) / (d * d)))
     }
 }
 
-impl Lens for Rational {
+impl<T: Pinhole> Lens for T {
     fn project(&self, p: &Vector3<f64>) -> Result<[f64; 2], LensError> {
         let (x, y) = pinhole_normalised(p)?;
-        let (xd, yd) = self.distort(x, y);
+        let (xd, yd) = self.distort_xy(x, y);
         Ok([xd, yd])
     }
     fn unproject(&self, xd: f64, yd: f64) -> Result<Vector3<f64>, LensError> {
         pinhole_unproject(
-            |x, y| self.distort(x, y),
-            |x, y| self.jacobian(x, y),
-            |r2| self.radial(r2),
+            |x, y| self.distort_xy(x, y),
+            |x, y| self.jacobian_xy(x, y),
+            |r2| self.radial_factor(r2),
             xd,
             yd,
         )
     }
     fn valid_distorted_radius(&self) -> f64 {
-        pinhole_reach(|r2| self.radial(r2))
+        pinhole_reach(|r2| self.radial_factor(r2))
     }
 }
 

@@ -82,6 +82,24 @@ fn calibrate(views: &[View], board: &Board, size: (u32, u32), name: &str) -> Cal
         .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
+/// fx, fy, cx, cy and the coefficients of a JSON record, its keys prefixed by `prefix`.
+fn intrinsics_list(v: &Value, prefix: &str) -> Vec<f64> {
+    let mut out: Vec<f64> = ["fx_px", "fy_px", "cx_px", "cy_px"]
+        .iter()
+        .map(|k| num(v, &format!("{prefix}{k}")))
+        .collect();
+    out.extend(nums(v, &format!("{prefix}coefficients")));
+    out
+}
+
+/// Our standard deviations in the order of [`intrinsics_list`].
+fn sd_list(cal: &Calibration) -> Vec<f64> {
+    let mut out = vec![cal.sd.fx_px, cal.sd.fy_px];
+    out.extend(cal.sd.principal_point_px);
+    out.extend(&cal.sd.coefficients);
+    out
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
@@ -113,16 +131,8 @@ fn every_model_calibrates_opencvs_corners_as_opencv_does() {
             rel(k.fy_px, num(cv, "fy_px")),
         );
         let dc = (cx - num(cv, "cx_px")).hypot(cy - num(cv, "cy_px"));
-        let mut ours_sd = vec![cal.sd.fx_px, cal.sd.fy_px];
-        ours_sd.extend(cal.sd.principal_point_px);
-        ours_sd.extend(&cal.sd.coefficients);
-        let mut cv_sd = vec![
-            num(cv, "sd_fx_px"),
-            num(cv, "sd_fy_px"),
-            num(cv, "sd_cx_px"),
-            num(cv, "sd_cy_px"),
-        ];
-        cv_sd.extend(nums(cv, "sd_coefficients"));
+        let ours_sd = sd_list(&cal);
+        let cv_sd = intrinsics_list(cv, "sd_");
         assert_eq!(ours_sd.len(), cv_sd.len(), "{name}");
         // A parameter held fixed has 0 in both (fy's follows fx's under --fix-aspect in
         // ours; OpenCV gives it 0).
@@ -181,16 +191,8 @@ fn a_wide_fisheye_comes_back_within_its_standard_deviations() {
         k.principal_point_px[1],
     ];
     est.extend(k.model.coefficients());
-    let mut truth = vec![
-        num(t, "fx_px"),
-        num(t, "fy_px"),
-        num(t, "cx_px"),
-        num(t, "cy_px"),
-    ];
-    truth.extend(nums(t, "coefficients"));
-    let mut sd = vec![cal.sd.fx_px, cal.sd.fy_px];
-    sd.extend(cal.sd.principal_point_px);
-    sd.extend(&cal.sd.coefficients);
+    let truth = intrinsics_list(t, "");
+    let sd = sd_list(&cal);
     let names = ["fx", "fy", "cx", "cy", "k1", "k2", "k3", "k4"];
     let rms_ratio = cal.rms_px / num(cv, "rms_px");
     eprintln!(
