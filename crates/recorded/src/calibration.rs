@@ -530,6 +530,35 @@ mod tests {
         assert!(e.contains("w.csv") && e.contains("180"), "{e}");
     }
 
+    /// `--model` and OpenCV's flags: what each fits (the figures against OpenCV under
+    /// the same flags are in tests/lens_models.rs); a flag the model lacks is refused.
+    #[test]
+    fn models_and_flags() {
+        let opts = |m: FitModel, f: FitFlags| m.options(f).unwrap();
+        let d = opts(FitModel::OpenCv, FitFlags::default());
+        assert!(d.fit_tangential && d.fit_k3 && !d.fix_aspect && d.model == LensKind::OpenCv);
+        let k = opts(FitModel::K1k2, FitFlags::default());
+        assert!(!k.fit_tangential && !k.fit_k3);
+        let f = FitFlags {
+            fix_k3: true,
+            fix_aspect: true,
+            zero_tangent: true,
+        };
+        let r = opts(FitModel::Rational, f);
+        assert!(!r.fit_tangential && !r.fit_k3 && r.fix_aspect && r.model == LensKind::Rational);
+        let e = FitModel::Fisheye.options(f).unwrap_err().to_string();
+        assert!(e.contains("--zero-tangent"), "{e}");
+        // The rendered procedure's fit is k1k2 with fx = fy.
+        let rendered = opts(
+            FitModel::K1k2,
+            FitFlags {
+                fix_aspect: true,
+                ..FitFlags::default()
+            },
+        );
+        assert_eq!(rendered, RefineOptions::default());
+    }
+
     #[test]
     fn world_views_csv() {
         let parse = |text: &str| {

@@ -576,6 +576,13 @@ pub fn parse_camera_yaml(text: &str) -> Result<LensIntrinsics, String> {
             "`camera_matrix` has skew {skew}: the camera model has none"
         ));
     }
+    let (wf, hf) = (f64::from(w), f64::from(h));
+    if !((-0.5..=wf - 0.5).contains(&cx) && (-0.5..=hf - 0.5).contains(&cy)) {
+        return Err(format!(
+            "`camera_matrix`: the principal point ({cx}, {cy}) px lies outside the {w}x{h} px \
+             image of `image_width` and `image_height`"
+        ));
+    }
     Ok(LensIntrinsics {
         width_px: w,
         height_px: h,
@@ -859,6 +866,13 @@ mod tests {
         assert!(e.contains("skew"), "{e}");
         let e = parse_camera_yaml(&base.replace("rows: 5", "rows: 4")).unwrap_err();
         assert!(e.contains("4 x 1"), "{e}");
+        // An image smaller than the principal point.
+        let small = base.replace("image_width: 640", "image_width: 320");
+        let e = parse_camera_yaml(&small).unwrap_err();
+        assert!(
+            e.contains("`camera_matrix`") && e.contains("outside the 320x480 px image"),
+            "{e}"
+        );
         let e = parse_camera_yaml("image_width: 640\nimage_height: 480\n").unwrap_err();
         assert!(e.contains("camera_matrix"), "{e}");
         let e = parse_camera_yaml("image_width: 640\n  x: 1\n").unwrap_err();
