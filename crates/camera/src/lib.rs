@@ -362,6 +362,64 @@ mod tests {
         }
     }
 
+    /// `Distortion::undistort`, now on the shared Newton iteration, gives the very bits
+    /// of its former loop (kept here verbatim as the oracle), converged or not: the
+    /// predictor's rays are unchanged.
+    #[test]
+    fn undistort_is_bit_identical_to_its_former_loop() {
+        fn former(d: &Distortion, xd: f64, yd: f64) -> (f64, f64) {
+            if d.is_zero() {
+                return (xd, yd);
+            }
+            let (mut x, mut y) = (xd, yd);
+            for _ in 0..UNDISTORT_MAX_ITERATIONS {
+                let (fx, fy) = d.distort(x, y);
+                let (ex, ey) = (fx - xd, fy - yd);
+                if ex.abs() < UNDISTORT_TOLERANCE && ey.abs() < UNDISTORT_TOLERANCE {
+                    break;
+                }
+                let [[a, b], [c, dd]] = d.jacobian(x, y);
+                let det = a * dd - b * c;
+                if det.abs() < 1e-12 {
+                    break;
+                }
+                x -= (dd * ex - b * ey) / det;
+                y -= (-c * ex + a * ey) / det;
+            }
+            (x, y)
+        }
+        let lenses = [
+            Distortion {
+                k1: -0.12,
+                k2: 0.08,
+                k3: -0.01,
+                p1: 1e-3,
+                p2: -5e-4,
+            },
+            Distortion {
+                k1: -0.6,
+                k2: 0.3,
+                k3: -0.2,
+                p1: 4e-3,
+                p2: 2e-3,
+            },
+            Distortion::default(),
+        ];
+        for d in &lenses {
+            for i in -20..=20 {
+                for j in -20..=20 {
+                    let (xd, yd) = (f64::from(i) * 0.05, f64::from(j) * 0.04);
+                    let (a, b) = d.undistort(xd, yd);
+                    let (c, e) = former(d, xd, yd);
+                    assert!(
+                        a.to_bits() == c.to_bits() && b.to_bits() == e.to_bits(),
+                        "{d:?} at ({xd}, {yd})"
+                    );
+                }
+            }
+        }
+    }
+
     /// pixel_to_ray and project are inverse: a point on the ray projects to the pixel.
     #[test]
     fn ray_round_trip_with_distortion() {
