@@ -229,8 +229,9 @@ fn calibrate_images(
         eprintln!(
             "warning: the fitted distortion is not monotonic inside the image: its radial \
              map turns back at normalised radius {:.4}, short of the image's corners at \
-             {:.4} (pixels there have two rays; a known failure of k3 and rational fits \
-             whose corners do not reach the image's corners)",
+             {:.4} (pixels there have two rays; a known failure of fits with many radial \
+             terms, k3 and rational ones above all, whose corners do not reach the image's \
+             corners)",
             cal.lens.valid_radius(),
             cal.lens.image_radius()
         );
