@@ -91,12 +91,28 @@ fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
 
 const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
-/// The build's identity: the content hash of the running executable, so that any
-/// rebuild (another commit, or a local edit) is another build. Read once per process.
+/// The file whose bytes identify the build, where it is not the running executable
+/// ([`identify_build_by`]).
+static BUILD_FILE: OnceLock<PathBuf> = OnceLock::new();
+
+/// Identifies this build by `file`'s bytes instead of the running executable's: for a
+/// library loaded into another program (the Python extension module in the Python
+/// interpreter), whose own file is what a rebuild changes. Only the first call counts,
+/// and only before the first calibration is looked up.
+pub fn identify_build_by(file: PathBuf) {
+    let _ = BUILD_FILE.set(file);
+}
+
+/// The build's identity: the content hash of the running executable (or of the file
+/// [`identify_build_by`] named), so that any rebuild (another commit, or a local edit) is
+/// another build. Read once per process.
 fn build_id() -> &'static str {
     static ID: OnceLock<String> = OnceLock::new();
     ID.get_or_init(|| {
-        let exe = std::env::current_exe().and_then(std::fs::read);
+        let exe = match BUILD_FILE.get() {
+            Some(file) => std::fs::read(file),
+            None => std::env::current_exe().and_then(std::fs::read),
+        };
         match exe {
             Ok(bytes) => format!(
                 "{}-{:016x}",

@@ -71,6 +71,14 @@ pub enum PredictError {
         /// Which parameter.
         what: &'static str,
     },
+    /// An estimator written outside this crate (a Python one, say) gave no prediction.
+    #[error("{estimator}: {message}")]
+    External {
+        /// The estimator's name.
+        estimator: String,
+        /// Why, in its words.
+        message: String,
+    },
     /// The least-squares fit did not converge to a finite solution.
     #[error("fit did not converge after {iterations} iterations")]
     NoConvergence {

@@ -36,6 +36,7 @@ mod seed;
 mod sidecar;
 pub mod stats;
 mod sweep;
+pub mod table;
 
 pub use csvio::THROWS_FILE;
 pub use engine::{

@@ -3,12 +3,11 @@
 //! throws.csv stays the durable, append-only record (a kill can tear its last line;
 //! resume depends on that). A Parquet file cannot be appended that way, so it is written
 //! from throws.csv when a study, a merge or a report finishes, in two streaming passes:
-//! the first decides each swept column's type (DOUBLE when every value parses as a
-//! finite number, else STRING), the second writes row groups of [`ROWS_PER_GROUP`] rows.
+//! the first decides each swept column's type (`crate::table`'s rule: DOUBLE for a key
+//! of numbers, else STRING), the second writes row groups of [`ROWS_PER_GROUP`] rows.
 //! Memory stays flat in the number of throws.
 //!
-//! Columns: those of [`COLUMNS`] in their order, typed by their [`ColumnKind`], then one
-//! per swept key. Unsigned integers carry Parquet's unsigned INTEGER annotation; an empty
+//! Columns: `crate::table::table_columns`, typed by their [`ColumnKind`]. Unsigned integers carry Parquet's unsigned INTEGER annotation; an empty
 //! CSV cell is a null.
 //! The file is written uncompressed (no codec crates in the build) and its bytes depend
 //! only on throws.csv.
@@ -27,6 +26,7 @@ use parquet::schema::types::Type;
 use crate::csvio::{THROWS_FILE, ThrowsReader};
 use crate::error::io_err;
 use crate::row::{COLUMNS, ColumnKind, ColumnValue};
+use crate::table::{TableColumn, note_swept_kinds, row_cells, table_columns};
 use crate::{StudyError, ThrowRow};
 
 /// The file name, next to throws.csv.
@@ -100,20 +100,6 @@ impl Col {
     }
 }
 
-/// A column of the file: its name, its kind and whether it is optional.
-type FileColumn<'a> = (&'a str, ColumnKind, bool);
-
-/// The file's columns: [`COLUMNS`], then one per swept key, an optional double where
-/// `numeric`, else optional text.
-fn file_columns<'a>(keys: &'a [String], numeric: &[bool]) -> Vec<FileColumn<'a>> {
-    let fixed = COLUMNS.iter().map(|c| (c.name, c.kind(), c.optional()));
-    let swept = keys.iter().zip(numeric).map(|(key, &n)| {
-        let kind = if n { ColumnKind::F64 } else { ColumnKind::Str };
-        (key.as_str(), kind, true)
-    });
-    fixed.chain(swept).collect()
-}
-
 /// The current row group: one [`Col`] per file column.
 struct Group {
     cols: Vec<Col>,
@@ -123,7 +109,7 @@ struct Group {
 }
 
 impl Group {
-    fn new(columns: &[FileColumn<'_>]) -> Group {
+    fn new(columns: &[TableColumn<'_>]) -> Group {
         Group {
             cols: columns.iter().map(|&(_, k, o)| Col::new(k, o)).collect(),
             swept: columns[COLUMNS.len()..].iter().map(|c| c.1).collect(),
@@ -133,9 +119,7 @@ impl Group {
 
     /// Adds a row; false when it does not fit the columns.
     fn push(&mut self, r: &ThrowRow) -> bool {
-        let fixed = COLUMNS.iter().map(|c| c.value(r));
-        let swept = (r.swept.iter().zip(&self.swept)).map(|((_, v), &k)| swept_value(v, k));
-        let cells: Vec<Option<ColumnValue<'_>>> = fixed.chain(swept).collect();
+        let cells = row_cells(r, &self.swept);
         if cells.len() != self.cols.len() {
             return false;
         }
@@ -144,21 +128,8 @@ impl Group {
     }
 }
 
-/// A swept value as a cell of its column's kind: a number in a number column (the first
-/// pass made sure every value there is one), else its text; empty is a null.
-fn swept_value(s: &str, kind: ColumnKind) -> Option<ColumnValue<'_>> {
-    match kind {
-        ColumnKind::F64 => parse_number(s).map(ColumnValue::F64),
-        _ => (!s.is_empty()).then_some(ColumnValue::Str(s)),
-    }
-}
-
-fn parse_number(s: &str) -> Option<f64> {
-    s.parse::<f64>().ok().filter(|x| x.is_finite())
-}
-
-/// The file's schema: `columns` from [`file_columns`], in their order.
-fn schema(columns: &[FileColumn<'_>]) -> parquet::errors::Result<Type> {
+/// The file's schema: `columns` from [`table_columns`], in their order.
+fn schema(columns: &[TableColumn<'_>]) -> parquet::errors::Result<Type> {
     let fields = columns
         .iter()
         .map(|&(name, kind, optional)| primitive(name, kind, optional))
@@ -204,15 +175,11 @@ pub fn write_throws_parquet(dir: &Path) -> Result<std::path::PathBuf, StudyError
     let keys = reader.keys.clone();
     let mut numeric = vec![true; keys.len()];
     while let Some(line) = reader.next_line()? {
-        for (n, (_, v)) in numeric.iter_mut().zip(&line.row.swept) {
-            if !v.is_empty() && parse_number(v).is_none() {
-                *n = false;
-            }
-        }
+        note_swept_kinds(&mut numeric, &line.row);
     }
 
     // Pass 2: the rows, a row group at a time.
-    let columns = file_columns(&keys, &numeric);
+    let columns = table_columns(&keys, &numeric);
     let schema = Arc::new(schema(&columns).map_err(pq_err)?);
     let props = Arc::new(
         WriterProperties::builder()
