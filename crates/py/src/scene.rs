@@ -46,8 +46,8 @@ impl PyScene {
 
     /// The scene file.
     #[getter]
-    fn path(&self) -> PathBuf {
-        self.path.clone()
+    fn path(&self) -> String {
+        self.path.display().to_string()
     }
 
     /// The scene's name.
@@ -150,13 +150,13 @@ fn set_location(py: Python<'_>, err: &PyErr, e: &RustSceneError) -> PyResult<()>
                 let d = PyDict::new(py);
                 let (file, line, column) = match &i.location {
                     Location::File { line, column, .. } => {
-                        (Some(path.clone()), Some(*line), Some(*column))
+                        (Some(shown(path)), Some(*line), Some(*column))
                     }
                     Location::Base {
                         path, line, column, ..
-                    } => (Some(path.clone()), Some(*line), Some(*column)),
+                    } => (Some(shown(path)), Some(*line), Some(*column)),
                     Location::Flag { .. } => (None, None, None),
-                    Location::Whole => (Some(path.clone()), None, None),
+                    Location::Whole => (Some(shown(path)), None, None),
                 };
                 d.set_item("path", file)?;
                 d.set_item("line", line)?;
@@ -175,7 +175,7 @@ fn set_location(py: Python<'_>, err: &PyErr, e: &RustSceneError) -> PyResult<()>
             .collect::<PyResult<_>>()?,
         RustSceneError::Io { path, .. } => {
             let d = PyDict::new(py);
-            d.set_item("path", path.clone())?;
+            d.set_item("path", shown(path))?;
             for k in ["line", "column", "field", "flag"] {
                 d.set_item(k, py.None())?;
             }
@@ -193,4 +193,9 @@ fn set_location(py: Python<'_>, err: &PyErr, e: &RustSceneError) -> PyResult<()>
     }
     value.setattr("issues", issues)?;
     Ok(())
+}
+
+/// A path as the messages show it.
+fn shown(p: &std::path::Path) -> String {
+    p.display().to_string()
 }

@@ -31,10 +31,11 @@ use crate::scene::{PyScene, literal, scene_error};
 /// the same throws, at each point of `sweep` (`{"dotted.key": [values]}`, the cartesian
 /// product, the last key fastest), and returns throws.csv as a `pyarrow.Table`. With
 /// `out`, the study's folder is kept there (it must not exist yet), else it is written to
-/// a temporary folder and removed. A Python estimator's exception stops the study and is
+/// a temporary folder and removed; `report=True` also writes its report there (as the
+/// CLI does). A Python estimator's exception stops the study and is
 /// raised, with a note naming the throw.
 #[pyfunction]
-#[pyo3(signature = (scene, throws, seed = 1, estimators = None, threads = None, batch = STUDY_BATCH, sweep = None, progress = false, out = None))]
+#[pyo3(signature = (scene, throws, seed = 1, estimators = None, threads = None, batch = STUDY_BATCH, sweep = None, progress = false, out = None, report = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn study<'py>(
     py: Python<'py>,
@@ -47,9 +48,15 @@ pub fn study<'py>(
     sweep: Option<&Bound<'py, PyDict>>,
     progress: bool,
     out: Option<PathBuf>,
+    report: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     if throws == 0 {
         return Err(PyValueError::new_err("throws: must be at least 1"));
+    }
+    if report && out.is_none() {
+        return Err(PyValueError::new_err(
+            "report=True: needs out=DIR, the folder the report is kept in",
+        ));
     }
     if batch == 0 {
         return Err(PyValueError::new_err("batch: must be at least 1"));
@@ -88,7 +95,7 @@ pub fn study<'py>(
             .max(1),
         batch,
         progress,
-        report: false,
+        report,
         provenance,
         ..RunOptions::default()
     };

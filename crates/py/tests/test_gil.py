@@ -41,7 +41,7 @@ def largest_gap(start, end, inside):
 
 def test_study_releases_the_gil():
     scene = cb.Scene.load(SCENE)
-    start, end, inside = ticks_during(lambda: cb.study(scene, 4, seed=2, estimators=["ekf"], threads=1))
+    start, end, inside = ticks_during(lambda: cb.study(scene, 24, seed=2, estimators=["ekf"], threads=1))
     length = end - start
     assert length > 1.0, "the study is too short to tell"
     assert len(inside) > 10
@@ -59,7 +59,7 @@ def test_study_with_a_python_estimator_releases_the_gil():
             return None
 
     start, end, inside = ticks_during(
-        lambda: cb.study(scene, 4, seed=2, estimators=["ekf", Trivial()], threads=1)
+        lambda: cb.study(scene, 16, seed=2, estimators=["ekf", Trivial()], threads=1)
     )
     length = end - start
     assert length > 1.0

@@ -1,5 +1,5 @@
-"""A study from Python is the CLI's study: the same scene and seed give the same rows,
-cell for cell (floats to the bit, since throws.csv prints Rust's shortest round-trip
+"""A study from Python is the CLI's study: the same scene and seed give the same
+throws.csv, byte for byte, and the table holds its rows, cell for cell (floats to the bit, since throws.csv prints Rust's shortest round-trip
 form, which Python's float() reads back exactly), with throws.csv's columns and types."""
 
 import pyarrow as pa
@@ -40,7 +40,13 @@ def test_study_gives_the_cli_rows(cli, tmp_path):
     expected = read_csv(out / "throws.csv")
 
     scene = cb.Scene.load(SCENE)
-    table = cb.study(scene, THROWS, seed=SEED, estimators=ESTIMATORS, sweep={"gantry.policy": POLICIES})
+    table = cb.study(
+        scene, THROWS, seed=SEED, estimators=ESTIMATORS, sweep={"gantry.policy": POLICIES},
+        out=tmp_path / "py", report=True,
+    )
+    # The kept folder's throws.csv is the CLI's, byte for byte, and it has the report.
+    assert (tmp_path / "py" / "throws.csv").read_bytes() == (out / "throws.csv").read_bytes()
+    assert (tmp_path / "py" / "report" / "index.html").is_file()
 
     # The columns: COLUMNS, then the swept key, as in throws.csv's header.
     with open(out / "throws.csv") as f:
@@ -56,7 +62,7 @@ def test_study_gives_the_cli_rows(cli, tmp_path):
             assert got[field.name] == w, f"row {i}, column {field.name}: {got[field.name]!r} != {w!r}"
 
 
-def test_study_types_are_throws_csvs(cli, tmp_path):
+def test_study_types_are_throws_csvs():
     """Each fixed column's Arrow type is its throws.csv kind, nullable where optional
     (the CLI's `--help`-generated docs/formats.md types, through the Parquet writer's rule
     for swept keys: numbers as float64, text as string)."""

@@ -166,6 +166,8 @@ def study(
     sweep: Optional[Mapping[str, Iterable[Value]]] = None,
     progress: bool = False,
     out: Optional[Union[str, PathLike[str]]] = None,
+    report: bool = False,
 ) -> pyarrow.Table:
     """A study of `throws` throws from `seed`, each estimator on the same throws, at each
-    point of `sweep`; throws.csv as a pyarrow.Table (COLUMNS, then the swept keys)."""
+    point of `sweep`; throws.csv as a pyarrow.Table (COLUMNS, then the swept keys). With
+    `out`, the study's folder is kept there (and with `report=True` its report)."""
