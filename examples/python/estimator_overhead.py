@@ -1,60 +1,59 @@
 """What a Python estimator costs in the closed loop, per call and per throw.
 
-    python examples/python/estimator_overhead.py [THROWS] [REPEATS]
+    python examples/python/estimator_overhead.py [THROWS]
 
-Two studies of the same throws under re-planning (a prediction at every detection), each
-with two estimators, so each has the same two gantry lanes and renders the same frames:
-`ekf` with the built-in `paper`, and `ekf` with a Python estimator that hands each call to
-the built-in `paper` (`catchbench.Builtin`; its rows equal paper's, so its gripper and
-frames do too). The difference in time is the Python side of the calls: taking the GIL,
-building the measurements object, the method call, reading the prediction back. Each
-study runs REPEATS times, the fastest counts. Single-threaded, batch 16 (the CLI's).
+Each throw (seeds 1..THROWS, the re-planning policy: a prediction at every detection) is
+thrown three times on the same detections, with one estimator each time: the built-in
+`paper`; a Python estimator that hands each call to the built-in `paper`
+(`catchbench.Builtin`: the same predictions, so the same gantry and frames); and a
+trivial Python estimator that returns a fixed prediction. The throw's own stopwatch
+(`Throw.times`, `catchbench bench`'s stages; wall-clock, the estimators' stage alone,
+so the renders' and the other processes' noise stays out) gives the estimators' time.
+The difference between the first two, per call, is the Python side of a call: taking the
+GIL, building the measurements object, the method call, reading the prediction back.
 """
 
 import sys
-import time
 from pathlib import Path
 
 import catchbench as cb
 
 
-class Through:
-    name = "py_paper"
-
-    def __init__(self, scene):
-        self.inner = cb.Builtin("paper", scene)
+class Counting:
+    def __init__(self, name, predict):
+        self.name = name
+        self._predict = predict
         self.calls = 0
 
     def predict(self, m):
         self.calls += 1
-        return self.inner.predict(m)
-
-
-def fastest(scene, throws, estimators, repeats):
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        cb.study(scene, throws, seed=1, estimators=estimators, threads=1)
-        best = min(best, time.perf_counter() - start)
-    return best
+        return self._predict(m)
 
 
 def main():
-    throws = int(sys.argv[1]) if len(sys.argv) > 1 else 32
-    repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 2
+    throws = int(sys.argv[1]) if len(sys.argv) > 1 else 30
     root = Path(__file__).parents[2]
     scene = cb.Scene.load(root / "scenes" / "paper-device-a.toml", set={"gantry.policy": "replan"})
-    cb.study(scene, 1, estimators=["ekf"])  # calibrate (cached) and warm up
-    rust = fastest(scene, throws, ["ekf", "paper"], repeats)
-    through = Through(scene)
-    py = fastest(scene, throws, ["ekf", through], repeats)
-    calls = through.calls / repeats
-    per_call_us = (py - rust) / calls * 1e6
-    per_throw_s = rust / throws
-    print(f"{throws} throws: built-in {rust:.2f} s, with the Python estimator {py:.2f} s")
-    print(f"{calls:.0f} calls ({calls / throws:.1f} per throw): {per_call_us:.1f} us per call")
-    print(f"a throw {per_throw_s * 1e3:.0f} ms; the Python calls' share "
-          f"{(py - rust) / rust * 100:.2f} %")
+    paper = cb.Builtin("paper", scene)
+    fixed = cb.Prediction(0.0, 1.0, 0.5)
+    through = Counting("py_paper", paper.predict)
+    trivial = Counting("trivial", lambda m: fixed)
+    scene.throw(1, estimators=["paper"])  # calibrate (cached) and warm up
+    est = {"paper": 0.0, "through": 0.0, "trivial": 0.0}
+    total = 0.0
+    for seed in range(1, throws + 1):
+        t = scene.throw(seed, estimators=["paper"]).times
+        est["paper"] += t["estimators_s"]
+        total += sum(t[k] for k in t if k != "readback_s")
+        est["through"] += scene.throw(seed, estimators=[through]).times["estimators_s"]
+        est["trivial"] += scene.throw(seed, estimators=[trivial]).times["estimators_s"]
+    per_call = (est["through"] - est["paper"]) / through.calls
+    print(f"{throws} throws, {through.calls} calls ({through.calls / throws:.1f} per throw)")
+    print(f"a throw: {total / throws * 1e3:.1f} ms in all stages; estimators {est['paper'] / throws * 1e3:.2f} ms (paper)")
+    print(f"Python side of a call (through - paper): {per_call * 1e6:.1f} us")
+    print(f"trivial Python estimator, whole stage per call: {est['trivial'] / trivial.calls * 1e6:.1f} us")
+    print(f"share of a throw: {(est['through'] - est['paper']) / total * 100:.2f} % (Python side), "
+          f"{est['trivial'] / total * 100:.2f} % (the trivial estimator's whole stage)")
 
 
 if __name__ == "__main__":

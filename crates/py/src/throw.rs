@@ -43,6 +43,11 @@ pub struct PyThrow {
     /// The frames' exposure mid-times, s.
     #[pyo3(get)]
     frame_times_s: Py<PyAny>,
+    /// Where the throw's wall-clock time went, s per stage (`catchbench bench`'s
+    /// stages: physics_s, render_a_s, render_b_s, readback_s, tracker_s, estimators_s,
+    /// control_s); no record depends on it.
+    #[pyo3(get)]
+    times: Py<PyAny>,
 }
 
 /// `Scene.throw`'s body (see its docs in `scene.rs`).
@@ -112,11 +117,14 @@ impl PyThrow {
     fn of(py: Python<'_>, o: &ThrowOutcome) -> PyResult<Self> {
         let json = serde_json::to_string(&o.records)
             .map_err(|e| StudyError::new_err(format!("the records: {e}")))?;
-        let records = py
-            .import("json")?
+        let json_mod = py.import("json")?;
+        let records = json_mod
             .call_method1("loads", (json,))?
             .cast_into::<PyList>()?
             .unbind();
+        let times = serde_json::to_string(&o.times)
+            .map_err(|e| StudyError::new_err(format!("the stage times: {e}")))?;
+        let times = json_mod.call_method1("loads", (times,))?.unbind();
         let trajectory = float_columns(
             py,
             TRAJECTORY_HEADER,
@@ -136,11 +144,11 @@ impl PyThrow {
         )?;
         let observations = observation_columns(py, &o.observations)?;
         let frames = PyList::empty(py);
-        let mut times = Vec::new();
+        let mut frame_times = Vec::new();
         for f in o.frames.iter().filter(|f| f.camera == "a") {
             let (h, w) = (f.roi.height as usize, f.roi.width as usize);
             frames.append(PyArray1::from_vec(py, f.pixels.clone()).reshape([h, w])?)?;
-            times.push(f.t_mid_s);
+            frame_times.push(f.t_mid_s);
         }
         Ok(Self {
             records,
@@ -148,7 +156,8 @@ impl PyThrow {
             observations,
             gantry,
             frames: frames.unbind(),
-            frame_times_s: PyArray1::from_vec(py, times).into_any().unbind(),
+            frame_times_s: PyArray1::from_vec(py, frame_times).into_any().unbind(),
+            times,
         })
     }
 }

@@ -76,6 +76,9 @@ class Throw:
     #: With frames=True: camera A's frames, (height, width) uint8 arrays.
     frames: list[npt.NDArray[np.uint8]]
     frame_times_s: npt.NDArray[np.float64]
+    #: Wall-clock seconds per stage of the loop (physics_s, render_a_s, render_b_s,
+    #: readback_s, tracker_s, estimators_s, control_s).
+    times: dict[str, float]
 
 class Camera:
     """The calibrated camera A (pixel centres at integers; x right, y down, z forward)."""
