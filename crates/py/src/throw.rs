@@ -3,8 +3,8 @@
 //! if asked, its rendered frames, as numpy arrays.
 
 use catchbench_bench::{
-    GANTRY_HEADER, OBSERVATIONS_HEADER, TRAJECTORY_HEADER, ThrowOptions, ThrowOutcome, render_geometry,
-    run_throw_estimators,
+    GANTRY_HEADER, OBSERVATIONS_HEADER, TRAJECTORY_HEADER, ThrowOptions, ThrowOutcome,
+    render_geometry, run_throw_estimators,
 };
 use catchbench_recorded::params::estimator_of;
 use catchbench_recorded::registry::EstimatorRegistry;
@@ -139,7 +139,9 @@ impl PyThrow {
             GANTRY_HEADER,
             o.gantry.iter().map(|r| {
                 let s = &r.state;
-                vec![r.t_s, s.y_m, s.z_m, s.vy_m_s, s.vz_m_s, s.ay_m_s2, s.az_m_s2]
+                vec![
+                    r.t_s, s.y_m, s.z_m, s.vy_m_s, s.vz_m_s, s.ay_m_s2, s.az_m_s2,
+                ]
             }),
         )?;
         let observations = observation_columns(py, &o.observations)?;
