@@ -47,8 +47,8 @@ pub use measurements::{
 };
 pub use misses::keep_misses;
 pub use output::{
-    GANTRY_HEADER, GIF_SLOW_MOTION, OBSERVATIONS_HEADER, TRAJECTORY_HEADER, write_outputs,
-    write_throw_views,
+    GANTRY_HEADER, GIF_SLOW_MOTION, OBSERVATION_CAMERA, OBSERVATIONS_HEADER, TRAJECTORY_HEADER,
+    observation_cells, write_outputs, write_throw_views,
 };
 pub use perf::{PerfReport, run_perf};
 pub use range::{

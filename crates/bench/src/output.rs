@@ -34,6 +34,34 @@ pub const OBSERVATIONS_HEADER: &str = "t_s,camera,detected,u_px,v_px,u_true_px,v
 /// The header of `gantry.csv` (docs/formats.md).
 pub const GANTRY_HEADER: &str = "t_s,y_m,z_m,vy_m_s,vz_m_s,ay_m_s2,az_m_s2";
 
+/// The column of [`OBSERVATIONS_HEADER`] that is text (the camera's name); the others are
+/// numbers ([`observation_cells`]).
+pub const OBSERVATION_CAMERA: usize = 1;
+
+/// An observations.csv row's cells in [`OBSERVATIONS_HEADER`]'s order, as numbers
+/// (`detected` 1 or 0; `None` an empty cell, and the camera's name, column
+/// [`OBSERVATION_CAMERA`], which is text).
+pub fn observation_cells(o: &crate::ObservationRow) -> [Option<f64>; 14] {
+    let uv = |p: Option<[f64; 2]>, i: usize| p.map(|a| a[i]);
+    let est = |i: usize| o.est_m.map(|a| a[i]);
+    [
+        Some(o.t_s),
+        None,
+        Some(f64::from(u8::from(o.detected))),
+        uv(o.uv_px, 0),
+        uv(o.uv_px, 1),
+        uv(o.uv_true_px, 0),
+        uv(o.uv_true_px, 1),
+        est(0),
+        est(1),
+        est(2),
+        Some(o.true_m[0]),
+        Some(o.true_m[1]),
+        Some(o.true_m[2]),
+        o.confidence,
+    ]
+}
+
 fn opt(v: Option<f64>) -> String {
     v.map_or_else(String::new, |x| format!("{x}"))
 }
@@ -81,26 +109,15 @@ pub fn write_outputs(
 
     let mut csv = format!("{OBSERVATIONS_HEADER}\n");
     for o in &outcome.observations {
-        let uv = |p: Option<[f64; 2]>, i: usize| opt(p.map(|a| a[i]));
-        let est = |i: usize| opt(o.est_m.map(|a| a[i]));
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            o.t_s,
-            o.camera,
-            u8::from(o.detected),
-            uv(o.uv_px, 0),
-            uv(o.uv_px, 1),
-            uv(o.uv_true_px, 0),
-            uv(o.uv_true_px, 1),
-            est(0),
-            est(1),
-            est(2),
-            o.true_m[0],
-            o.true_m[1],
-            o.true_m[2],
-            opt(o.confidence),
-        );
+        let cells: Vec<String> = observation_cells(o)
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| match i {
+                OBSERVATION_CAMERA => o.camera.to_owned(),
+                _ => opt(c),
+            })
+            .collect();
+        let _ = writeln!(csv, "{}", cells.join(","));
     }
     let p = dir.join("observations.csv");
     std::fs::write(&p, csv).map_err(io(&p))?;

@@ -3,8 +3,8 @@
 //! if asked, its rendered frames, as numpy arrays.
 
 use catchbench_bench::{
-    GANTRY_HEADER, OBSERVATIONS_HEADER, TRAJECTORY_HEADER, ThrowOptions, ThrowOutcome,
-    render_geometry, run_throw_estimators,
+    GANTRY_HEADER, OBSERVATION_CAMERA, OBSERVATIONS_HEADER, TRAJECTORY_HEADER, ThrowOptions,
+    ThrowOutcome, observation_cells, render_geometry, run_throw_estimators,
 };
 use catchbench_recorded::params::estimator_of;
 use catchbench_recorded::registry::EstimatorRegistry;
@@ -190,33 +190,22 @@ fn observation_columns(
     py: Python<'_>,
     rows: &[catchbench_bench::ObservationRow],
 ) -> PyResult<Py<PyDict>> {
-    let nan = f64::NAN;
     let floats = float_columns(
         py,
         OBSERVATIONS_HEADER,
         rows.iter().map(|o| {
-            let uv = |p: Option<[f64; 2]>, i: usize| p.map_or(nan, |a| a[i]);
-            let est = |i: usize| o.est_m.map_or(nan, |a| a[i]);
-            vec![
-                o.t_s,
-                nan, // camera: below
-                nan, // detected: below
-                uv(o.uv_px, 0),
-                uv(o.uv_px, 1),
-                uv(o.uv_true_px, 0),
-                uv(o.uv_true_px, 1),
-                est(0),
-                est(1),
-                est(2),
-                o.true_m[0],
-                o.true_m[1],
-                o.true_m[2],
-                o.confidence.unwrap_or(nan),
-            ]
+            observation_cells(o)
+                .iter()
+                .map(|c| c.unwrap_or(f64::NAN))
+                .collect()
         }),
     )?;
     let d = floats.bind(py);
-    d.set_item("camera", rows.iter().map(|o| o.camera).collect::<Vec<_>>())?;
+    let names: Vec<&str> = OBSERVATIONS_HEADER.split(',').collect();
+    d.set_item(
+        names[OBSERVATION_CAMERA],
+        rows.iter().map(|o| o.camera).collect::<Vec<_>>(),
+    )?;
     d.set_item(
         "detected",
         PyArray1::from_vec(py, rows.iter().map(|o| o.detected).collect()),
