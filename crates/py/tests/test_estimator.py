@@ -141,3 +141,22 @@ def test_none_is_no_prediction():
     never = [r for r in both if r["estimator"] == "never"]
     assert all(not r["caught"] and r["pred_y_m"] is None for r in never)
     assert len({r["miss_reason"] for r in never}) == 1
+
+
+def test_exception_in_a_single_throw():
+    """Scene.throw raises the estimator's exception too, naming the throw's seed; the
+    records of a Python estimator in a throw equal the built-in's it delegates to."""
+    scene = cb.Scene.load(SCENE, set={"gantry.policy": "replan"})
+
+    class Always:
+        name = "always"
+
+        def predict(self, m):
+            raise Boom("always")
+
+    with pytest.raises(Boom) as info:
+        scene.throw(7, estimators=["ekf", Always()])
+    assert any("seed 7" in n and "`always`" in n for n in getattr(info.value, "__notes__", []))
+    t = scene.throw(7, estimators=["ekf", Through("py_ekf", cb.Builtin("ekf", scene))])
+    a, b = t.records
+    assert dict(a, estimator=None) == dict(b, estimator=None)
