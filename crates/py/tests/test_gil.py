@@ -41,9 +41,10 @@ def largest_gap(start, end, inside):
 
 def test_study_releases_the_gil():
     scene = cb.Scene.load(SCENE)
-    start, end, inside = ticks_during(lambda: cb.study(scene, 24, seed=2, estimators=["ekf"], threads=1))
+    start, end, inside = ticks_during(lambda: cb.study(scene, 64, seed=2, estimators=["ekf"], threads=1))
     length = end - start
-    assert length > 1.0, "the study is too short to tell"
+    # Far longer than the 5 ms switch interval: a GIL held throughout would leave one gap.
+    assert length > 0.5, "the study is too short to tell"
     assert len(inside) > 10
     assert largest_gap(start, end, inside) < 0.25 * length, (largest_gap(start, end, inside), length)
 
@@ -59,10 +60,10 @@ def test_study_with_a_python_estimator_releases_the_gil():
             return None
 
     start, end, inside = ticks_during(
-        lambda: cb.study(scene, 16, seed=2, estimators=["ekf", Trivial()], threads=1)
+        lambda: cb.study(scene, 32, seed=2, estimators=["ekf", Trivial()], threads=1)
     )
     length = end - start
-    assert length > 1.0
+    assert length > 0.5
     assert largest_gap(start, end, inside) < 0.25 * length
 
 
