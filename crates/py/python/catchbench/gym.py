@@ -168,9 +168,9 @@ class _Policy:
         self._released = False
 
     def predict(self, m) -> Optional[Prediction]:
-        t_g = self._crossing_time(m)
         if self._released:
             return None
+        t_g = self._crossing_time(m)
         self._to_policy.put((None, (_observation(m), m)))
         action = self._to_throw.get()
         if action is None:
